@@ -31,8 +31,26 @@ struct part_store {
     /* ghost bookkeeping, index g - n for ghost g */
     int64_t *ghost_src;  /* local source index (periodic, wall) or -1 (halo) */
     int8_t *ghost_kind;  /* enum ghost_kind */
+    int64_t *ghost_key;  /* global sort key (part_key) */
     size_t ghost_cap;
 };
+
+/* Global sort key of entry i, the same on every rank and for every rank count: link cells
+ * order their entries by it, which fixes the summation order of every particle's sums.
+ * Owned: id << 8. A ghost adds to its source's key a sub-code in the low 8 bits: bits 0-2
+ * the wall-image reflection mask (1-7), bits 3-7 the periodic shifts (sum over axes k of
+ * 3^k times 1 for +L, 2 for -L). Ids must stay below 2^55. */
+#define PART_KEY_SHIFT 8
+#define PART_KEY_IMAGE 7
+static inline int64_t part_key(const struct part_store *s, size_t i)
+{
+    return i < s->n ? s->id[i] << PART_KEY_SHIFT : s->ghost_key[i - s->n];
+}
+/* 1 if entry i is a wall image (or a periodic or halo copy of one): not real fluid. */
+static inline int part_is_image(const struct part_store *s, size_t i)
+{
+    return i >= s->n && (s->ghost_key[i - s->n] & PART_KEY_IMAGE) != 0;
+}
 
 /* Static description of a field, generated from fields.def. */
 struct part_field_desc {
@@ -57,8 +75,12 @@ size_t part_add(struct part_store *s, const double pos[3], const double vel[3], 
                 double mass, int64_t id, int type);
 /* Drop all ghost entries. */
 void part_clear_ghosts(struct part_store *s);
-/* Append a ghost copy of entry src (all F_GHOST fields); returns its index. */
-size_t part_add_ghost(struct part_store *s, size_t src, int kind);
+/* Append a ghost copy of entry src (all F_GHOST fields), key part_key(src) + sub;
+ * returns its index. */
+size_t part_add_ghost(struct part_store *s, size_t src, int kind, int64_t sub);
+/* Append an empty ghost entry of the given kind and key (a halo entry filled by the
+ * caller); returns its index. */
+size_t part_add_ghost_raw(struct part_store *s, int kind, int64_t key);
 /* Remove owned particles with keep[i] == 0, preserving order; ghosts must be cleared. */
 void part_compact(struct part_store *s, const unsigned char *keep);
 /* Reorder owned particles: new index k holds old index perm[k]; ghosts must be cleared. */

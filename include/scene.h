@@ -102,6 +102,8 @@ struct scene {
     /* [domain] */
     double lo[3], hi[3];             /* domain box (m); particles leaving it are removed */
     int periodic[3];                 /* 1 = periodic along that axis */
+    int split_axis;                  /* MPI slab axis: 0 = auto, 1 + axis otherwise */
+    double rebalance;                /* imbalance (max/mean - 1) that triggers repartitioning */
     /* [particles] */
     double dx;                       /* initial particle spacing (m) */
     double h_factor;                 /* h = h_factor * dx */

@@ -6,6 +6,8 @@
 
 #include "boundary.h"
 #include "cells.h"
+#include "decomp.h"
+#include "halo.h"
 #include "kernel.h"
 #include "particles.h"
 #include "periodic.h"
@@ -44,6 +46,10 @@ struct sim {
     struct wall_image_map img;
     struct periodic per;
     struct src_state src;
+    struct decomp dec;     /* which rank owns which slabs */
+    struct halo halo;      /* migration and halo exchange */
+    long balance_step;     /* step of the last repartition */
+    long balance_wait;     /* steps before the next may be tried (grows while it cannot help) */
     double h, dx, mass;    /* smoothing length (m), spacing (m), particle mass (kg) */
     double t, dt;          /* time and last step (s) */
     long step;
@@ -72,6 +78,8 @@ int sim_checkpoint(const struct sim *m, const char *path, struct err_msg *e);
 /* Replace the state set up from the scene by a checkpoint's (collective); the run then
  * continues exactly as the one that wrote it. */
 int sim_restore(struct sim *m, const char *path, struct err_msg *e);
+/* The decomposition as one line (rank 0; empty on the others). Collective. */
+void sim_describe_decomp(const struct sim *m, char *buf, size_t len);
 /* Memory estimate for --check (bytes, this rank). */
 size_t sim_memory(const struct sim *m);
 

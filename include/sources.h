@@ -38,21 +38,25 @@ struct src_state {
     int dim, vert;
     double dx, vol, mass;  /* spacing (m), particle volume (m^d), mass (kg) */
     int ninflow, nrain, nsink, ngauge;
-    int owner;             /* this rank creates the inflow buffers and keeps the rain */
+    /* ownership: a particle created at x is kept by this rank iff owns(owns_ctx, x)
+     * (NULL: every particle); every rank makes the same decisions otherwise */
+    int (*owns)(const void *ctx, const double x[3]);
+    const void *owns_ctx;
     struct src_inflow *inflow;
     struct src_rain *rain;
     /* particle counts (exact): entered by inflow and rain, removed by each sink and
      * through the domain's faces */
     int64_t n_inflow, n_rain, n_left;
     int64_t *n_sink;
-    double *gauge_vol;     /* cumulative signed volume through each gauge (m^3) */
+    int64_t *gauge_n;      /* cumulative signed particle crossings of each gauge (x vol = m^3):
+                            * counted, not summed as volumes, so totals are exact on any rank count */
 };
 
-/* Set up the sources of sc and, if owner, create the inflow buffer particles (ids from
- * the inflow ranges); mass (kg) of one particle. Every rank draws the same rain; only the
- * owner keeps it. */
+/* Set up the sources of sc and create the inflow buffer particles this rank owns (ids
+ * from the inflow ranges); mass (kg) of one particle. Every rank draws the same rain and
+ * keeps the drops it owns. owns may be NULL (one rank). */
 void src_init(struct src_state *st, const struct scene *sc, struct part_store *s, double mass,
-              double rho0, int owner);
+              double rho0, int (*owns)(const void *ctx, const double x[3]), const void *owns_ctx);
 void src_free(struct src_state *st);
 /* Inflow buffer: move at U, become fluid at the plane, refill from behind; set the
  * buffer's hydrostatic pressure with `eos_rho` (density for a pressure). */

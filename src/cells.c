@@ -67,11 +67,15 @@ static void grid_setup(struct cells *c, const struct part_store *s, size_t n, do
     size_t ncell = 1;
     for (int k = 0; k < 3; k++) {
         if (k < c->dim) {
-            c->lo[k] = lo[k] - size;
-            double nk = floor((hi[k] - c->lo[k]) / size) + 2.0;
-            if (nk > 1e7) err_fatal("cell grid too large along axis %d (%g cells)", k, nk);
+            /* one empty layer of cells around the box, on the shared lattice */
+            const double ilo = floor(lo[k] / size) - 1.0, ihi = floor(hi[k] / size) + 1.0;
+            const double nk = ihi - ilo + 1.0;
+            if (nk > 1e7 || fabs(ilo) > 1e9) err_fatal("cell grid too large along axis %d (%g cells)", k, nk);
+            c->off[k] = (int)ilo;
             c->nc[k] = (int)nk;
+            c->lo[k] = ilo * size;
         } else {
+            c->off[k] = 0;
             c->lo[k] = 0.0;
             c->nc[k] = 1;
         }
@@ -96,12 +100,7 @@ static void grid_setup(struct cells *c, const struct part_store *s, size_t n, do
 static inline size_t cell_of(const struct cells *c, const double *x)
 {
     size_t key = 0;
-    for (int k = c->dim - 1; k >= 0; k--) {
-        int ik = (int)((x[k] - c->lo[k]) / c->size);
-        if (ik < 0) ik = 0;
-        if (ik >= c->nc[k]) ik = c->nc[k] - 1;
-        key = key * (size_t)c->nc[k] + (size_t)ik;
-    }
+    for (int k = c->dim - 1; k >= 0; k--) key = key * (size_t)c->nc[k] + (size_t)cells_coord(c, x[k], k);
     return key;
 }
 
@@ -121,11 +120,32 @@ static void counting_sort(struct cells *c, const struct part_store *s, size_t n)
     free(cur);
 }
 
+/* Order the entries of every cell by global key (insertion sort: a few entries a cell),
+ * so that the order, and with it every sum, is that of any other rank count. */
+static void sort_cells_by_key(struct cells *c, const struct part_store *s)
+{
+    for (size_t q = 0; q < c->ncell; q++) {
+        size_t *o = c->order + c->start[q];
+        const size_t m = c->start[q + 1] - c->start[q];
+        for (size_t i = 1; i < m; i++) {
+            const size_t e = o[i];
+            const int64_t ke = part_key(s, e);
+            size_t j = i;
+            while (j > 0 && part_key(s, o[j - 1]) > ke) {
+                o[j] = o[j - 1];
+                j--;
+            }
+            o[j] = e;
+        }
+    }
+}
+
 void cells_build(struct cells *c, const struct part_store *s, double size)
 {
     size_t n = s->n + s->n_ghost;
     grid_setup(c, s, n, size);
     counting_sort(c, s, n);
+    sort_cells_by_key(c, s);
     err_assert(n < (size_t)INT32_MAX);
     /* 4 padding entries after each array: vector loops read past the last candidate */
     if (c->cap_o < n + 4) {
@@ -230,11 +250,7 @@ static void build_lists(struct nlist *l, const struct cells *c, const struct par
         const double xi0 = xi[0], xi1 = xi[1], xi2 = xi[2];
         const int32_t self = (int32_t)i;
         int ic[3] = {0, 0, 0};
-        for (int kk = 0; kk < dim; kk++) {
-            ic[kk] = (int)((xi[kk] - c->lo[kk]) / size);
-            if (ic[kk] < 0) ic[kk] = 0;
-            if (ic[kk] >= c->nc[kk]) ic[kk] = c->nc[kk] - 1;
-        }
+        for (int kk = 0; kk < dim; kk++) ic[kk] = cells_coord(c, xi[kk], kk);
         /* squared distances to the x slabs of the cells of a row, relative to ic[0] */
         double dx2[2 * 8 + 1];
         const int rx = reach <= 8 ? reach : 8;

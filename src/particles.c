@@ -40,6 +40,7 @@ void part_free(struct part_store *s)
 #include "fields.def"
     free(s->ghost_src);
     free(s->ghost_kind);
+    free(s->ghost_key);
     int dim = s->dim;
     memset(s, 0, sizeof *s);
     s->dim = dim;
@@ -64,6 +65,7 @@ static void ghost_reserve(struct part_store *s, size_t ng)
     while (cap < ng) cap += cap / 2;
     s->ghost_src = err_realloc(s->ghost_src, cap * sizeof *s->ghost_src);
     s->ghost_kind = err_realloc(s->ghost_kind, cap * sizeof *s->ghost_kind);
+    s->ghost_key = err_realloc(s->ghost_key, cap * sizeof *s->ghost_key);
     s->ghost_cap = cap;
 }
 
@@ -90,7 +92,7 @@ size_t part_add(struct part_store *s, const double pos[3], const double vel[3], 
 
 void part_clear_ghosts(struct part_store *s) { s->n_ghost = 0; }
 
-size_t part_add_ghost(struct part_store *s, size_t src, int kind)
+size_t part_add_ghost(struct part_store *s, size_t src, int kind, int64_t sub)
 {
     size_t g = s->n + s->n_ghost;
     part_reserve(s, g + 1);
@@ -101,6 +103,19 @@ size_t part_add_ghost(struct part_store *s, size_t src, int kind)
 #include "fields.def"
     s->ghost_src[s->n_ghost] = (int64_t)src;
     s->ghost_kind[s->n_ghost] = (int8_t)kind;
+    s->ghost_key[s->n_ghost] = part_key(s, src) + sub;
+    s->n_ghost++;
+    return g;
+}
+
+size_t part_add_ghost_raw(struct part_store *s, int kind, int64_t key)
+{
+    size_t g = s->n + s->n_ghost;
+    part_reserve(s, g + 1);
+    ghost_reserve(s, s->n_ghost + 1);
+    s->ghost_src[s->n_ghost] = -1;
+    s->ghost_kind[s->n_ghost] = (int8_t)kind;
+    s->ghost_key[s->n_ghost] = key;
     s->n_ghost++;
     return g;
 }

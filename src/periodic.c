@@ -24,16 +24,18 @@ void periodic_ghosts(const struct periodic *p, struct part_store *s)
     for (int k = 0; k < p->dim; k++) {
         if (!p->on[k]) continue;
         const double L = p->hi[k] - p->lo[k];
+        /* key sub-codes (particles.h): 3^k for the +L copy, 2 3^k for the -L copy */
+        const int64_t code = (int64_t)(k == 0 ? 1 : k == 1 ? 3 : 9) << 3;
         const size_t nall = s->n + s->n_ghost;
         for (size_t a = 0; a < nall; a++) {
             const double x = s->pos[3 * a + k];
             /* both tests: in a domain shorter than two supports a particle needs both */
             if (x < p->lo[k] + p->support) {
-                size_t g = part_add_ghost(s, a, GK_PERIODIC);
+                size_t g = part_add_ghost(s, a, GK_PERIODIC, code);
                 s->pos[3 * g + k] += L;
             }
             if (x >= p->hi[k] - p->support) {
-                size_t g = part_add_ghost(s, a, GK_PERIODIC);
+                size_t g = part_add_ghost(s, a, GK_PERIODIC, 2 * code);
                 s->pos[3 * g + k] -= L;
             }
         }

@@ -128,7 +128,10 @@ static int write_row(struct series *se, const struct sim *m, const struct sim_di
     const struct scene *sc = m->sc;
     double *v = err_calloc((size_t)se->ncol, sizeof *v);
     double *gv = err_calloc((size_t)sc->ngauge + 1, sizeof *gv);
-    MPI_Allreduce(m->src.gauge_vol, gv, sc->ngauge, MPI_DOUBLE, MPI_SUM, m->comm);
+    int64_t *gn = err_calloc((size_t)sc->ngauge + 1, sizeof *gn);
+    MPI_Allreduce(m->src.gauge_n, gn, sc->ngauge, MPI_INT64_T, MPI_SUM, m->comm);
+    for (int q = 0; q < sc->ngauge; q++) gv[q] = (double)gn[q] * m->src.vol;
+    free(gn);
     int i = 0;
     v[i++] = d->time;
     v[i++] = (double)d->step;
@@ -240,6 +243,9 @@ int run_scene(const struct scene *sc, const struct run_opts *o, MPI_Comm comm)
     long nbp = (long)m.bp.n;
     unsigned long mem = (unsigned long)sim_memory(&m), memsum = 0;
     MPI_Reduce(&mem, &memsum, 1, MPI_UNSIGNED_LONG, MPI_SUM, 0, comm);
+    char decomp[1024];
+    sim_describe_decomp(&m, decomp, sizeof decomp);
+    long repartitions = m.dec.repartitions;
     if (rank == 0) {
         printf("inletsph: scene '%s' (%s), %d-D, dx = %g m, h = %g m, c0 = %g m/s\n", sc->name,
                sc->file, sc->dim, m.dx, m.h, m.sp.c0);
@@ -247,6 +253,7 @@ int run_scene(const struct scene *sc, const struct run_opts *o, MPI_Comm comm)
                d.n_fluid, d.n_buffer, nbp, nlist_mean(&m.nl));
         printf("  memory estimate %.1f MiB (%zu bytes per particle in the field list), %d rank(s)\n",
                memsum / 1048576.0, part_bytes_per_particle(), m.nranks);
+        printf("  decomposition: %s\n", decomp);
         fflush(stdout);
     }
     if (o->check) {
@@ -340,6 +347,11 @@ int run_scene(const struct scene *sc, const struct run_opts *o, MPI_Comm comm)
             signalled = 1;
             break;
         }
+        if (m.dec.repartitions != repartitions) { /* the same on every rank */
+            repartitions = m.dec.repartitions;
+            sim_describe_decomp(&m, decomp, sizeof decomp);
+            if (!o->quiet && rank == 0) printf("step %7ld  rebalanced: %s\n", m.step, decomp);
+        }
         const double now = wall_seconds();
         if (!o->quiet && rank == 0 && now >= next_progress) {
             char eta[32];
@@ -363,6 +375,12 @@ int run_scene(const struct scene *sc, const struct run_opts *o, MPI_Comm comm)
     double ps_all = 0.0;
     MPI_Reduce(&psteps, &ps_all, 1, MPI_DOUBLE, MPI_SUM, 0, comm);
     sim_diag(&m, &d); /* collective: every rank */
+    double cost[2] = {m.halo.t_halo, m.halo.t_migrate}, cmax[2];
+    MPI_Reduce(cost, cmax, 2, MPI_DOUBLE, MPI_MAX, 0, comm);
+    if (rank == 0 && m.nranks > 1 && wall > 0)
+        printf("inletsph: parallel costs (slowest rank): halo exchange %.2f s (%.1f %%), migration %.2f s "
+               "(%.1f %%), %ld repartitions\n",
+               cmax[0], 100 * cmax[0] / wall, cmax[1], 100 * cmax[1] / wall, m.dec.repartitions);
     if (rank == 0 && status == RUN_EXIT_OK && !signalled) {
         printf("inletsph: done, %ld steps to t = %g s in %.1f s wall; %.3g particle-steps/s per core;"
                " mass balance %lld particles; output in %s\n",

@@ -133,6 +133,12 @@ static const struct key KEYS[] = {
      "upper corner of the domain (hi > lo on each axis)"},
     {S_DOMAIN, "periodic", T_AXES, U_NONE, OPT, "none", 0, 0, 0, NULL, SC(periodic), 0,
      "periodic axes: comma list of x, y, z (axis < dim) or none"},
+    {S_DOMAIN, "split_axis", T_ENUM, U_NONE, OPT, "auto", 0, 0, 0, "auto|x|y|z", SC(split_axis), 0,
+     "axis across which MPI ranks split the domain into slabs (< dim); auto = the longest "
+     "horizontal extent of the fluid, inflows and rain"},
+    {S_DOMAIN, "rebalance", T_DBL, U_NONE, OPT, "0.1", GT, 0, 0, NULL, SC(rebalance), 0,
+     "load imbalance (max/mean - 1 of particles per rank) above which the ranks' slabs are "
+     "recomputed and particles migrate"},
 
     {S_PARTICLES, "dx", T_DBL, U_LEN, REQ, NULL, GT, 0, 0, NULL, SC(dx), 0,
      "initial particle spacing (smaller than the smallest domain extent)"},
@@ -1255,6 +1261,9 @@ static void check_globals(struct state *st)
              "allowed: < %g m, the extent along %s)", sc->dx, ext, axis_name_(ea));
         return;
     }
+    if (sc->split_axis > sc->dim)
+        fail(st, key_line(dom, "split_axis"), "domain.split_axis: axis %s in a %d-D scene (allowed: auto, %s)",
+             axis_name_(sc->split_axis - 1), sc->dim, sc->dim == 2 ? "x, y" : "x, y, z");
     if (sc->dt_min > sc->dt_max)
         fail(st, key_line(tim, "dt_min"), "time.dt_min: must be <= dt_max (got %g s > %g s)", sc->dt_min, sc->dt_max);
 }

@@ -18,6 +18,7 @@
 
 #include "geometry.h"
 #include "raindrop.h"
+#include "rsum.h"
 #include "snapshot.h"
 
 /* The run stops as unstable if a density leaves rho0 (1 +- this): the Tait equation
@@ -127,12 +128,22 @@ static double auto_c0(const struct scene *sc)
     return 10.0 * v;
 }
 
-static void fill_fluid(struct sim *m, struct err_msg *e)
+static int sim_owns(const void *ctx, const double x[3])
+{
+    const struct sim *m = ctx;
+    return decomp_owner(&m->dec, x) == m->rank;
+}
+
+/* The initial lattice of the fluid blocks. Ids are lattice indices (block by block), so a
+ * particle has the same id whichever rank makes it. count != NULL: add each valid lattice
+ * point to the load map `count` (this rank tests every nranks-th point; the caller sums
+ * over ranks); otherwise create the particles this rank owns. */
+static void fill_fluid(struct sim *m, double *count)
 {
     const struct scene *sc = m->sc;
     const int dim = sc->dim, vert = scene_vertical_axis(sc);
     const double dx = sc->dx;
-    int64_t id = 0;
+    int64_t base = 0, made = 0;
     for (int b = 0; b < sc->nfluid; b++) {
         const struct scene_fluid *f = &sc->fluid[b];
         long n[3] = {1, 1, 1};
@@ -141,24 +152,75 @@ static void fill_fluid(struct sim *m, struct err_msg *e)
         for (long iz = 0; iz < n[2]; iz++)
             for (long iy = 0; iy < n[1]; iy++)
                 for (long ix = 0; ix < n[0]; ix++) {
+                    const int64_t id = base + (iz * n[1] + iy) * n[0] + ix;
                     double x[3] = {f->lo[0] + (ix + 0.5) * dx, f->lo[1] + (iy + 0.5) * dx,
                                    dim == 3 ? f->lo[2] + (iz + 0.5) * dx : 0.0};
+                    if (count ? id % m->nranks != m->rank : !sim_owns(m, x)) continue;
                     if (sim_inside_solid(sc, x)) continue;
                     struct bnd_hit hit;
                     bnd_nearest(&m->bp, x, m->wp.support, &hit);
                     /* keep the lattice half a spacing clear of every wall */
                     if (hit.idx >= 0 && hit.dist < 0.5 * dx * (1.0 - 1e-6)) continue;
+                    if (count) {
+                        const struct decomp *d = &m->dec;
+                        const int j = d->axis2 < 0 ? 0 : decomp_column(d, x[d->axis2]);
+                        count[(size_t)decomp_slab(d, x[d->axis]) * (size_t)d->nc_max + (size_t)j] += 1.0;
+                        continue;
+                    }
                     double p = f->pressure == PRESS_HYDROSTATIC
                                    ? -m->sp.rho0 * sc->gravity[vert] * (surf - x[vert])
                                    : 0.0;
                     if (p < 0.0) p = 0.0;
-                    size_t a = part_add(&m->s, x, f->velocity, sph_density(&m->sp, p), m->mass,
-                                        id++, PT_FLUID);
+                    size_t a = part_add(&m->s, x, f->velocity, sph_density(&m->sp, p), m->mass, id, PT_FLUID);
                     m->s.pres[a] = p;
+                    made++;
                 }
+        base += (int64_t)n[0] * n[1] * n[2];
     }
-    m->n_initial = id;
-    (void)e;
+    if (base >= (int64_t)1 << SRC_ID_SHIFT) err_fatal("%lld lattice points of fluid: more than ids allow", (long long)base);
+    if (!count) m->n_initial = made;
+}
+
+/* The slab axis: the scene's, or the longest horizontal extent of what holds water at the
+ * start or brings it (fluid blocks, inflow faces, rain boxes); the domain's if none. */
+static int split_axis(const struct scene *sc)
+{
+    if (sc->split_axis > 0) return sc->split_axis - 1;
+    const int vert = scene_vertical_axis(sc);
+    double lo[3], hi[3];
+    int any = 0;
+    for (int k = 0; k < 3; k++) lo[k] = INFINITY, hi[k] = -INFINITY;
+#define GROW(b)                                                 \
+    for (int k = 0; k < 3; k++) {                               \
+        lo[k] = fmin(lo[k], (b).lo[k]);                         \
+        hi[k] = fmax(hi[k], (b).hi[k]);                         \
+    }                                                           \
+    any = 1;
+    for (int i = 0; i < sc->nfluid; i++) { GROW(sc->fluid[i]) }
+    for (int i = 0; i < sc->ninflow; i++) { GROW(sc->inflow[i]) }
+    for (int i = 0; i < sc->nrain; i++) { GROW(sc->rain[i]) }
+#undef GROW
+    int best = vert == 0 ? 1 : 0;
+    double ext = -1.0;
+    for (int k = 0; k < sc->dim; k++) {
+        if (k == vert) continue;
+        const double e = any ? hi[k] - lo[k] : sc->hi[k] - sc->lo[k];
+        if (e > ext) ext = e, best = k;
+    }
+    return best;
+}
+
+/* Repartition from the particles present now (collective); returns the imbalance the
+ * new map predicts. */
+static double rebalance(struct sim *m)
+{
+    const size_t nf = (size_t)m->dec.ns * (size_t)m->dec.nc_max;
+    double *load = err_malloc(nf * sizeof *load);
+    decomp_load(&m->dec, &m->s, load);
+    const double imb = decomp_partition(&m->dec, load);
+    free(load);
+    m->balance_step = m->step;
+    return imb;
 }
 
 /* Mixing length kappa min(d_wall, d_max) of every owned particle (mixing_length model). */
@@ -174,22 +236,46 @@ static void update_mixing_length(struct sim *m)
     }
 }
 
-/* Ghosts and neighbour lists at the current positions (step 5 of the file comment). */
+/* Repartition when the load has drifted past the threshold (after migration, so that the
+ * imbalance left after a step is the one a new partition achieves); returns 1 if it did.
+ * A partition that cannot get under the threshold (too few slabs for the load) is not
+ * recomputed every step: the wait doubles. */
+static int check_balance(struct sim *m)
+{
+    if (m->nranks == 1) return 0;
+    const double imb = decomp_imbalance(&m->dec, m->s.n);
+    if (imb <= m->dec.threshold || m->step - m->balance_step < m->balance_wait) return 0;
+    const double pred = rebalance(m);
+    m->balance_wait = pred <= m->dec.threshold ? 10 : m->balance_wait < 10 ? 20 : 2 * m->balance_wait;
+    if (m->balance_wait > 1000) m->balance_wait = 1000;
+    return 1;
+}
+
+/* Migration, ghosts and neighbour lists at the current positions (step 6 of the file
+ * comment): own ghosts first (wall images of owned particles, periodic copies), then the
+ * halo of the other ranks' entries, then cells and lists over all of them. */
 static void build_neighbours(struct sim *m)
 {
     struct part_store *s = &m->s;
     part_clear_ghosts(s);
+    halo_migrate(&m->halo, &m->dec, s);
+    if (check_balance(m)) {
+        halo_migrate(&m->halo, &m->dec, s);
+        decomp_imbalance(&m->dec, s->n);
+    }
     cells_sort_owned(&m->cells, s, m->kern.support);
     if (s->n) memcpy(s->vvis, s->vel, 3 * s->n * sizeof *s->vel);
     wall_images(&m->wp, &m->sp, &m->bp, s, &m->img);
     wall_images_refresh(&m->img, s);
     periodic_ghosts(&m->per, s);
+    halo_build(&m->halo, &m->dec, s);
     cells_build(&m->cells, s, 0.5 * m->kern.support);
     nlist_build_kern(&m->nl, &m->cells, s, &m->kern);
 }
 
 /* Ghost velocities after the owned velocities changed: images through their map, then
- * periodic copies in creation order (a copy of an image follows its refreshed image). */
+ * periodic copies in creation order (a copy of an image follows its refreshed image),
+ * then the halo from the other ranks. */
 static void refresh_ghost_velocities(struct sim *m)
 {
     struct part_store *s = &m->s;
@@ -203,6 +289,7 @@ static void refresh_ghost_velocities(struct sim *m)
                 s->vvis[3 * e + k] = s->vvis[3 * a + k];
             }
         }
+    halo_refresh_velocity(&m->halo, &m->dec, s);
 }
 
 int sim_setup(struct sim *m, const struct scene *sc, MPI_Comm comm, struct err_msg *e)
@@ -273,10 +360,28 @@ int sim_setup(struct sim *m, const struct scene *sc, MPI_Comm comm, struct err_m
         const double full = dim == 2 ? KERN_PI * r * r : 4.0 / 3.0 * KERN_PI * r * r * r;
         m->n_spray = (size_t)(full / 8.0);
     }
-    /* Until the domain decomposition exists (issue #3), rank 0 owns every particle and
-     * the other ranks own none: the results are those of one rank, whatever the count. */
-    if (m->rank == 0) fill_fluid(m, e);
-    src_init(&m->src, sc, &m->s, m->mass, sc->rho0, m->rank == 0);
+    /* slabs of one support across the split axis; columns along the other horizontal
+     * axis (2-D: the vertical) where one slab is too heavy for a rank */
+    {
+        const int ax = split_axis(sc), vert = scene_vertical_axis(sc);
+        int ax2 = -1;
+        for (int k = 0; k < dim; k++)
+            if (k != ax && (k != vert || dim == 2)) ax2 = k;
+        decomp_init(&m->dec, comm, dim, sc->lo, sc->hi, ax, ax2, m->kern.support, sc->rebalance);
+        /* what a step reads around a particle: the kernel support, and the wall law's
+         * sample point sample_height above the wall with the support around it */
+        const double reach = m->kern.support * (1.0 + 1e-9) + (m->wp.mode == WALL_LAW ? m->wp.ysample : 0.0);
+        halo_init(&m->halo, comm, reach);
+        const size_t nf = (size_t)m->dec.ns * (size_t)m->dec.nc_max;
+        double *cnt = err_calloc(nf, sizeof *cnt), *load = err_malloc(nf * sizeof *load);
+        fill_fluid(m, cnt);
+        MPI_Allreduce(cnt, load, (int)nf, MPI_DOUBLE, MPI_SUM, comm);
+        decomp_partition(&m->dec, load);
+        free(cnt);
+        free(load);
+    }
+    fill_fluid(m, NULL);
+    src_init(&m->src, sc, &m->s, m->mass, sc->rho0, sim_owns, m);
     for (size_t a = 0; a < m->s.n; a++)
         if (m->s.type[a] == PT_INFLOW) m->s.pres[a] = 0.0;
     wall_find(&m->wp, &m->bp, &m->s);
@@ -297,6 +402,8 @@ void sim_free(struct sim *m)
     src_free(&m->src);
     wall_law_free(&m->law);
     wall_image_map_free(&m->img);
+    decomp_free(&m->dec);
+    halo_free(&m->halo);
     free(m->old_pos);
     memset(m, 0, sizeof *m);
 }
@@ -440,7 +547,9 @@ void sim_diag(const struct sim *m, struct sim_diag *d)
 {
     const struct part_store *s = &m->s;
     memset(d, 0, sizeof *d);
-    double loc[4] = {0, 0, 0, 0}; /* mass, ekin, -, - */
+    /* mass and kinetic energy per fluid particle, summed reproducibly (rsum.h) */
+    double *term = err_malloc((2 * s->n + 2) * sizeof *term);
+    size_t nt = 0;
     double mx[3] = {0.0, -1e300, -1e300}; /* vmax, -rho_min, rho_max */
     long cnt[5] = {0, 0, m->ws.near_wall, m->ws.clamped, m->ws.penetrations};
     for (size_t a = 0; a < s->n; a++) {
@@ -451,15 +560,16 @@ void sim_diag(const struct sim *m, struct sim_diag *d)
         cnt[0]++;
         const double *v = s->vel + 3 * a;
         const double v2 = v[0] * v[0] + v[1] * v[1] + v[2] * v[2];
-        loc[0] += s->mass[a];
-        loc[1] += 0.5 * s->mass[a] * v2;
+        term[2 * nt] = s->mass[a];
+        term[2 * nt + 1] = 0.5 * s->mass[a] * v2;
+        nt++;
         if (sqrt(v2) > mx[0]) mx[0] = sqrt(v2);
         if (-s->rho[a] > mx[1]) mx[1] = -s->rho[a];
         if (s->rho[a] > mx[2]) mx[2] = s->rho[a];
     }
-    double gl[4], gmx[3];
+    double gl[2] = {rsum(term, nt, 2, m->comm), rsum(term + 1, nt, 2, m->comm)}, gmx[3];
+    free(term);
     long gcnt[5];
-    MPI_Allreduce(loc, gl, 4, MPI_DOUBLE, MPI_SUM, m->comm);
     MPI_Allreduce(mx, gmx, 3, MPI_DOUBLE, MPI_MAX, m->comm);
     MPI_Allreduce(cnt, gcnt, 5, MPI_LONG, MPI_SUM, m->comm);
     d->time = m->t;
@@ -488,6 +598,14 @@ void sim_diag(const struct sim *m, struct sim_diag *d)
     d->balance = d->n_initial + d->n_inflow + d->n_rain - d->n_fluid - d->n_removed;
 }
 
+void sim_describe_decomp(const struct sim *m, char *buf, size_t len)
+{
+    decomp_describe(&m->dec, m->s.n, buf, len);
+    if (m->rank != 0 || m->nranks == 1) return;
+    const size_t l = strlen(buf);
+    snprintf(buf + l, len - l, ", halo %zu entries on rank 0", m->halo.nrecv);
+}
+
 size_t sim_memory(const struct sim *m)
 {
     size_t b = m->s.cap * part_bytes_per_particle();
@@ -500,24 +618,34 @@ size_t sim_memory(const struct sim *m)
 
 /* ---- checkpoints: everything a step reads that is not rebuilt from positions ---- */
 
+/* Run state as checkpoint attributes: the counters summed over ranks (collective). */
 static int state_attrs(const struct sim *m, struct snap_attrs *a, struct err_msg *e)
 {
     const struct src_state *st = &m->src;
+    const int nsk = st->nsink, ng = st->ngauge;
+    int64_t *ci = err_malloc((size_t)(4 + nsk) * 2 * sizeof *ci), *gi = ci + 4 + nsk;
+    double *cd = err_malloc((size_t)(ng + 1) * 2 * sizeof *cd), *gd = cd + ng + 1;
+    ci[0] = m->n_initial, ci[1] = st->n_inflow, ci[2] = st->n_left, ci[3] = 0;
+    for (int q = 0; q < nsk; q++) ci[4 + q] = st->n_sink[q];
+    for (int q = 0; q < ng; q++) cd[q] = (double)st->gauge_n[q];
+    cd[ng] = 0.0;
+    MPI_Allreduce(ci, gi, 4 + nsk, MPI_INT64_T, MPI_SUM, m->comm);
+    MPI_Allreduce(cd, gd, ng + 1, MPI_DOUBLE, MPI_SUM, m->comm);
     snap_attrs_init(a);
     char name[SNAP_NAME_LEN];
     int rc = snap_attrs_set(a, "time", m->t, "s", e);
     rc |= snap_attrs_set(a, "step", (double)m->step, "1", e);
-    rc |= snap_attrs_set(a, "n_initial", (double)m->n_initial, "1", e);
-    rc |= snap_attrs_set(a, "n_inflow", (double)st->n_inflow, "1", e);
+    rc |= snap_attrs_set(a, "n_initial", (double)gi[0], "1", e);
+    rc |= snap_attrs_set(a, "n_inflow", (double)gi[1], "1", e);
     rc |= snap_attrs_set(a, "n_rain", (double)st->n_rain, "1", e);
-    rc |= snap_attrs_set(a, "n_left", (double)st->n_left, "1", e);
-    for (int q = 0; q < st->nsink && rc == ISPH_OK; q++) {
+    rc |= snap_attrs_set(a, "n_left", (double)gi[2], "1", e);
+    for (int q = 0; q < nsk && rc == ISPH_OK; q++) {
         snprintf(name, sizeof name, "n_sink%d", q);
-        rc |= snap_attrs_set(a, name, (double)st->n_sink[q], "1", e);
+        rc |= snap_attrs_set(a, name, (double)gi[4 + q], "1", e);
     }
-    for (int q = 0; q < st->ngauge && rc == ISPH_OK; q++) {
-        snprintf(name, sizeof name, "gauge_vol%d", q);
-        rc |= snap_attrs_set(a, name, st->gauge_vol[q], "m3", e);
+    for (int q = 0; q < ng && rc == ISPH_OK; q++) {
+        snprintf(name, sizeof name, "gauge_n%d", q);
+        rc |= snap_attrs_set(a, name, gd[q], "1", e);
     }
     for (int q = 0; q < st->nrain && rc == ISPH_OK; q++) {
         snprintf(name, sizeof name, "rain_acc%d", q);
@@ -525,6 +653,8 @@ static int state_attrs(const struct sim *m, struct snap_attrs *a, struct err_msg
         snprintf(name, sizeof name, "rain_count%d", q);
         rc |= snap_attrs_set(a, name, (double)st->rain[q].count, "1", e);
     }
+    free(ci);
+    free(cd);
     return rc == ISPH_OK ? ISPH_OK : ISPH_ERR;
 }
 
@@ -545,20 +675,17 @@ int sim_restore(struct sim *m, const char *path, struct err_msg *e)
     struct snap_attrs a;
     struct part_store in;
     part_init(&in, m->s.dim);
-    int rc = ISPH_OK;
-    /* rank 0 owns every particle until the decomposition exists */
-    if (m->rank == 0) {
-        rc = snap_checkpoint_read(path, &in, &a, MPI_COMM_SELF, e);
-        if (rc == ISPH_OK && in.dim != m->s.dim)
-            rc = err_set(e, "%s: checkpoint is %d-D, the scene %d-D", path, in.dim, m->s.dim);
-    }
-    MPI_Bcast(&rc, 1, MPI_INT, 0, m->comm);
-    if (rc != ISPH_OK) {
-        MPI_Bcast(e->text, sizeof e->text, MPI_CHAR, 0, m->comm);
+    /* every rank reads a slice; the particles then migrate to their owners */
+    int rc = snap_checkpoint_read(path, &in, &a, m->comm, e);
+    if (rc == ISPH_OK && in.dim != m->s.dim)
+        rc = err_set(e, "%s: checkpoint is %d-D, the scene %d-D", path, in.dim, m->s.dim);
+    int bad = rc != ISPH_OK, any;
+    MPI_Allreduce(&bad, &any, 1, MPI_INT, MPI_MAX, m->comm);
+    if (any) {
+        if (!bad) err_set(e, "%s: checkpoint could not be read on another rank", path);
         part_free(&in);
         return ISPH_ERR;
     }
-    MPI_Bcast(&a, sizeof a, MPI_BYTE, 0, m->comm);
     struct src_state *st = &m->src;
     double v;
     char name[SNAP_NAME_LEN];
@@ -574,9 +701,9 @@ int sim_restore(struct sim *m, const char *path, struct err_msg *e)
         st->n_sink[q] = m->rank == 0 ? (int64_t)v : 0;
     }
     for (int q = 0; q < st->ngauge && rc == ISPH_OK; q++) {
-        snprintf(name, sizeof name, "gauge_vol%d", q);
+        snprintf(name, sizeof name, "gauge_n%d", q);
         rc = get_attr(&a, name, &v, e);
-        st->gauge_vol[q] = m->rank == 0 ? v : 0.0;
+        st->gauge_n[q] = m->rank == 0 ? (int64_t)v : 0;
     }
     for (int q = 0; q < st->nrain && rc == ISPH_OK; q++) {
         snprintf(name, sizeof name, "rain_acc%d", q);
@@ -593,6 +720,7 @@ int sim_restore(struct sim *m, const char *path, struct err_msg *e)
     }
     part_free(&m->s);
     m->s = in;
+    rebalance(m);
     build_neighbours(m);
     return ISPH_OK;
 }

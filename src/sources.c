@@ -35,11 +35,17 @@ static void slot_position(const struct src_inflow *in, const struct scene_inflow
     }
 }
 
+static int owns(const struct src_state *st, const double x[3])
+{
+    return !st->owns || st->owns(st->owns_ctx, x);
+}
+
 void src_init(struct src_state *st, const struct scene *sc, struct part_store *s, double mass,
-              double rho0, int owner)
+              double rho0, int (*owns_fn)(const void *ctx, const double x[3]), const void *owns_ctx)
 {
     memset(st, 0, sizeof *st);
-    st->owner = owner;
+    st->owns = owns_fn;
+    st->owns_ctx = owns_ctx;
     st->dim = sc->dim;
     st->vert = scene_vertical_axis(sc);
     st->dx = sc->dx;
@@ -52,7 +58,7 @@ void src_init(struct src_state *st, const struct scene *sc, struct part_store *s
     st->inflow = err_calloc((size_t)sc->ninflow + 1, sizeof *st->inflow);
     st->rain = err_calloc((size_t)sc->nrain + 1, sizeof *st->rain);
     st->n_sink = err_calloc((size_t)sc->nsink + 1, sizeof *st->n_sink);
-    st->gauge_vol = err_calloc((size_t)sc->ngauge + 1, sizeof *st->gauge_vol);
+    st->gauge_n = err_calloc((size_t)sc->ngauge + 1, sizeof *st->gauge_n);
     const double support = 2.0 * scene_h(sc);
     for (int i = 0; i < sc->ninflow; i++) {
         const struct scene_inflow *si = &sc->inflow[i];
@@ -77,10 +83,11 @@ void src_init(struct src_state *st, const struct scene *sc, struct part_store *s
         in->U = si->flow_rate > 0.0 ? si->flow_rate / area : si->velocity;
         in->top = st->vert == in->axis ? NAN : si->hi[st->vert];
         in->nlayer = (int)ceil(support / sc->dx) + 1;
-        for (int layer = 0; layer < (owner ? in->nlayer : 0); layer++)
+        for (int layer = 0; layer < in->nlayer; layer++)
             for (int slot = 0; slot < in->nslot; slot++) {
                 double x[3], v[3] = {0, 0, 0};
                 slot_position(in, si, sc->dim, sc->dx, slot, layer, x);
+                if (!owns(st, x)) continue;
                 v[in->axis] = in->sign * in->U;
                 part_add(s, x, v, rho0, mass, in->id_base + (int64_t)layer * in->nslot + slot,
                          PT_INFLOW);
@@ -111,7 +118,7 @@ void src_free(struct src_state *st)
     free(st->inflow);
     free(st->rain);
     free(st->n_sink);
-    free(st->gauge_vol);
+    free(st->gauge_n);
     memset(st, 0, sizeof *st);
 }
 
@@ -172,7 +179,7 @@ void src_rain_step(struct src_state *st, struct part_store *s, double t, double 
             for (int k = 0; k < st->dim; k++)
                 x[k] = r->lo[k] + gsl_rng_uniform(r->rng) * (r->hi[k] - r->lo[k]);
             v[st->vert] = -r->v0;
-            if (st->owner) {
+            if (owns(st, x)) {
                 part_add(s, x, v, rho0, st->mass, r->id_base + r->count, PT_FLUID);
                 s->pres[s->n - 1] = 0.0;
             }
@@ -228,7 +235,7 @@ void src_gauges(struct src_state *st, const struct scene *sc, const struct part_
     for (int q = 0; q < sc->ngauge; q++) {
         const struct scene_gauge *gq = &sc->gauge[q];
         const int k = gq->axis;
-        double vol = 0.0;
+        int64_t cnt = 0;
         for (size_t a = 0; a < s->n; a++) {
             if (s->type[a] != PT_FLUID) continue;
             const double x0 = old_pos[3 * a + k] - gq->position, x1 = s->pos[3 * a + k] - gq->position;
@@ -237,8 +244,8 @@ void src_gauges(struct src_state *st, const struct scene *sc, const struct part_
             int inside = 1;
             for (int j = 0; j < sc->dim; j++)
                 if (j != k && (s->pos[3 * a + j] < gq->lo[j] || s->pos[3 * a + j] > gq->hi[j])) inside = 0;
-            if (inside) vol += dir * st->vol;
+            if (inside) cnt += dir;
         }
-        st->gauge_vol[q] += vol;
+        st->gauge_n[q] += cnt;
     }
 }

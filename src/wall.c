@@ -158,7 +158,7 @@ void wall_images(const struct wall_params *w, const struct sph_params *sp,
             struct bnd_hit in;
             bnd_nearest(bp, x, w->support, &in);
             if (in.idx >= 0 && in.dist > 0.0) continue;
-            size_t g = part_add_ghost(s, a, GK_WALL);
+            size_t g = part_add_ghost(s, a, GK_WALL, (int64_t)mask); /* mask <= 7 */
             map_push(map, g, R, c, Rv, cv);
             double dz = 0.0;
             for (int k = 0; k < 3; k++) {
@@ -188,11 +188,7 @@ void wall_sample_velocity(const struct wall_params *w, const struct kern *k, con
         double xs[3];
         for (int q = 0; q < 3; q++) xs[q] = s->pos[3 * a + q] + (w->ysample - y) * n[q];
         int ic[3] = {0, 0, 0};
-        for (int q = 0; q < dim; q++) {
-            ic[q] = (int)floor((xs[q] - c->lo[q]) / c->size);
-            if (ic[q] < 0) ic[q] = 0;
-            if (ic[q] >= c->nc[q]) ic[q] = c->nc[q] - 1;
-        }
+        for (int q = 0; q < dim; q++) ic[q] = cells_coord(c, xs[q], q);
         double sw = 0.0, sv[3] = {0, 0, 0};
         const int z0 = dim == 3 ? ic[2] - reach : 0, z1 = dim == 3 ? ic[2] + reach : 0;
         for (int cz = z0; cz <= z1; cz++) {
@@ -204,7 +200,7 @@ void wall_sample_velocity(const struct wall_params *w, const struct kern *k, con
                     const size_t cell = ((size_t)cz * (size_t)c->nc[1] + (size_t)cy) * (size_t)c->nc[0] + (size_t)cx;
                     for (size_t q = c->start[cell]; q < c->start[cell + 1]; q++) {
                         const size_t b = c->order[q];
-                        if (b >= s->n && s->ghost_kind[b - s->n] == GK_WALL) continue;
+                        if (part_is_image(s, b)) continue;
                         if (b < s->n + s->n_ghost && s->type[b] != PT_FLUID) continue;
                         const double d0 = xs[0] - s->pos[3 * b], d1 = xs[1] - s->pos[3 * b + 1],
                                      d2 = xs[2] - s->pos[3 * b + 2];
@@ -316,7 +312,7 @@ void wall_layer_thickness(const struct wall_params *w, const struct kern *k, str
         for (size_t q = l->start[a]; q <= l->start[a + 1]; q++) {
             /* the particle itself (q == end) and its near-wall neighbours, images left out */
             const size_t b = q < l->start[a + 1] ? (size_t)l->nbr[q] : a;
-            if (b >= s->n && s->ghost_kind[b - s->n] == GK_WALL) continue;
+            if (part_is_image(s, b)) continue;
             if (s->type[b] != PT_FLUID || !(s->wdist[b] > 0.0 && s->wdist[b] < w->hb)) continue;
             double r[3], rn = 0.0, rt2 = 0.0;
             for (int e = 0; e < 3; e++) {

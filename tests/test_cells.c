@@ -17,7 +17,7 @@ static void fill_random(struct part_store *s, int dim, size_t n, size_t nghost, 
     }
     for (size_t g = 0; g < nghost; g++) {
         size_t src = (size_t)rand() % n;
-        size_t gi = part_add_ghost(s, src, GK_PERIODIC);
+        size_t gi = part_add_ghost(s, src, GK_PERIODIC, 8);
         for (int k = 0; k < dim; k++) s->pos[3 * gi + k] += 0.3 * L * (rand() / (double)RAND_MAX - 0.5);
     }
 }

@@ -15,9 +15,9 @@ static void test_inflow_reaches_gauge_at_the_prescribed_rate(void **st)
     /* the channel has filled by t = 2 s (particle count steady within 1 %) */
     const double t0 = 2.0, t1 = sc.t_end;
     long pen = vu_run_to(&m, t0);
-    const double v0 = m.src.gauge_vol[0];
+    const double v0 = (double)m.src.gauge_n[0] * m.src.vol;
     pen += vu_run_to(&m, t1);
-    const double q = (m.src.gauge_vol[0] - v0) / (t1 - t0);
+    const double q = ((double)m.src.gauge_n[0] * m.src.vol - v0) / (t1 - t0);
     struct sim_diag d;
     sim_diag(&m, &d);
     report("inflow Q = %.5g m2/s; gauge mean over [%.1f, %.1f] s = %.5g m2/s (%+.2f %%, tolerance 2 %%)",

@@ -29,7 +29,7 @@ $(LIB): $(OBJ)
 	ar rcs $@ $^
 inletsph: build/main.o $(LIB)
 	$(CC) $(CFLAGS) -o $@ $^ $(LDLIBS)
-tests/bin/%: tests/%.c tests/testutil.h $(LIB)
+tests/bin/%: tests/%.c tests/testutil.h tests/mpiutil.h $(LIB)
 	@mkdir -p tests/bin
 	$(CC) $(CFLAGS) -Itests -o $@ $< $(LIB) $(LDLIBS) $(TEST_LDLIBS)
 

@@ -43,7 +43,7 @@ int main(int argc, char **argv)
         MPI_Finalize();
         return 1;
     }
-    double rate[64];
+    double rate[64], share_h[64], share_m[64], halo_frac[64];
     long npart = 0;
     double bpp = 0.0, nb = 0.0;
     static struct sim m;
@@ -70,11 +70,27 @@ int main(int argc, char **argv)
         double psall;
         MPI_Allreduce(&ps, &psall, 1, MPI_DOUBLE, MPI_SUM, MPI_COMM_WORLD);
         rate[r] = psall / wall / nranks;
+        /* parallel overheads: the slowest rank's exchange times over the wall time, and
+         * the halo (entries received) over the owned particles, summed over ranks */
+        double loc[2] = {m.halo.t_halo, m.halo.t_migrate}, mx[2];
+        MPI_Allreduce(loc, mx, 2, MPI_DOUBLE, MPI_MAX, MPI_COMM_WORLD);
+        share_h[r] = mx[0] / wall;
+        share_m[r] = mx[1] / wall;
+        double hn[2] = {(double)m.halo.nrecv, (double)m.s.n}, ghn[2];
+        MPI_Allreduce(hn, ghn, 2, MPI_DOUBLE, MPI_SUM, MPI_COMM_WORLD);
+        halo_frac[r] = ghn[1] > 0 ? ghn[0] / ghn[1] : 0.0;
         bpp = (double)sim_memory(&m) / (double)(m.s.n ? m.s.n : 1);
         nb = nlist_mean(&m.nl);
         sim_free(&m);
     }
     qsort(rate, (size_t)reps, sizeof rate[0], cmp);
+    qsort(share_h, (size_t)reps, sizeof share_h[0], cmp);
+    qsort(share_m, (size_t)reps, sizeof share_m[0], cmp);
+    qsort(halo_frac, (size_t)reps, sizeof halo_frac[0], cmp);
+    if (rank == 0 && nranks > 1)
+        printf("%-22s ranks %d: halo %.1f %% of owned particles, halo exchange %.1f %% and migration %.1f %% "
+               "of the wall time (slowest rank, medians)\n",
+               sc.name, nranks, 100 * halo_frac[reps / 2], 100 * share_h[reps / 2], 100 * share_m[reps / 2]);
     if (rank == 0) {
         printf("%-22s %2d-D  h/dx %.3f  particles %8ld  neighbours %6.1f  ranks %d  steps %d x %d:"
                "  median %.4g particle-steps/s per core (min %.4g, max %.4g)  %.0f bytes/particle\n",

@@ -6,7 +6,8 @@
  * width. METIS partitions the chain graph of the slabs (vertex weight: particles in the
  * slab, edge weight 1) into one part per rank. Where one slab alone holds more than a
  * rank's share (a drop shaft full of water), the slabs are cut once more, along the second
- * horizontal axis, into columns, and METIS partitions the grid graph of the columns.
+ * horizontal axis (2-D: the vertical), into columns, and METIS partitions the grid
+ * graph of the columns; the same when too few slabs hold water to balance by slabs.
  * Slabs and columns beyond the domain box extend to infinity, so every point has an owner.
  * One rank is handled without METIS (METIS fails with one part).
  *

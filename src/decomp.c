@@ -124,9 +124,9 @@ static int metis_grid(const double *load, int ns, int nc, int np, double thresho
     idx_t *vw = err_malloc((size_t)nv * sizeof *vw), *pt = err_malloc((size_t)nv * sizeof *pt);
     double tot = 0.0;
     for (idx_t v = 0; v < nv; v++) tot += load[v];
-    /* integer weights: particles + 1 (an empty column still costs its cells), scaled
-     * so that the sum fits METIS's 32-bit idx_t */
-    const double sc = tot > 1e9 ? 1e9 / tot : 1.0;
+    /* integer weights: particles scaled up to ~1e9 in total (fits METIS's 32-bit idx_t,
+     * and a few particles still outweigh the +1 that keeps every vertex weight positive) */
+    const double sc = tot > 0.0 ? fmin(1e9 / tot, 1e4) : 1.0;
     idx_t m = 0;
     for (int i = 0; i < ns; i++)
         for (int j = 0; j < nc; j++) {
@@ -157,45 +157,53 @@ static int metis_grid(const double *load, int ns, int nc, int np, double thresho
     return rc == METIS_OK ? 0 : -1;
 }
 
+/* Slab map (nc = 1): the better of METIS and the optimal contiguous split. */
+static double partition_slabs(const double *slab, size_t ns, int np, double threshold, int *part)
+{
+    const int ok = metis_grid(slab, (int)ns, 1, np, threshold, part) == 0;
+    double imb = ok ? predicted_imbalance(slab, part, ns, np) : INFINITY;
+    int *alt = err_malloc(ns * sizeof *alt);
+    chain_split(slab, ns, np, alt);
+    const double ia = predicted_imbalance(slab, alt, ns, np);
+    if (ia < imb) {
+        memcpy(part, alt, ns * sizeof *part);
+        imb = ia;
+    }
+    free(alt);
+    return imb;
+}
+
 double decomp_partition(struct decomp *d, const double *load)
 {
     const int np = d->nranks;
     const size_t ns = (size_t)d->ns, ncm = (size_t)d->nc_max;
-    double *slab = err_calloc(ns, sizeof *slab), tot = 0.0, mx = 0.0;
-    for (size_t i = 0; i < ns; i++) {
+    double *slab = err_calloc(ns, sizeof *slab);
+    for (size_t i = 0; i < ns; i++)
         for (size_t j = 0; j < ncm; j++) slab[i] += load[i * ncm + j];
-        tot += slab[i];
-        mx = slab[i] > mx ? slab[i] : mx;
-    }
-    /* columns only where one slab would overload a rank: slabs keep the halo small */
-    const int nc = np > 1 && ncm > 1 && mx > (1.0 + d->threshold) * tot / np ? (int)ncm : 1;
-    const size_t nv = ns * (size_t)nc;
-    double *lv = nc == 1 ? slab : (double *)load;
-    int *part = err_malloc(nv * sizeof *part);
+    int nc = 1, *part = err_calloc(ns, sizeof *part);
     double imb = 0.0;
-    if (d->rank == 0) {
-        if (np == 1) {
-            memset(part, 0, nv * sizeof *part);
-            imb = 0.0;
-        } else {
-            const int ok = metis_grid(lv, d->ns, nc, np, d->threshold, part) == 0;
-            imb = ok ? predicted_imbalance(lv, part, nv, np) : INFINITY;
-            if (nc == 1) {
-                int *alt = err_malloc(nv * sizeof *alt);
-                chain_split(lv, nv, np, alt);
-                const double ia = predicted_imbalance(lv, alt, nv, np);
-                if (ia < imb) {
-                    memcpy(part, alt, nv * sizeof *part);
-                    imb = ia;
-                }
-                free(alt);
-            } else if (!ok) {
-                chain_split(lv, nv, np, part); /* columns in row order */
-                imb = predicted_imbalance(lv, part, nv, np);
+    if (d->rank == 0 && np > 1) {
+        imb = partition_slabs(slab, ns, np, d->threshold, part);
+        /* columns only where slabs cannot balance the load (a slab too heavy for a rank,
+         * or too few loaded slabs): slabs keep the halo small */
+        if (imb > d->threshold && ncm > 1) {
+            int *pc = err_malloc(ns * ncm * sizeof *pc);
+            double ic = INFINITY;
+            if (metis_grid(load, d->ns, (int)ncm, np, d->threshold, pc) == 0)
+                ic = predicted_imbalance(load, pc, ns * ncm, np);
+            if (ic < imb) {
+                free(part);
+                part = pc;
+                imb = ic;
+                nc = (int)ncm;
+            } else {
+                free(pc);
             }
         }
     }
-    MPI_Bcast(part, (int)nv, MPI_INT, 0, d->comm);
+    MPI_Bcast(&nc, 1, MPI_INT, 0, d->comm);
+    if (d->rank != 0 && nc > 1) part = err_realloc(part, ns * (size_t)nc * sizeof *part);
+    MPI_Bcast(part, (int)(ns * (size_t)nc), MPI_INT, 0, d->comm);
     MPI_Bcast(&imb, 1, MPI_DOUBLE, 0, d->comm);
     free(d->part);
     d->part = part;

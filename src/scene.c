@@ -135,7 +135,7 @@ static const struct key KEYS[] = {
      "periodic axes: comma list of x, y, z (axis < dim) or none"},
     {S_DOMAIN, "split_axis", T_ENUM, U_NONE, OPT, "auto", 0, 0, 0, "auto|x|y|z", SC(split_axis), 0,
      "axis across which MPI ranks split the domain into slabs (< dim); auto = the longest "
-     "horizontal extent of the fluid, inflows and rain"},
+     "horizontal extent of the domain"},
     {S_DOMAIN, "rebalance", T_DBL, U_NONE, OPT, "0.1", GT, 0, 0, NULL, SC(rebalance), 0,
      "load imbalance (max/mean - 1 of particles per rank) above which the ranks' slabs are "
      "recomputed and particles migrate"},

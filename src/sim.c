@@ -181,32 +181,17 @@ static void fill_fluid(struct sim *m, double *count)
     if (!count) m->n_initial = made;
 }
 
-/* The slab axis: the scene's, or the longest horizontal extent of what holds water at the
- * start or brings it (fluid blocks, inflow faces, rain boxes); the domain's if none. */
+/* The slab axis: the scene's, or the longest horizontal extent of the domain. Not of the
+ * fluid at t = 0 (the issue's first idea): a dam break's column is wider than long, and
+ * its water then runs along the domain; the domain is where water can go, and along a
+ * street it is the street's axis. */
 static int split_axis(const struct scene *sc)
 {
     if (sc->split_axis > 0) return sc->split_axis - 1;
     const int vert = scene_vertical_axis(sc);
-    double lo[3], hi[3];
-    int any = 0;
-    for (int k = 0; k < 3; k++) lo[k] = INFINITY, hi[k] = -INFINITY;
-#define GROW(b)                                                 \
-    for (int k = 0; k < 3; k++) {                               \
-        lo[k] = fmin(lo[k], (b).lo[k]);                         \
-        hi[k] = fmax(hi[k], (b).hi[k]);                         \
-    }                                                           \
-    any = 1;
-    for (int i = 0; i < sc->nfluid; i++) { GROW(sc->fluid[i]) }
-    for (int i = 0; i < sc->ninflow; i++) { GROW(sc->inflow[i]) }
-    for (int i = 0; i < sc->nrain; i++) { GROW(sc->rain[i]) }
-#undef GROW
     int best = vert == 0 ? 1 : 0;
-    double ext = -1.0;
-    for (int k = 0; k < sc->dim; k++) {
-        if (k == vert) continue;
-        const double e = any ? hi[k] - lo[k] : sc->hi[k] - sc->lo[k];
-        if (e > ext) ext = e, best = k;
-    }
+    for (int k = 0; k < sc->dim; k++)
+        if (k != vert && sc->hi[k] - sc->lo[k] > sc->hi[best] - sc->lo[best]) best = k;
     return best;
 }
 

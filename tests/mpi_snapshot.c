@@ -15,19 +15,9 @@
 #include "errors.h"
 #include "particles.h"
 #include "snapshot.h"
+#include "mpiutil.h"
 
-static int rank, size, failures;
-
-#define CHECK(cond, ...)                                                                       \
-    do {                                                                                       \
-        if (!(cond)) {                                                                         \
-            failures++;                                                                        \
-            printf("[rank %d] FAIL %s:%d: %s: ", rank, __FILE__, __LINE__, #cond);            \
-            printf(__VA_ARGS__);                                                               \
-            printf("\n");                                                                      \
-            fflush(stdout);                                                                    \
-        }                                                                                      \
-    } while (0)
+static int rank, size;
 
 static double pattern(int f, int64_t id, int c)
 {
@@ -58,55 +48,6 @@ static void fill_store(struct part_store *s, size_t n, int dim)
                 p[i * (size_t)d->ncomp + (size_t)c] =
                     (d->ncomp == 3 && c >= dim) ? 0.0 : pattern(f, s->id[i], c);
     }
-}
-
-/* All particles of comm on its rank 0 (sorted by id); other ranks get an empty store. */
-static void gather_sorted(const struct part_store *s, struct part_store *all, MPI_Comm comm)
-{
-    int r, p;
-    err_mpi(MPI_Comm_rank(comm, &r));
-    err_mpi(MPI_Comm_size(comm, &p));
-    int n = (int)s->n, *counts = calloc((size_t)p, sizeof *counts);
-    int *displs = calloc((size_t)p, sizeof *displs);
-    err_mpi(MPI_Gather(&n, 1, MPI_INT, counts, 1, MPI_INT, 0, comm));
-    int ntot = 0;
-    for (int k = 0; k < p; k++) ntot += counts[k];
-    part_init(all, s->dim);
-    if (r == 0) {
-        const double zero[3] = {0, 0, 0};
-        for (int i = 0; i < ntot; i++) part_add(all, zero, zero, 0, 0, 0, 0);
-    }
-    for (int f = 0; f < part_nfields; f++) {
-        const struct part_field_desc *d = &part_fields[f];
-        int row = (int)(d->elem_size * (size_t)d->ncomp), off = 0;
-        int *bc = calloc((size_t)p, sizeof *bc);
-        for (int k = 0; k < p; k++) {
-            bc[k] = counts[k] * row;
-            displs[k] = off;
-            off += bc[k];
-        }
-        static char dummy;
-        void *src = s->n ? part_field_ptr(s, f) : &dummy;
-        void *dst = r == 0 && ntot ? part_field_ptr(all, f) : &dummy;
-        err_mpi(MPI_Gatherv(src, n * row, MPI_BYTE, dst, bc, displs, MPI_BYTE, 0, comm));
-        free(bc);
-    }
-    if (r == 0 && ntot > 1) {
-        /* insertion order by id is enough for a few hundred particles */
-        size_t *perm = malloc((size_t)ntot * sizeof *perm);
-        for (int i = 0; i < ntot; i++) {
-            int j = i;
-            while (j > 0 && all->id[perm[j - 1]] > all->id[i]) {
-                perm[j] = perm[j - 1];
-                j--;
-            }
-            perm[j] = (size_t)i;
-        }
-        part_permute(all, perm);
-        free(perm);
-    }
-    free(counts);
-    free(displs);
 }
 
 /* On rank 0: fields with flag equal byte for byte. */

@@ -102,8 +102,9 @@ static void test_unwritable_output_folder_is_clean_error(void **st)
     expect("./inletsph -q -o /proc/inletsph_no/x -P time.t_end=0.001 tests/scenes/hydrostatic_2d.ini", 1, n);
 }
 
-/* Until the decomposition lands rank 0 owns everything: two ranks must give the serial
- * time series byte for byte, finish (no collective left hanging) and exit 0. */
+/* Two ranks split the channel between them and must still give the serial time series
+ * byte for byte (every particle is bit-identical and the global sums are reproducible),
+ * finish (no collective left hanging) and exit 0. */
 static void test_two_ranks_give_the_serial_result(void **st)
 {
     char out[8192];

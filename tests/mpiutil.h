@@ -1,0 +1,83 @@
+#ifndef ISPH_MPIUTIL_H
+#define ISPH_MPIUTIL_H
+/* Helpers of the MPI test programs (tests/mpi_*.c): a check macro that counts failures
+ * per rank, and gathering every rank's particles to rank 0 in id order. */
+#include <mpi.h>
+#include <stdio.h>
+#include <stdlib.h>
+
+#include "errors.h"
+#include "particles.h"
+
+static int failures;
+
+#define CHECK(cond, ...)                                                                       \
+    do {                                                                                       \
+        if (!(cond)) {                                                                         \
+            failures++;                                                                        \
+            int r_;                                                                            \
+            MPI_Comm_rank(MPI_COMM_WORLD, &r_);                                                \
+            printf("[rank %d] FAIL %s:%d: %s: ", r_, __FILE__, __LINE__, #cond);               \
+            printf(__VA_ARGS__);                                                               \
+            printf("\n");                                                                      \
+            fflush(stdout);                                                                    \
+        }                                                                                      \
+    } while (0)
+
+struct mu_pair {
+    int64_t id;
+    size_t idx;
+};
+static inline int mu_cmp_pair(const void *a, const void *b)
+{
+    const int64_t x = ((const struct mu_pair *)a)->id, y = ((const struct mu_pair *)b)->id;
+    return (x > y) - (x < y);
+}
+
+/* All particles of comm on its rank 0 (sorted by id); other ranks get an empty store. */
+static inline void gather_sorted(const struct part_store *s, struct part_store *all, MPI_Comm comm)
+{
+    int r, p;
+    err_mpi(MPI_Comm_rank(comm, &r));
+    err_mpi(MPI_Comm_size(comm, &p));
+    int n = (int)s->n, *counts = calloc((size_t)p, sizeof *counts);
+    int *displs = calloc((size_t)p, sizeof *displs);
+    err_mpi(MPI_Gather(&n, 1, MPI_INT, counts, 1, MPI_INT, 0, comm));
+    int ntot = 0;
+    for (int k = 0; k < p; k++) ntot += counts[k];
+    part_init(all, s->dim);
+    if (r == 0) {
+        const double zero[3] = {0, 0, 0};
+        for (int i = 0; i < ntot; i++) part_add(all, zero, zero, 0, 0, 0, 0);
+    }
+    for (int f = 0; f < part_nfields; f++) {
+        const struct part_field_desc *d = &part_fields[f];
+        int row = (int)(d->elem_size * (size_t)d->ncomp), off = 0;
+        int *bc = calloc((size_t)p, sizeof *bc);
+        for (int k = 0; k < p; k++) {
+            bc[k] = counts[k] * row;
+            displs[k] = off;
+            off += bc[k];
+        }
+        static char dummy;
+        void *src = s->n ? part_field_ptr(s, f) : &dummy;
+        void *dst = r == 0 && ntot ? part_field_ptr(all, f) : &dummy;
+        err_mpi(MPI_Gatherv(src, n * row, MPI_BYTE, dst, bc, displs, MPI_BYTE, 0, comm));
+        free(bc);
+    }
+    if (r == 0 && ntot > 1) {
+        /* sort by id */
+        size_t *perm = malloc((size_t)ntot * sizeof *perm);
+        struct mu_pair *pr = malloc((size_t)ntot * sizeof *pr);
+        for (int i = 0; i < ntot; i++) pr[i] = (struct mu_pair){all->id[i], (size_t)i};
+        qsort(pr, (size_t)ntot, sizeof *pr, mu_cmp_pair);
+        for (int i = 0; i < ntot; i++) perm[i] = pr[i].idx;
+        free(pr);
+        part_permute(all, perm);
+        free(perm);
+    }
+    free(counts);
+    free(displs);
+}
+
+#endif

@@ -408,6 +408,20 @@ static void test_gauge_defaults_to_domain_and_axis_below_dim(void **state)
     expect_err(load(BASE2D "[gauge.g]\naxis = x\n"), "t.ini:13: gauge.g.position: missing required key");
 }
 
+static void test_split_axis_and_rebalance_checked(void **state)
+{
+    (void)state;
+    expect_ok(load(BASE2D "[domain]\nsplit_axis = y\nrebalance = 0.05\n"));
+    assert_int_equal(SC.split_axis, 2); /* 1 + axis */
+    assert_near(SC.rebalance, 0.05, 0);
+    expect_ok(load(BASE2D));
+    assert_int_equal(SC.split_axis, 0); /* auto */
+    assert_near(SC.rebalance, 0.1, 0);
+    expect_err(load(BASE2D "[domain]\nsplit_axis = z\n"), "t.ini:14: domain.split_axis: axis z in a 2-D scene");
+    expect_err(load(BASE2D "[domain]\nsplit_axis = w\n"), "t.ini:14: domain.split_axis: unknown value 'w'");
+    expect_err(load(BASE2D "[domain]\nrebalance = 0\n"), "t.ini:14: domain.rebalance");
+}
+
 static void test_cylinder_needs_distinct_p1_in_3d_only(void **state)
 {
     (void)state;
@@ -653,6 +667,7 @@ int main(void)
         cmocka_unit_test(test_inflow_rules),
         cmocka_unit_test(test_box_open_faces_need_hollow),
         cmocka_unit_test(test_gauge_defaults_to_domain_and_axis_below_dim),
+        cmocka_unit_test(test_split_axis_and_rebalance_checked),
         cmocka_unit_test(test_cylinder_needs_distinct_p1_in_3d_only),
         cmocka_unit_test(test_overrides_apply_after_file),
         cmocka_unit_test(test_bad_overrides_rejected_with_position),

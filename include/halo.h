@@ -7,15 +7,21 @@
  * and periodic copies): every entry (owned or ghost) within `reach` of another rank's
  * columns is copied there as a GK_HALO ghost carrying its global key. So each rank sees,
  * within reach of its own particles, exactly the entries a single rank would see, and the
- * sums come out the same (see cells.h). reach is the kernel support plus what the step
- * reads further away (the wall law's sample point, wall.sample_height). */
+ * sums come out the same (see cells.h). The reach is the kernel support, plus, next to
+ * walls, how far the wall law's sample point (wall.sample_height along the wall normal)
+ * moves across the slab or column boundary: ysample |n_axis| for the normals of the walls
+ * in and beside that slab. Along a floor or a side wall parallel to the split axis that
+ * is nothing, so the halo stays one support thick where most of the water is. */
 #include <mpi.h>
 
 #include "decomp.h"
 #include "particles.h"
 
 struct halo {
-    double reach;        /* (m) */
+    double support;      /* kernel support (m) */
+    double ysample;      /* wall-law sample height (m); 0 without the wall law */
+    double *ext_s, *ext_c; /* per slab / column: largest |n| component along the axis of the
+                            * walls in it and its neighbours (1) */
     int nranks;
     int *scount, *sdispl, *rcount, *rdispl; /* entries per rank, for the last halo build */
     size_t *sidx;        /* local entries sent, grouped by destination rank */
@@ -31,7 +37,10 @@ struct halo {
     long builds;
 };
 
-void halo_init(struct halo *h, MPI_Comm comm, double reach);
+void halo_init(struct halo *h, MPI_Comm comm, double support, double ysample);
+/* The wall normals that extend the reach, from the boundary points (after decomp_init). */
+void halo_set_walls(struct halo *h, const struct decomp *d, const double *normal, const double *pos,
+                    size_t n);
 void halo_free(struct halo *h);
 /* Send owned particles whose position another rank owns there (all fields); ghosts must
  * be cleared. Collective. */

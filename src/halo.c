@@ -5,6 +5,7 @@
 #include "halo.h"
 
 #include <limits.h>
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -13,11 +14,12 @@
 /* pseudo-field index for the global keys of halo messages */
 #define KEY_FIELD (-1)
 
-void halo_init(struct halo *h, MPI_Comm comm, double reach)
+void halo_init(struct halo *h, MPI_Comm comm, double support, double ysample)
 {
     memset(h, 0, sizeof *h);
     MPI_Comm_size(comm, &h->nranks);
-    h->reach = reach;
+    h->support = support;
+    h->ysample = ysample;
     const size_t P = (size_t)h->nranks;
     h->scount = err_calloc(P, sizeof *h->scount);
     h->sdispl = err_calloc(P, sizeof *h->sdispl);
@@ -36,7 +38,47 @@ void halo_free(struct halo *h)
     free(h->sbuf);
     free(h->rbuf);
     free(h->mark);
+    free(h->ext_s);
+    free(h->ext_c);
     memset(h, 0, sizeof *h);
+}
+
+/* ext[i] = max over points in cells i-1..i+1 (wrapping: conservative) of |n_k|. */
+static double *wall_extent(const double *normal, const double *pos, size_t n, int k, double lo, double w,
+                           int ncell)
+{
+    double *own = err_calloc((size_t)ncell, sizeof *own), *ext = err_calloc((size_t)ncell, sizeof *ext);
+    for (size_t p = 0; p < n && k >= 0; p++) {
+        const double t = floor((pos[3 * p + k] - lo) / w);
+        const int i = t < 0 ? 0 : t >= ncell ? ncell - 1 : (int)t;
+        const double c = fabs(normal[3 * p + k]);
+        if (c > own[i]) own[i] = c;
+    }
+    for (int i = 0; i < ncell; i++)
+        for (int d = -1; d <= 1; d++) {
+            const int j = (i + d + ncell) % ncell;
+            if (own[j] > ext[i]) ext[i] = own[j];
+        }
+    free(own);
+    return ext;
+}
+
+void halo_set_walls(struct halo *h, const struct decomp *d, const double *normal, const double *pos,
+                    size_t n)
+{
+    free(h->ext_s);
+    free(h->ext_c);
+    h->ext_s = wall_extent(normal, pos, n, d->axis, d->lo[d->axis], d->w, d->ns);
+    h->ext_c = wall_extent(normal, pos, n, d->axis2, d->axis2 >= 0 ? d->lo[d->axis2] : 0.0, d->w, d->nc_max);
+}
+
+/* Distance from x to cell i of [lo + i w, lo + (i+1) w), the end cells open to infinity. */
+static double cell_gap(double x, double lo, double w, int i, int ncell)
+{
+    const double a = lo + i * w, b = lo + (i + 1) * w;
+    if (x < a && i > 0) return a - x;
+    if (x >= b && i < ncell - 1) return x - b;
+    return 0.0;
 }
 
 static size_t field_bytes(int f) { return part_fields[f].elem_size * (size_t)part_fields[f].ncomp; }
@@ -192,22 +234,34 @@ void halo_migrate(struct halo *h, const struct decomp *d, struct part_store *s)
  * out (room for nranks); returns their number. */
 static size_t halo_targets(const struct halo *h, const struct decomp *d, const double *x, int *out)
 {
-    const double R = h->reach;
-    const int i0 = decomp_slab(d, x[d->axis] - R), i1 = decomp_slab(d, x[d->axis] + R);
+    /* candidate cells within the largest reach, each kept if x is within its own reach
+     * (support, plus the wall-law sample offset of the walls there), with a margin of
+     * 1e-9 support against rounding */
+    const double S = h->support * (1.0 + 1e-9), R = S + h->ysample;
+    const double xa = x[d->axis], lo = d->lo[d->axis];
+    const int i0 = decomp_slab(d, xa - R), i1 = decomp_slab(d, xa + R);
     int j0 = 0, j1 = 0;
+    const double xb = d->nc > 1 ? x[d->axis2] : 0.0, lo2 = d->nc > 1 ? d->lo[d->axis2] : 0.0;
     if (d->nc > 1) {
-        j0 = decomp_column(d, x[d->axis2] - R);
-        j1 = decomp_column(d, x[d->axis2] + R);
+        j0 = decomp_column(d, xb - R);
+        j1 = decomp_column(d, xb + R);
     }
     size_t m = 0;
-    for (int i = i0; i <= i1; i++)
+    for (int i = i0; i <= i1; i++) {
+        const double ri = S + h->ysample * (h->ext_s ? h->ext_s[i] : 1.0);
+        if (cell_gap(xa, lo, d->w, i, d->ns) >= ri) continue;
         for (int j = j0; j <= j1; j++) {
+            if (d->nc > 1) {
+                const double rj = S + h->ysample * (h->ext_c ? h->ext_c[j] : 1.0);
+                if (cell_gap(xb, lo2, d->w, j, d->nc_max) >= rj) continue;
+            }
             const int r = d->part[(size_t)i * (size_t)d->nc + (size_t)j];
             if (r == d->rank) continue;
             int seen = 0;
             for (size_t q = 0; q < m; q++) seen |= out[q] == r;
             if (!seen) out[m++] = r;
         }
+    }
     return m;
 }
 

@@ -355,8 +355,8 @@ int sim_setup(struct sim *m, const struct scene *sc, MPI_Comm comm, struct err_m
         decomp_init(&m->dec, comm, dim, sc->lo, sc->hi, ax, ax2, m->kern.support, sc->rebalance);
         /* what a step reads around a particle: the kernel support, and the wall law's
          * sample point sample_height above the wall with the support around it */
-        const double reach = m->kern.support * (1.0 + 1e-9) + (m->wp.mode == WALL_LAW ? m->wp.ysample : 0.0);
-        halo_init(&m->halo, comm, reach);
+        halo_init(&m->halo, comm, m->kern.support, m->wp.mode == WALL_LAW ? m->wp.ysample : 0.0);
+        halo_set_walls(&m->halo, &m->dec, m->bp.normal, m->bp.pos, m->bp.n);
         const size_t nf = (size_t)m->dec.ns * (size_t)m->dec.nc_max;
         double *cnt = err_calloc(nf, sizeof *cnt), *load = err_malloc(nf * sizeof *load);
         fill_fluid(m, cnt);

@@ -35,7 +35,8 @@ struct sim {
     MPI_Comm comm;
     int rank, nranks;
     struct part_store s;
-    struct bnd_points bp;
+    struct bnd_points bp;     /* boundary points this rank's queries reach (all on one rank) */
+    long n_bp_scene;          /* boundary points of the whole scene */
     struct bnd_points bp_far; /* the same points in cells of mixing_length_max, for d_wall */
     struct cells cells;
     struct nlist nl;

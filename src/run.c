@@ -240,7 +240,7 @@ int run_scene(const struct scene *sc, const struct run_opts *o, MPI_Comm comm)
         printf("inletsph: restarted from %s at t = %.9g s, step %ld\n", o->restart, m.t, m.step);
     struct sim_diag d;
     sim_diag(&m, &d);
-    long nbp = (long)m.bp.n;
+    long nbp = m.n_bp_scene;
     unsigned long mem = (unsigned long)sim_memory(&m), memsum = 0;
     MPI_Reduce(&mem, &memsum, 1, MPI_UNSIGNED_LONG, MPI_SUM, 0, comm);
     char decomp[1024];

@@ -195,6 +195,87 @@ static int split_axis(const struct scene *sc)
     return best;
 }
 
+static double boundary_spacing(const struct scene *sc)
+{
+    return sc->bp_spacing > 0.0 ? sc->bp_spacing : 0.5 * sc->dx;
+}
+
+/* 1 for the slabs (or columns) within `margin` (m) of one this rank owns, wrapping along
+ * a periodic split axis; mask has ns * nc_max entries. */
+static unsigned char *near_own(const struct sim *m, double margin)
+{
+    const struct decomp *d = &m->dec;
+    const int ns = d->ns, ncm = d->nc_max, nc = d->nc;
+    const int k = (int)ceil(margin / d->w), wrap = m->sc->periodic[d->axis];
+    const int kc = nc > 1 ? k : ncm; /* slabs: every column of an owned slab */
+    unsigned char *mask = err_calloc((size_t)ns * (size_t)ncm, 1);
+    for (int i = 0; i < ns; i++)
+        for (int j = 0; j < nc; j++) {
+            if (d->part[(size_t)i * (size_t)nc + (size_t)j] != m->rank) continue;
+            for (int di = -k; di <= k; di++) {
+                int ii = i + di;
+                if (wrap) ii = (ii % ns + ns) % ns;
+                if (ii < 0 || ii >= ns) continue;
+                const int jc = nc > 1 ? j : 0;
+                for (int jj = jc - kc; jj <= jc + kc; jj++)
+                    if (jj >= 0 && jj < ncm) mask[(size_t)ii * (size_t)ncm + (size_t)jj] = 1;
+            }
+        }
+    return mask;
+}
+
+/* Boundary points of `full` that this rank's queries can reach (all of them when mask
+ * is NULL or with one rank), into m->bp and, for the mixing length, m->bp_far. Filtering
+ * keeps the points' order and the cell lattice, so every nearest-point query returns what
+ * it returns with all points.
+ * Reach of the queries: the nearest wall of an owned particle and the image test (3
+ * supports from the particle), plus one support of drift before migration. */
+static void keep_boundary(struct sim *m, const struct bnd_points *full, const unsigned char *mask_near,
+                          const unsigned char *mask_far)
+{
+    const struct scene *sc = m->sc;
+    const struct decomp *d = &m->dec;
+    bnd_free(&m->bp);
+    bnd_init(&m->bp, sc->dim);
+    bnd_free(&m->bp_far);
+    bnd_init(&m->bp_far, sc->dim);
+    const int far = m->sp.eddy && m->sp.mixing;
+    for (size_t i = 0; i < full->n; i++) {
+        size_t c = 0;
+        if (mask_near) {
+            const double *x = full->pos + 3 * i;
+            const int j = d->axis2 < 0 ? 0 : decomp_column(d, x[d->axis2]);
+            c = (size_t)decomp_slab(d, x[d->axis]) * (size_t)d->nc_max + (size_t)j;
+        }
+        if (!mask_near || mask_near[c])
+            bnd_add(&m->bp, full->pos + 3 * i, full->normal + 3 * i, full->wvel + 3 * i, full->surf[i], full->solid[i]);
+        if (far && (!mask_far || mask_far[c]))
+            bnd_add(&m->bp_far, full->pos + 3 * i, full->normal + 3 * i, full->wvel + 3 * i, full->surf[i],
+                    full->solid[i]);
+    }
+    bnd_build_cells(&m->bp, sc->lo, sc->hi, m->kern.support, sc->periodic);
+    if (far) bnd_build_cells(&m->bp_far, sc->lo, sc->hi, sc->mixing_length_max, sc->periodic);
+    if (!mask_near) m->n_bp_scene = (long)full->n;
+}
+
+/* Sample the scene's boundary points again and keep those near this rank's region
+ * (after a new partition). */
+static void reload_boundary(struct sim *m)
+{
+    if (m->nranks == 1) return;
+    struct bnd_points full;
+    struct err_msg e = {{0}};
+    bnd_init(&full, m->sc->dim);
+    if (geom_sample_scene(m->sc, boundary_spacing(m->sc), &full, &e) != ISPH_OK)
+        err_fatal("boundary points could not be sampled again: %s", e.text); /* did at set-up */
+    const double S = m->kern.support;
+    unsigned char *mn = near_own(m, 4.0 * S), *mf = near_own(m, m->sc->mixing_length_max + 2.0 * S);
+    keep_boundary(m, &full, mn, mf);
+    free(mn);
+    free(mf);
+    bnd_free(&full);
+}
+
 /* Repartition from the particles present now (collective); returns the imbalance the
  * new map predicts. */
 static double rebalance(struct sim *m)
@@ -204,6 +285,7 @@ static double rebalance(struct sim *m)
     decomp_load(&m->dec, &m->s, load);
     const double imb = decomp_partition(&m->dec, load);
     free(load);
+    reload_boundary(m);
     m->balance_step = m->step;
     return imb;
 }
@@ -327,15 +409,17 @@ int sim_setup(struct sim *m, const struct scene *sc, MPI_Comm comm, struct err_m
         m->per.hi[k] = sc->hi[k];
     }
 
-    const double spacing = sc->bp_spacing > 0.0 ? sc->bp_spacing : 0.5 * sc->dx;
-    if (geom_sample_scene(sc, spacing, &m->bp, e) != ISPH_OK) return ISPH_ERR;
-    bnd_build_cells(&m->bp, sc->lo, sc->hi, m->kern.support, sc->periodic);
-    bnd_init(&m->bp_far, dim);
-    if (sp->eddy && sp->mixing) {
-        for (size_t i = 0; i < m->bp.n; i++)
-            bnd_add(&m->bp_far, m->bp.pos + 3 * i, m->bp.normal + 3 * i, m->bp.wvel + 3 * i,
-                    m->bp.surf[i], m->bp.solid[i]);
-        bnd_build_cells(&m->bp_far, sc->lo, sc->hi, sc->mixing_length_max, sc->periodic);
+    /* all boundary points first: the first partition needs the whole fluid fill */
+    {
+        struct bnd_points full;
+        bnd_init(&full, dim);
+        if (geom_sample_scene(sc, boundary_spacing(sc), &full, e) != ISPH_OK) {
+            bnd_free(&full);
+            return ISPH_ERR;
+        }
+        bnd_init(&m->bp_far, dim);
+        keep_boundary(m, &full, NULL, NULL);
+        bnd_free(&full);
     }
 
     m->mass = sc->rho0 * pow(sc->dx, dim);
@@ -364,6 +448,7 @@ int sim_setup(struct sim *m, const struct scene *sc, MPI_Comm comm, struct err_m
         decomp_partition(&m->dec, load);
         free(cnt);
         free(load);
+        reload_boundary(m);
     }
     fill_fluid(m, NULL);
     src_init(&m->src, sc, &m->s, m->mass, sc->rho0, sim_owns, m);
@@ -597,7 +682,7 @@ size_t sim_memory(const struct sim *m)
     b += m->nl.cap_nbr * sizeof *m->nl.nbr + m->nl.cap_start * sizeof *m->nl.start;
     b += m->nl.cap_f * sizeof *m->nl.f; /* kernel factor stored per pair */
     b += m->cells.cap_cell * sizeof(size_t) + m->cells.cap_order * sizeof(size_t) * 2;
-    b += m->bp.cap * (9 * sizeof(double) + 2 * sizeof(int32_t));
+    b += (m->bp.cap + m->bp_far.cap) * (9 * sizeof(double) + 2 * sizeof(int32_t));
     return b;
 }
 

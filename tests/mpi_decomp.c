@@ -184,6 +184,17 @@ static void test_invariance(void)
     const char *ov3[] = {"particles.dx=0.03"};
     load(&sc, "bench/dambreak3d.ini", ov3, 1);
     invariance("3-D dam break", &sc, 500, 1, NULL, NULL);
+    {
+        /* boundary points are distributed too: a rank keeps those its queries reach */
+        static struct sim m;
+        setup(&m, &sc, MPI_COMM_WORLD);
+        long kept = (long)m.bp.n, least;
+        MPI_Allreduce(&kept, &least, 1, MPI_LONG, MPI_MIN, MPI_COMM_WORLD);
+        if (rank == 0) printf("  3-D dam break: the smallest share is %ld of %ld boundary points\n", least, m.n_bp_scene);
+        if (size > 1) CHECK(least < m.n_bp_scene, "every rank holds all %ld boundary points", m.n_bp_scene);
+        else CHECK(least == m.n_bp_scene, "one rank holds %ld of %ld boundary points", least, m.n_bp_scene);
+        sim_free(&m);
+    }
     load(&sc, "tests/scenes/open_channel.ini", NULL, 0);
     invariance("periodic open channel, wall law", &sc, 100, 1, NULL, NULL);
     load_text(&sc, "decomp_sources", SOURCES_SCENE);

@@ -215,10 +215,16 @@ double decomp_partition(struct decomp *d, const double *load)
 
 double decomp_imbalance(struct decomp *d, size_t n_owned)
 {
-    double v[2] = {(double)n_owned, (double)n_owned}, g[2];
-    MPI_Allreduce(&v[0], &g[0], 1, MPI_DOUBLE, MPI_MAX, d->comm);
-    MPI_Allreduce(&v[1], &g[1], 1, MPI_DOUBLE, MPI_SUM, d->comm);
-    d->imbalance = g[1] > 0.0 ? g[0] / (g[1] / d->nranks) - 1.0 : 0.0;
+    /* one collective for both the maximum and the sum */
+    long long mine = (long long)n_owned, *all = err_malloc((size_t)d->nranks * sizeof *all);
+    MPI_Allgather(&mine, 1, MPI_LONG_LONG, all, 1, MPI_LONG_LONG, d->comm);
+    long long mx = 0, tot = 0;
+    for (int r = 0; r < d->nranks; r++) {
+        tot += all[r];
+        mx = all[r] > mx ? all[r] : mx;
+    }
+    free(all);
+    d->imbalance = tot > 0 ? (double)mx / ((double)tot / d->nranks) - 1.0 : 0.0;
     return d->imbalance;
 }
 

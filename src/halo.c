@@ -142,10 +142,11 @@ static size_t unpack(struct part_store *s, size_t at, size_t n, unsigned flags, 
 
 /* Exchange: per-rank entry counts scount (sdispl by prefix), bytes per entry eb; fills
  * rcount/rdispl and h->rbuf. Returns entries received. */
-static size_t exchange(struct halo *h, MPI_Comm comm, size_t eb, size_t nsend)
+static size_t exchange(struct halo *h, MPI_Comm comm, size_t eb, size_t nsend, int counts_known)
 {
     const int P = h->nranks;
-    MPI_Alltoall(h->scount, 1, MPI_INT, h->rcount, 1, MPI_INT, comm);
+    /* a refresh sends the same entries as the build before it: the counts are known */
+    if (!counts_known) MPI_Alltoall(h->scount, 1, MPI_INT, h->rcount, 1, MPI_INT, comm);
     size_t nrecv = 0;
     for (int r = 0; r < P; r++) {
         h->rdispl[r] = (int)nrecv;
@@ -213,7 +214,7 @@ void halo_migrate(struct halo *h, const struct decomp *d, struct part_store *s)
     h->nsend = nsend;
     const size_t eb = entry_bytes(0, 0);
     pack_blocks(h, s, 0, 0, eb);
-    const size_t nrecv = exchange(h, d->comm, eb, nsend);
+    const size_t nrecv = exchange(h, d->comm, eb, nsend, 0);
     if (nsend) part_compact(s, keep);
     const size_t at = s->n;
     part_reserve(s, at + nrecv);
@@ -295,7 +296,7 @@ void halo_build(struct halo *h, const struct decomp *d, struct part_store *s)
     free(cur);
     const size_t eb = entry_bytes(F_GHOST, 1);
     pack_blocks(h, s, F_GHOST, 1, eb);
-    const size_t nrecv = exchange(h, d->comm, eb, h->nsend);
+    const size_t nrecv = exchange(h, d->comm, eb, h->nsend, 0);
     part_reserve(s, nloc + nrecv);
     int64_t *key = err_malloc((nrecv + 1) * sizeof *key);
     size_t q = 0;
@@ -322,7 +323,7 @@ void halo_refresh_velocity(struct halo *h, const struct decomp *d, struct part_s
         memcpy(h->sbuf + q * eb, s->vel + 3 * e, 3 * sizeof(double));
         memcpy(h->sbuf + q * eb + 3 * sizeof(double), s->vvis + 3 * e, 3 * sizeof(double));
     }
-    const size_t nrecv = exchange(h, d->comm, eb, h->nsend);
+    const size_t nrecv = exchange(h, d->comm, eb, h->nsend, 1);
     err_assert(nrecv == h->nrecv);
     for (size_t q = 0; q < nrecv; q++) {
         const size_t g = h->first + q;

@@ -43,7 +43,7 @@ int main(int argc, char **argv)
         MPI_Finalize();
         return 1;
     }
-    double rate[64], share_h[64], share_m[64], halo_frac[64];
+    double rate[64], share_h[64], share_m[64], halo_frac[64], phase[SIM_NPHASE] = {0};
     long npart = 0;
     double bpp = 0.0, nb = 0.0;
     static struct sim m;
@@ -79,6 +79,11 @@ int main(int argc, char **argv)
         double hn[2] = {(double)m.halo.nrecv, (double)m.s.n}, ghn[2];
         MPI_Allreduce(hn, ghn, 2, MPI_DOUBLE, MPI_SUM, MPI_COMM_WORLD);
         halo_frac[r] = ghn[1] > 0 ? ghn[0] / ghn[1] : 0.0;
+        /* phases of the step (set-up excluded: sim_setup's build is not in t_phase, the
+         * first step's is; slowest rank, share of the wall time, last repeat) */
+        double pm[SIM_NPHASE];
+        MPI_Allreduce(m.t_phase, pm, SIM_NPHASE, MPI_DOUBLE, MPI_MAX, MPI_COMM_WORLD);
+        for (int k = 0; k < SIM_NPHASE; k++) phase[k] = pm[k] / wall;
         bpp = (double)sim_memory(&m) / (double)(m.s.n ? m.s.n : 1);
         nb = nlist_mean(&m.nl);
         sim_free(&m);
@@ -92,6 +97,10 @@ int main(int argc, char **argv)
                "of the wall time (slowest rank, medians)\n",
                sc.name, nranks, 100 * halo_frac[reps / 2], 100 * share_h[reps / 2], 100 * share_m[reps / 2]);
     if (rank == 0) {
+        static const char *const pn[SIM_NPHASE] = {"force", "dt", "wall", "density", "move", "neighbours"};
+        printf("%-22s phases (slowest rank, %% of wall):", sc.name);
+        for (int k = 0; k < SIM_NPHASE; k++) printf(" %s %.1f", pn[k], 100 * phase[k]);
+        printf("\n");
         printf("%-22s %2d-D  h/dx %.3f  particles %8ld  neighbours %6.1f  ranks %d  steps %d x %d:"
                "  median %.4g particle-steps/s per core (min %.4g, max %.4g)  %.0f bytes/particle\n",
                sc.name, sc.dim, sc.h_factor, npart, nb, nranks, steps, reps, rate[reps / 2],

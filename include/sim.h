@@ -30,6 +30,17 @@ struct sim_diag {
     int64_t balance;       /* initial + inflow + rain - present - removed: exactly 0 */
 };
 
+/* Phases of a step, timed (sim.t_phase) for the benchmark's breakdown. */
+enum sim_phase {
+    SIM_T_FORCE,      /* force pass */
+    SIM_T_DT,         /* time step: the global minimum (waits for the slowest rank) */
+    SIM_T_WALL,       /* wall-law sampling, layer thickness, kick */
+    SIM_T_DENSITY,    /* ghost velocities (halo refresh) and density pass */
+    SIM_T_MOVE,       /* drift, guard, sources, sinks, stability check */
+    SIM_T_NEIGHBOURS, /* mixing length, migration, ghosts, halo, cells, lists */
+    SIM_NPHASE
+};
+
 struct sim {
     const struct scene *sc;
     MPI_Comm comm;
@@ -60,6 +71,7 @@ struct sim {
     struct wall_stats ws;  /* of the last step */
     double *old_pos;       /* scratch for the gauges */
     size_t old_cap;
+    double t_phase[SIM_NPHASE]; /* wall-clock per phase since set-up (s) */
     /* set when the run goes unstable */
     int unstable;
     char why[512];

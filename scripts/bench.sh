@@ -13,16 +13,28 @@ $B bench/dambreak3d.ini "$STEPS" "$REPS" particles.h_factor=1.3
 $B bench/dambreak3d.ini "$STEPS" "$REPS" particles.h_factor=1.732
 $B bench/dambreak2d.ini "$((STEPS * 5))" "$REPS" particles.h_factor=1.3
 # strong scaling: the same 3-D dam break on 1 and 2 ranks, alternated so that both see the
-# same machine load; efficiency = (2-rank rate per core) / (1-rank rate per core)
-r1=(); r2=()
+# same machine load, with a control: two independent 1-rank runs at once, one per core
+# (what the machine delivers to two busy cores at all). Efficiency = 2-rank rate per core
+# over the 1-rank rate (raw), and over the control's rate (the parallel overhead proper).
+rate() { sed -n 's/.*median \([0-9.e+]*\) particle.*/\1/p'; }
+S3=bench/dambreak3d.ini
+r1=(); r2=(); rc=()
 for i in $(seq "$REPS"); do
-    r1+=("$(mpirun -n 1 $B bench/dambreak3d.ini "$STEPS" 1 particles.h_factor=1.3 | tee /dev/stderr | sed -n 's/.*median \([0-9.e+]*\) particle.*/\1/p')")
-    r2+=("$(mpirun -n 2 $B bench/dambreak3d.ini "$STEPS" 1 particles.h_factor=1.3 | tee /dev/stderr | sed -n 's/.*median \([0-9.e+]*\) particle.*/\1/p')")
+    r1+=("$(mpirun -n 1 $B $S3 "$STEPS" 1 particles.h_factor=1.3 | rate)")
+    taskset -c 0 $B $S3 "$STEPS" 1 particles.h_factor=1.3 > /tmp/inletsph_bench_c0 &
+    taskset -c 1 $B $S3 "$STEPS" 1 particles.h_factor=1.3 > /tmp/inletsph_bench_c1
+    wait
+    rc+=("$(cat /tmp/inletsph_bench_c0 /tmp/inletsph_bench_c1 | rate | awk '{s += $1} END {print s / NR}')")
+    out=$(mpirun -n 2 $B $S3 "$STEPS" 1 particles.h_factor=1.3)
+    echo "$out" | grep -v median
+    r2+=("$(echo "$out" | rate)")
 done
-python3 - "${r1[@]}" -- "${r2[@]}" <<'EOF'
+rm -f /tmp/inletsph_bench_c0 /tmp/inletsph_bench_c1
+python3 - "${r1[@]}" -- "${rc[@]}" -- "${r2[@]}" <<'EOF'
 import sys, statistics
-a = sys.argv[1:]; k = a.index('--'); r1 = [float(x) for x in a[:k]]; r2 = [float(x) for x in a[k+1:]]
-m1, m2 = statistics.median(r1), statistics.median(r2)
-print(f"strong scaling, 3-D dam break: 1 rank {m1:.4g}, 2 ranks {m2:.4g} particle-steps/s per core "
-      f"(medians of {len(r1)}): parallel efficiency {100*m2/m1:.0f} %")
+a = sys.argv[1:]; i = a.index('--'); j = a.index('--', i + 1)
+m1, mc, m2 = (statistics.median(float(x) for x in v) for v in (a[:i], a[i+1:j], a[j+1:]))
+print(f"strong scaling, 3-D dam break (medians of {i}): 1 rank {m1:.4g}; two 1-rank runs at once "
+      f"{mc:.4g} each (two busy cores get {100*mc/m1:.0f} % of one's speed each); 2 ranks {m2:.4g} "
+      f"particle-steps/s per core: efficiency {100*m2/m1:.0f} % raw, {100*m2/mc:.0f} % of the two-run control")
 EOF

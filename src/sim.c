@@ -543,14 +543,25 @@ static int check_state(struct sim *m)
     return ISPH_ERR;
 }
 
+/* Wall-clock time of a phase of the step, accumulated (s). */
+static double lap(struct sim *m, double t0, int phase)
+{
+    const double t = MPI_Wtime();
+    m->t_phase[phase] += t - t0;
+    return t;
+}
+
 int sim_step(struct sim *m)
 {
     struct part_store *s = &m->s;
+    double t0 = MPI_Wtime();
     /* 1. forces at x^n with p^n, v^n and the eddy viscosity of the last density pass */
     sph_pass_force(&m->sp, &m->kern, s, &m->nl);
     for (size_t a = 0; a < s->n; a++)
         if (s->type[a] != PT_FLUID) s->acc[3 * a] = s->acc[3 * a + 1] = s->acc[3 * a + 2] = 0.0;
+    t0 = lap(m, t0, SIM_T_FORCE);
     const double dt = time_step(m);
+    t0 = lap(m, t0, SIM_T_DT);
     m->dt = dt;
     const int truncated = m->t_stop > m->t && dt == m->t_stop - m->t;
     if (dt < m->sc->dt_min && !truncated) {
@@ -567,6 +578,7 @@ int sim_step(struct sim *m)
     /* 2. kick: v^{n+1} (eq. 1, or eq. 8-10 near walls) */
     for (size_t a = 0; a < s->n; a++)
         if (s->type[a] == PT_FLUID) m->ws.near_wall += wall_update_velocity(&m->wp, &m->law, s, a, dt);
+    t0 = lap(m, t0, SIM_T_WALL);
     /* 3. density with the new velocities (eq. 5): updating v with rho^n and rho with
      * v^{n+1} is the symplectic Euler pair, stable for the acoustic oscillation where
      * updating both from the old state (forward Euler) grows without bound */
@@ -581,6 +593,7 @@ int sim_step(struct sim *m)
             else s->rho[a] += dt * s->drho[a];
             s->pres[a] = sph_pressure(&m->sp, s->rho[a]);
         }
+    t0 = lap(m, t0, SIM_T_DENSITY);
     /* 4. drift with v^{n+1}; gauges see the crossings; periodic wrap; wall guard */
     part_clear_ghosts(s);
     if (m->old_cap < s->n) {
@@ -608,8 +621,10 @@ int sim_step(struct sim *m)
     m->step++;
     /* 6. stability, then ghosts and neighbours at x^{n+1} for the next step */
     if (check_state(m) != ISPH_OK) return ISPH_ERR;
+    t0 = lap(m, t0, SIM_T_MOVE);
     update_mixing_length(m);
     build_neighbours(m);
+    lap(m, t0, SIM_T_NEIGHBOURS);
     return ISPH_OK;
 }
 

@@ -84,6 +84,18 @@ int main(int argc, char **argv)
         double pm[SIM_NPHASE];
         MPI_Allreduce(m.t_phase, pm, SIM_NPHASE, MPI_DOUBLE, MPI_MAX, MPI_COMM_WORLD);
         for (int k = 0; k < SIM_NPHASE; k++) phase[k] = pm[k] / wall;
+        /* work of each rank: the step without waiting at dt and without exchanges */
+        double work = -m.halo.t_halo - m.halo.t_migrate;
+        for (int k = 0; k < SIM_NPHASE; k++)
+            if (k != SIM_T_DT) work += m.t_phase[k];
+        double *wr = rank == 0 ? malloc((size_t)nranks * sizeof *wr) : NULL;
+        MPI_Gather(&work, 1, MPI_DOUBLE, wr, 1, MPI_DOUBLE, 0, MPI_COMM_WORLD);
+        if (rank == 0 && nranks > 1 && r == reps - 1) {
+            printf("%-22s work per rank (s, exchanges and waits excluded):", sc.name);
+            for (int k = 0; k < nranks; k++) printf(" %.3f", wr[k]);
+            printf(" of %.3f s wall\n", wall);
+        }
+        free(wr);
         bpp = (double)sim_memory(&m) / (double)(m.s.n ? m.s.n : 1);
         nb = nlist_mean(&m.nl);
         sim_free(&m);

@@ -32,7 +32,7 @@ struct decomp {
     int nc;            /* columns in use along axis2 (1 = slabs) */
     int *part;         /* ns * nc: rank of column (i, j) at i * nc + j */
     double threshold;  /* largest load imbalance accepted before repartitioning (1) */
-    double imbalance;  /* max / mean - 1 of the owned particles at the last check (1) */
+    double imbalance;  /* max / mean - 1 of the ranks' loads at the last check (1) */
     long repartitions; /* partitions computed since set-up */
 };
 
@@ -48,14 +48,15 @@ int decomp_column(const struct decomp *d, double y);
 /* Rank owning position x (m). */
 int decomp_owner(const struct decomp *d, const double x[3]);
 
-/* Particles (owned, [0, s->n)) per column over all ranks, in a fine map of ns * nc_max
- * columns (collective); w must hold ns * nc_max doubles. */
-void decomp_load(const struct decomp *d, const struct part_store *s, double *w);
+/* Load per column over all ranks, in a fine map of ns * nc_max columns (collective): each
+ * owned particle counts `weight` (1 for particle counts; this rank's cost per particle for
+ * measured-cost balancing). w must hold ns * nc_max doubles. */
+void decomp_load(const struct decomp *d, const struct part_store *s, double weight, double *w);
 /* New map from the load of decomp_load (collective, identical on every rank). Returns the
  * predicted imbalance (max / mean - 1). */
 double decomp_partition(struct decomp *d, const double *load);
-/* Imbalance of the owned particles now (collective): max / mean - 1 (0 if no particles). */
-double decomp_imbalance(struct decomp *d, size_t n_owned);
+/* Imbalance of the ranks' loads (collective): max / mean - 1 (0 if all are 0). */
+double decomp_imbalance(struct decomp *d, double load);
 
 /* One line per rank-0 print: ranks, slabs or columns, particles per rank, imbalance. */
 void decomp_describe(const struct decomp *d, size_t n_owned, char *buf, size_t len);

@@ -59,6 +59,8 @@ struct scene_fluid {
     double surface;      /* free-surface level for hydrostatic start (m); default hi[vertical] */
 };
 
+enum balance_mode { BALANCE_TIME = 0, BALANCE_COUNT = 1 };
+
 struct scene_inflow {
     char name[SCENE_NAME_LEN];
     int line;
@@ -104,6 +106,7 @@ struct scene {
     int periodic[3];                 /* 1 = periodic along that axis */
     int split_axis;                  /* MPI slab axis: 0 = auto, 1 + axis otherwise */
     double rebalance;                /* imbalance (max/mean - 1) that triggers repartitioning */
+    int balance_mode;                /* enum balance_mode: what a rank's load is */
     /* [particles] */
     double dx;                       /* initial particle spacing (m) */
     double h_factor;                 /* h = h_factor * dx */

@@ -62,6 +62,9 @@ struct sim {
     struct halo halo;      /* migration and halo exchange */
     long balance_step;     /* step of the last repartition */
     long balance_wait;     /* steps before the next may be tried (grows while it cannot help) */
+    double cost;           /* measured work per particle-step of this rank (s); 0 = not yet */
+    double cost_work0, cost_psteps; /* work (s) at the window's start, particle-steps in it */
+    int cost_steps;        /* steps into the measuring window */
     double h, dx, mass;    /* smoothing length (m), spacing (m), particle mass (kg) */
     double t, dt;          /* time and last step (s) */
     long step;

@@ -55,14 +55,14 @@ int decomp_owner(const struct decomp *d, const double x[3])
     return d->part[(size_t)i * (size_t)d->nc + (size_t)j];
 }
 
-void decomp_load(const struct decomp *d, const struct part_store *s, double *w)
+void decomp_load(const struct decomp *d, const struct part_store *s, double weight, double *w)
 {
     const size_t nf = (size_t)d->ns * (size_t)d->nc_max;
     double *loc = err_calloc(nf, sizeof *loc);
     for (size_t a = 0; a < s->n; a++) {
         const double *x = s->pos + 3 * a;
         const int j = d->axis2 < 0 ? 0 : decomp_column(d, x[d->axis2]);
-        loc[(size_t)decomp_slab(d, x[d->axis]) * (size_t)d->nc_max + (size_t)j] += 1.0;
+        loc[(size_t)decomp_slab(d, x[d->axis]) * (size_t)d->nc_max + (size_t)j] += weight;
     }
     MPI_Allreduce(loc, w, (int)nf, MPI_DOUBLE, MPI_SUM, d->comm);
     free(loc);
@@ -213,18 +213,17 @@ double decomp_partition(struct decomp *d, const double *load)
     return imb;
 }
 
-double decomp_imbalance(struct decomp *d, size_t n_owned)
+double decomp_imbalance(struct decomp *d, double load)
 {
     /* one collective for both the maximum and the sum */
-    long long mine = (long long)n_owned, *all = err_malloc((size_t)d->nranks * sizeof *all);
-    MPI_Allgather(&mine, 1, MPI_LONG_LONG, all, 1, MPI_LONG_LONG, d->comm);
-    long long mx = 0, tot = 0;
+    double *all = err_malloc((size_t)d->nranks * sizeof *all), mx = 0.0, tot = 0.0;
+    MPI_Allgather(&load, 1, MPI_DOUBLE, all, 1, MPI_DOUBLE, d->comm);
     for (int r = 0; r < d->nranks; r++) {
         tot += all[r];
         mx = all[r] > mx ? all[r] : mx;
     }
     free(all);
-    d->imbalance = tot > 0 ? (double)mx / ((double)tot / d->nranks) - 1.0 : 0.0;
+    d->imbalance = tot > 0.0 ? mx / (tot / d->nranks) - 1.0 : 0.0;
     return d->imbalance;
 }
 

@@ -139,6 +139,9 @@ static const struct key KEYS[] = {
     {S_DOMAIN, "rebalance", T_DBL, U_NONE, OPT, "0.1", GT, 0, 0, NULL, SC(rebalance), 0,
      "load imbalance (max/mean - 1 of particles per rank) above which the ranks' slabs are "
      "recomputed and particles migrate"},
+    {S_DOMAIN, "balance", T_ENUM, U_NONE, OPT, "time", 0, 0, 0, "time|count", SC(balance_mode), 0,
+     "what balances the ranks: time = particles weighted by each rank's measured work per "
+     "particle-step (near-wall particles cost more); count = particles"},
 
     {S_PARTICLES, "dx", T_DBL, U_LEN, REQ, NULL, GT, 0, 0, NULL, SC(dx), 0,
      "initial particle spacing (smaller than the smallest domain extent)"},

@@ -282,7 +282,7 @@ static double rebalance(struct sim *m)
 {
     const size_t nf = (size_t)m->dec.ns * (size_t)m->dec.nc_max;
     double *load = err_malloc(nf * sizeof *load);
-    decomp_load(&m->dec, &m->s, load);
+    decomp_load(&m->dec, &m->s, m->cost > 0.0 ? m->cost : 1.0, load);
     const double imb = decomp_partition(&m->dec, load);
     free(load);
     reload_boundary(m);
@@ -303,18 +303,55 @@ static void update_mixing_length(struct sim *m)
     }
 }
 
+/* Steps over which a rank's cost per particle is measured. */
+#define SIM_COST_WINDOW 20
+
+/* Measured-cost balancing (domain.balance = time): every SIM_COST_WINDOW steps each rank
+ * takes its work (the step's wall-clock time without the wait for the global dt and
+ * without the exchanges) per particle-step over the window; a particle then weighs its
+ * rank's cost. Near-wall particles cost more (images, wall queries), and a core slowed by
+ * another job makes its particles dearer, so both are balanced. A rank without particles
+ * takes the mean of the others. Collective. */
+static void measure_cost(struct sim *m)
+{
+    if (m->sc->balance_mode != BALANCE_TIME) return;
+    m->cost_psteps += (double)m->s.n;
+    if (++m->cost_steps < SIM_COST_WINDOW) return;
+    double work = -m->halo.t_halo - m->halo.t_migrate;
+    for (int k = 0; k < SIM_NPHASE; k++)
+        if (k != SIM_T_DT) work += m->t_phase[k];
+    const double c = m->cost_psteps > 0.0 ? (work - m->cost_work0) / m->cost_psteps : 0.0;
+    double in[2] = {c, c > 0.0 ? 1.0 : 0.0}, sum[2];
+    MPI_Allreduce(in, sum, 2, MPI_DOUBLE, MPI_SUM, m->comm);
+    if (sum[1] > 0.0) m->cost = c > 0.0 ? c : sum[0] / sum[1];
+    m->cost_work0 = work;
+    m->cost_psteps = 0.0;
+    m->cost_steps = 0;
+}
+
 /* Repartition when the load has drifted past the threshold (after migration, so that the
  * imbalance left after a step is the one a new partition achieves); returns 1 if it did.
- * A partition that cannot get under the threshold (too few slabs for the load) is not
- * recomputed every step: the wait doubles. */
+ * The load is particles x measured cost (or particles). A partition that cannot get under
+ * the threshold (too few slabs for the load) is not recomputed every step: the wait
+ * doubles. With measured costs the wait is at least one measuring window, so that the
+ * costs of the new map are known before it is judged. */
 static int check_balance(struct sim *m)
 {
     if (m->nranks == 1) return 0;
-    const double imb = decomp_imbalance(&m->dec, m->s.n);
+    measure_cost(m);
+    const double w = m->cost > 0.0 ? m->cost : 1.0;
+    const double imb = decomp_imbalance(&m->dec, w * (double)m->s.n);
     if (imb <= m->dec.threshold || m->step - m->balance_step < m->balance_wait) return 0;
     const double pred = rebalance(m);
-    m->balance_wait = pred <= m->dec.threshold ? 10 : m->balance_wait < 10 ? 20 : 2 * m->balance_wait;
+    const long base = m->sc->balance_mode == BALANCE_TIME ? 2 * SIM_COST_WINDOW : 10;
+    m->balance_wait = pred <= m->dec.threshold ? base : m->balance_wait < base ? 2 * base : 2 * m->balance_wait;
     if (m->balance_wait > 1000) m->balance_wait = 1000;
+    /* the next window measures the new map */
+    m->cost_steps = 0;
+    m->cost_psteps = 0.0;
+    m->cost_work0 = -m->halo.t_halo - m->halo.t_migrate;
+    for (int k = 0; k < SIM_NPHASE; k++)
+        if (k != SIM_T_DT) m->cost_work0 += m->t_phase[k];
     return 1;
 }
 
@@ -328,7 +365,7 @@ static void build_neighbours(struct sim *m)
     halo_migrate(&m->halo, &m->dec, s);
     if (check_balance(m)) {
         halo_migrate(&m->halo, &m->dec, s);
-        decomp_imbalance(&m->dec, s->n);
+        decomp_imbalance(&m->dec, (m->cost > 0.0 ? m->cost : 1.0) * (double)s->n);
     }
     cells_sort_owned(&m->cells, s, m->kern.support);
     if (s->n) memcpy(s->vvis, s->vel, 3 * s->n * sizeof *s->vel);

@@ -8,7 +8,9 @@
  *  - restart on another rank count: a checkpoint of the N-rank run continued on one rank
  *    ends bit for bit where the N-rank run ends, and the other way round;
  *  - rebalancing: a block of water sliding along a channel moves its load across the
- *    slabs; after every step the imbalance is within domain.rebalance (10 %).
+ *    slabs; after every step the imbalance of particle counts (domain.balance = count) is
+ *    within domain.rebalance (10 %). The other scenes balance measured work (the default),
+ *    so their maps depend on timing, and the results still may not.
  * Exit status: number of failed checks (the same on every rank). */
 #include <math.h>
 #include <mpi.h>
@@ -160,7 +162,7 @@ static void invariance(const char *what, const struct scene *sc, int nsteps, int
                par.t, par.s.n, par.halo.nrecv, mig);
     }
     if (nc_out) *nc_out = par.dec.nc;
-    if (imb_out) *imb_out = decomp_imbalance(&par.dec, par.s.n);
+    if (imb_out) *imb_out = decomp_imbalance(&par.dec, (double)par.s.n);
     sim_free(&par);
     if (rank == 0) sim_free(&ser);
 }
@@ -209,7 +211,7 @@ static void test_columns_split_a_shaft(void)
     static struct scene sc;
     load_text(&sc, "decomp_shaft",
               "[scene]\nname = decomp_shaft\ndim = 2\n"
-              "[domain]\nlo = 0, 0\nhi = 0.3, 0.4\n"
+              "[domain]\nlo = 0, 0\nhi = 0.3, 0.4\nbalance = count\n"
               "[particles]\ndx = 0.005\n"
               "[box.shaft]\nlo = 0.105, 0\nhi = 0.115, 0.4\nmode = hollow\nopen = +y\n"
               "[fluid.water]\nlo = 0.105, 0\nhi = 0.115, 0.3\n"
@@ -271,7 +273,7 @@ static void test_rebalancing_follows_the_water(void)
     static struct scene sc;
     load_text(&sc, "decomp_rebalance",
               "[scene]\nname = decomp_rebalance\ndim = 2\n"
-              "[domain]\nlo = 0, 0\nhi = 3, 0.2\n"
+              "[domain]\nlo = 0, 0\nhi = 3, 0.2\nbalance = count\n"
               "[particles]\ndx = 0.01\n"
               "[plane.floor]\npoint = 0, 0\nnormal = 0, 1\n"
               "[fluid.block]\nlo = 0.1, 0\nhi = 1.1, 0.04\nvelocity = 1.5, 0\npressure = hydrostatic\n"

@@ -31,6 +31,16 @@ enum solid_kind {
     SOLID_PLANE = 3,    /* infinite plane clipped to the domain */
 };
 enum init_pressure { PRESS_HYDROSTATIC = 0, PRESS_ZERO = 1 };
+/* [render] choices (names in src/scene.c's key table, same order) */
+enum render_camera_kind { RCAM_SIDE = 0, RCAM_TOP = 1, RCAM_ISO = 2, RCAM_CUSTOM = 3, RCAM_N = 4 };
+enum render_field {
+    RFIELD_SPEED = 0,    /* |v| (m/s) */
+    RFIELD_PRESSURE = 1, /* p (Pa) */
+    RFIELD_NUT = 2,      /* eddy viscosity nu_t (m^2/s) */
+    RFIELD_HEIGHT = 3,   /* coordinate along the vertical axis (m) */
+    RFIELD_RANK = 4,     /* owning MPI rank (1) */
+};
+enum render_colormap { RCMAP_VIRIDIS = 0, RCMAP_JET = 1, RCMAP_GRAY = 2 };
 
 struct scene_solid {
     char name[SCENE_NAME_LEN];
@@ -140,6 +150,17 @@ struct scene {
     double csv_dt;                   /* simulated time between CSV rows (s) */
     double progress_dt;              /* wall-clock seconds between progress lines */
     double checkpoint_dt;            /* simulated time between checkpoints (s); 0 = end only */
+    /* [render] off-screen frames (src/render.c) */
+    double render_dt;                /* simulated time between frames (s); 0 = no frames */
+    int render_width, render_height; /* image size (px, even: libx264 yuv420p) */
+    unsigned render_cameras;         /* bit set of enum render_camera_kind */
+    double cam_eye[3], cam_target[3], cam_up[3]; /* custom camera (m; up: direction) */
+    double cam_fov;                  /* vertical field of view (degrees) */
+    int render_color_by;             /* enum render_field */
+    int render_colormap;             /* enum render_colormap */
+    double render_min, render_max;   /* colour range in the field's SI unit; equal = automatic */
+    double render_point_size;        /* particle diameter on screen (px); 0 = automatic */
+    int render_solids;               /* 1 = draw boundary points semi-transparent */
     /* objects */
     int nsolid, nfluid, ninflow, nrain, nsink, ngauge;
     struct scene_solid solid[SCENE_MAX_OBJ];

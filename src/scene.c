@@ -29,18 +29,19 @@
 /* ---------------------------------------------------------------- sections */
 
 enum sec {
-    S_SCENE, S_DOMAIN, S_PARTICLES, S_MATERIAL, S_PHYSICS, S_WALL, S_TIME, S_OUTPUT,
+    S_SCENE, S_DOMAIN, S_PARTICLES, S_MATERIAL, S_PHYSICS, S_WALL, S_TIME, S_OUTPUT, S_RENDER,
     NGLOBAL,
     K_BOX = NGLOBAL, K_POLYGON, K_PLANE, K_CYLINDER, K_FLUID, K_INFLOW, K_RAIN, K_SINK, K_GAUGE,
     NSEC
 };
 static const char *const SEC_NAME[NSEC] = {
-    "scene", "domain", "particles", "fluid", "physics", "wall", "time", "output",
+    "scene", "domain", "particles", "fluid", "physics", "wall", "time", "output", "render",
     "box", "polygon", "plane", "cylinder", "fluid", "inflow", "rain", "sink", "gauge",
 };
 static const char *const SEC_DESC[NSEC] = {
     "run identity", "simulation box", "resolution", "fluid material", "forces and models",
     "wall treatment", "time stepping", "output intervals",
+    "off-screen frames (PNG through OSMesa, see Frames and movies)",
     "axis-aligned box wall (tank or block)", "planar polygon wall (2-D: polyline)",
     "infinite plane wall", "cylinder wall (2-D: circle about p0)", "block of fluid at t = 0",
     "inflow face", "rain region", "particle sink (drain inlet)", "flow-rate gauge plane",
@@ -88,10 +89,11 @@ static void unit_list(int u, char *buf, size_t n)
 
 /* ---------------------------------------------------------------- key table */
 
-enum ktype { T_DBL, T_INT, T_U64, T_BOOL, T_ENUM, T_VEC, T_AXES, T_FACES, T_DIR, T_POINTS, T_STR };
+enum ktype { T_DBL, T_INT, T_U64, T_BOOL, T_ENUM, T_VEC, T_AXES, T_FACES, T_DIR, T_POINTS, T_STR,
+             T_VEC3, T_ENUMSET };
 static const char *const TYPE_NAME[] = {
     "number", "integer", "integer", "bool", "enum", "vector", "axis list", "face list",
-    "direction", "point list", "string",
+    "direction", "point list", "string", "3 numbers", "enum list",
 };
 enum req { OPT = 0, REQ = 1, REQ3D = 2, ONEOF = 3 }; /* ONEOF: inflow velocity | flow_rate */
 enum rflag { GE = 1, GT = 2, LE = 4, LT = 8 };
@@ -204,6 +206,38 @@ static const struct key KEYS[] = {
      "simulated time between checkpoints (s); 0 = only at the end and on SIGTERM/SIGUSR1"},
     {S_OUTPUT, "progress_dt", T_DBL, U_TIME, OPT, "2", GT, 0, 0, NULL, SC(progress_dt), 0,
      "wall-clock seconds between progress lines"},
+
+    {S_RENDER, "dt", T_DBL, U_TIME, OPT, "0", GE, 0, 0, NULL, SC(render_dt), 0,
+     "simulated time between frames (frames land on multiples of it, and at the start and end); 0 = no frames"},
+    {S_RENDER, "width", T_INT, U_NONE, OPT, "640", GE | LE, 16, 8192, NULL, SC(render_width), 0,
+     "image width (px, even: libx264 yuv420p needs even sizes)"},
+    {S_RENDER, "height", T_INT, U_NONE, OPT, "360", GE | LE, 16, 8192, NULL, SC(render_height), 0,
+     "image height (px, even)"},
+    {S_RENDER, "camera", T_ENUMSET, U_NONE, OPT, "side", 0, 0, 0, "side|top|iso|custom", SC(render_cameras), 0,
+     "comma list of cameras, one frame series each; presets framed on the domain box (2-D side: the x-y plane "
+     "straight on; 3-D side: looking along +y, top: down, iso: oblique); custom: eye, target, up, fov"},
+    {S_RENDER, "eye", T_VEC3, U_LEN, OPT, NULL, 0, 0, 0, NULL, SC(cam_eye), 0,
+     "custom camera position, 3 numbers also in 2-D (required with camera custom)"},
+    {S_RENDER, "target", T_VEC3, U_LEN, OPT, NULL, 0, 0, 0, NULL, SC(cam_target), 0,
+     "point the custom camera looks at (required with camera custom, distinct from eye)"},
+    {S_RENDER, "up", T_VEC3, U_NONE, OPT, NULL, 0, 0, 0, NULL, SC(cam_up), 0,
+     "custom camera up direction (not parallel to target - eye); default: the vertical axis"},
+    {S_RENDER, "fov", T_DBL, U_NONE, OPT, "30", GE | LE, 1, 170, NULL, SC(cam_fov), 0,
+     "vertical field of view of every camera (degrees)"},
+    {S_RENDER, "color_by", T_ENUM, U_NONE, OPT, "speed", 0, 0, 0, "speed|pressure|nut|height|rank",
+     SC(render_color_by), 0,
+     "particle colour: speed (m/s), pressure (Pa), nut eddy viscosity (m2/s), height along the vertical (m), rank"},
+    {S_RENDER, "colormap", T_ENUM, U_NONE, OPT, "viridis", 0, 0, 0, "viridis|jet|gray", SC(render_colormap), 0,
+     "colour map from min to max"},
+    {S_RENDER, "min", T_DBL, U_NONE, OPT, "0", 0, 0, 0, NULL, SC(render_min), 0,
+     "value drawn with the first colour, in the field's SI unit; fixed for the run (no flicker). "
+     "min = max = 0: from the scene (speed 0 to sqrt(2 g H), pressure 0 to rho0 g H, height the domain, rank 0 to ranks-1)"},
+    {S_RENDER, "max", T_DBL, U_NONE, OPT, "0", 0, 0, 0, NULL, SC(render_max), 0,
+     "value drawn with the last colour (> min unless both are 0)"},
+    {S_RENDER, "point_size", T_DBL, U_NONE, OPT, "0", GE | LE, 0, 64, NULL, SC(render_point_size), 0,
+     "particle diameter on screen (px); 0 = dx as seen at the camera target (at least 2)"},
+    {S_RENDER, "solids", T_BOOL, U_NONE, OPT, "on", 0, 0, 0, NULL, SC(render_solids), 0,
+     "draw the boundary points of the solids semi-transparent"},
 
     {K_BOX, "lo", T_VEC, U_LEN, REQ, NULL, 0, 0, 0, NULL, SO(lo), 0, "lower corner"},
     {K_BOX, "hi", T_VEC, U_LEN, REQ, NULL, 0, 0, 0, NULL, SO(hi), 0, "upper corner (> lo)"},
@@ -625,6 +659,40 @@ static int parse_value(const struct key *k, const char *txt, int dim, int rc, ch
         rcode = 0;
         break;
     }
+    case T_VEC3: { /* always 3 numbers: a camera lives in 3-D space also in a 2-D scene */
+        double v[3] = {0, 0, 0}, f;
+        if (parse_numbers(s, k->unit, 3, 1, v, &f, why, wn)) {
+            /* parse_numbers words its message for dim vectors; say what this key wants */
+            if (strstr(why, "expected 3 comma-separated numbers"))
+                snprintf(why, wn, "expected 3 comma-separated numbers (x, y, z; also in 2-D)");
+            break;
+        }
+        double *d = fp;
+        for (int i = 0; i < 3; i++) d[i] = v[i] * f;
+        rcode = 0;
+        break;
+    }
+    case T_ENUMSET: {
+        char *parts[9];
+        int n = split(s, ',', parts, 8);
+        unsigned m = 0;
+        int i;
+        for (i = 0; i < n && i < 8; i++) {
+            int j = enum_index(k->names, parts[i]);
+            if (j < 0) break;
+            m |= 1u << j;
+        }
+        if (i < n || !m) {
+            char l[128];
+            enum_list(k->names, l, sizeof l);
+            snprintf(why, wn, "%s '%s' (allowed: a comma list of %s)", i < 8 ? "unknown value" : "too many entries",
+                     i < n && i < 8 ? parts[i] : s, l);
+            break;
+        }
+        *(unsigned *)fp = m;
+        rcode = 0;
+        break;
+    }
     case T_POINTS: {
         char *pts[SCENE_MAX_POLY + 1];
         int n = split(s, ';', pts, SCENE_MAX_POLY);
@@ -802,7 +870,7 @@ static void apply_defaults(int s, char *base)
     for (int j = 0; j < n; j++) {
         const struct key *k = &KEYS[f + j];
         if (!k->def) continue;
-        if (k->type == T_VEC) {
+        if (k->type == T_VEC || k->type == T_VEC3) {
             memset(base + k->off, 0, 3 * sizeof(double));
             continue;
         }
@@ -890,7 +958,7 @@ static int section_slot(struct state *st, const char *sec, int line)
     }
     fail(st, line,
          "[%s]: unknown section; did you mean '%s'? (allowed: scene, domain, particles, fluid, physics, wall, "
-         "time, output, box.NAME, polygon.NAME, plane.NAME, cylinder.NAME, fluid.NAME, inflow.NAME, "
+         "time, output, render, box.NAME, polygon.NAME, plane.NAME, cylinder.NAME, fluid.NAME, inflow.NAME, "
          "rain.NAME, sink.NAME, gauge.NAME)",
          sec, best);
     return -1;
@@ -1237,6 +1305,54 @@ static void check_objects(struct state *st)
     }
 }
 
+/* [render]: even sizes, a range with max > min, a custom camera that can see. */
+static void check_render(struct state *st)
+{
+    struct scene *sc = st->sc;
+    struct slot *r = &st->slot[S_RENDER];
+    if (sc->render_width % 2)
+        fail(st, key_line(r, "width"), "render.width: must be even (got %d px; allowed: even 16 to 8192 px, "
+             "libx264 yuv420p needs even sizes)", sc->render_width);
+    else if (sc->render_height % 2)
+        fail(st, key_line(r, "height"), "render.height: must be even (got %d px; allowed: even 16 to 8192 px, "
+             "libx264 yuv420p needs even sizes)", sc->render_height);
+    else if ((given(r, "min") || given(r, "max")) && !(sc->render_min == 0 && sc->render_max == 0) &&
+             !(sc->render_max > sc->render_min))
+        fail(st, key_line(r, given(r, "max") ? "max" : "min"), "render.max: must be > render.min (got max %g <= min %g; "
+             "allowed: max > min, or both 0 for the automatic range)", sc->render_max, sc->render_min);
+    if (st->failed) return;
+    if (!given(r, "up")) {
+        sc->cam_up[0] = sc->cam_up[1] = sc->cam_up[2] = 0.0;
+        sc->cam_up[scene_vertical_axis(sc)] = 1.0;
+    }
+    if (!(sc->render_cameras & (1u << RCAM_CUSTOM))) return;
+    if (!given(r, "eye") || !given(r, "target")) {
+        const char *k = !given(r, "eye") ? "eye" : "target";
+        fail(st, key_line(r, "camera"), "render.%s: missing, needed by camera = custom (allowed: 3 numbers in m)", k);
+        return;
+    }
+    double d[3], l2 = 0, u2 = 0, c2 = 0;
+    for (int a = 0; a < 3; a++) {
+        d[a] = sc->cam_target[a] - sc->cam_eye[a];
+        l2 += d[a] * d[a];
+        u2 += sc->cam_up[a] * sc->cam_up[a];
+    }
+    if (!(l2 > 0)) {
+        fail(st, key_line(r, "target"), "render.target: equal to render.eye (allowed: a point distinct from eye)");
+        return;
+    }
+    if (!(u2 > 0)) {
+        fail(st, key_line(r, "up"), "render.up: zero vector (allowed: a nonzero direction not parallel to target - eye)");
+        return;
+    }
+    const double *u = sc->cam_up;
+    double cx = d[1] * u[2] - d[2] * u[1], cy = d[2] * u[0] - d[0] * u[2], cz = d[0] * u[1] - d[1] * u[0];
+    c2 = cx * cx + cy * cy + cz * cz;
+    if (c2 < 1e-12 * l2 * u2) /* sin(angle) < 1e-6: no right-hand direction for the image */
+        fail(st, key_line(r, "up"), "render.up: parallel to the view direction target - eye (allowed: a direction "
+             "not parallel to it, e.g. the vertical axis)");
+}
+
 static void check_globals(struct state *st)
 {
     struct scene *sc = st->sc;
@@ -1257,6 +1373,7 @@ static void check_globals(struct state *st)
     }
     if (sc->dt_min > sc->dt_max)
         fail(st, key_line(tim, "dt_min"), "time.dt_min: must be <= dt_max (got %g s > %g s)", sc->dt_min, sc->dt_max);
+    if (!st->failed) check_render(st);
 }
 
 /* Core of scene_load / scene_load_string. */
@@ -1439,6 +1556,20 @@ static void fmt_value(const struct key *k, const char *base, int dim, char *buf,
         char v[256];
         fmt_vec(v, sizeof v, fp, dim, ", ");
         snprintf(buf, n, "%s%s%s", v, si ? " " : "", si ? si : "");
+        break;
+    }
+    case T_VEC3: {
+        char v[256];
+        fmt_vec(v, sizeof v, fp, 3, ", ");
+        snprintf(buf, n, "%s%s%s", v, si ? " " : "", si ? si : "");
+        break;
+    }
+    case T_ENUMSET: {
+        size_t l = 0;
+        buf[0] = '\0';
+        for (int b = 0; b < 8; b++)
+            if (((*(const unsigned *)fp >> b) & 1u) && l < n)
+                l += (size_t)snprintf(buf + l, n - l, "%s%s", l ? ", " : "", enum_name(k->names, b, t, sizeof t));
         break;
     }
     case T_POINTS: {

@@ -5,7 +5,7 @@
 #   make bench      benchmark (not a test): particle-steps per second per core
 #   make clean
 CC      = mpicc
-PKGS    = hdf5-openmpi gsl inih
+PKGS    = hdf5-openmpi gsl inih osmesa libpng
 CFLAGS ?= -O3 -march=native -g
 override CFLAGS += -std=c11 -D_POSIX_C_SOURCE=200809L -Wall -Wextra -Wno-unused-parameter \
           -Iinclude $(shell pkg-config --cflags $(PKGS))

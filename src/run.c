@@ -12,6 +12,7 @@
 #include <time.h>
 
 #include "csvlog.h"
+#include "render.h"
 #include "sim.h"
 #include "snapshot.h"
 
@@ -284,6 +285,27 @@ int run_scene(const struct scene *sc, const struct run_opts *o, MPI_Comm comm)
         sim_free(&m);
         return RUN_EXIT_INPUT;
     }
+    /* frames: only when asked (render.dt > 0), so a run without them pays nothing */
+    struct render_series rs;
+    memset(&rs, 0, sizeof rs);
+    const int rendering = sc->render_dt > 0;
+    double next_frame = INFINITY;
+    if (rendering) {
+        char fdir[RUN_FILE];
+        snprintf(fdir, sizeof fdir, "%s/frames", dir);
+        /* frame files are numbered by frame time, so a restart continues the numbering */
+        long first = o->restart ? (long)floor(m.t / sc->render_dt + 1e-9) + 1 : 0;
+        rc = render_series_open(&rs, sc, m.dx, &m.bp, fdir, first, comm, &e);
+        if (rc == ISPH_OK && !o->restart) rc = render_series_frame(&rs, &m.s, m.t, comm, &e);
+        if (rc != ISPH_OK) {
+            if (rank == 0) fprintf(stderr, "inletsph: %s\n", e.text);
+            render_series_close(&rs);
+            close_series(&se);
+            sim_free(&m);
+            return RUN_EXIT_INPUT;
+        }
+        next_frame = sc->render_dt * (floor(m.t / sc->render_dt + 1e-9) + 1);
+    }
     const double t0 = wall_seconds();
     /* next output times after the current time (a restart continues the cadence) */
     double next_csv = sc->csv_dt > 0 ? sc->csv_dt * (floor(m.t / sc->csv_dt + 1e-9) + 1) : INFINITY;
@@ -299,7 +321,7 @@ int run_scene(const struct scene *sc, const struct run_opts *o, MPI_Comm comm)
     while (m.t < sc->t_end) {
         psteps += (double)m.s.n;
         /* land exactly on the next output time and on t_end */
-        m.t_stop = fmin(fmin(fmin(next_csv, next_snap), next_ckpt), sc->t_end);
+        m.t_stop = fmin(fmin(fmin(fmin(next_csv, next_snap), next_ckpt), next_frame), sc->t_end);
         if (sim_step(&m) != ISPH_OK) {
             status = RUN_EXIT_UNSTABLE;
             break;
@@ -316,6 +338,10 @@ int run_scene(const struct scene *sc, const struct run_opts *o, MPI_Comm comm)
             snprintf(name, sizeof name, "snap_%09ld.h5", m.step);
             if (write_snapshot(&se, &m, dir, name, &e) != ISPH_OK) status = RUN_EXIT_INPUT;
             while (next_snap <= m.t) next_snap += sc->snapshot_dt;
+        }
+        if (rendering && (m.t >= next_frame || last) && status == RUN_EXIT_OK) {
+            if (render_series_frame(&rs, &m.s, m.t, comm, &e) != ISPH_OK) status = RUN_EXIT_INPUT;
+            while (next_frame <= m.t) next_frame += sc->render_dt;
         }
         if (!all_ok(status == RUN_EXIT_OK ? ISPH_OK : ISPH_ERR, comm)) {
             if (rank == 0) fprintf(stderr, "inletsph: %s\n", e.text);
@@ -367,6 +393,10 @@ int run_scene(const struct scene *sc, const struct run_opts *o, MPI_Comm comm)
         printf("inletsph: done, %ld steps to t = %g s in %.1f s wall; %.3g particle-steps/s per core;"
                " mass balance %lld particles; output in %s\n",
                m.step, m.t, wall, wall > 0 ? ps_all / wall / m.nranks : 0.0, (long long)d.balance, dir);
+    }
+    if (rendering) {
+        render_series_report(&rs, rank);
+        render_series_close(&rs);
     }
     close_series(&se);
     sim_free(&m);

@@ -20,6 +20,12 @@ struct run_opts {
     const char *restart;/* checkpoint to continue from, or NULL */
 };
 
+/* Draw frames of sc's [render] settings from nsnap saved snapshots (collective), in the
+ * given order, into o->outdir or <folder of the first snapshot>/render, as CAM_NNNNNN.png
+ * numbered from 0. Returns RUN_EXIT_OK or RUN_EXIT_INPUT (message on rank 0). */
+int run_render_snapshots(const struct scene *sc, const char *const *snaps, int nsnap,
+                         const struct run_opts *o, MPI_Comm comm);
+
 /* Run sc on comm; returns one of RUN_EXIT_* (identical on every rank); messages on rank 0. */
 int run_scene(const struct scene *sc, const struct run_opts *o, MPI_Comm comm);
 

@@ -27,7 +27,10 @@ static void usage(FILE *f)
             "                          may be repeated\n"
             "  -q, --quiet             no progress line\n"
             "  --restart FILE          continue from a checkpoint (DIR/checkpoint.h5), same scene;\n"
-            "                          SIGTERM or SIGUSR1 writes one and stops cleanly\n\n"
+            "                          SIGTERM or SIGUSR1 writes one and stops cleanly\n"
+            "  --render SNAP.h5        run nothing: draw the scene's [render] cameras from a saved\n"
+            "                          snapshot (repeatable: one frame each, in order) into -o DIR\n"
+            "                          (default: SNAP's folder/render)\n\n"
             "exit status: 0 done, 1 bad input, 2 the run went unstable, 3 internal error\n"
             "The scene keys are documented in README.md (Scene reference).\n");
 }
@@ -41,6 +44,8 @@ int main(int argc, char **argv)
     const char *overrides[MAX_OVERRIDES];
     int nover = 0;
     const char *file = NULL;
+    const char *snaps[MAX_OVERRIDES];
+    int nsnap = 0;
     int rc = RUN_EXIT_OK, done = 0;
     for (int i = 1; i < argc && !done; i++) {
         const char *a = argv[i];
@@ -69,6 +74,18 @@ int main(int argc, char **argv)
                 done = 1;
             } else {
                 o.restart = argv[++i];
+            }
+        } else if (!strcmp(a, "--render")) {
+            if (i + 1 >= argc) {
+                if (rank == 0) fprintf(stderr, "inletsph: --render needs a snapshot file\n");
+                rc = RUN_EXIT_INPUT;
+                done = 1;
+            } else if (nsnap >= MAX_OVERRIDES) {
+                if (rank == 0) fprintf(stderr, "inletsph: more than %d --render snapshots\n", MAX_OVERRIDES);
+                rc = RUN_EXIT_INPUT;
+                done = 1;
+            } else {
+                snaps[nsnap++] = argv[++i];
             }
         } else if (!strcmp(a, "-o") || !strcmp(a, "-P")) {
             if (i + 1 >= argc) {
@@ -109,6 +126,8 @@ int main(int argc, char **argv)
             if (scene_load(&sc, file, overrides, nover, &e) != ISPH_OK) {
                 if (rank == 0) fprintf(stderr, "inletsph: %s\n", e.text);
                 rc = RUN_EXIT_INPUT;
+            } else if (nsnap) {
+                rc = run_render_snapshots(&sc, snaps, nsnap, &o, MPI_COMM_WORLD);
             } else {
                 rc = run_scene(&sc, &o, MPI_COMM_WORLD);
             }

@@ -35,7 +35,7 @@
 #define SPRITE_TEX 32      /* sprite texture size (texels) */
 #define DEG 0.017453292519943295 /* radians per degree */
 #define FRAME_MARGIN 1.08  /* presets: room around the domain box */
-#define BAR_FRACTION 0.16  /* presets: right part of the image kept for the colour bar */
+#define BAR_FRACTION 0.2   /* presets: right part of the image kept for the colour bar */
 #define TOP_FRACTION 0.10  /* presets: top part kept for the caption */
 
 struct render_ctx {
@@ -184,7 +184,7 @@ int render_view_init(struct render_view *v, const struct scene *sc, double dx, i
         const double px_per_m = v->height / (2.0 * sqrt(dot3(d, d)) * tan(0.5 * c->fov * DEG));
         v->point_size = fmax(2.0, fmin(64.0, 1.15 * dx * px_per_m));
     }
-    v->solid_size = fmax(1.0, 0.6 * v->point_size);
+    v->solid_size = fmax(1.0, 0.5 * v->point_size); /* boundary points lie dx/2 apart: one veil, not several */
     return ISPH_OK;
 }
 

@@ -12,6 +12,7 @@
 #include <time.h>
 
 #include "csvlog.h"
+#include "geometry.h"
 #include "render.h"
 #include "sim.h"
 #include "snapshot.h"
@@ -215,6 +216,51 @@ static void fmt_time(double s, char *buf, size_t n)
     long t = (long)(s + 0.5);
     if (t >= 3600) snprintf(buf, n, "%ldh%02ldm", t / 3600, (t / 60) % 60);
     else snprintf(buf, n, "%ldm%02lds", t / 60, t % 60);
+}
+
+int run_render_snapshots(const struct scene *sc, const char *const *snaps, int nsnap,
+                         const struct run_opts *o, MPI_Comm comm)
+{
+    int rank;
+    MPI_Comm_rank(comm, &rank);
+    struct err_msg e = {{0}};
+    char dir[RUN_PATH];
+    if (o->outdir) {
+        snprintf(dir, sizeof dir, "%s", o->outdir);
+    } else {
+        const char *sl = strrchr(snaps[0], '/');
+        if (sl) snprintf(dir, sizeof dir, "%.*s/render", (int)(sl - snaps[0]), snaps[0]);
+        else snprintf(dir, sizeof dir, "render");
+    }
+    /* the solids come from the scene (snapshots hold particles only) */
+    struct bnd_points bp;
+    bnd_init(&bp, sc->dim);
+    const double spacing = sc->bp_spacing > 0.0 ? sc->bp_spacing : 0.5 * sc->dx;
+    int rc = geom_sample_scene(sc, spacing, &bp, &e);
+    if (rc == ISPH_OK && rank == 0) rc = make_dirs(dir, &e);
+    struct render_series rs;
+    memset(&rs, 0, sizeof rs);
+    if (all_ok(rc, comm)) rc = render_series_open(&rs, sc, sc->dx, &bp, dir, 0, comm, &e);
+    else rc = ISPH_ERR;
+    int opened = rc == ISPH_OK;
+    struct part_store s;
+    part_init(&s, sc->dim);
+    for (int i = 0; i < nsnap && rc == ISPH_OK; i++) {
+        double t = 0;
+        rc = snap_read(snaps[i], &s, &t, NULL, comm, &e);
+        if (rc == ISPH_OK && s.dim != sc->dim)
+            rc = err_set(&e, "%s: a %d-D snapshot for a %d-D scene (%s)", snaps[i], s.dim, sc->dim, sc->file);
+        if (!all_ok(rc, comm)) rc = ISPH_ERR;
+        if (rc == ISPH_OK) rc = render_series_frame(&rs, &s, t, comm, &e);
+    }
+    if (rc != ISPH_OK && rank == 0) fprintf(stderr, "inletsph: %s\n", e.text);
+    if (opened) {
+        render_series_report(&rs, rank);
+        render_series_close(&rs);
+    }
+    part_free(&s);
+    bnd_free(&bp);
+    return rc == ISPH_OK ? RUN_EXIT_OK : RUN_EXIT_INPUT;
 }
 
 int run_scene(const struct scene *sc, const struct run_opts *o, MPI_Comm comm)

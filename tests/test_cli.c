@@ -90,6 +90,20 @@ static void test_bad_override_rejected(void **st)
     expect("./inletsph --check -P particles.dx=-1 tests/scenes/hydrostatic_2d.ini", 1, n);
 }
 
+static void test_bad_render_camera_and_colour_keys_rejected(void **st)
+{
+    const char *c[] = {"tests/bad/render_camera.ini:15: render.camera: unknown value 'birdseye'",
+                       "allowed: a comma list of side, top, iso, custom", NULL};
+    expect("./inletsph --check tests/bad/render_camera.ini", 1, c);
+    const char *k[] = {"tests/bad/render_color.ini:15: render.color_by: unknown value 'vorticity'",
+                       "allowed: speed, pressure, nut, height, rank", NULL};
+    expect("./inletsph --check tests/bad/render_color.ini", 1, k);
+    const char *u[] = {"tests/bad/render_up.ini:18: render.up: parallel to the view direction", NULL};
+    expect("./inletsph --check tests/bad/render_up.ini", 1, u);
+    const char *m[] = {"-P:1: render.colormap: unknown value 'rainbow'", NULL};
+    expect("./inletsph --check -P render.colormap=rainbow tests/scenes/hydrostatic_2d.ini", 1, m);
+}
+
 static void test_check_prints_counts_and_memory(void **st)
 {
     const char *n[] = {"fluid particles 1500", "boundary points", "memory estimate", NULL};
@@ -194,6 +208,7 @@ int main(void)
         cmocka_unit_test(test_wrong_unit_rejected),
         cmocka_unit_test(test_unknown_key_rejected),
         cmocka_unit_test(test_bad_override_rejected),
+        cmocka_unit_test(test_bad_render_camera_and_colour_keys_rejected),
         cmocka_unit_test(test_check_prints_counts_and_memory),
         cmocka_unit_test(test_unwritable_output_folder_is_clean_error),
         cmocka_unit_test(test_readme_has_the_scene_reference),

@@ -1,0 +1,122 @@
+/* Frames end to end through ./inletsph: a short dam break writes PNG frames at render.dt;
+ * the same frames from 1 and 2 ranks (decoded pixels compared byte for byte); --render from
+ * a saved snapshot reproduces the frame drawn during the run at that time; make_movie.sh
+ * turns the frames into an H.264 MP4 with one video frame per PNG (ffprobe counts them);
+ * a run without [render] writes no frames and prints no render cost. */
+#include <sys/wait.h>
+
+#include "render.h"
+#include "testutil.h"
+
+static struct err_msg E;
+
+static int run(const char *cmd, char *out, size_t n)
+{
+    char full[1400];
+    snprintf(full, sizeof full, "%s 2>&1", cmd);
+    FILE *p = popen(full, "r");
+    assert_non_null(p);
+    size_t k = fread(out, 1, n - 1, p);
+    out[k] = '\0';
+    int st = pclose(p);
+    if (WIFSIGNALED(st)) return -1;
+    return WEXITSTATUS(st);
+}
+
+/* 0.03 s of the 2-D dam break, frames every 0.01 s (4 frames: t = 0, 0.01, 0.02, 0.03) */
+#define ARGS "-q -P time.t_end=0.03 -P output.snapshot_dt=0.01 -P render.dt=0.01 -P render.width=320 " \
+             "-P render.height=180 tests/scenes/dambreak_2d.ini"
+
+/* Decoded pixels of two PNG files: number of differing bytes (-1 if sizes differ). */
+static long png_diff(const char *a, const char *b)
+{
+    int wa, ha, wb, hb;
+    unsigned char *pa = NULL, *pb = NULL;
+    if (render_png_read(a, &wa, &ha, &pa, &E) != ISPH_OK) fail_msg("%s", E.text);
+    if (render_png_read(b, &wb, &hb, &pb, &E) != ISPH_OK) fail_msg("%s", E.text);
+    long d = 0;
+    if (wa != wb || ha != hb) d = -1;
+    else
+        for (long i = 0; i < 3L * wa * ha; i++) d += pa[i] != pb[i];
+    free(pa);
+    free(pb);
+    return d;
+}
+
+static void test_run_writes_frames_identical_on_one_and_two_ranks(void **st)
+{
+    char out[8192];
+    int rc = run("rm -rf /tmp/isph_fr1 /tmp/isph_fr2 && ./inletsph -o /tmp/isph_fr1 " ARGS, out, sizeof out);
+    printf("    %s", out);
+    assert_int_equal(rc, 0);
+    assert_non_null(strstr(out, "inletsph: render: 4 image(s)"));
+    assert_non_null(strstr(out, "ms per image"));
+    rc = run("timeout 120 mpirun -n 2 --oversubscribe ./inletsph -o /tmp/isph_fr2 " ARGS, out, sizeof out);
+    assert_int_equal(rc, 0);
+    for (int k = 0; k < 4; k++) {
+        char a[128], b[128];
+        snprintf(a, sizeof a, "/tmp/isph_fr1/frames/side_%06d.png", k);
+        snprintf(b, sizeof b, "/tmp/isph_fr2/frames/side_%06d.png", k);
+        long d = png_diff(a, b);
+        printf("    frame %d: 1 rank vs 2 ranks: %ld bytes differ\n", k, d);
+        assert_int_equal(d, 0);
+    }
+    /* consecutive frames differ: the water moved (the frames are not a still image) */
+    assert_true(png_diff("/tmp/isph_fr1/frames/side_000000.png", "/tmp/isph_fr1/frames/side_000003.png") > 100);
+    assert_int_equal(run("test ! -e /tmp/isph_fr1/frames/side_000004.png", out, sizeof out), 0);
+}
+
+static void test_render_from_snapshot_matches_the_run_frame(void **st)
+{
+    char out[8192];
+    /* the second snapshot is the state at t = 0.01 s, where frame 1 was drawn */
+    int rc = run("rm -rf /tmp/isph_frR && s=$(ls /tmp/isph_fr1/snap_*.h5 | sed -n 2p) && "
+                 "./inletsph --render $s -o /tmp/isph_frR -P render.width=320 -P render.height=180 "
+                 "tests/scenes/dambreak_2d.ini", out, sizeof out);
+    printf("    %s", out);
+    assert_int_equal(rc, 0);
+    long d = png_diff("/tmp/isph_frR/side_000000.png", "/tmp/isph_fr1/frames/side_000001.png");
+    printf("    --render vs in-run frame at t = 0.01 s: %ld bytes differ\n", d);
+    assert_int_equal(d, 0);
+    rc = run("./inletsph --render /tmp/isph_no_such.h5 -o /tmp/isph_frR tests/scenes/dambreak_2d.ini", out, sizeof out);
+    printf("    %s", out);
+    assert_int_equal(rc, 1);
+    assert_non_null(strstr(out, "/tmp/isph_no_such.h5"));
+}
+
+static void test_make_movie_encodes_every_frame(void **st)
+{
+    char out[8192];
+    int rc = run("rm -f /tmp/isph_fr1/side.mp4 && scripts/make_movie.sh /tmp/isph_fr1 10", out, sizeof out);
+    printf("    %s", out);
+    assert_int_equal(rc, 0);
+    rc = run("ffprobe -v error -count_frames -select_streams v:0 -show_entries "
+             "stream=codec_name,pix_fmt,width,height,nb_read_frames -of csv=p=0 /tmp/isph_fr1/side.mp4",
+             out, sizeof out);
+    printf("    ffprobe: %s", out);
+    assert_int_equal(rc, 0);
+    assert_non_null(strstr(out, "h264,320,180,yuv420p,4"));
+    rc = run("scripts/make_movie.sh /tmp/isph_no_frames_here", out, sizeof out);
+    assert_int_not_equal(rc, 0);
+}
+
+static void test_no_render_section_no_frames(void **st)
+{
+    char out[8192];
+    int rc = run("rm -rf /tmp/isph_fr0 && ./inletsph -q -o /tmp/isph_fr0 -P time.t_end=0.01 tests/scenes/dambreak_2d.ini",
+                 out, sizeof out);
+    assert_int_equal(rc, 0);
+    assert_null(strstr(out, "render:"));
+    assert_int_equal(run("test ! -e /tmp/isph_fr0/frames", out, sizeof out), 0);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_run_writes_frames_identical_on_one_and_two_ranks),
+        cmocka_unit_test(test_render_from_snapshot_matches_the_run_frame),
+        cmocka_unit_test(test_make_movie_encodes_every_frame),
+        cmocka_unit_test(test_no_render_section_no_frames),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}

@@ -2,7 +2,8 @@
  * the same frames from 1 and 2 ranks (decoded pixels compared byte for byte); --render from
  * a saved snapshot reproduces the frame drawn during the run at that time; make_movie.sh
  * turns the frames into an H.264 MP4 with one video frame per PNG (ffprobe counts them);
- * a run without [render] writes no frames and prints no render cost. */
+ * the Figure 5 script draws a vector plot from a snapshot; a run without [render] writes no
+ * frames and prints no render cost. */
 #include <sys/wait.h>
 
 #include "render.h"
@@ -100,6 +101,27 @@ static void test_make_movie_encodes_every_frame(void **st)
     assert_int_not_equal(rc, 0);
 }
 
+/* The Figure 5 script draws arrows from a snapshot: a PNG with more than background in it. */
+static void test_fig5_script_draws_vectors(void **st)
+{
+    char out[8192];
+    int rc = run("s=$(ls /tmp/isph_fr1/snap_*.h5 | tail -1) && /usr/bin/python3 scripts/fig5_vectors.py $s "
+                 "-o /tmp/isph_fr1/fig5.png", out, sizeof out);
+    printf("    %s", out);
+    assert_int_equal(rc, 0);
+    assert_non_null(strstr(out, "1250 arrows"));
+    int w, h;
+    unsigned char *p = NULL;
+    if (render_png_read("/tmp/isph_fr1/fig5.png", &w, &h, &p, &E) != ISPH_OK) fail_msg("%s", E.text);
+    long dark = 0; /* arrows, axes and text on the white figure */
+    for (long i = 0; i < (long)w * h; i++) dark += p[3 * i] < 128;
+    free(p);
+    printf("    fig5.png %d x %d px, %ld dark pixels\n", w, h, dark);
+    assert_true(dark > 1000);
+    rc = run("/usr/bin/python3 scripts/fig5_vectors.py /tmp/isph_no_such.h5", out, sizeof out);
+    assert_int_equal(rc, 1);
+}
+
 static void test_no_render_section_no_frames(void **st)
 {
     char out[8192];
@@ -116,6 +138,7 @@ int main(void)
         cmocka_unit_test(test_run_writes_frames_identical_on_one_and_two_ranks),
         cmocka_unit_test(test_render_from_snapshot_matches_the_run_frame),
         cmocka_unit_test(test_make_movie_encodes_every_frame),
+        cmocka_unit_test(test_fig5_script_draws_vectors),
         cmocka_unit_test(test_no_render_section_no_frames),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

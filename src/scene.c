@@ -235,7 +235,7 @@ static const struct key KEYS[] = {
     {S_RENDER, "max", T_DBL, U_NONE, OPT, "0", 0, 0, 0, NULL, SC(render_max), 0,
      "value drawn with the last colour (> min unless both are 0)"},
     {S_RENDER, "point_size", T_DBL, U_NONE, OPT, "0", GE | LE, 0, 64, NULL, SC(render_point_size), 0,
-     "particle diameter on screen (px); 0 = dx as seen at the camera target (at least 2)"},
+     "particle diameter on screen (px); 0 = 1.15 dx as seen at the first camera's target (2 to 64 px)"},
     {S_RENDER, "solids", T_BOOL, U_NONE, OPT, "on", 0, 0, 0, NULL, SC(render_solids), 0,
      "draw the boundary points of the solids semi-transparent"},
 

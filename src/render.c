@@ -14,11 +14,12 @@
  * would spread the draw but needs a depth-buffer exchange; not done (see README).
  *
  * The scene is drawn with fixed-function GL of the compatibility profile: water as point
- * sprites with a sphere-shading texture (depth tested, so nearer particles hide farther
- * ones), then the boundary points blended at RENDER_SOLID_ALPHA without depth writes, so
+ * sprites with a sphere-shading texture, sized by distance (depth tested, so nearer
+ * particles hide farther ones), then the boundary points blended at RENDER_SOLID_ALPHA without depth writes, so
  * solids show as veils through which the water stays visible. */
 #include "render.h"
 
+#define GL_GLEXT_PROTOTYPES /* glPointParameterfv (GL 1.4) */
 #include <GL/gl.h>
 #include <GL/osmesa.h>
 #include <errno.h>
@@ -477,6 +478,13 @@ int render_draw(struct render_ctx *r, const struct render_view *v, int cam, cons
     glTexEnvi(GL_TEXTURE_ENV, GL_TEXTURE_ENV_MODE, GL_MODULATE);
     glEnable(GL_ALPHA_TEST);
     glAlphaFunc(GL_GREATER, 0.5f); /* the round sprite: corners write neither colour nor depth */
+    /* sprites shrink with distance as spheres would: point_size holds at the distance of the
+     * camera's target, size = point_size * d_target / d (GL: size / sqrt(c d^2)) */
+    double dt[3];
+    for (int k = 0; k < 3; k++) dt[k] = cm->target[k] - cm->eye[k];
+    const GLfloat att[3] = {0.0f, 0.0f, (GLfloat)(1.0 / dot3(dt, dt))};
+    glPointParameterfv(GL_POINT_DISTANCE_ATTENUATION, att);
+    glPointParameterf(GL_POINT_SIZE_MIN, 1.0f);
     glPointSize((float)v->point_size);
     glEnableClientState(GL_VERTEX_ARRAY);
     if (n) {

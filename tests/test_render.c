@@ -1,6 +1,6 @@
 /* Off-screen frames: particles land on the pixels the camera puts them on, in the colour the
  * map gives their value; nothing else is drawn there; nearer particles hide farther ones;
- * solids are veils over the background; the presets frame the domain; PNG round trip.
+ * sprites shrink with distance; solids are veils over the background; the presets frame the domain; PNG round trip.
  * The expected pixels are computed here from the camera by the pinhole formula, not by
  * calling the renderer's own projection. */
 #include <math.h>
@@ -141,6 +141,31 @@ static void test_nearer_particle_hides_farther_whatever_the_order(void **st)
         expect_rgb(rgb, 101, 81, 253, 231, 37, "nearer particle");
         render_cloud_free(&c);
     }
+    render_close(r);
+}
+
+/* Sprites shrink with distance: point_size 9 px holds at the target's distance (2 m); at
+ * 3 m a sprite is 6 px wide, at 1.5 m 12 px. */
+static void test_sprites_shrink_with_distance(void **st)
+{
+    struct render_view v;
+    setup_view(&v, NULL);
+    struct render_ctx *r = render_open(W, H, &E);
+    if (!r) fail_msg("%s", E.text);
+    static unsigned char rgb[W * H * 3];
+    struct render_cloud c = {0};
+    double pf[3], pn[3];
+    point_at_pixel(100, 120, -1.0, pf); /* 3 m from the eye: radius 3 px */
+    point_at_pixel(200, 120, 0.5, pn);  /* 1.5 m: radius 6 px */
+    cloud_add(&c, pf, 0.5);
+    cloud_add(&c, pn, 0.5);
+    assert_int_equal(render_draw(r, &v, 0, &c, 0, NULL, 0.0, rgb, &E), ISPH_OK);
+    int far_in = !is_bg(px(rgb, 102, 120)), far_out = is_bg(px(rgb, 104, 120));
+    int near_in = !is_bg(px(rgb, 205, 120)), near_out = is_bg(px(rgb, 208, 120));
+    printf("    far sprite covers +2 px: %d, not +4 px: %d; near sprite covers +5 px: %d, not +8 px: %d\n", far_in,
+           far_out, near_in, near_out);
+    assert_true(far_in && far_out && near_in && near_out);
+    render_cloud_free(&c);
     render_close(r);
 }
 
@@ -286,6 +311,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_particles_drawn_at_projected_pixels_in_map_colours),
         cmocka_unit_test(test_nearer_particle_hides_farther_whatever_the_order),
+        cmocka_unit_test(test_sprites_shrink_with_distance),
         cmocka_unit_test(test_solids_are_semi_transparent_and_can_be_switched_off),
         cmocka_unit_test(test_presets_frame_the_domain_box),
         cmocka_unit_test(test_colormaps_endpoints_and_clamping),

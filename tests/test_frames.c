@@ -1,6 +1,7 @@
 /* Frames end to end through ./inletsph: a short dam break writes PNG frames at render.dt;
  * the same frames from 1 and 2 ranks (decoded pixels compared byte for byte); --render from
- * a saved snapshot reproduces the frame drawn during the run at that time; make_movie.sh
+ * a saved snapshot reproduces the frame drawn during the run at that time, also on 2 ranks,
+ * which split the snapshot's particles between them; make_movie.sh
  * turns the frames into an H.264 MP4 with one video frame per PNG (ffprobe counts them);
  * the Figure 5 script draws a vector plot from a snapshot; a run without [render] writes no
  * frames and prints no render cost. */
@@ -78,6 +79,14 @@ static void test_render_from_snapshot_matches_the_run_frame(void **st)
     assert_int_equal(rc, 0);
     long d = png_diff("/tmp/isph_frR/side_000000.png", "/tmp/isph_fr1/frames/side_000001.png");
     printf("    --render vs in-run frame at t = 0.01 s: %ld bytes differ\n", d);
+    assert_int_equal(d, 0);
+    /* on 2 ranks each reads half the snapshot: a real split of the particles, same pixels */
+    rc = run("rm -rf /tmp/isph_frR2 && s=$(ls /tmp/isph_fr1/snap_*.h5 | sed -n 2p) && timeout 120 mpirun -n 2 "
+             "--oversubscribe ./inletsph --render $s -o /tmp/isph_frR2 -P render.width=320 -P render.height=180 "
+             "tests/scenes/dambreak_2d.ini", out, sizeof out);
+    assert_int_equal(rc, 0);
+    d = png_diff("/tmp/isph_frR2/side_000000.png", "/tmp/isph_frR/side_000000.png");
+    printf("    --render on 2 ranks (snapshot split between them) vs 1 rank: %ld bytes differ\n", d);
     assert_int_equal(d, 0);
     rc = run("./inletsph --render /tmp/isph_no_such.h5 -o /tmp/isph_frR tests/scenes/dambreak_2d.ini", out, sizeof out);
     printf("    %s", out);

@@ -194,5 +194,6 @@ int scene_write_reference(const char *path, struct err_msg *e);
 /* Derived quantities. */
 double scene_h(const struct scene *sc);           /* smoothing length (m) */
 int scene_vertical_axis(const struct scene *sc);  /* 1 in 2-D, 2 in 3-D */
+double scene_bp_spacing(const struct scene *sc);  /* boundary-point spacing (m): bp_spacing or dx/2 */
 
 #endif

@@ -238,8 +238,7 @@ int run_render_snapshots(const struct scene *sc, const char *const *snaps, int n
     /* the solids come from the scene (snapshots hold particles only) */
     struct bnd_points bp;
     bnd_init(&bp, sc->dim);
-    const double spacing = sc->bp_spacing > 0.0 ? sc->bp_spacing : 0.5 * sc->dx;
-    int rc = geom_sample_scene(sc, spacing, &bp, &e);
+    int rc = geom_sample_scene(sc, scene_bp_spacing(sc), &bp, &e);
     if (rc == ISPH_OK && rank == 0) rc = make_dirs(dir, &e);
     struct render_series rs;
     memset(&rs, 0, sizeof rs);
@@ -342,17 +341,23 @@ int run_scene(const struct scene *sc, const struct run_opts *o, MPI_Comm comm)
     struct render_series rs;
     memset(&rs, 0, sizeof rs);
     const int rendering = sc->render_dt > 0;
+    /* the solids of the whole scene: a rank's own boundary points are only those near its
+     * slabs (sampled again on rank 0, which draws) */
+    struct bnd_points rbp;
+    bnd_init(&rbp, sc->dim);
     double next_frame = INFINITY;
     if (rendering) {
         char fdir[RUN_FILE];
         snprintf(fdir, sizeof fdir, "%s/frames", dir);
         /* frame files are numbered by frame time, so a restart continues the numbering */
         long first = o->restart ? (long)floor(m.t / sc->render_dt + 1e-9) + 1 : 0;
-        rc = render_series_open(&rs, sc, m.dx, &m.bp, fdir, first, comm, &e);
+        rc = rank == 0 ? geom_sample_scene(sc, scene_bp_spacing(sc), &rbp, &e) : ISPH_OK;
+        if (all_ok(rc, comm)) rc = render_series_open(&rs, sc, m.dx, rank == 0 ? &rbp : NULL, fdir, first, comm, &e);
         if (rc == ISPH_OK && !o->restart) rc = render_series_frame(&rs, &m.s, m.t, comm, &e);
         if (rc != ISPH_OK) {
             if (rank == 0) fprintf(stderr, "inletsph: %s\n", e.text);
             render_series_close(&rs);
+            bnd_free(&rbp);
             close_series(&se);
             sim_free(&m);
             return RUN_EXIT_INPUT;
@@ -462,6 +467,7 @@ int run_scene(const struct scene *sc, const struct run_opts *o, MPI_Comm comm)
         render_series_report(&rs, rank);
         render_series_close(&rs);
     }
+    bnd_free(&rbp);
     close_series(&se);
     sim_free(&m);
     return status;

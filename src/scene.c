@@ -1530,6 +1530,8 @@ double scene_h(const struct scene *sc) { return sc->h_factor * sc->dx; }
 
 int scene_vertical_axis(const struct scene *sc) { return sc->dim - 1; }
 
+double scene_bp_spacing(const struct scene *sc) { return sc->bp_spacing > 0.0 ? sc->bp_spacing : 0.5 * sc->dx; }
+
 /* ---------------------------------------------------------------- output */
 
 /* Shortest of %.15g..%.17g that reads back as exactly v (so write -> load is exact). */

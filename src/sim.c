@@ -195,11 +195,6 @@ static int split_axis(const struct scene *sc)
     return best;
 }
 
-static double boundary_spacing(const struct scene *sc)
-{
-    return sc->bp_spacing > 0.0 ? sc->bp_spacing : 0.5 * sc->dx;
-}
-
 /* 1 for the slabs (or columns) within `margin` (m) of one this rank owns, wrapping along
  * a periodic split axis; mask has ns * nc_max entries. */
 static unsigned char *near_own(const struct sim *m, double margin)
@@ -266,7 +261,7 @@ static void reload_boundary(struct sim *m)
     struct bnd_points full;
     struct err_msg e = {{0}};
     bnd_init(&full, m->sc->dim);
-    if (geom_sample_scene(m->sc, boundary_spacing(m->sc), &full, &e) != ISPH_OK)
+    if (geom_sample_scene(m->sc, scene_bp_spacing(m->sc), &full, &e) != ISPH_OK)
         err_fatal("boundary points could not be sampled again: %s", e.text); /* did at set-up */
     const double S = m->kern.support;
     unsigned char *mn = near_own(m, 4.0 * S), *mf = near_own(m, m->sc->mixing_length_max + 2.0 * S);
@@ -450,7 +445,7 @@ int sim_setup(struct sim *m, const struct scene *sc, MPI_Comm comm, struct err_m
     {
         struct bnd_points full;
         bnd_init(&full, dim);
-        if (geom_sample_scene(sc, boundary_spacing(sc), &full, e) != ISPH_OK) {
+        if (geom_sample_scene(sc, scene_bp_spacing(sc), &full, e) != ISPH_OK) {
             bnd_free(&full);
             return ISPH_ERR;
         }

@@ -29,7 +29,10 @@ enum solid_kind {
     SOLID_POLYGON = 1,  /* planar polygon, fluid on the side its normal points to */
     SOLID_CYLINDER = 2, /* finite cylinder (bar, pipe) between two axis points */
     SOLID_PLANE = 3,    /* infinite plane clipped to the domain */
+    SOLID_MESH = 4,     /* closed triangle mesh (STL file, or built by inlet.c), fluid outside */
 };
+#define SCENE_PATH_LEN 256 /* file paths in a scene (STL) */
+#define SCENE_MAX_INLET 16 /* streets and grates of each kind */
 enum init_pressure { PRESS_HYDROSTATIC = 0, PRESS_ZERO = 1 };
 
 struct scene_solid {
@@ -48,6 +51,48 @@ struct scene_solid {
     double velocity[3];  /* wall velocity for no-slip images (m/s), e.g. Couette lid */
     int repeat;          /* copies (>= 1) */
     double step[3];      /* offset between copies (m) */
+    char path[SCENE_PATH_LEN]; /* mesh: STL file (resolved against the scene's folder) */
+    double scale;        /* mesh: file unit in m (1e-3 for an STL in mm) */
+    double offset[3];    /* mesh: added to every vertex after scaling (m) */
+    int mesh;            /* mesh: handle in the stl.h registry (-1 = none) */
+    int generated;       /* 1 = made by inlet_expand (not written to params.ini) */
+};
+
+/* A street (issue 4; 3-D, z up, x along the street, curb on the +y side). The pavement is
+ * built flat in the street's own frame and gravity is tilted by the slopes (inlet.c). */
+struct scene_street {
+    char name[SCENE_NAME_LEN];
+    int line;
+    double lo[3], hi[3];   /* pavement slab: lo = (x0, y0, slab bottom), hi = (x1, curb face, surface) (m) */
+    double sl, sx;         /* longitudinal slope (down along +x) and cross slope (down toward +y) (m/m) */
+    double curb_height;    /* curb top above the surface (m) */
+    double curb_width;     /* curb thickness along y (m) */
+};
+
+/* A grate inlet at the street's curb, with its drop shaft, blockage, taper and strips. */
+struct scene_grate {
+    char name[SCENE_NAME_LEN];
+    int line;
+    double position;       /* x of the opening's upstream edge (m) */
+    double length, width;  /* opening along the curb (x) and across (y, from the curb face) (m) */
+    double frame;          /* solid rim inside the opening (m) */
+    int bars;              /* 0 = perpendicular to the curb (along y), 1 = parallel (along x) */
+    double bar_width, bar_depth, bar_spacing; /* (m); spacing = nominal clear gap */
+    double shaft_depth;    /* shaft bottom below the grate top (m) */
+    double blockage;       /* fraction of the open area covered by plates (0..0.95) */
+    double plate_size;     /* side of the square blockage plates (m) */
+    double taper_length, taper_drop; /* inclined entrance in front of the opening (m); 0 = none */
+    double strip_height, strip_length; /* raised strips beside the opening along the curb (m) */
+    double steady_from;    /* start of the steady averaging window (s); 0 = t_end / 2 */
+    /* derived by inlet_expand */
+    int nbars;             /* bar count */
+    double gap;            /* actual clear gap (m) */
+    double open_area;      /* clear area between frame and bars (m^2) */
+    double blocked_area;   /* open area covered by plates (m^2) */
+    int nplates;
+    double z_top;          /* grate top (m) */
+    double x0, x1, y0, y1; /* opening footprint (m) */
+    int gauge_cap, gauge_front, gauge_back, gauge_carry, sink; /* indices of generated objects */
 };
 
 struct scene_fluid {
@@ -84,6 +129,7 @@ struct scene_sink {
     char name[SCENE_NAME_LEN];
     int line;
     double lo[3], hi[3]; /* particles entering this box are removed (m) */
+    int generated;
 };
 
 struct scene_gauge {
@@ -92,6 +138,7 @@ struct scene_gauge {
     int axis;            /* normal axis of the gauge plane */
     double position;     /* plane coordinate along axis (m) */
     double lo[3], hi[3]; /* extent in the other axes (m); default: whole domain */
+    int generated;
 };
 
 struct scene {
@@ -148,6 +195,9 @@ struct scene {
     struct scene_rain rain[SCENE_MAX_OBJ];
     struct scene_sink sink[SCENE_MAX_OBJ];
     struct scene_gauge gauge[SCENE_MAX_OBJ];
+    int nstreet, ngrate;
+    struct scene_street street[SCENE_MAX_INLET];
+    struct scene_grate grate[SCENE_MAX_INLET];
 };
 
 /* Set every default. */

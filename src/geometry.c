@@ -23,6 +23,8 @@
  * the floor, and the signed distance near the contact would have the wrong sign. */
 #include "geometry.h"
 
+#include "stl.h"
+
 #include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
@@ -53,6 +55,7 @@ static const char *kind_name(int kind)
     case SOLID_POLYGON: return "polygon";
     case SOLID_CYLINDER: return "cylinder";
     case SOLID_PLANE: return "plane";
+    case SOLID_MESH: return "stl";
     default: return "solid";
     }
 }
@@ -484,12 +487,151 @@ static int sample_cylinder(struct samp *m, const struct scene_solid *so, const d
     return ISPH_OK;
 }
 
+/* ---- triangle meshes (STL) ----
+ * Triangles are grouped by plane (same unit normal and offset to 1e-9 of the mesh size);
+ * each group is one surface, sampled on the grid of sample_box when its normal is an axis
+ * (tangent axes in increasing order, from the group's bounding box clipped to the clip box,
+ * so an STL box gives exactly the box primitive's points) and on the grid of
+ * sample_planar otherwise; a grid centre is kept if it lies in one of the group's
+ * triangles. Normals: outward by the vertex order (fluid outside), inward if hollow. */
+
+static int in_tri2(const double p[2], const double a[2], const double b[2], const double c[2],
+                   double tol)
+{
+    double d1 = (b[0] - a[0]) * (p[1] - a[1]) - (b[1] - a[1]) * (p[0] - a[0]);
+    double d2 = (c[0] - b[0]) * (p[1] - b[1]) - (c[1] - b[1]) * (p[0] - b[0]);
+    double d3 = (a[0] - c[0]) * (p[1] - c[1]) - (a[1] - c[1]) * (p[0] - c[0]);
+    int neg = d1 < -tol || d2 < -tol || d3 < -tol, pos = d1 > tol || d2 > tol || d3 > tol;
+    return !(neg && pos);
+}
+
+static int sample_mesh(struct samp *m, const struct scene_solid *so, const double sh[3],
+                       struct err_msg *e)
+{
+    const struct stl_mesh *me = stl_get(so->mesh);
+    if (!me || me->ntri == 0) return GEOM_ERR(m, so, "no mesh loaded");
+    if (m->dim != 3) return GEOM_ERR(m, so, "meshes need dim = 3");
+    double size = 0;
+    for (int k = 0; k < 3; k++) size = fmax(size, me->hi[k] - me->lo[k]);
+    const double tol = 1e-9 * size;
+    size_t nt = me->ntri;
+    double (*nrm)[3] = err_calloc(nt, sizeof *nrm);
+    double *off = err_calloc(nt, sizeof *off);
+    int *grp = err_calloc(nt, sizeof *grp);
+    for (size_t t = 0; t < nt; t++) {
+        double e1[3], e2[3], c[3];
+        for (int k = 0; k < 3; k++) {
+            e1[k] = me->tri[t][1][k] - me->tri[t][0][k];
+            e2[k] = me->tri[t][2][k] - me->tri[t][0][k];
+        }
+        cross3(e1, e2, c);
+        double l = norm3(c);
+        grp[t] = -1;
+        if (!(l > 1e-12 * size * size)) { /* degenerate: no area to sample */
+            grp[t] = -2;
+            continue;
+        }
+        for (int k = 0; k < 3; k++) nrm[t][k] = c[k] / l;
+        /* snap normals that are axes to rounding, so axis planes take the box grid */
+        for (int k = 0; k < 3; k++)
+            if (fabs(fabs(nrm[t][k]) - 1) < 1e-12) {
+                double sg = nrm[t][k] > 0 ? 1 : -1;
+                nrm[t][0] = nrm[t][1] = nrm[t][2] = 0;
+                nrm[t][k] = sg;
+            }
+        off[t] = dot3(nrm[t], me->tri[t][0]);
+    }
+    int ng = 0;
+    for (size_t t = 0; t < nt; t++) {
+        if (grp[t] != -1) continue;
+        grp[t] = ng;
+        for (size_t u = t + 1; u < nt; u++)
+            if (grp[u] == -1 && fabs(nrm[u][0] - nrm[t][0]) < 1e-9 && fabs(nrm[u][1] - nrm[t][1]) < 1e-9 &&
+                fabs(nrm[u][2] - nrm[t][2]) < 1e-9 && fabs(off[u] - off[t]) < tol)
+                grp[u] = ng;
+        ng++;
+    }
+    const double sg = so->hollow ? -1.0 : 1.0;
+    size_t *list = err_calloc(nt, sizeof *list);
+    for (int gi = 0; gi < ng; gi++) {
+        size_t nl = 0;
+        for (size_t t = 0; t < nt; t++)
+            if (grp[t] == gi) list[nl++] = t;
+        const double *n = nrm[list[0]];
+        double nn[3] = {sg * n[0], sg * n[1], sg * n[2]};
+        int ax = -1;
+        for (int k = 0; k < 3; k++)
+            if (fabs(n[k]) == 1.0) ax = k;
+        double u[3] = {0, 0, 0}, v[3] = {0, 0, 0}, o[3] = {0, 0, 0};
+        int tb[2] = {0, 0};
+        if (ax >= 0) {
+            int q = 0;
+            for (int b = 0; b < 3; b++)
+                if (b != ax) tb[q++] = b;
+            u[tb[0]] = 1;
+            v[tb[1]] = 1;
+        } else {
+            plane_axis(n, u);
+            cross3(n, u, v);
+            for (int k = 0; k < 3; k++) o[k] = me->tri[list[0]][0][k] + sh[k];
+        }
+        /* triangles in plane coordinates, and their bounding box */
+        double (*uv)[3][2] = err_calloc(nl, sizeof *uv);
+        double u0 = INFINITY, u1 = -INFINITY, v0 = INFINITY, v1 = -INFINITY;
+        for (size_t i = 0; i < nl; i++)
+            for (int j = 0; j < 3; j++) {
+                double d[3];
+                for (int k = 0; k < 3; k++) d[k] = me->tri[list[i]][j][k] + sh[k] - o[k];
+                uv[i][j][0] = dot3(d, u);
+                uv[i][j][1] = dot3(d, v);
+                u0 = fmin(u0, uv[i][j][0]);
+                u1 = fmax(u1, uv[i][j][0]);
+                v0 = fmin(v0, uv[i][j][1]);
+                v1 = fmax(v1, uv[i][j][1]);
+            }
+        if (ax >= 0) { /* clipped like a box face */
+            u0 = fmax(u0, m->clo[tb[0]]);
+            u1 = fmin(u1, m->chi[tb[0]]);
+            v0 = fmax(v0, m->clo[tb[1]]);
+            v1 = fmin(v1, m->chi[tb[1]]);
+        }
+        if (u1 > u0 && v1 > v0) {
+            long cu = intervals(u1 - u0, m->s), cv = intervals(v1 - v0, m->s);
+            double c = me->tri[list[0]][0][ax >= 0 ? ax : 0] + sh[ax >= 0 ? ax : 0];
+            for (long j = 0; j < cv; j++)
+                for (long i = 0; i < cu; i++) {
+                    double q2[2] = {u0 + (i + 0.5) * (u1 - u0) / cu, v0 + (j + 0.5) * (v1 - v0) / cv};
+                    int in = 0;
+                    for (size_t t = 0; t < nl && !in; t++) in = in_tri2(q2, uv[t][0], uv[t][1], uv[t][2], tol * size);
+                    if (!in) continue;
+                    double p[3];
+                    if (ax >= 0) {
+                        p[ax] = c;
+                        p[tb[0]] = q2[0];
+                        p[tb[1]] = q2[1];
+                    } else {
+                        for (int k = 0; k < 3; k++) p[k] = o[k] + q2[0] * u[k] + q2[1] * v[k];
+                    }
+                    put(m, p, nn);
+                }
+        }
+        surf_done(m);
+        free(uv);
+    }
+    free(list);
+    free(nrm);
+    free(off);
+    free(grp);
+    return ISPH_OK;
+}
+
 /* ---- removal of points on faces in contact ---- */
 
 /* Where another solid's material is: the interior of a solid box or cylinder, or the
  * outside of a tank (hollow box) behind one of its closed faces. */
 struct material {
-    int kind;                 /* SOLID_BOX or SOLID_CYLINDER */
+    int kind;                 /* SOLID_BOX, SOLID_CYLINDER or SOLID_MESH */
+    const struct stl_mesh *mesh; /* mesh, shifted by p0 (its copy's offset) */
     int tank;                 /* hollow box */
     unsigned open_faces;      /* tank */
     double lo[3], hi[3];      /* box, or the cylinder's bounding box (m) */
@@ -512,6 +654,10 @@ static int faces_material(const struct material *s, int dim, const double p[3],
     for (int a = 0; a < dim; a++)
         if (!(q[a] > s->lo[a] && q[a] < s->hi[a])) return 0;
     if (s->kind == SOLID_BOX) return 1;
+    if (s->kind == SOLID_MESH) {
+        double y[3] = {q[0] - s->p0[0], q[1] - s->p0[1], q[2] - s->p0[2]};
+        return stl_inside(s->mesh, y);
+    }
     double d[3] = {q[0] - s->p0[0], q[1] - s->p0[1], dim == 3 ? q[2] - s->p0[2] : 0};
     if (dim == 2) return d[0] * d[0] + d[1] * d[1] < s->r * s->r;
     double t = dot3(d, s->w);
@@ -521,7 +667,7 @@ static int faces_material(const struct material *s, int dim, const double p[3],
 
 static int has_material(const struct scene_solid *so)
 {
-    return so->kind == SOLID_BOX || (so->kind == SOLID_CYLINDER && !so->hollow);
+    return so->kind == SOLID_BOX || ((so->kind == SOLID_CYLINDER || so->kind == SOLID_MESH) && !so->hollow);
 }
 
 /* Material of every box and solid cylinder, all copies; caller frees. */
@@ -545,6 +691,15 @@ static struct material *collect_materials(const struct scene *sc, size_t *count)
                 for (int a = 0; a < 3; a++) {
                     s->lo[a] = so->lo[a] + sh[a];
                     s->hi[a] = so->hi[a] + sh[a];
+                }
+                continue;
+            }
+            if (so->kind == SOLID_MESH) {
+                s->mesh = stl_get(so->mesh);
+                for (int a = 0; a < 3; a++) {
+                    s->p0[a] = sh[a];
+                    s->lo[a] = (s->mesh ? s->mesh->lo[a] : 0) + sh[a];
+                    s->hi[a] = (s->mesh ? s->mesh->hi[a] : 0) + sh[a];
                 }
                 continue;
             }
@@ -638,6 +793,7 @@ int geom_sample_scene(const struct scene *sc, double spacing, struct bnd_points 
                 break;
             case SOLID_CYLINDER: rc = sample_cylinder(&m, so, sh, e); break;
             case SOLID_PLANE: rc = sample_plane(&m, so, sh, e); break;
+            case SOLID_MESH: rc = sample_mesh(&m, so, sh, e); break;
             default: rc = geom_err(sc, so, e, "unknown solid kind %d", so->kind);
             }
         }

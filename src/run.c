@@ -12,6 +12,7 @@
 #include <time.h>
 
 #include "csvlog.h"
+#include "inlet.h"
 #include "sim.h"
 #include "snapshot.h"
 
@@ -78,7 +79,15 @@ struct series {
     long *counts;
     int nsnap, capsnap;
     char xmf[64];       /* XDMF index file name in the output folder */
+    /* inlet measurements (issue 4): the previous row's totals, and the steady window */
+    double vin_prev, vrain_prev; /* inflow and rain volume at the last row (m^3) */
+    int nwin, capwin;
+    double *win_t, *win_cap, *win_app; /* per row in a window: time, captured and approach volume per grate */
 };
+
+/* Columns of the inlet measurements: per sink and the open faces (exact counts), then
+ * per grate captured flow, capture efficiency and ponding depth. */
+static int inlet_cols(const struct scene *sc) { return sc->ngrate ? 3 + sc->nsink + 4 * sc->ngrate : 0; }
 
 static int open_series(struct series *se, const struct sim *m, const char *dir, int root,
                        int append, struct err_msg *e)
@@ -91,10 +100,10 @@ static int open_series(struct series *se, const struct sim *m, const char *dir, 
                                   "1", "1", "1", "kg", "kg", "kg", "1"};
     const int nb = (int)(sizeof base / sizeof base[0]);
     const struct scene *sc = m->sc;
-    int ncol = nb + 2 * sc->ngauge;
+    int ncol = nb + 2 * sc->ngauge + inlet_cols(sc);
     const char **cols = err_calloc((size_t)ncol, sizeof *cols);
     const char **units = err_calloc((size_t)ncol, sizeof *units);
-    char (*names)[96] = err_calloc((size_t)(2 * sc->ngauge + 1), sizeof *names);
+    char (*names)[96] = err_calloc((size_t)(2 * sc->ngauge + inlet_cols(sc) + 1), sizeof *names);
     for (int i = 0; i < nb; i++) {
         cols[i] = base[i];
         units[i] = bunit[i];
@@ -106,6 +115,23 @@ static int open_series(struct series *se, const struct sim *m, const char *dir, 
         units[nb + 2 * q] = "m3/s";
         cols[nb + 2 * q + 1] = names[2 * q + 1];
         units[nb + 2 * q + 1] = "m3";
+    }
+    if (sc->ngrate) {
+        int c = nb + 2 * sc->ngauge, nm = 2 * sc->ngauge;
+        cols[c] = "Q_inflow", units[c++] = "m3/s";
+        cols[c] = "Q_rain", units[c++] = "m3/s";
+        cols[c] = "mass_left", units[c++] = "kg";
+        for (int q = 0; q < sc->nsink; q++) {
+            snprintf(names[nm], 96, "mass_sink_%s", sc->sink[q].name);
+            cols[c] = names[nm++], units[c++] = "kg";
+        }
+        static const char *what[4] = {"Q_captured_", "E_", "pond_mean_", "pond_max_"};
+        static const char *wu[4] = {"m3/s", "1", "m", "m"};
+        for (int g = 0; g < sc->ngrate; g++)
+            for (int w = 0; w < 4; w++) {
+                snprintf(names[nm], 96, "%s%s", what[w], sc->grate[g].name);
+                cols[c] = names[nm++], units[c++] = wu[w];
+            }
     }
     char path[RUN_FILE];
     snprintf(path, sizeof path, "%s/series.csv", dir);
@@ -119,6 +145,12 @@ static int open_series(struct series *se, const struct sim *m, const char *dir, 
     se->ncol = ncol;
     se->gauge_prev = err_calloc((size_t)sc->ngauge + 1, sizeof *se->gauge_prev);
     se->t_prev = m->t;
+    {
+        struct sim_diag d0;
+        sim_diag(m, &d0);
+        se->vin_prev = (double)d0.n_inflow * m->src.vol;
+        se->vrain_prev = (double)d0.n_rain * m->src.vol;
+    }
     return rc;
 }
 
@@ -148,11 +180,51 @@ static int write_row(struct series *se, const struct sim *m, const struct sim_di
     v[i++] = (double)d->n_removed * m->mass;
     v[i++] = (double)d->balance;
     const double span = d->time - se->t_prev;
+    double *dgv = err_calloc((size_t)sc->ngauge + 1, sizeof *dgv);
     for (int q = 0; q < sc->ngauge; q++) {
-        v[i++] = span > 0.0 ? (gv[q] - se->gauge_prev[q]) / span : 0.0;
+        dgv[q] = gv[q] - se->gauge_prev[q];
+        v[i++] = span > 0.0 ? dgv[q] / span : 0.0;
         v[i++] = gv[q];
         se->gauge_prev[q] = gv[q];
     }
+    if (sc->ngrate) {
+        /* every count is summed over ranks; captured = downward volume through the grate plane */
+        const double vol = m->src.vol;
+        const double vin = (double)d->n_inflow * vol, vrain = (double)d->n_rain * vol;
+        const double dapp = (vin - se->vin_prev) + (vrain - se->vrain_prev);
+        v[i++] = span > 0.0 ? (vin - se->vin_prev) / span : 0.0;
+        v[i++] = span > 0.0 ? (vrain - se->vrain_prev) / span : 0.0;
+        se->vin_prev = vin, se->vrain_prev = vrain;
+        int64_t nl = m->src.n_left, nla = 0;
+        MPI_Allreduce(&nl, &nla, 1, MPI_INT64_T, MPI_SUM, m->comm);
+        v[i++] = (double)nla * m->mass;
+        int64_t *ns = err_calloc((size_t)sc->nsink + 1, sizeof *ns);
+        MPI_Allreduce(m->src.n_sink, ns, sc->nsink, MPI_INT64_T, MPI_SUM, m->comm);
+        for (int q = 0; q < sc->nsink; q++) v[i++] = (double)ns[q] * m->mass;
+        free(ns);
+        if (span > 0.0) {
+            if (se->nwin == se->capwin) {
+                se->capwin = se->capwin ? 2 * se->capwin : 256;
+                se->win_t = err_realloc(se->win_t, (size_t)se->capwin * sizeof *se->win_t);
+                se->win_cap = err_realloc(se->win_cap, (size_t)se->capwin * sc->ngrate * sizeof *se->win_cap);
+                se->win_app = err_realloc(se->win_app, (size_t)se->capwin * sizeof *se->win_app);
+            }
+            se->win_t[se->nwin] = d->time;
+            se->win_app[se->nwin] = dapp;
+        }
+        for (int g = 0; g < sc->ngrate; g++) {
+            const double dcap = -dgv[sc->grate[g].gauge_cap];
+            double pm, px;
+            inlet_ponding(sc, g, &m->s, vol, m->comm, &pm, &px);
+            v[i++] = span > 0.0 ? dcap / span : 0.0;
+            v[i++] = dapp > 0.0 ? dcap / dapp : 0.0;
+            v[i++] = pm;
+            v[i++] = px;
+            if (span > 0.0) se->win_cap[(size_t)se->nwin * sc->ngrate + g] = dcap;
+        }
+        if (span > 0.0) se->nwin++;
+    }
+    free(dgv);
     se->t_prev = d->time;
     int rc = csv_row(&se->csv, v, e);
     free(v);
@@ -195,8 +267,61 @@ static int write_snapshot(struct series *se, const struct sim *m, const char *di
     return all_ok(rc, m->comm) ? ISPH_OK : (rc == ISPH_OK ? err_set(e, "XDMF write failed on rank 0") : rc);
 }
 
+/* Steady capture efficiency of every grate over [steady_from, t_end] (default: the second
+ * half): E = sum of captured volume / sum of approach volume (inflow + rain) over the window;
+ * its uncertainty from 4 batch means (rows are correlated, batches less so): std / sqrt(4).
+ * Written to inlet_summary.csv and printed. */
+static void write_inlet_summary(const struct series *se, const struct sim *m, const char *dir)
+{
+    const struct scene *sc = m->sc;
+    if (!sc->ngrate || m->rank != 0) return;
+    char path[RUN_FILE];
+    snprintf(path, sizeof path, "%s/inlet_summary.csv", dir);
+    FILE *f = fopen(path, "w");
+    if (!f) {
+        fprintf(stderr, "inletsph: %s: cannot write: %s\n", path, strerror(errno));
+        return;
+    }
+    fprintf(f, "# steady capture efficiency E = captured / (inflow + rain) over the window; "
+               "err = std of 4 batch means / 2\n");
+    fprintf(f, "grate,t_from_s,t_to_s,E,E_err,Q_captured_m3s,Q_approach_m3s,open_area_m2,open_ratio,blocked_fraction\n");
+    for (int g = 0; g < sc->ngrate; g++) {
+        const struct scene_grate *gr = &sc->grate[g];
+        const double t1 = m->t, t0 = gr->steady_from > 0 ? gr->steady_from : 0.5 * sc->t_end;
+        double cap = 0, app = 0, bc[4] = {0}, ba[4] = {0};
+        for (int r = 0; r < se->nwin; r++) {
+            if (se->win_t[r] <= t0 + 1e-12) continue;
+            int b = (int)(4 * (se->win_t[r] - t0) / (t1 - t0) - 1e-9);
+            if (b < 0) b = 0;
+            if (b > 3) b = 3;
+            cap += se->win_cap[(size_t)r * sc->ngrate + g];
+            app += se->win_app[r];
+            bc[b] += se->win_cap[(size_t)r * sc->ngrate + g];
+            ba[b] += se->win_app[r];
+        }
+        double E = app > 0 ? cap / app : 0, mean = 0, var = 0;
+        int nb = 0;
+        double eb[4];
+        for (int b = 0; b < 4; b++)
+            if (ba[b] > 0) eb[nb++] = bc[b] / ba[b];
+        for (int b = 0; b < nb; b++) mean += eb[b] / nb;
+        for (int b = 0; b < nb; b++) var += (eb[b] - mean) * (eb[b] - mean) / (nb > 1 ? nb - 1 : 1);
+        double err = nb > 1 ? sqrt(var / nb) : 0;
+        const double span = t1 > t0 ? t1 - t0 : 1;
+        fprintf(f, "%s,%.9g,%.9g,%.6g,%.3g,%.6g,%.6g,%.6g,%.6g,%.6g\n", gr->name, t0, t1, E, err, cap / span,
+                app / span, gr->open_area, gr->open_area / (gr->length * gr->width),
+                gr->open_area > 0 ? gr->blocked_area / gr->open_area : 0);
+        printf("inletsph: grate %s: steady capture efficiency E = %.4f +- %.4f over t = %g..%g s "
+               "(captured %.4g m3/s of %.4g m3/s approaching)\n", gr->name, E, err, t0, t1, cap / span, app / span);
+    }
+    fclose(f);
+}
+
 static void close_series(struct series *se)
 {
+    free(se->win_t);
+    free(se->win_cap);
+    free(se->win_app);
     csv_close(&se->csv, NULL);
     for (int i = 0; i < se->nsnap; i++) free(se->h5[i]);
     free(se->h5);
@@ -247,6 +372,7 @@ int run_scene(const struct scene *sc, const struct run_opts *o, MPI_Comm comm)
                d.n_fluid, d.n_buffer, nbp, nlist_mean(&m.nl));
         printf("  memory estimate %.1f MiB (%zu bytes per particle in the field list), %d rank(s)\n",
                memsum / 1048576.0, part_bytes_per_particle(), m.nranks);
+        if (sc->nstreet || sc->ngrate) inlet_report(sc, stdout);
         fflush(stdout);
     }
     if (o->check) {
@@ -368,6 +494,7 @@ int run_scene(const struct scene *sc, const struct run_opts *o, MPI_Comm comm)
                " mass balance %lld particles; output in %s\n",
                m.step, m.t, wall, wall > 0 ? ps_all / wall / m.nranks : 0.0, (long long)d.balance, dir);
     }
+    if (status == RUN_EXIT_OK && !signalled) write_inlet_summary(&se, &m, dir);
     close_series(&se);
     sim_free(&m);
     return status;

@@ -9,6 +9,7 @@
  * line of every header and every handler call, in order. Parsing has two phases: first
  * the raw value strings are collected per section/object (unknown and repeated keys are
  * found there), then, once dim is known, values are converted and checked. */
+#define _XOPEN_SOURCE 700 /* realpath */
 #include "scene.h"
 
 #include <ctype.h>
@@ -22,8 +23,11 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "inlet.h"
+#include "stl.h"
+
 #define DOMAIN_TOL 1e-9 /* m: tolerance of the "inside the domain" checks */
-#define MAXK 16         /* keys of one section kind at most */
+#define MAXK 24         /* keys of one section kind at most */
 #define WHY_LEN 512
 
 /* ---------------------------------------------------------------- sections */
@@ -31,19 +35,24 @@
 enum sec {
     S_SCENE, S_DOMAIN, S_PARTICLES, S_MATERIAL, S_PHYSICS, S_WALL, S_TIME, S_OUTPUT,
     NGLOBAL,
-    K_BOX = NGLOBAL, K_POLYGON, K_PLANE, K_CYLINDER, K_FLUID, K_INFLOW, K_RAIN, K_SINK, K_GAUGE,
+    K_BOX = NGLOBAL, K_POLYGON, K_PLANE, K_CYLINDER, K_STL, K_FLUID, K_INFLOW, K_RAIN, K_SINK,
+    K_GAUGE, K_STREET, K_GRATE,
     NSEC
 };
 static const char *const SEC_NAME[NSEC] = {
     "scene", "domain", "particles", "fluid", "physics", "wall", "time", "output",
-    "box", "polygon", "plane", "cylinder", "fluid", "inflow", "rain", "sink", "gauge",
+    "box", "polygon", "plane", "cylinder", "stl", "fluid", "inflow", "rain", "sink", "gauge",
+    "street", "grate",
 };
 static const char *const SEC_DESC[NSEC] = {
     "run identity", "simulation box", "resolution", "fluid material", "forces and models",
     "wall treatment", "time stepping", "output intervals",
     "axis-aligned box wall (tank or block)", "planar polygon wall (2-D: polyline)",
-    "infinite plane wall", "cylinder wall (2-D: circle about p0)", "block of fluid at t = 0",
+    "infinite plane wall", "cylinder wall (2-D: circle about p0)",
+    "solid from an STL file (3-D; binary or ASCII, closed, fluid outside)", "block of fluid at t = 0",
     "inflow face", "rain region", "particle sink (drain inlet)", "flow-rate gauge plane",
+    "street: pavement slab, slopes and curb (3-D; x along the street, curb on the +y side)",
+    "grate inlet at the street's curb, with drop shaft, blockage, taper and raised strips (3-D)",
 };
 
 /* ---------------------------------------------------------------- units */
@@ -88,10 +97,10 @@ static void unit_list(int u, char *buf, size_t n)
 
 /* ---------------------------------------------------------------- key table */
 
-enum ktype { T_DBL, T_INT, T_U64, T_BOOL, T_ENUM, T_VEC, T_AXES, T_FACES, T_DIR, T_POINTS, T_STR };
+enum ktype { T_DBL, T_INT, T_U64, T_BOOL, T_ENUM, T_VEC, T_AXES, T_FACES, T_DIR, T_POINTS, T_STR, T_PATH };
 static const char *const TYPE_NAME[] = {
     "number", "integer", "integer", "bool", "enum", "vector", "axis list", "face list",
-    "direction", "point list", "string",
+    "direction", "point list", "string", "file path",
 };
 enum req { OPT = 0, REQ = 1, REQ3D = 2, ONEOF = 3 }; /* ONEOF: inflow velocity | flow_rate */
 enum rflag { GE = 1, GT = 2, LE = 4, LT = 8 };
@@ -117,6 +126,8 @@ struct key {
 #define RA(f) offsetof(struct scene_rain, f)
 #define SI(f) offsetof(struct scene_sink, f)
 #define GA(f) offsetof(struct scene_gauge, f)
+#define ST(f) offsetof(struct scene_street, f)
+#define GR(f) offsetof(struct scene_grate, f)
 
 /* Keys of one section are contiguous and in the order written by scene_write_resolved. */
 static const struct key KEYS[] = {
@@ -245,6 +256,19 @@ static const struct key KEYS[] = {
     {K_CYLINDER, "repeat", T_INT, U_NONE, OPT, "1", GE, 1, 0, NULL, SO(repeat), 0, "number of copies"},
     {K_CYLINDER, "step", T_VEC, U_LEN, OPT, "0", 0, 0, 0, NULL, SO(step), 0, "offset between copies"},
 
+    {K_STL, "file", T_PATH, U_NONE, REQ, NULL, 0, 0, 0, NULL, SO(path), 0,
+     "STL file (binary or ASCII), relative to the scene file's folder; vertex order gives the outward normal"},
+    {K_STL, "scale", T_DBL, U_NONE, OPT, "1", GT, 0, 0, NULL, SO(scale), 0,
+     "length of one file unit in m (0.001 for a file in mm)"},
+    {K_STL, "offset", T_VEC, U_LEN, OPT, "0", 0, 0, 0, NULL, SO(offset), 0,
+     "added to every vertex after scaling"},
+    {K_STL, "mode", T_ENUM, U_NONE, OPT, "solid", 0, 0, 0, "solid|hollow", SO(hollow), 0,
+     "solid: fluid outside; hollow: fluid inside (normals flipped)"},
+    {K_STL, "velocity", T_VEC, U_SPEED, OPT, "0", 0, 0, 0, NULL, SO(velocity), 0,
+     "wall velocity seen by no-slip images"},
+    {K_STL, "repeat", T_INT, U_NONE, OPT, "1", GE, 1, 0, NULL, SO(repeat), 0, "number of copies"},
+    {K_STL, "step", T_VEC, U_LEN, OPT, "0", 0, 0, 0, NULL, SO(step), 0, "offset between copies"},
+
     {K_FLUID, "lo", T_VEC, U_LEN, REQ, NULL, 0, 0, 0, NULL, FL(lo), 0,
      "lower corner of the block (inside the domain)"},
     {K_FLUID, "hi", T_VEC, U_LEN, REQ, NULL, 0, 0, 0, NULL, FL(hi), 0,
@@ -296,6 +320,52 @@ static const struct key KEYS[] = {
      "lower corner of the plane's extent (default: domain lo)"},
     {K_GAUGE, "hi", T_VEC, U_LEN, OPT, NULL, 0, 0, 0, NULL, GA(hi), 0,
      "upper corner of the plane's extent (default: domain hi)"},
+
+    {K_STREET, "lo", T_VEC, U_LEN, REQ, NULL, 0, 0, 0, NULL, ST(lo), 0,
+     "pavement slab lower corner: upstream end x, far edge y, slab bottom z (street frame)"},
+    {K_STREET, "hi", T_VEC, U_LEN, REQ, NULL, 0, 0, 0, NULL, ST(hi), 0,
+     "pavement slab upper corner: downstream end x, curb face y, pavement surface z"},
+    {K_STREET, "sl", T_DBL, U_NONE, OPT, "0", GE | LE, 0, 0.2, NULL, ST(sl), 0,
+     "longitudinal slope SL (m/m, falling along +x); tilts gravity, so physics.gravity must not be given"},
+    {K_STREET, "sx", T_DBL, U_NONE, OPT, "0", GE | LE, 0, 0.2, NULL, ST(sx), 0,
+     "cross slope Sx (m/m, falling toward the curb, +y); tilts gravity"},
+    {K_STREET, "curb_height", T_DBL, U_LEN, OPT, "0.15", GE, 0, 0, NULL, ST(curb_height), 0,
+     "curb top above the pavement surface; 0 = no curb"},
+    {K_STREET, "curb_width", T_DBL, U_LEN, OPT, "0.15", GT, 0, 0, NULL, ST(curb_width), 0,
+     "curb thickness along y (behind the curb face)"},
+
+    {K_GRATE, "position", T_DBL, U_LEN, REQ, NULL, 0, 0, 0, NULL, GR(position), 0,
+     "x of the opening's upstream edge (inside the street, clear of its ends)"},
+    {K_GRATE, "length", T_DBL, U_LEN, REQ, NULL, GT, 0, 0, NULL, GR(length), 0,
+     "opening length along the curb (x)"},
+    {K_GRATE, "width", T_DBL, U_LEN, REQ, NULL, GT, 0, 0, NULL, GR(width), 0,
+     "opening width across the street (y), from the curb face"},
+    {K_GRATE, "frame", T_DBL, U_LEN, OPT, "0", GE, 0, 0, NULL, GR(frame), 0,
+     "width of the solid frame rim inside the opening (as deep as the bars)"},
+    {K_GRATE, "bars", T_ENUM, U_NONE, OPT, "perpendicular", 0, 0, 0, "perpendicular|parallel", GR(bars), 0,
+     "bar direction relative to the curb: perpendicular (bars along y, the paper's inlet) or parallel (along x)"},
+    {K_GRATE, "bar_width", T_DBL, U_LEN, OPT, "0", GE, 0, 0, NULL, GR(bar_width), 0,
+     "bar width; 0 = no bars (an open frame)"},
+    {K_GRATE, "bar_depth", T_DBL, U_LEN, OPT, "0.03", GT, 0, 0, NULL, GR(bar_depth), 0,
+     "bar and frame depth below the grate top (<= slab thickness - taper_drop)"},
+    {K_GRATE, "bar_spacing", T_DBL, U_LEN, OPT, "0.03", GT, 0, 0, NULL, GR(bar_spacing), 0,
+     "nominal clear spacing between bars; the bar count is the nearest that fits and the gaps are made equal"},
+    {K_GRATE, "shaft_depth", T_DBL, U_LEN, OPT, "0.3", GT, 0, 0, NULL, GR(shaft_depth), 0,
+     "depth of the drop shaft's bottom below the grate top; a sink 3 dx thick lies on the bottom"},
+    {K_GRATE, "blockage", T_DBL, U_NONE, OPT, "0", GE | LE, 0, 0.95, NULL, GR(blockage), 0,
+     "fraction of the open area covered by thin plates (2 mm) placed at random from scene.seed; 0 = none"},
+    {K_GRATE, "plate_size", T_DBL, U_LEN, OPT, "0.04", GT, 0, 0, NULL, GR(plate_size), 0,
+     "side of the square blockage plates (the last plate is shortened to meet the fraction exactly)"},
+    {K_GRATE, "taper_length", T_DBL, U_LEN, OPT, "0", GE, 0, 0, NULL, GR(taper_length), 0,
+     "length (along y) of the inclined entrance in front of the opening; 0 = none"},
+    {K_GRATE, "taper_drop", T_DBL, U_LEN, OPT, "0", GE, 0, 0, NULL, GR(taper_drop), 0,
+     "drop of the inclined entrance; the grate top is lowered by it (a depressed inlet)"},
+    {K_GRATE, "strip_height", T_DBL, U_LEN, OPT, "0", GE, 0, 0, NULL, GR(strip_height), 0,
+     "height of the raised pavement strips on both sides of the opening along the curb; 0 = none"},
+    {K_GRATE, "strip_length", T_DBL, U_LEN, OPT, "0.2", GT, 0, 0, NULL, GR(strip_length), 0,
+     "length (along x) of each raised strip; their width is the opening's"},
+    {K_GRATE, "steady_from", T_DBL, U_TIME, OPT, "0", GE, 0, 0, NULL, GR(steady_from), 0,
+     "start of the window over which the steady capture efficiency is averaged; 0 = t_end / 2"},
 };
 #define NKEYS ((int)(sizeof KEYS / sizeof KEYS[0]))
 
@@ -701,6 +771,16 @@ static int parse_value(const struct key *k, const char *txt, int dim, int rc, ch
         rcode = 0;
         break;
     }
+    case T_PATH:
+        if (!*s || strlen(s) >= SCENE_PATH_LEN) {
+            snprintf(why, wn, "%s (allowed: 1 to %d characters)", *s ? "too long" : "empty",
+                     SCENE_PATH_LEN - 1);
+            break;
+        }
+        memset(fp, 0, SCENE_PATH_LEN);
+        memcpy(fp, s, strlen(s));
+        rcode = 0;
+        break;
     case T_STR:
         if (!*s || strlen(s) >= SCENE_NAME_LEN) {
             snprintf(why, wn, "%s (allowed: 1 to %d characters)", *s ? "too long" : "empty",
@@ -784,7 +864,9 @@ static void *grow(void *p, int *cap, int need, size_t sz)
 static char *obj_base(struct scene *sc, int kind, int idx)
 {
     switch (kind) {
-    case K_BOX: case K_POLYGON: case K_PLANE: case K_CYLINDER: return (char *)&sc->solid[idx];
+    case K_BOX: case K_POLYGON: case K_PLANE: case K_CYLINDER: case K_STL: return (char *)&sc->solid[idx];
+    case K_STREET: return (char *)&sc->street[idx];
+    case K_GRATE: return (char *)&sc->grate[idx];
     case K_FLUID: return (char *)&sc->fluid[idx];
     case K_INFLOW: return (char *)&sc->inflow[idx];
     case K_RAIN: return (char *)&sc->rain[idx];
@@ -812,7 +894,7 @@ static void apply_defaults(int s, char *base)
     }
 }
 
-static int is_solid(int kind) { return kind >= K_BOX && kind <= K_CYLINDER; }
+static int is_solid(int kind) { return kind >= K_BOX && kind <= K_STL; }
 
 static int valid_name(const char *n)
 {
@@ -850,10 +932,12 @@ static int section_slot(struct state *st, const char *sec, int line)
             }
             struct scene *sc = st->sc;
             int *cnt = is_solid(s) ? &sc->nsolid : s == K_FLUID ? &sc->nfluid : s == K_INFLOW ? &sc->ninflow
-                     : s == K_RAIN ? &sc->nrain : s == K_SINK ? &sc->nsink : &sc->ngauge;
-            if (*cnt >= SCENE_MAX_OBJ) {
-                fail(st, line, "%s: too many objects (allowed: at most %d %s)", sec, SCENE_MAX_OBJ,
-                     is_solid(s) ? "solids (box, polygon, plane, cylinder together)" : "of this kind");
+                     : s == K_RAIN ? &sc->nrain : s == K_SINK ? &sc->nsink : s == K_STREET ? &sc->nstreet
+                     : s == K_GRATE ? &sc->ngrate : &sc->ngauge;
+            const int maxn = (s == K_STREET || s == K_GRATE) ? SCENE_MAX_INLET : SCENE_MAX_OBJ;
+            if (*cnt >= maxn) {
+                fail(st, line, "%s: too many objects (allowed: at most %d %s)", sec, maxn,
+                     is_solid(s) ? "solids (box, polygon, plane, cylinder, stl together)" : "of this kind");
                 return -1;
             }
             struct slot *ns = grow(st->slot, &st->capslot, st->nslot + 1, sizeof *st->slot);
@@ -869,13 +953,16 @@ static int section_slot(struct state *st, const char *sec, int line)
             sl->line = line;
             snprintf(sl->label, sizeof sl->label, "%s", sec);
             char *base = obj_base(sc, s, sl->idx);
-            if (is_solid(s)) sc->solid[sl->idx].repeat = 1; /* planes have no repeat key: one copy */
+            if (is_solid(s)) {
+                sc->solid[sl->idx].repeat = 1; /* planes have no repeat key: one copy */
+                sc->solid[sl->idx].mesh = -1;
+            }
             apply_defaults(s, base);
             snprintf(base, SCENE_NAME_LEN, "%s", name); /* name is the first member of each object */
             *(int *)(base + SCENE_NAME_LEN) = line; /* `line` follows `name` in each object */
             if (is_solid(s))
                 sc->solid[sl->idx].kind = s == K_BOX ? SOLID_BOX : s == K_POLYGON ? SOLID_POLYGON
-                                        : s == K_PLANE ? SOLID_PLANE : SOLID_CYLINDER;
+                                        : s == K_PLANE ? SOLID_PLANE : s == K_STL ? SOLID_MESH : SOLID_CYLINDER;
             return st->nslot++;
         }
     }
@@ -890,8 +977,8 @@ static int section_slot(struct state *st, const char *sec, int line)
     }
     fail(st, line,
          "[%s]: unknown section; did you mean '%s'? (allowed: scene, domain, particles, fluid, physics, wall, "
-         "time, output, box.NAME, polygon.NAME, plane.NAME, cylinder.NAME, fluid.NAME, inflow.NAME, "
-         "rain.NAME, sink.NAME, gauge.NAME)",
+         "time, output, box.NAME, polygon.NAME, plane.NAME, cylinder.NAME, stl.NAME, fluid.NAME, inflow.NAME, "
+         "rain.NAME, sink.NAME, gauge.NAME, street.NAME, grate.NAME)",
          sec, best);
     return -1;
 }
@@ -1161,6 +1248,39 @@ static void check_objects(struct state *st)
                 fail(st, key_line(sl, "p1"), "%s.p1: equal to p0 (allowed: a point distinct from p0)", sl->label);
             break;
         }
+        case K_STL: {
+            struct scene_solid *o = &sc->solid[sl->idx];
+            if (dim != 3) {
+                fail(st, sl->line, "%s: STL solids need dim = 3 (got %d)", sl->label, dim);
+                break;
+            }
+            /* a relative path is read from the scene file's folder; stored absolute so that
+             * the resolved params.ini loads from anywhere */
+            char full[2 * SCENE_PATH_LEN + 600], real[4096];
+            const char *slash = strrchr(sc->file, '/');
+            if (o->path[0] == '/' || !slash)
+                snprintf(full, sizeof full, "%s", o->path);
+            else
+                snprintf(full, sizeof full, "%.*s/%s", (int)(slash - sc->file), sc->file, o->path);
+            struct err_msg e2 = {{0}};
+            struct stl_mesh mesh;
+            if (stl_read(full, o->scale, o->offset, &mesh, &e2) != ISPH_OK) {
+                fail(st, key_line(sl, "file"), "%s.file: %s", sl->label, e2.text);
+                break;
+            }
+            if (realpath(full, real) && strlen(real) < SCENE_PATH_LEN) {
+                memset(o->path, 0, sizeof o->path);
+                memcpy(o->path, real, strlen(real));
+            }
+            o->mesh = stl_register(&mesh);
+            break;
+        }
+        case K_STREET:
+        case K_GRATE:
+            if (dim != 3) fail(st, sl->line, "%s: streets and grates need dim = 3 (got %d)", sl->label, dim);
+            else if (sl->kind == K_STREET)
+                check_box(st, sl, sc->street[sl->idx].lo, sc->street[sl->idx].hi, -1);
+            break;
         case K_FLUID: {
             struct scene_fluid *o = &sc->fluid[sl->idx];
             check_box(st, sl, o->lo, o->hi, -1);
@@ -1330,6 +1450,12 @@ static int load_text(struct scene *sc, const char *fname, const char *text, cons
         check_globals(&st);
     }
     if (!st.failed) check_objects(&st);
+    if (!st.failed && (sc->nstreet || sc->ngrate)) {
+        /* the inlet building blocks become boxes, a mesh, sinks and gauges (inlet.c) */
+        if (inlet_expand(sc, given(&st.slot[S_PHYSICS], "gravity"), e) != ISPH_OK) {
+            st.failed = 1;
+        }
+    }
     if (!st.failed && sc->nfluid + sc->ninflow + sc->nrain == 0)
         fail(&st, 0, "no fluid: the scene needs at least one [fluid.NAME], [inflow.NAME] or [rain.NAME] section");
 
@@ -1434,7 +1560,7 @@ static void fmt_value(const struct key *k, const char *base, int dim, char *buf,
     case T_U64: snprintf(buf, n, "%llu", (unsigned long long)*(const uint64_t *)fp); break;
     case T_BOOL: snprintf(buf, n, "%s", *(const int *)fp ? "on" : "off"); break;
     case T_ENUM: snprintf(buf, n, "%s", enum_name(k->names, *(const int *)fp, t, sizeof t)); break;
-    case T_STR: snprintf(buf, n, "%s", (const char *)fp); break;
+    case T_STR: case T_PATH: snprintf(buf, n, "%s", (const char *)fp); break;
     case T_VEC: {
         char v[256];
         fmt_vec(v, sizeof v, fp, dim, ", ");
@@ -1505,13 +1631,16 @@ int scene_write_resolved(const struct scene *sc, const char *path, struct err_ms
     char label[SCENE_NAME_LEN + 16];
     for (int i = 0; i < sc->nsolid; i++) {
         const struct scene_solid *o = &sc->solid[i];
+        if (o->generated) continue; /* made again from [street]/[grate] on load */
         int s = o->kind == SOLID_BOX ? K_BOX : o->kind == SOLID_POLYGON ? K_POLYGON
-              : o->kind == SOLID_PLANE ? K_PLANE : K_CYLINDER;
+              : o->kind == SOLID_PLANE ? K_PLANE : o->kind == SOLID_MESH ? K_STL : K_CYLINDER;
         snprintf(label, sizeof label, "%s.%s", SEC_NAME[s], o->name);
         write_section(f, s, label, (const char *)o, sc);
     }
 #define WRITE_OBJS(arr, cnt, s)                                                          \
     for (int i = 0; i < sc->cnt; i++) {                                                  \
+        if (s == K_SINK && sc->sink[i].generated) continue;                              \
+        if (s == K_GAUGE && sc->gauge[i].generated) continue;                            \
         snprintf(label, sizeof label, "%s.%s", SEC_NAME[s], sc->arr[i].name);            \
         write_section(f, s, label, (const char *)&sc->arr[i], sc);                       \
     }
@@ -1520,6 +1649,8 @@ int scene_write_resolved(const struct scene *sc, const char *path, struct err_ms
     WRITE_OBJS(rain, nrain, K_RAIN)
     WRITE_OBJS(sink, nsink, K_SINK)
     WRITE_OBJS(gauge, ngauge, K_GAUGE)
+    WRITE_OBJS(street, nstreet, K_STREET)
+    WRITE_OBJS(grate, ngrate, K_GRATE)
 #undef WRITE_OBJS
     int bad = ferror(f);
     if (fclose(f) != 0 || bad) return err_set(e, "%s: cannot write: %s", path, strerror(errno ? errno : EIO));
@@ -1585,9 +1716,17 @@ int scene_write_reference(const char *path, struct err_msg *e)
             "(tolerance 1e-9 m); at least one fluid, inflow or rain object; dx smaller than the\n"
             "smallest domain extent; no inflow along a periodic axis; dt_min <= dt_max;\n"
             "t_end > t_start for inflows and rain; open faces only on hollow boxes.\n\n"
-            "Limits: %d objects of each kind (solids: box, polygon, plane and cylinder together),\n"
-            "%d polygon vertices.\n",
-            SCENE_MAX_OBJ, SCENE_MAX_POLY);
+            "Limits: %d objects of each kind (solids: box, polygon, plane, cylinder and stl together),\n"
+            "%d polygon vertices, %d streets and %d grates.\n\n"
+            "Streets and grates (issue 4) are built from the other objects when the scene is loaded\n"
+            "(`src/inlet.c`): the pavement slab, curb, frame, bars, strips and plates become boxes,\n"
+            "the tapered entrance a closed mesh, the drop shaft a hollow box open at the top with a\n"
+            "sink on its bottom, and every grate gets gauges `NAME_captured` (grate plane),\n"
+            "`NAME_front`, `NAME_back` (the halves of the opening, away from and next to the curb)\n"
+            "and `NAME_carryover` (the plane x = downstream edge of the opening). The street is flat\n"
+            "in its own frame and gravity is tilted by SL and Sx. `--check` prints each grate's bar\n"
+            "count, gaps, open area and open-area ratio, and blockage.\n",
+            SCENE_MAX_OBJ, SCENE_MAX_POLY, SCENE_MAX_INLET, SCENE_MAX_INLET);
     for (int s = 0; s < NSEC; s++) {
         int first, n;
         sec_keys(s, &first, &n);

@@ -19,6 +19,7 @@
 #include "geometry.h"
 #include "raindrop.h"
 #include "snapshot.h"
+#include "stl.h"
 
 /* The run stops as unstable if a density leaves rho0 (1 +- this): the Tait equation
  * with c0 >= 10 v_max keeps variations near 1 %, so 25 % means the state is lost. */
@@ -70,6 +71,8 @@ static int inside_one(const struct scene *sc, const struct scene_solid *so, cons
         for (int k = 0; k < dim; k++) s += (x[k] - so->p0[k]) * so->normal[k];
         return s < 0.0;
     }
+    case SOLID_MESH: /* STL or generated mesh (issue 4): parity of ray crossings */
+        return so->hollow ? !stl_inside(stl_get(so->mesh), x) : stl_inside(stl_get(so->mesh), x);
     case SOLID_POLYGON:
     default:
         /* polygons are sheets: the fill only keeps clear of them by distance */

@@ -1,0 +1,484 @@
+/* inlet.c - drain-inlet scenes (issue 4) built from the existing primitives.
+ *
+ * Frame: the street's own (x along the street, y across toward the curb at y = hi.y, z
+ * normal to the pavement, the pavement surface at z = hi.z). The slopes SL and Sx tilt
+ * gravity instead of the geometry, so every wall stays an axis-aligned box and is sampled
+ * and tested exactly (the channel validation uses the same device). The price: the curb
+ * face and the drop shaft are normal to the pavement rather than vertical (1.1 degrees at
+ * Sx = 0.02), and rain falls along the street frame's -z (its intensity per pavement area
+ * differs from per horizontal area by 1 - cos, 2e-4 at 2 %).
+ *
+ * What each grate becomes (a, b: opening x-range; yf = curb face - width; zg: grate top):
+ *  1. the pavement slab split along x into boxes with a hole over each opening;
+ *  2. frame: four boxes of width `frame` and depth `bar_depth` at the hole's rim;
+ *  3. bars: one box repeated n times across the clear span (n = nearest count for the
+ *     nominal spacing; gaps made equal: HEC-22's "opening ratio" is clear area / L W);
+ *  4. drop shaft: four walls and a bottom (one-sided polygons facing in) under the hole,
+ *     down to zg - shaft_depth, with a sink 3 dx thick on its bottom (the paper's free
+ *     outfall, section 3);
+ *  5. tapered entrance (the paper's Case 3, whose dimensions are not in the text): the slab
+ *     in front of the opening is lowered by taper_drop over taper_length and a wedge (a
+ *     closed triangle mesh) fills it up to an inclined surface from the pavement down to
+ *     the grate, which sits taper_drop low (a depressed grate);
+ *  6. raised strips (the paper's +5 cm beside the inlet): two boxes along the curb;
+ *  7. blockage (Case 2): square plates 2 mm thick lying on the grate, placed at random
+ *     (scene.seed) without overlap inside the frame until they cover the requested fraction
+ *     of the clear area; the last plate is shortened along the bars to make it exact;
+ *  8. the curb: a box behind y = curb face from the slab bottom to curb_height above the
+ *     pavement (its face is also the hole's back wall);
+ *  9. gauges NAME_captured (grate plane), NAME_front and NAME_back (the halves of the
+ *     opening away from and next to the curb) and NAME_carryover (x = b, above the grate).
+ * Contacts between these boxes are resolved by geometry.c (points facing into another
+ * solid are dropped), which is why the pieces may simply touch. */
+#include "inlet.h"
+
+#include <math.h>
+#include <stdarg.h>
+#include <stdint.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "stl.h"
+
+#define INLET_PLATE_THICK 0.002 /* m: leaf-like plates, thinner than any sensible dx */
+#define INLET_SINK_LAYERS 3     /* sink thickness in dx: several steps of free fall */
+#define INLET_G0 9.81           /* m/s^2, the parser's default gravity */
+
+static int ierr(struct err_msg *e, const struct scene *sc, int line, const char *label,
+                const char *fmt, ...) __attribute__((format(printf, 5, 6)));
+static int ierr(struct err_msg *e, const struct scene *sc, int line, const char *label,
+                const char *fmt, ...)
+{
+    char what[ERR_MSG_LEN];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(what, sizeof what, fmt, ap);
+    va_end(ap);
+    return err_set(e, "%s:%d: %s: %s", sc->file, line, label, what);
+}
+
+void inlet_tilted_gravity(double sl, double sx, double g0, double g[3])
+{
+    /* pavement normal (sl, sx, 1)/|.|; x' = (1, 0, -sl)/|.| lies in the pavement; y' = n x x' */
+    const double a = 1.0 + sl * sl, b = a + sx * sx;
+    g[0] = g0 * sl / sqrt(a);
+    g[1] = g0 * sx / sqrt(a * b);
+    g[2] = -g0 / sqrt(b);
+}
+
+/* ---- adding generated objects ---- */
+
+static struct scene_solid *new_solid(struct scene *sc, const char *owner, const char *what, int line)
+{
+    if (sc->nsolid >= SCENE_MAX_OBJ) return NULL;
+    struct scene_solid *o = &sc->solid[sc->nsolid++];
+    memset(o, 0, sizeof *o);
+    snprintf(o->name, sizeof o->name, "%.40s_%s", owner, what);
+    o->line = line;
+    o->repeat = 1;
+    o->mesh = -1;
+    o->scale = 1;
+    o->generated = 1;
+    return o;
+}
+
+static int add_box(struct scene *sc, const char *owner, const char *what, int line, double x0,
+                   double x1, double y0, double y1, double z0, double z1)
+{
+    if (!(x1 > x0 && y1 > y0 && z1 > z0)) return 0; /* empty piece: nothing to add */
+    struct scene_solid *o = new_solid(sc, owner, what, line);
+    if (!o) return -1;
+    o->kind = SOLID_BOX;
+    double lo[3] = {x0, y0, z0}, hi[3] = {x1, y1, z1};
+    memcpy(o->lo, lo, sizeof lo);
+    memcpy(o->hi, hi, sizeof hi);
+    return 0;
+}
+
+static int add_gauge(struct scene *sc, const char *owner, const char *what, int line, int axis,
+                     double pos, const double lo[3], const double hi[3])
+{
+    if (sc->ngauge >= SCENE_MAX_OBJ) return -1;
+    struct scene_gauge *q = &sc->gauge[sc->ngauge];
+    memset(q, 0, sizeof *q);
+    snprintf(q->name, sizeof q->name, "%.40s_%s", owner, what);
+    q->line = line;
+    q->axis = axis;
+    q->position = pos;
+    memcpy(q->lo, lo, sizeof q->lo);
+    memcpy(q->hi, hi, sizeof q->hi);
+    q->generated = 1;
+    return sc->ngauge++;
+}
+
+/* Closed convex mesh from a triangular prism: profile (y, z) points p[3] extruded over
+ * x in [x0, x1]; each triangle turned to face away from the centroid. */
+static void wedge_mesh(struct stl_mesh *m, double x0, double x1, const double p[3][2])
+{
+    double v[6][3], c[3] = {0, 0, 0};
+    for (int i = 0; i < 3; i++) {
+        v[i][0] = x0, v[i][1] = p[i][0], v[i][2] = p[i][1];
+        v[i + 3][0] = x1, v[i + 3][1] = p[i][0], v[i + 3][2] = p[i][1];
+    }
+    for (int i = 0; i < 6; i++)
+        for (int k = 0; k < 3; k++) c[k] += v[i][k] / 6;
+    static const int T[8][3] = {{0, 1, 2}, {3, 4, 5}, {0, 1, 4}, {0, 4, 3},
+                                {1, 2, 5}, {1, 5, 4}, {2, 0, 3}, {2, 3, 5}};
+    for (int t = 0; t < 8; t++) {
+        const double *a = v[T[t][0]], *b = v[T[t][1]], *d = v[T[t][2]];
+        double e1[3], e2[3], n[3], s = 0;
+        for (int k = 0; k < 3; k++) e1[k] = b[k] - a[k], e2[k] = d[k] - a[k];
+        n[0] = e1[1] * e2[2] - e1[2] * e2[1];
+        n[1] = e1[2] * e2[0] - e1[0] * e2[2];
+        n[2] = e1[0] * e2[1] - e1[1] * e2[0];
+        for (int k = 0; k < 3; k++) s += n[k] * ((a[k] + b[k] + d[k]) / 3 - c[k]);
+        if (s > 0) stl_add_tri(m, a, b, d);
+        else stl_add_tri(m, a, d, b);
+    }
+}
+
+/* splitmix64: the plates' generator (reproducible from scene.seed and the grate index) */
+static double rng_uniform(uint64_t *st)
+{
+    uint64_t z = (*st += 0x9E3779B97F4A7C15ull);
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+    z ^= z >> 31;
+    return (double)(z >> 11) * 0x1.0p-53;
+}
+
+static double overlap(double a0, double a1, double b0, double b1)
+{
+    double l = fmin(a1, b1) - fmax(a0, b0);
+    return l > 0 ? l : 0;
+}
+
+/* Blockage plates of grate g (step 7 of the file comment). Coordinates: "across" is the
+ * axis the bars are spaced along, "along" the bars' axis. */
+static int place_plates(struct scene *sc, struct scene_grate *gr, int gi, double c_lo, double c_hi,
+                        double a_lo, double a_hi, double bw, struct err_msg *e, const char *label)
+{
+    const double sz = gr->plate_size, target = gr->blockage * gr->open_area;
+    const int across = gr->bars == 0 ? 0 : 1; /* perpendicular bars are spaced along x */
+    if (!(sz < c_hi - c_lo && sz < a_hi - a_lo))
+        return ierr(e, sc, gr->line, label, "plate_size %g m does not fit inside the frame "
+                    "(clear %g x %g m; allowed: smaller)", sz, c_hi - c_lo, a_hi - a_lo);
+    double (*pl)[4] = err_calloc(SCENE_MAX_OBJ, sizeof *pl); /* across0, across1, along0, along1 */
+    int np = 0;
+    double acc = 0;
+    uint64_t st = sc->seed ^ (0xD1B54A32D192ED03ull * (uint64_t)(gi + 1));
+    long tries = 0;
+    while (acc < target * (1 - 1e-12) && tries < 200000) {
+        tries++;
+        double c0 = c_lo + rng_uniform(&st) * (c_hi - c_lo - sz);
+        double a0 = a_lo + rng_uniform(&st) * (a_hi - a_lo - sz);
+        int hit = 0;
+        for (int k = 0; k < np && !hit; k++)
+            hit = overlap(c0, c0 + sz, pl[k][0], pl[k][1]) > 0 && overlap(a0, a0 + sz, pl[k][2], pl[k][3]) > 0;
+        if (hit) continue;
+        /* clear width under the plate: the gaps between bars */
+        double w = 0;
+        for (int k = 0; k <= gr->nbars; k++) {
+            double g0 = c_lo + k * (bw + gr->gap);
+            w += overlap(c0, c0 + sz, g0, g0 + gr->gap);
+        }
+        if (w < 1e-9) continue; /* lies on a bar only: covers nothing */
+        double len = sz;
+        if (acc + w * len > target) len = (target - acc) / w; /* last plate: exact fraction */
+        if (np == SCENE_MAX_OBJ) break;
+        pl[np][0] = c0, pl[np][1] = c0 + sz, pl[np][2] = a0, pl[np][3] = a0 + len;
+        np++;
+        acc += w * len;
+    }
+    if (acc < target * (1 - 1e-9)) {
+        free(pl);
+        return ierr(e, sc, gr->line, label, "cannot place plates covering %g of the open area with "
+                    "plate_size %g m (covered %g after %ld tries; allowed: a smaller plate_size or blockage)",
+                    gr->blockage, sz, gr->open_area > 0 ? acc / gr->open_area : 0, tries);
+    }
+    for (int k = 0; k < np; k++) {
+        char what[32];
+        snprintf(what, sizeof what, "plate%d", k + 1);
+        double x0 = across == 0 ? pl[k][0] : pl[k][2], x1 = across == 0 ? pl[k][1] : pl[k][3];
+        double y0 = across == 0 ? pl[k][2] : pl[k][0], y1 = across == 0 ? pl[k][3] : pl[k][1];
+        if (add_box(sc, gr->name, what, gr->line, x0, x1, y0, y1, gr->z_top, gr->z_top + INLET_PLATE_THICK)) {
+            free(pl);
+            return ierr(e, sc, gr->line, label, "too many solids (allowed: %d)", SCENE_MAX_OBJ);
+        }
+    }
+    gr->nplates = np;
+    gr->blocked_area = acc;
+    free(pl);
+    return ISPH_OK;
+}
+
+static int by_position(const void *pa, const void *pb)
+{
+    const struct scene_grate *a = *(const struct scene_grate *const *)pa;
+    const struct scene_grate *b = *(const struct scene_grate *const *)pb;
+    return (a->position > b->position) - (a->position < b->position);
+}
+
+int inlet_expand(struct scene *sc, int gravity_given, struct err_msg *e)
+{
+    char label[SCENE_NAME_LEN + 16];
+    if (sc->ngrate && !sc->nstreet)
+        return ierr(e, sc, sc->grate[0].line, "grate", "a grate needs a [street.NAME] (allowed: one street)");
+    if (sc->nstreet > 1)
+        return ierr(e, sc, sc->street[1].line, "street", "more than one street (allowed: one per scene)");
+    const struct scene_street *S = &sc->street[0];
+    snprintf(label, sizeof label, "street.%s", S->name);
+    const double X0 = S->lo[0], Y0 = S->lo[1], Z0 = S->lo[2], X1 = S->hi[0], Yc = S->hi[1], Zs = S->hi[2];
+    const double dx = sc->dx;
+
+    /* gravity from the slopes */
+    double g[3];
+    inlet_tilted_gravity(S->sl, S->sx, INLET_G0, g);
+    if (gravity_given) {
+        double d = 0, gl = 0;
+        for (int k = 0; k < 3; k++) d += (sc->gravity[k] - g[k]) * (sc->gravity[k] - g[k]), gl += g[k] * g[k];
+        if ((S->sl != 0 || S->sx != 0) && sqrt(d) > 1e-9 * sqrt(gl))
+            return ierr(e, sc, S->line, label, "sl and sx tilt gravity, but physics.gravity is given "
+                        "(%g, %g, %g) (allowed: remove physics.gravity, or give exactly %.17g, %.17g, %.17g)",
+                        sc->gravity[0], sc->gravity[1], sc->gravity[2], g[0], g[1], g[2]);
+    } else {
+        memcpy(sc->gravity, g, sizeof g);
+    }
+
+    /* grates in x order, checked */
+    struct scene_grate *ord[SCENE_MAX_INLET];
+    for (int i = 0; i < sc->ngrate; i++) ord[i] = &sc->grate[i];
+    qsort(ord, (size_t)sc->ngrate, sizeof ord[0], by_position);
+    double xprev = X0;
+    for (int i = 0; i < sc->ngrate; i++) {
+        struct scene_grate *gr = ord[i];
+        snprintf(label, sizeof label, "grate.%s", gr->name);
+        const double a = gr->position, b = a + gr->length, yf = Yc - gr->width;
+        const double ls = gr->strip_height > 0 ? gr->strip_length : 0;
+        if (!(a - ls > xprev + 1e-12 && b + ls < X1 - 1e-12))
+            return ierr(e, sc, gr->line, label, "opening x = %g to %g m (with strips %g m) not inside the "
+                        "street clear of its ends and of other grates (allowed: %g < x, x + length < %g)",
+                        a, b, ls, xprev, X1);
+        if (!(yf - gr->taper_length > Y0 + 1e-12))
+            return ierr(e, sc, gr->line, label, "width + taper_length = %g m reaches the street's far edge "
+                        "(allowed: < %g m)", gr->width + gr->taper_length, Yc - Y0);
+        if ((gr->taper_length > 0) != (gr->taper_drop > 0))
+            return ierr(e, sc, gr->line, label, "taper_length and taper_drop must both be > 0 or both 0 "
+                        "(got %g m, %g m)", gr->taper_length, gr->taper_drop);
+        gr->z_top = Zs - gr->taper_drop;
+        if (gr->z_top - gr->bar_depth < Z0 - 1e-12)
+            return ierr(e, sc, gr->line, label, "bar_depth + taper_drop = %g m exceeds the slab thickness "
+                        "%g m (allowed: <=)", gr->bar_depth + gr->taper_drop, Zs - Z0);
+        if (!(2 * gr->frame < gr->length && 2 * gr->frame < gr->width))
+            return ierr(e, sc, gr->line, label, "frame %g m leaves no opening (allowed: < %g m)", gr->frame,
+                        0.5 * fmin(gr->length, gr->width));
+        const double zbot = gr->z_top - gr->shaft_depth;
+        if (!(zbot + INLET_SINK_LAYERS * dx < Z0))
+            return ierr(e, sc, gr->line, label, "shaft_depth %g m: the shaft bottom and its sink (%d dx) must "
+                        "lie below the slab bottom (allowed: > %g m)", gr->shaft_depth, INLET_SINK_LAYERS,
+                        gr->z_top - Z0 + INLET_SINK_LAYERS * dx);
+        if (zbot < sc->lo[2] - 1e-9)
+            return ierr(e, sc, gr->line, label, "shaft bottom z = %g m is below domain.lo %g m (allowed: "
+                        "a deeper domain or a shorter shaft)", zbot, sc->lo[2]);
+        xprev = b + ls;
+    }
+
+    /* 1. slab, split along x around the openings; 8. curb */
+    int rc = 0;
+    xprev = X0;
+    for (int i = 0; i < sc->ngrate; i++) {
+        struct scene_grate *gr = ord[i];
+        const double a = gr->position, b = a + gr->length, yf = Yc - gr->width;
+        char what[48];
+        snprintf(what, sizeof what, "slab%d", i + 1);
+        rc |= add_box(sc, S->name, what, S->line, xprev, a, Y0, Yc, Z0, Zs);
+        const double yt = yf - gr->taper_length;
+        rc |= add_box(sc, gr->name, "slab_front", gr->line, a, b, Y0, yt, Z0, Zs);
+        if (gr->taper_length > 0) {
+            rc |= add_box(sc, gr->name, "slab_taper", gr->line, a, b, yt, yf, Z0, Zs - gr->taper_drop);
+            struct scene_solid *o = new_solid(sc, gr->name, "taper", gr->line);
+            if (!o) rc = -1;
+            else {
+                const double p[3][2] = {{yt, Zs}, {yt, Zs - gr->taper_drop}, {yf, Zs - gr->taper_drop}};
+                struct stl_mesh m = {0};
+                wedge_mesh(&m, a, b, p);
+                o->kind = SOLID_MESH;
+                o->mesh = stl_register(&m);
+                snprintf(o->path, sizeof o->path, "(generated wedge)");
+            }
+        }
+        xprev = b;
+    }
+    rc |= add_box(sc, S->name, "slab_end", S->line, xprev, X1, Y0, Yc, Z0, Zs);
+    rc |= add_box(sc, S->name, "curb", S->line, X0, X1, Yc, Yc + S->curb_width, Z0, Zs + S->curb_height);
+    if (rc) return ierr(e, sc, S->line, "street", "too many solids (allowed: %d)", SCENE_MAX_OBJ);
+
+    for (int i = 0; i < sc->ngrate; i++) {
+        struct scene_grate *gr = &sc->grate[i];
+        snprintf(label, sizeof label, "grate.%s", gr->name);
+        const double a = gr->position, b = a + gr->length, yf = Yc - gr->width, f = gr->frame;
+        const double zt = gr->z_top, zb = zt - gr->bar_depth;
+        gr->x0 = a, gr->x1 = b, gr->y0 = yf, gr->y1 = Yc;
+        /* 2. frame */
+        if (f > 0) {
+            rc |= add_box(sc, gr->name, "frame_front", gr->line, a, b, yf, yf + f, zb, zt);
+            rc |= add_box(sc, gr->name, "frame_back", gr->line, a, b, Yc - f, Yc, zb, zt);
+            rc |= add_box(sc, gr->name, "frame_up", gr->line, a, a + f, yf + f, Yc - f, zb, zt);
+            rc |= add_box(sc, gr->name, "frame_down", gr->line, b - f, b, yf + f, Yc - f, zb, zt);
+        }
+        /* 3. bars: spaced across c_lo..c_hi, running along a_lo..a_hi */
+        const int perp = gr->bars == 0;
+        const double c_lo = perp ? a + f : yf + f, c_hi = perp ? b - f : Yc - f;
+        const double a_lo = perp ? yf + f : a + f, a_hi = perp ? Yc - f : b - f;
+        const double span = c_hi - c_lo, bw = gr->bar_width, s = gr->bar_spacing;
+        long n = bw > 0 ? lround((span - s) / (bw + s)) : 0;
+        if (n < 0) n = 0;
+        gr->nbars = (int)n;
+        gr->gap = (span - n * bw) / (n + 1);
+        if (!(gr->gap > 0))
+            return ierr(e, sc, gr->line, label, "bars do not fit: %ld bars of %g m in %g m", n, bw, span);
+        gr->open_area = (span - n * bw) * (a_hi - a_lo);
+        if (n > 0) {
+            struct scene_solid *o = new_solid(sc, gr->name, "bars", gr->line);
+            if (!o) rc = -1;
+            else {
+                o->kind = SOLID_BOX;
+                double c0 = c_lo + gr->gap;
+                double lo[3] = {perp ? c0 : a_lo, perp ? a_lo : c0, zb};
+                double hi[3] = {perp ? c0 + bw : a_hi, perp ? a_hi : c0 + bw, zt};
+                memcpy(o->lo, lo, sizeof lo);
+                memcpy(o->hi, hi, sizeof hi);
+                o->repeat = (int)n;
+                o->step[perp ? 0 : 1] = bw + gr->gap;
+            }
+        }
+        /* 4. drop shaft, open at the top, with its sink */
+        const double zbot = zt - gr->shaft_depth;
+        {
+            /* five one-sided polygons facing in, not a hollow box: the fill treats all of a
+             * tank's outside as solid, and the street's water lies outside the shaft */
+            static const char *wn[5] = {"shaft_up", "shaft_down", "shaft_front", "shaft_back", "shaft_bottom"};
+            const double q[5][4][3] = {
+                {{a, yf, zbot}, {a, Yc, zbot}, {a, Yc, Z0}, {a, yf, Z0}},
+                {{b, yf, zbot}, {b, Yc, zbot}, {b, Yc, Z0}, {b, yf, Z0}},
+                {{a, yf, zbot}, {b, yf, zbot}, {b, yf, Z0}, {a, yf, Z0}},
+                {{a, Yc, zbot}, {b, Yc, zbot}, {b, Yc, Z0}, {a, Yc, Z0}},
+                {{a, yf, zbot}, {b, yf, zbot}, {b, Yc, zbot}, {a, Yc, zbot}}};
+            const double nq[5][3] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}};
+            for (int w = 0; w < 5; w++) {
+                struct scene_solid *o = new_solid(sc, gr->name, wn[w], gr->line);
+                if (!o) {
+                    rc = -1;
+                    break;
+                }
+                o->kind = SOLID_POLYGON;
+                o->nvert = 4;
+                memcpy(o->vert, q[w], sizeof q[w]);
+                memcpy(o->normal, nq[w], sizeof nq[w]);
+            }
+        }
+        if (sc->nsink >= SCENE_MAX_OBJ) rc = -1;
+        else {
+            struct scene_sink *k = &sc->sink[sc->nsink];
+            memset(k, 0, sizeof *k);
+            snprintf(k->name, sizeof k->name, "%.40s_shaft", gr->name);
+            k->line = gr->line;
+            double lo[3] = {a, yf, zbot}, hi[3] = {b, Yc, zbot + INLET_SINK_LAYERS * dx};
+            memcpy(k->lo, lo, sizeof lo);
+            memcpy(k->hi, hi, sizeof hi);
+            k->generated = 1;
+            gr->sink = sc->nsink++;
+        }
+        /* 6. raised strips */
+        if (gr->strip_height > 0) {
+            rc |= add_box(sc, gr->name, "strip_up", gr->line, a - gr->strip_length, a, yf, Yc, Zs, Zs + gr->strip_height);
+            rc |= add_box(sc, gr->name, "strip_down", gr->line, b, b + gr->strip_length, yf, Yc, Zs, Zs + gr->strip_height);
+        }
+        if (rc) return ierr(e, sc, gr->line, label, "too many solids or sinks (allowed: %d)", SCENE_MAX_OBJ);
+        /* 7. blockage */
+        gr->blocked_area = 0;
+        gr->nplates = 0;
+        if (gr->blockage > 0 &&
+            place_plates(sc, gr, i, c_lo, c_hi, a_lo, a_hi, bw, e, label) != ISPH_OK)
+            return ISPH_ERR;
+        /* 9. gauges */
+        const double top = sc->hi[2];
+        double lo[3] = {a, yf, zt}, hi[3] = {b, Yc, zt};
+        if (zt < sc->lo[2] || zt > top)
+            return ierr(e, sc, gr->line, label, "grate top z = %g m outside the domain", zt);
+        if (b > sc->hi[0] || b < sc->lo[0] || a < sc->lo[0] || Y0 < sc->lo[1] - 1e-9 || Yc > sc->hi[1] + 1e-9)
+            return ierr(e, sc, gr->line, label, "the street and opening must lie inside the domain in x and y");
+        int q0 = add_gauge(sc, gr->name, "captured", gr->line, 2, zt, lo, hi);
+        hi[1] = yf + 0.5 * gr->width;
+        int q1 = add_gauge(sc, gr->name, "front", gr->line, 2, zt, lo, hi);
+        lo[1] = hi[1];
+        hi[1] = Yc;
+        int q2 = add_gauge(sc, gr->name, "back", gr->line, 2, zt, lo, hi);
+        double clo[3] = {b, Y0, zt}, chi[3] = {b, Yc, top};
+        int q3 = add_gauge(sc, gr->name, "carryover", gr->line, 0, b, clo, chi);
+        if (q0 < 0 || q1 < 0 || q2 < 0 || q3 < 0)
+            return ierr(e, sc, gr->line, label, "too many gauges (allowed: %d)", SCENE_MAX_OBJ);
+        gr->gauge_cap = q0, gr->gauge_front = q1, gr->gauge_back = q2, gr->gauge_carry = q3;
+    }
+    return ISPH_OK;
+}
+
+void inlet_report(const struct scene *sc, FILE *f)
+{
+    for (int i = 0; i < sc->nstreet; i++) {
+        const struct scene_street *S = &sc->street[i];
+        fprintf(f, "  street %s: %g m long, %g m wide, SL = %g, Sx = %g, curb %g m; gravity (%.6g, %.6g, %.6g) m/s2\n",
+                S->name, S->hi[0] - S->lo[0], S->hi[1] - S->lo[1], S->sl, S->sx, S->curb_height,
+                sc->gravity[0], sc->gravity[1], sc->gravity[2]);
+    }
+    for (int i = 0; i < sc->ngrate; i++) {
+        const struct scene_grate *g = &sc->grate[i];
+        const double area = g->length * g->width;
+        fprintf(f, "  grate %s: %g x %g m, frame %g m, %d bars %s the curb (width %g m, depth %g m), "
+                   "clear gap %.4g m (nominal %g m)\n",
+                g->name, g->length, g->width, g->frame, g->nbars, g->bars == 0 ? "perpendicular to" : "parallel to",
+                g->bar_width, g->bar_depth, g->gap, g->bar_spacing);
+        fprintf(f, "    open area %.6g m2 of %.6g m2: open-area ratio %.4f; gaps %.2f dx wide, bars %.2f dx\n",
+                g->open_area, area, g->open_area / area, g->gap / sc->dx, g->bar_width / sc->dx);
+        if (g->blockage > 0)
+            fprintf(f, "    blockage: %d plates cover %.6g m2 = %.4f of the open area; effective ratio %.4f\n",
+                    g->nplates, g->blocked_area, g->blocked_area / g->open_area,
+                    (g->open_area - g->blocked_area) / area);
+        if (g->taper_length > 0)
+            fprintf(f, "    tapered entrance: %g m long, %g m drop (%.2f degrees); grate top at z = %g m\n",
+                    g->taper_length, g->taper_drop, atan2(g->taper_drop, g->taper_length) * 180 / 3.14159265358979,
+                    g->z_top);
+        if (g->gap < sc->dx)
+            fprintf(f, "    warning: the gaps are narrower than dx (%g m): the flow through them is not resolved\n", sc->dx);
+    }
+}
+
+void inlet_ponding(const struct scene *sc, int g, const struct part_store *s, double vol,
+                   MPI_Comm comm, double *mean, double *max)
+{
+    const struct scene_grate *gr = &sc->grate[g];
+    const double dx = sc->dx;
+    const int nx = (int)ceil((gr->x1 - gr->x0) / dx - 1e-9), ny = (int)ceil((gr->y1 - gr->y0) / dx - 1e-9);
+    const double cx = (gr->x1 - gr->x0) / nx, cy = (gr->y1 - gr->y0) / ny;
+    long *cnt = err_calloc((size_t)nx * ny, sizeof *cnt), *all = err_calloc((size_t)nx * ny, sizeof *all);
+    for (size_t a = 0; a < s->n; a++) {
+        if (s->type[a] != PT_FLUID) continue;
+        const double *x = s->pos + 3 * a;
+        if (x[2] < gr->z_top || x[0] < gr->x0 || x[0] >= gr->x1 || x[1] < gr->y0 || x[1] >= gr->y1) continue;
+        int i = (int)((x[0] - gr->x0) / cx), j = (int)((x[1] - gr->y0) / cy);
+        if (i >= nx) i = nx - 1;
+        if (j >= ny) j = ny - 1;
+        cnt[(size_t)j * nx + i]++;
+    }
+    MPI_Allreduce(cnt, all, nx * ny, MPI_LONG, MPI_SUM, comm);
+    double sum = 0, mx = 0;
+    for (int k = 0; k < nx * ny; k++) {
+        double d = all[k] * vol / (cx * cy);
+        sum += d;
+        if (d > mx) mx = d;
+    }
+    *mean = sum / (nx * ny);
+    *max = mx;
+    free(cnt);
+    free(all);
+}

@@ -493,7 +493,8 @@ static int sample_cylinder(struct samp *m, const struct scene_solid *so, const d
  * (tangent axes in increasing order, from the group's bounding box clipped to the clip box,
  * so an STL box gives exactly the box primitive's points) and on the grid of
  * sample_planar otherwise; a grid centre is kept if it lies in one of the group's
- * triangles. Normals: outward by the vertex order (fluid outside), inward if hollow. */
+ * triangles. Normals: out of the mesh (fluid outside), into it if hollow; "out" is decided by
+ * the inside test, so a file wound the wrong way still gives the right side. */
 
 static int in_tri2(const double p[2], const double a[2], const double b[2], const double c[2],
                    double tol)
@@ -558,7 +559,19 @@ static int sample_mesh(struct samp *m, const struct scene_solid *so, const doubl
         for (size_t t = 0; t < nt; t++)
             if (grp[t] == gi) list[nl++] = t;
         const double *n = nrm[list[0]];
-        double nn[3] = {sg * n[0], sg * n[1], sg * n[2]};
+        /* orient by the inside test, not the winding (CAD files are not always consistent):
+         * points just off the first triangle along n must be outside */
+        static const double bw[3][3] = {{0.21, 0.33, 0.46}, {0.58, 0.27, 0.15}, {0.12, 0.71, 0.17}};
+        int votes = 0;
+        for (int r = 0; r < 3; r++) { /* majority of three: a ray grazing an edge miscounts */
+            double cq[3];
+            for (int k = 0; k < 3; k++)
+                cq[k] = bw[r][0] * me->tri[list[0]][0][k] + bw[r][1] * me->tri[list[0]][1][k] +
+                        bw[r][2] * me->tri[list[0]][2][k] + 1e-6 * size * n[k];
+            votes += stl_inside(me, cq);
+        }
+        const double out = votes >= 2 ? -1 : 1;
+        double nn[3] = {sg * out * n[0] + 0.0, sg * out * n[1] + 0.0, sg * out * n[2] + 0.0}; /* no -0 */
         int ax = -1;
         for (int k = 0; k < 3; k++)
             if (fabs(n[k]) == 1.0) ax = k;

@@ -196,7 +196,7 @@ int stl_inside(const struct stl_mesh *m, const double x[3])
         if (!(x[k] > m->lo[k] && x[k] < m->hi[k])) return 0;
     /* irrational-ish direction: never parallel to an axis-aligned face or edge, so a lattice
      * point does not graze a shared edge */
-    static const double d[3] = {0.8506508083520399, 0.3090169943749474, 0.4253254041760200};
+    static const double d[3] = {1.0, 0.41421356237309503, 0.23205080756887719}; /* 1, sqrt2-1, sqrt3-1.5 */
     int in = 0;
     for (size_t t = 0; t < m->ntri; t++) in ^= ray_hits(x, d, (const double(*)[3])m->tri[t]);
     return in;

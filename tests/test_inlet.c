@@ -1,0 +1,425 @@
+/* test_inlet.c - drain-inlet building blocks (issue 4): grate bars and open area, blockage,
+ * taper, normals, STL import against the box primitive, errors, scene files in runs/. */
+#include <math.h>
+#include <unistd.h>
+
+#include "testutil.h"
+
+#include "boundary.h"
+#include "geometry.h"
+#include "inlet.h"
+#include "scene.h"
+#include "sim.h"
+#include "stl.h"
+
+static struct scene the_scene, other_scene;
+
+/* A small street with one grate; `extra` adds keys to [grate.g] (a few lines of INI). */
+static void load_inlet(struct scene *sc, const char *extra, const char *const *ov, int nov)
+{
+    char text[4096];
+    snprintf(text, sizeof text,
+             "[scene]\ndim = 3\nseed = 7\n"
+             "[domain]\nlo = 0, 0, -0.30\nhi = 0.45, 0.47, 0.34\n"
+             "[particles]\ndx = 1 cm\n"
+             "[street.s]\nlo = 0, 0, -0.05\nhi = 0.45, 0.32, 0\ncurb_height = 0.3\n"
+             "[grate.g]\nposition = 0.10\nlength = 0.25\nwidth = 0.12\nframe = 1 cm\n"
+             "bar_width = 1 cm\nbar_depth = 2 cm\nbar_spacing = 2 cm\nshaft_depth = 0.25\n%s"
+             "[inflow.in]\nlo = 0, 0.04, 0\nhi = 0.45, 0.04, 0.01\ndirection = +y\nflow_rate = 20 l/min\n"
+             "[time]\nt_end = 1\n",
+             extra ? extra : "");
+    struct err_msg e = {{0}};
+    int rc = scene_load_string(sc, "inlet_test.ini", text, ov, nov, &e);
+    if (rc != ISPH_OK) fprintf(stderr, "%s\n", e.text);
+    assert_int_equal(rc, ISPH_OK);
+}
+
+static int find_solid(const struct scene *sc, const char *name)
+{
+    for (int i = 0; i < sc->nsolid; i++)
+        if (strcmp(sc->solid[i].name, name) == 0) return i;
+    return -1;
+}
+
+/* 7 bars of 1 cm with nominal 2 cm gaps fit exactly in the 23 cm clear span; the open area
+ * measured on a grid of the solids (inside tests) matches the reported one to the grid's
+ * error: each of the gaps' edges (14 bar sides, 4 frame sides) misclassifies at most a
+ * strip q/2 wide. */
+static void test_grate_bar_count_and_open_area_ratio(void **state)
+{
+    (void)state;
+    struct scene *sc = &the_scene;
+    load_inlet(sc, NULL, NULL, 0);
+    const struct scene_grate *g = &sc->grate[0];
+    assert_int_equal(g->nbars, 7);
+    assert_true(fabs(g->gap - 0.02) < 1e-12);
+    assert_true(fabs(g->open_area - 0.16 * 0.10) < 1e-12);
+    /* nominal spacing that does not fit: the nearest count, equal gaps */
+    const char *ov[] = {"grate.g.bar_spacing=0.025"};
+    load_inlet(&other_scene, NULL, ov, 1);
+    const struct scene_grate *h = &other_scene.grate[0];
+    assert_int_equal(h->nbars, (int)lround((0.23 - 0.025) / 0.035));
+    assert_true(fabs((h->nbars + 1) * h->gap + h->nbars * 0.01 - 0.23) < 1e-12);
+    /* measured: grid of spacing q over the opening, half-way down the bars */
+    const double q = 0.5e-3, z = g->z_top - 0.5 * g->bar_depth;
+    long open = 0, all = 0;
+    for (double y = g->y0 + 0.5 * q; y < g->y1; y += q)
+        for (double x = g->x0 + 0.5 * q; x < g->x1; x += q) {
+            double p[3] = {x, y, z};
+            all++;
+            open += !sim_inside_solid(sc, p);
+        }
+    const double ratio = (double)open / all, want = g->open_area / (g->length * g->width);
+    const double tol = (14 * 0.10 + 2 * 0.23 + 2 * 0.10) * 0.5 * q / (g->length * g->width);
+    report("open-area ratio: reported %.5f, measured on a %.1f mm grid %.5f (tolerance %.5f)", want,
+           q * 1e3, ratio, tol);
+    assert_true(fabs(ratio - want) <= tol);
+    /* parallel bars: spaced across the 10 cm clear width */
+    const char *ov2[] = {"grate.g.bars=parallel"};
+    load_inlet(&other_scene, NULL, ov2, 1);
+    h = &other_scene.grate[0];
+    assert_int_equal(h->nbars, (int)lround((0.10 - 0.02) / 0.03));
+    assert_true(fabs(h->open_area - (0.10 - h->nbars * 0.01) * 0.23) < 1e-12);
+    int b = find_solid(&other_scene, "g_bars");
+    assert_true(b >= 0);
+    assert_true(other_scene.solid[b].hi[0] - other_scene.solid[b].lo[0] > 0.2); /* along the curb */
+}
+
+/* 20 % of the open area covered by plates: measured on a 0.5 mm grid of the plate boxes
+ * over the gaps; the same seed gives the same plates, another seed others. */
+static void test_blockage_fraction_and_seed(void **state)
+{
+    (void)state;
+    struct scene *sc = &the_scene;
+    load_inlet(sc, "blockage = 0.2\nplate_size = 4 cm\n", NULL, 0);
+    const struct scene_grate *g = &sc->grate[0];
+    assert_true(g->nplates > 0);
+    assert_true(fabs(g->blocked_area / g->open_area - 0.2) < 1e-9);
+    const double q = 0.5e-3, zgap = g->z_top - 0.5 * g->bar_depth, zplate = g->z_top + 0.001;
+    long open = 0, covered = 0;
+    for (double y = g->y0 + 0.5 * q; y < g->y1; y += q)
+        for (double x = g->x0 + 0.5 * q; x < g->x1; x += q) {
+            double p[3] = {x, y, zgap}, r[3] = {x, y, zplate};
+            if (sim_inside_solid(sc, p)) continue;
+            open++;
+            covered += sim_inside_solid(sc, r);
+        }
+    const double frac = (double)covered / open;
+    /* a grid of spacing q misclassifies at most a strip q/2 wide along each edge: the plates'
+     * edges (covered area) and the gaps' edges (open area, 2.06 m of them) */
+    const double tol = (g->nplates * 4 * 0.04 + 0.2 * 2.06) * 0.5 * q / g->open_area;
+    report("blockage: %d plates, requested 0.2000, measured %.4f (tolerance %.4f)", g->nplates, frac, tol);
+    assert_true(fabs(frac - 0.2) <= tol);
+    /* reproducible */
+    load_inlet(&other_scene, "blockage = 0.2\nplate_size = 4 cm\n", NULL, 0);
+    int p1 = find_solid(sc, "g_plate1"), p2 = find_solid(&other_scene, "g_plate1");
+    assert_true(p1 >= 0 && p2 >= 0);
+    assert_memory_equal(sc->solid[p1].lo, other_scene.solid[p2].lo, sizeof sc->solid[p1].lo);
+    const char *ov[] = {"scene.seed=8"};
+    load_inlet(&other_scene, "blockage = 0.2\nplate_size = 4 cm\n", ov, 1);
+    p2 = find_solid(&other_scene, "g_plate1");
+    assert_true(memcmp(sc->solid[p1].lo, other_scene.solid[p2].lo, sizeof sc->solid[p1].lo) != 0);
+}
+
+/* The taper's inclined surface: its boundary points lie on the plane from the pavement at
+ * y = yf - L down to z = -drop at y = yf, with the normal at atan(drop / L) from vertical. */
+static void test_taper_angle_and_surface(void **state)
+{
+    (void)state;
+    struct scene *sc = &the_scene;
+    load_inlet(sc, "taper_length = 8 cm\ntaper_drop = 2 cm\n", NULL, 0);
+    const struct scene_grate *g = &sc->grate[0];
+    assert_true(fabs(g->z_top + 0.02) < 1e-12);
+    int w = find_solid(sc, "g_taper");
+    assert_true(w >= 0);
+    struct bnd_points bp;
+    bnd_init(&bp, 3);
+    struct err_msg e = {{0}};
+    assert_int_equal(geom_sample_scene(sc, 0.005, &bp, &e), ISPH_OK);
+    const double L = 0.08, D = 0.02, yf = g->y0, want = atan2(D, L);
+    long n = 0;
+    for (size_t i = 0; i < bp.n; i++) {
+        if (bp.solid[i] != w) continue;
+        const double *p = bp.pos + 3 * i, *nn = bp.normal + 3 * i;
+        /* everything of the wedge but its slope faces another solid and was dropped */
+        double ang = acos(nn[2]);
+        assert_true(fabs(ang - want) < 1e-9);
+        assert_true(nn[1] > 0 && fabs(nn[0]) < 1e-12); /* toward the opening, up */
+        double zplane = -D * (p[1] - (yf - L)) / L;
+        assert_true(fabs(p[2] - zplane) < 1e-9);
+        n++;
+    }
+    report("taper: %ld points on the slope, angle %.4f deg (drop/length %.3f)", n, want * 180 / 3.14159265358979, D / L);
+    /* slope area / spacing^2 points, to the rounding of the grid */
+    const double area = 0.25 * hypot(L, D);
+    assert_true(n > 0.8 * area / (0.005 * 0.005) && n < 1.2 * area / (0.005 * 0.005));
+    /* the lattice under the slope is solid, above it fluid */
+    double under[3] = {0.2, yf - 0.5 * L, -0.5 * D * 0.5 - 0.005}, over[3] = {0.2, yf - 0.5 * L, 0.005};
+    assert_true(sim_inside_solid(sc, under));
+    assert_false(sim_inside_solid(sc, over));
+    bnd_free(&bp);
+}
+
+/* Every boundary point of the inlet scenes (plain, blocked, tapered) has its fluid side
+ * outside every solid, and (for boxes and meshes) its other side inside its own solid. */
+static void test_inlet_normals_point_into_fluid(void **state)
+{
+    (void)state;
+    const char *extra[3] = {NULL, "blockage = 0.2\n", "taper_length = 8 cm\ntaper_drop = 2 cm\nstrip_height = 5 cm\nstrip_length = 5 cm\n"};
+    for (int c = 0; c < 3; c++) {
+        struct scene *sc = &the_scene;
+        load_inlet(sc, extra[c], NULL, 0);
+        struct bnd_points bp;
+        bnd_init(&bp, 3);
+        struct err_msg e = {{0}};
+        const double s = 0.005;
+        assert_int_equal(geom_sample_scene(sc, s, &bp, &e), ISPH_OK);
+        long bad = 0, checked = 0;
+        for (size_t i = 0; i < bp.n; i++) {
+            double out[3], in[3];
+            for (int k = 0; k < 3; k++) {
+                out[k] = bp.pos[3 * i + k] + 0.1 * s * bp.normal[3 * i + k];
+                in[k] = bp.pos[3 * i + k] - 0.1 * s * bp.normal[3 * i + k];
+            }
+            if (sim_inside_solid(sc, out)) bad++;
+            const struct scene_solid *so = &sc->solid[bp.solid[i]];
+            if (so->kind == SOLID_BOX || so->kind == SOLID_MESH) {
+                checked++;
+                if (!sim_inside_solid(sc, in)) bad++;
+            }
+        }
+        report("inlet scene %d: %zu boundary points, %ld with the solid side checked, %ld wrong", c, bp.n,
+               checked, bad);
+        assert_int_equal(bad, 0);
+        bnd_free(&bp);
+    }
+}
+
+/* ---- STL ---- */
+
+static void box_mesh(struct stl_mesh *m, const double lo[3], const double hi[3])
+{
+    memset(m, 0, sizeof *m);
+    double v[8][3];
+    for (int i = 0; i < 8; i++)
+        for (int k = 0; k < 3; k++) v[i][k] = (i >> k) & 1 ? hi[k] : lo[k];
+    /* faces as quads, wound clockwise seen from outside (the wrong way, as some CAD exports):
+     * the sampler orients faces by the inside test */
+    static const int Q[6][4] = {{0, 2, 6, 4}, {1, 5, 7, 3}, {0, 4, 5, 1}, {2, 3, 7, 6}, {0, 1, 3, 2}, {4, 6, 7, 5}};
+    for (int f = 0; f < 6; f++) {
+        stl_add_tri(m, v[Q[f][0]], v[Q[f][1]], v[Q[f][2]]);
+        stl_add_tri(m, v[Q[f][0]], v[Q[f][2]], v[Q[f][3]]);
+    }
+}
+
+static void write_ascii(const char *path, const struct stl_mesh *m)
+{
+    FILE *f = fopen(path, "w");
+    assert_non_null(f);
+    fprintf(f, "solid box\n");
+    for (size_t t = 0; t < m->ntri; t++) {
+        fprintf(f, "  facet normal 0 0 0\n    outer loop\n");
+        for (int i = 0; i < 3; i++)
+            fprintf(f, "      vertex %.17g %.17g %.17g\n", m->tri[t][i][0], m->tri[t][i][1], m->tri[t][i][2]);
+        fprintf(f, "    endloop\n  endfacet\n");
+    }
+    fprintf(f, "endsolid box\n");
+    fclose(f);
+}
+
+static int cmp_pt(const void *a, const void *b)
+{
+    const double *p = a, *q = b;
+    for (int k = 0; k < 6; k++)
+        if (p[k] != q[k]) return p[k] < q[k] ? -1 : 1;
+    return 0;
+}
+
+/* Sorted (position, normal) rows of bp. */
+static double *rows(const struct bnd_points *bp)
+{
+    double *r = malloc(bp->n * 6 * sizeof *r);
+    for (size_t i = 0; i < bp->n; i++)
+        for (int k = 0; k < 3; k++) {
+            r[6 * i + k] = bp->pos[3 * i + k];
+            r[6 * i + 3 + k] = bp->normal[3 * i + k];
+        }
+    qsort(r, bp->n, 6 * sizeof *r, cmp_pt);
+    return r;
+}
+
+static void sample_text(struct scene *sc, const char *text, struct bnd_points *bp)
+{
+    struct err_msg e = {{0}};
+    int rc = scene_load_string(sc, "/tmp/stl_test.ini", text, NULL, 0, &e);
+    if (rc != ISPH_OK) fprintf(stderr, "%s\n", e.text);
+    assert_int_equal(rc, ISPH_OK);
+    bnd_init(bp, 3);
+    rc = geom_sample_scene(sc, 0.5 * sc->dx, bp, &e);
+    if (rc != ISPH_OK) fprintf(stderr, "%s\n", e.text);
+    assert_int_equal(rc, ISPH_OK);
+}
+
+/* A box written as a binary and as an ASCII STL gives exactly the box primitive's boundary
+ * points and normals (corners exact in float32, so binary is exact too). */
+static void test_stl_box_equals_box_primitive(void **state)
+{
+    (void)state;
+    const double lo[3] = {0.25, 0.125, 0.0625}, hi[3] = {0.5, 0.4375, 0.3125};
+    struct stl_mesh m;
+    box_mesh(&m, lo, hi);
+    struct err_msg e = {{0}};
+    assert_int_equal(stl_write_binary("/tmp/inlet_test_box.stl", &m, &e), ISPH_OK);
+    write_ascii("/tmp/inlet_test_box_ascii.stl", &m);
+    /* inside test of the mesh */
+    double pin[3] = {0.3, 0.2, 0.1}, pout[3] = {0.6, 0.2, 0.1}, pedge[3] = {0.25 - 1e-9, 0.2, 0.1};
+    assert_true(stl_inside(&m, pin));
+    assert_false(stl_inside(&m, pout));
+    assert_false(stl_inside(&m, pedge));
+    stl_free(&m);
+    const char *head = "[scene]\ndim = 3\n[domain]\nlo = 0, 0, 0\nhi = 1, 1, 1\n[particles]\ndx = 0.02\n"
+                       "[time]\nt_end = 1\n[fluid.w]\nlo = 0.6, 0.6, 0.6\nhi = 0.7, 0.7, 0.7\n";
+    char t1[2048], t2[2048], t3[2048];
+    snprintf(t1, sizeof t1, "%s[box.b]\nlo = 0.25, 0.125, 0.0625\nhi = 0.5, 0.4375, 0.3125\n", head);
+    snprintf(t2, sizeof t2, "%s[stl.b]\nfile = /tmp/inlet_test_box.stl\n", head);
+    snprintf(t3, sizeof t3, "%s[stl.b]\nfile = inlet_test_box_ascii.stl\n", head); /* relative to /tmp */
+    struct bnd_points a, b, c;
+    sample_text(&the_scene, t1, &a);
+    sample_text(&other_scene, t2, &b);
+    assert_int_equal(a.n, b.n);
+    double *ra = rows(&a), *rb = rows(&b);
+    for (size_t i = 0; i < 6 * a.n; i++)
+        if (ra[i] != rb[i]) {
+            fprintf(stderr, "row %zu col %zu: box %.17g stl %.17g\n", i / 6, i % 6, ra[i], rb[i]);
+            break;
+        }
+    assert_memory_equal(ra, rb, a.n * 6 * sizeof *ra);
+    sample_text(&other_scene, t3, &c);
+    assert_int_equal(a.n, c.n);
+    double *rc = rows(&c);
+    assert_memory_equal(ra, rc, a.n * 6 * sizeof *ra);
+    /* one surface per face, as the box */
+    int sa = 0, sb = 0;
+    for (size_t i = 0; i < a.n; i++) sa = a.surf[i] > sa ? a.surf[i] : sa;
+    for (size_t i = 0; i < b.n; i++) sb = b.surf[i] > sb ? b.surf[i] : sb;
+    assert_int_equal(sa, sb);
+    report("STL box (binary and ASCII) = box primitive: %zu points, %d surfaces, identical", a.n, sa + 1);
+    /* scale and offset: a box in mm moved by 0.1 m is the moved box */
+    box_mesh(&m, (double[3]){250, 125, 62.5}, (double[3]){500, 437.5, 312.5});
+    assert_int_equal(stl_write_binary("/tmp/inlet_test_box_mm.stl", &m, &e), ISPH_OK);
+    stl_free(&m);
+    snprintf(t2, sizeof t2, "%s[stl.b]\nfile = /tmp/inlet_test_box_mm.stl\nscale = 0.001\noffset = 0.125, 0, 0\n", head);
+    snprintf(t1, sizeof t1, "%s[box.b]\nlo = 0.375, 0.125, 0.0625\nhi = 0.625, 0.4375, 0.3125\n", head);
+    struct bnd_points d, f;
+    sample_text(&the_scene, t1, &d);
+    sample_text(&other_scene, t2, &f);
+    assert_int_equal(d.n, f.n);
+    double *rd = rows(&d), *rf = rows(&f);
+    double worst = 0;
+    for (size_t i = 0; i < 6 * d.n; i++) worst = fmax(worst, fabs(rd[i] - rf[i]));
+    report("STL in mm with scale and offset: worst difference %.3g m (float32 of 0.001 scaling)", worst);
+    assert_true(worst < 1e-9);
+    free(ra), free(rb), free(rc), free(rd), free(rf);
+    bnd_free(&a), bnd_free(&b), bnd_free(&c), bnd_free(&d), bnd_free(&f);
+}
+
+static void expect_error(const char *text, const char *const *parts, int nparts)
+{
+    struct err_msg e = {{0}};
+    int rc = scene_load_string(&the_scene, "bad_inlet.ini", text, NULL, 0, &e);
+    if (rc == ISPH_OK) fail_msg("accepted: %s", text);
+    for (int i = 0; i < nparts; i++)
+        if (!strstr(e.text, parts[i])) fail_msg("message '%s' lacks '%s'", e.text, parts[i]);
+}
+
+static void test_inlet_and_stl_errors_name_file_line_key(void **state)
+{
+    (void)state;
+    const char *head = "[scene]\ndim = 3\n[domain]\nlo = 0, 0, -0.3\nhi = 0.45, 0.47, 0.34\n[particles]\ndx = 0.01\n"
+                       "[time]\nt_end = 1\n[fluid.w]\nlo = 0, 0, 0\nhi = 0.1, 0.1, 0.01\n";
+    char t[2048];
+    snprintf(t, sizeof t, "%s[stl.part]\nfile = /nonexistent/kerb.stl\n", head);
+    expect_error(t, (const char *[]){"bad_inlet.ini:14:", "stl.part.file", "/nonexistent/kerb.stl", "cannot open"}, 4);
+    snprintf(t, sizeof t, "%s[grate.g]\nposition = 0.1\nlength = 0.2\nwidth = 0.1\n", head);
+    expect_error(t, (const char *[]){"bad_inlet.ini:13:", "grate", "needs a [street.NAME]"}, 3);
+    snprintf(t, sizeof t,
+             "%s[street.s]\nlo = 0, 0, -0.05\nhi = 0.45, 0.32, 0\n[grate.g]\nposition = 0.1\nlength = 0.2\n"
+             "width = 0.1\nbar_depth = 0.08\n", head);
+    expect_error(t, (const char *[]){"bad_inlet.ini:16:", "grate.g", "exceeds the slab thickness"}, 3);
+    snprintf(t, sizeof t,
+             "%s[street.s]\nlo = 0, 0, -0.05\nhi = 0.45, 0.32, 0\n[grate.g]\nposition = 0.4\nlength = 0.2\n"
+             "width = 0.1\n", head);
+    expect_error(t, (const char *[]){"grate.g", "not inside the street"}, 2);
+    snprintf(t, sizeof t,
+             "%s[physics]\ngravity = 0, 0, -9.81\n[street.s]\nlo = 0, 0, -0.05\nhi = 0.45, 0.32, 0\nsx = 0.02\n", head);
+    expect_error(t, (const char *[]){"street.s", "tilt gravity"}, 2);
+    snprintf(t, sizeof t, "%s[grate.g]\nposition = 0.1\nlength = 0.2\nwidth = 0.1\nblockage = 1.5\n", head);
+    expect_error(t, (const char *[]){"bad_inlet.ini:17:", "grate.g.blockage"}, 2);
+    /* a file that is not an STL */
+    FILE *f = fopen("/tmp/inlet_test_junk.stl", "w");
+    fprintf(f, "hello\n");
+    fclose(f);
+    snprintf(t, sizeof t, "%s[stl.part]\nfile = /tmp/inlet_test_junk.stl\n", head);
+    expect_error(t, (const char *[]){"stl.part.file", "not an STL file"}, 2);
+    /* 2-D */
+    expect_error("[scene]\ndim = 2\n[domain]\nlo = 0, 0\nhi = 1, 1\n[particles]\ndx = 0.1\n[time]\nt_end = 1\n"
+                 "[fluid.w]\nlo = 0, 0\nhi = 0.5, 0.5\n[street.s]\nlo = 0, 0\nhi = 1, 0.5\n",
+                 (const char *[]){"street.s", "dim = 3"}, 2);
+}
+
+/* Slopes tilt gravity to |g| = 9.81 with the pavement normal along the frame's z, and the
+ * resolved parameters (generated objects left out) load back to the same scene. */
+static void test_street_gravity_and_resolved_round_trip(void **state)
+{
+    (void)state;
+    const char *ov[] = {"street.s.sl=0.01", "street.s.sx=0.02"};
+    load_inlet(&the_scene, "blockage = 0.2\ntaper_length = 8 cm\ntaper_drop = 2 cm\n", ov, 2);
+    const double *g = the_scene.gravity;
+    assert_true(fabs(sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]) - 9.81) < 1e-12);
+    /* tan of the gravity's angle in the x-z plane is SL, in y it is Sx / sqrt(1 + SL^2) */
+    assert_true(fabs(g[0] / -g[2] - 0.01 * sqrt(1 + 0.01 * 0.01 + 0.02 * 0.02) / sqrt(1 + 0.01 * 0.01)) < 1e-12);
+    assert_true(g[1] > 0 && g[0] > 0);
+    struct err_msg e = {{0}};
+    assert_int_equal(scene_write_resolved(&the_scene, "/tmp/inlet_resolved.ini", &e), ISPH_OK);
+    int rc = scene_load(&other_scene, "/tmp/inlet_resolved.ini", NULL, 0, &e);
+    if (rc != ISPH_OK) fprintf(stderr, "%s\n", e.text);
+    assert_int_equal(rc, ISPH_OK);
+    assert_int_equal(other_scene.nsolid, the_scene.nsolid);
+    assert_int_equal(other_scene.ngauge, the_scene.ngauge);
+    assert_int_equal(other_scene.nsink, the_scene.nsink);
+    assert_memory_equal(other_scene.gravity, the_scene.gravity, sizeof the_scene.gravity);
+    for (int i = 0; i < the_scene.nsolid; i++)
+        if (the_scene.solid[i].kind == SOLID_BOX)
+            assert_memory_equal(other_scene.solid[i].lo, the_scene.solid[i].lo, sizeof the_scene.solid[i].lo);
+}
+
+/* Every scene in runs/ loads and builds its boundary points. */
+static void test_run_scenes_load(void **state)
+{
+    (void)state;
+    const char *files[] = {"runs/case1_baseline.ini", "runs/case2_blocked.ini", "runs/case3_tapered.ini",
+                           "runs/street.ini"};
+    for (size_t i = 0; i < sizeof files / sizeof files[0]; i++) {
+        if (access(files[i], R_OK) != 0) fail_msg("%s missing", files[i]);
+        struct err_msg e = {{0}};
+        int rc = scene_load(&the_scene, files[i], NULL, 0, &e);
+        if (rc != ISPH_OK) fprintf(stderr, "%s\n", e.text);
+        assert_int_equal(rc, ISPH_OK);
+        assert_true(the_scene.ngrate >= 1);
+    }
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_grate_bar_count_and_open_area_ratio),
+        cmocka_unit_test(test_blockage_fraction_and_seed),
+        cmocka_unit_test(test_taper_angle_and_surface),
+        cmocka_unit_test(test_inlet_normals_point_into_fluid),
+        cmocka_unit_test(test_stl_box_equals_box_primitive),
+        cmocka_unit_test(test_inlet_and_stl_errors_name_file_line_key),
+        cmocka_unit_test(test_street_gravity_and_resolved_round_trip),
+        cmocka_unit_test(test_run_scenes_load),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}

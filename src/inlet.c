@@ -450,6 +450,8 @@ void inlet_report(const struct scene *sc, FILE *f)
                     g->z_top);
         if (g->gap < sc->dx)
             fprintf(f, "    warning: the gaps are narrower than dx (%g m): the flow through them is not resolved\n", sc->dx);
+        if (g->nbars > 0 && g->bar_width < sc->dx)
+            fprintf(f, "    warning: the bars are thinner than dx (%g m): a known weak point of the wall images\n", sc->dx);
     }
 }
 

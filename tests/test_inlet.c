@@ -393,6 +393,37 @@ static void test_street_gravity_and_resolved_round_trip(void **state)
             assert_memory_equal(other_scene.solid[i].lo, the_scene.solid[i].lo, sizeof the_scene.solid[i].lo);
 }
 
+/* Ponding depth: three full layers of particles above the grate over its whole footprint
+ * are 3 dx deep on average and at most; one more particle in one column makes that column
+ * 4 dx; particles below the grate and outside the footprint do not count. */
+static void test_ponding_depth_counts_water_above_the_grate(void **state)
+{
+    (void)state;
+    struct scene *sc = &the_scene;
+    load_inlet(sc, NULL, NULL, 0);
+    const struct scene_grate *g = &sc->grate[0];
+    const double dx = sc->dx, vol = dx * dx * dx, v0[3] = {0, 0, 0};
+    struct part_store s;
+    part_init(&s, 3);
+    long id = 0;
+    for (int k = 0; k < 3; k++)
+        for (double y = g->y0 + 0.5 * dx; y < g->y1; y += dx)
+            for (double x = g->x0 + 0.5 * dx; x < g->x1; x += dx)
+                part_add(&s, (double[3]){x, y, g->z_top + (k + 0.5) * dx}, v0, 1000, 1, id++, PT_FLUID);
+    part_add(&s, (double[3]){g->x0 + 0.5 * dx, g->y0 + 0.5 * dx, g->z_top - 0.01}, v0, 1000, 1, id++, PT_FLUID);
+    part_add(&s, (double[3]){g->x0 - 0.02, g->y0 + 0.5 * dx, g->z_top + 0.01}, v0, 1000, 1, id++, PT_FLUID);
+    double mean, max;
+    inlet_ponding(sc, 0, &s, vol, MPI_COMM_WORLD, &mean, &max);
+    assert_true(fabs(mean - 3 * dx) < 1e-12 && fabs(max - 3 * dx) < 1e-12);
+    part_add(&s, (double[3]){g->x0 + 1.5 * dx, g->y0 + 0.5 * dx, g->z_top + 3.5 * dx}, v0, 1000, 1, id++, PT_FLUID);
+    inlet_ponding(sc, 0, &s, vol, MPI_COMM_WORLD, &mean, &max);
+    const long cols = lround((g->x1 - g->x0) / dx) * lround((g->y1 - g->y0) / dx);
+    report("ponding: mean %.6g m (expected %.6g), max %.6g m (expected %.6g)", mean, 3 * dx + dx / cols, max, 4 * dx);
+    assert_true(fabs(max - 4 * dx) < 1e-12);
+    assert_true(fabs(mean - (3 * dx + dx / cols)) < 1e-12);
+    part_free(&s);
+}
+
 /* Every scene in runs/ loads and builds its boundary points. */
 static void test_run_scenes_load(void **state)
 {
@@ -419,7 +450,11 @@ int main(void)
         cmocka_unit_test(test_stl_box_equals_box_primitive),
         cmocka_unit_test(test_inlet_and_stl_errors_name_file_line_key),
         cmocka_unit_test(test_street_gravity_and_resolved_round_trip),
+        cmocka_unit_test(test_ponding_depth_counts_water_above_the_grate),
         cmocka_unit_test(test_run_scenes_load),
     };
-    return cmocka_run_group_tests(tests, NULL, NULL);
+    MPI_Init(NULL, NULL); /* inlet_ponding reduces over ranks */
+    int rc = cmocka_run_group_tests(tests, NULL, NULL);
+    MPI_Finalize();
+    return rc;
 }

@@ -21,6 +21,7 @@ struct wall_params {
     double layer;    /* thickness of fluid one near-wall particle stands for (m), eq. 9 */
     double dmin;     /* closest approach allowed to a wall (m) */
     double ysample;  /* height above the wall where eq. 9 reads the speed (m); 0 = at the particle */
+    double gdir[3];  /* unit gravity direction (0 if none): ceilings release the normal velocity */
 };
 
 /* Counters of one step. */

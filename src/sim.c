@@ -248,6 +248,10 @@ int sim_setup(struct sim *m, const struct scene *sc, MPI_Comm comm, struct err_m
     m->wp.layer = sc->dx;
     m->wp.dmin = 0.25 * sc->dx;
     m->wp.ysample = sc->wall_sample > 0.0 ? sc->wall_sample : sc->wall_sample < 0.0 ? 0.0 : 2.0 * sc->dx;
+    {   /* gravity direction for the wall treatment under ceilings (wall.c) */
+        const double gl = sqrt(sc->gravity[0] * sc->gravity[0] + sc->gravity[1] * sc->gravity[1] + sc->gravity[2] * sc->gravity[2]);
+        for (int k = 0; k < 3; k++) m->wp.gdir[k] = gl > 0.0 ? sc->gravity[k] / gl : 0.0;
+    }
     wall_law_init(&m->law, sc->kappa, sc->log_b, sc->ks, sc->nu);
 
     m->per.dim = dim;

@@ -260,8 +260,14 @@ int wall_update_velocity(const struct wall_params *w, const struct wall_law *law
         const double f = dec >= U ? 0.0 : 1.0 - dec / U;
         for (int k = 0; k < 3; k++) vt[k] *= f;
     }
-    /* eq. 10: the normal velocity from continuity, v_n = -(div_t v_t) r_n */
-    const double vn_new = -s->divt[a] * y;
+    /* eq. 10: the normal velocity from continuity, v_n = -(div_t v_t) r_n. Not under a
+     * ceiling (a wall facing down by more than 30 degrees, n . g_hat > 0.5): there gravity
+     * pulls the water off the wall, and eq. 10 (written for layers attached to a bed) would
+     * hold it there; a drain grate's bars and frame would then keep the captured water
+     * hanging beneath them (measured: tests/scenes/inlet_coarse.ini, NOTES_issue4.md).
+     * Under a ceiling the normal part follows the momentum equation, as away from walls. */
+    double vn_new = -s->divt[a] * y;
+    if (dot3(n, w->gdir) > 0.5) vn_new = vn + dt * an;
     for (int k = 0; k < 3; k++) v[k] = vt[k] + vn_new * n[k];
     return 1;
 }

@@ -268,9 +268,35 @@ static int write_snapshot(struct series *se, const struct sim *m, const char *di
 }
 
 /* Steady capture efficiency of every grate over [steady_from, t_end] (default: the second
- * half): E = sum of captured volume / sum of approach volume (inflow + rain) over the window;
- * its uncertainty from 4 batch means (rows are correlated, batches less so): std / sqrt(4).
+ * half): E = captured volume / approach volume (inflow + rain at their prescribed rates)
+ * over the window; its uncertainty from 4 batch means (rows are correlated, batches less
+ * so): std / sqrt(4).
  * Written to inlet_summary.csv and printed. */
+/* Volume the scene's inflows and rain deliver over [t0, t1] at their prescribed rates (m^3). */
+static double prescribed_volume(const struct scene *sc, double t0, double t1)
+{
+    double v = 0;
+    for (int i = 0; i < sc->ninflow; i++) {
+        const struct scene_inflow *f = &sc->inflow[i];
+        double q = f->flow_rate;
+        if (!(q > 0)) { /* from the speed and the face area */
+            q = f->velocity;
+            for (int k = 0; k < sc->dim; k++)
+                if (k != f->axis) q *= f->hi[k] - f->lo[k];
+        }
+        const double a = fmax(t0, f->t_start), b = fmin(t1, f->t_end);
+        if (b > a) v += q * (b - a);
+    }
+    for (int i = 0; i < sc->nrain; i++) {
+        const struct scene_rain *r = &sc->rain[i];
+        double area = 1;
+        for (int k = 0; k < sc->dim - 1; k++) area *= r->hi[k] - r->lo[k];
+        const double a = fmax(t0, r->t_start), b = fmin(t1, r->t_end);
+        if (b > a) v += r->intensity * area * (b - a);
+    }
+    return v;
+}
+
 static void write_inlet_summary(const struct series *se, const struct sim *m, const char *dir)
 {
     const struct scene *sc = m->sc;
@@ -282,7 +308,7 @@ static void write_inlet_summary(const struct series *se, const struct sim *m, co
         fprintf(stderr, "inletsph: %s: cannot write: %s\n", path, strerror(errno));
         return;
     }
-    fprintf(f, "# steady capture efficiency E = captured / (inflow + rain) over the window; "
+    fprintf(f, "# steady capture efficiency E = captured / (inflow + rain at their prescribed rates) over the window; "
                "err = std of 4 batch means / 2\n");
     fprintf(f, "grate,t_from_s,t_to_s,E,E_err,Q_captured_m3s,Q_approach_m3s,open_area_m2,open_ratio,blocked_fraction\n");
     for (int g = 0; g < sc->ngrate; g++) {
@@ -299,6 +325,11 @@ static void write_inlet_summary(const struct series *se, const struct sim *m, co
             bc[b] += se->win_cap[(size_t)r * sc->ngrate + g];
             ba[b] += se->win_app[r];
         }
+        /* the approach volume from the prescribed rates, not the counts: the inflow enters
+         * whole lattice layers at a time, which makes counted batches lumpy (the counts
+         * deliver the rate exactly on average) */
+        for (int k = 0; k < 4; k++) ba[k] = prescribed_volume(sc, t0 + k * (t1 - t0) / 4, t0 + (k + 1) * (t1 - t0) / 4);
+        app = ba[0] + ba[1] + ba[2] + ba[3];
         double E = app > 0 ? cap / app : 0, mean = 0, var = 0;
         int nb = 0;
         double eb[4];

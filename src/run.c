@@ -313,7 +313,7 @@ static void write_inlet_summary(const struct series *se, const struct sim *m, co
     fprintf(f, "grate,t_from_s,t_to_s,E,E_err,Q_captured_m3s,Q_approach_m3s,open_area_m2,open_ratio,blocked_fraction\n");
     for (int g = 0; g < sc->ngrate; g++) {
         const struct scene_grate *gr = &sc->grate[g];
-        const double t1 = m->t, t0 = gr->steady_from > 0 ? gr->steady_from : 0.5 * sc->t_end;
+        const double t1 = m->t, t0 = gr->steady_from > 0 && gr->steady_from < t1 ? gr->steady_from : 0.5 * t1;
         double cap = 0, app = 0, bc[4] = {0}, ba[4] = {0};
         for (int r = 0; r < se->nwin; r++) {
             if (se->win_t[r] <= t0 + 1e-12) continue;

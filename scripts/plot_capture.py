@@ -4,10 +4,10 @@
 Usage: /usr/bin/python3 scripts/plot_capture.py OUT.png RUNDIR [RUNDIR ...]
 
 Reads RUNDIR/series.csv (written by every run with a [grate]) and plots, for each grate:
-  - the capture efficiency of each CSV interval, E = captured / (inflow + rain) volume
-    (column E_<grate>; noisy, because the inflow enters whole lattice layers at a time);
-  - the running efficiency over a sliding window of `--window` seconds (default 0.2 s),
-    sum(captured) / sum(approach) over the window;
+(the per-row column E_<grate> is not drawn: the inflow enters whole lattice layers at a
+time, so single rows swing between 0 and several);
+  - the running efficiency over a sliding window of `--window` seconds (default 0.2 s):
+    captured volume over the window / (window x the running mean approach rate);
   - the cumulative captured fraction V_captured(t) / (V_inflow(t) + V_rain(t)).
 The steady mean and its uncertainty are in RUNDIR/inlet_summary.csv (printed at the end of
 the run). Needs numpy and matplotlib (Debian: python3-numpy, python3-matplotlib).
@@ -49,12 +49,14 @@ def main():
         label = os.path.basename(os.path.normpath(run))
         for g in grates:
             vcap = -s[f"V_{g}_captured"]
-            ax.plot(t, s[f"E_{g}"], lw=0.5, alpha=0.3)
-            win = np.zeros_like(t)
+            # approach over a window: the running mean rate of the counted inflow and rain
+            # (the lattice delivers the prescribed rate on average, one window is lumpy)
+            win = np.full_like(t, np.nan)
             for i in range(len(t)):
                 j = np.searchsorted(t, t[i] - a.window)
-                dv = vapp[i] - vapp[j]
-                win[i] = (vcap[i] - vcap[j]) / dv if dv > 0 else np.nan
+                rate = vapp[i] / t[i] if t[i] > 0 else 0.0
+                if rate > 0 and t[i] - t[j] > 0:
+                    win[i] = (vcap[i] - vcap[j]) / (rate * (t[i] - t[j]))
             ax.plot(t, win, lw=1.5, label=f"{label} {g}: window {a.window:g} s")
             with np.errstate(invalid="ignore", divide="ignore"):
                 ax.plot(t, np.where(vapp > 0, vcap / vapp, np.nan), "--", lw=1, label=f"{label} {g}: cumulative")

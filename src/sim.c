@@ -20,6 +20,7 @@
 #include "raindrop.h"
 #include "rsum.h"
 #include "snapshot.h"
+#include "stl.h"
 
 /* The run stops as unstable if a density leaves rho0 (1 +- this): the Tait equation
  * with c0 >= 10 v_max keeps variations near 1 %, so 25 % means the state is lost. */
@@ -71,6 +72,8 @@ static int inside_one(const struct scene *sc, const struct scene_solid *so, cons
         for (int k = 0; k < dim; k++) s += (x[k] - so->p0[k]) * so->normal[k];
         return s < 0.0;
     }
+    case SOLID_MESH: /* STL or generated mesh (issue 4): parity of ray crossings */
+        return so->hollow ? !stl_inside(stl_get(so->mesh), x) : stl_inside(stl_get(so->mesh), x);
     case SOLID_POLYGON:
     default:
         /* polygons are sheets: the fill only keeps clear of them by distance */
@@ -431,6 +434,10 @@ int sim_setup(struct sim *m, const struct scene *sc, MPI_Comm comm, struct err_m
     m->wp.layer = sc->dx;
     m->wp.dmin = 0.25 * sc->dx;
     m->wp.ysample = sc->wall_sample > 0.0 ? sc->wall_sample : sc->wall_sample < 0.0 ? 0.0 : 2.0 * sc->dx;
+    {   /* gravity direction for the wall treatment under ceilings (wall.c) */
+        const double gl = sqrt(sc->gravity[0] * sc->gravity[0] + sc->gravity[1] * sc->gravity[1] + sc->gravity[2] * sc->gravity[2]);
+        for (int k = 0; k < 3; k++) m->wp.gdir[k] = gl > 0.0 ? sc->gravity[k] / gl : 0.0;
+    }
     wall_law_init(&m->law, sc->kappa, sc->log_b, sc->ks, sc->nu);
 
     m->per.dim = dim;

@@ -41,8 +41,8 @@ static void test_coarse_inlet_balance_gauges_no_penetration(void **st)
         if (sim_inside_solid(&sc, m.s.pos + 3 * a)) inside++;
     }
     const int64_t n_sink = m.src.n_sink[g->sink], n_left = m.src.n_left;
-    const double cap = -m.src.gauge_vol[g->gauge_cap];
-    const double fb = -(m.src.gauge_vol[g->gauge_front] + m.src.gauge_vol[g->gauge_back]);
+    const double cap = -(double)m.src.gauge_n[g->gauge_cap] * vol;
+    const double fb = -(double)(m.src.gauge_n[g->gauge_front] + m.src.gauge_n[g->gauge_back]) * vol;
     report("%ld steps to t = %g s: initial %lld + inflow %lld + rain %lld = present %ld + shaft %lld + "
            "open faces %lld (balance %lld, steps with a nonzero balance %ld)",
            steps, m.t, (long long)d.n_initial, (long long)d.n_inflow, (long long)d.n_rain, d.n_fluid,
@@ -54,7 +54,7 @@ static void test_coarse_inlet_balance_gauges_no_penetration(void **st)
     assert_int_equal(d.n_initial + d.n_inflow + d.n_rain, d.n_fluid + n_sink + n_left);
     assert_int_equal(pen, 0);
     assert_int_equal(inside, 0);
-    /* gauge volumes are sums of +-vol: compare in particles, rounded */
+    /* gauges count particle crossings: compare in particles */
     assert_int_equal(llround(cap / vol), below + n_sink - below0);
     assert_true(cap > 0);
     assert_int_equal(llround(fb / vol), llround(cap / vol));

@@ -3,8 +3,9 @@
  * Rank 0 also runs every scene alone (MPI_COMM_SELF): the reference. Checks:
  *  - halo: every particle's neighbour list (keys, in order) equals the serial one;
  *  - migration and invariance: after N steps the same ids, and every field bit for bit,
- *    for a 3-D dam break, a periodic open channel with the wall law, and a scene with
- *    inflow, rain and a sink (mass balance exact on every rank count);
+ *    for a 3-D dam break, a periodic open channel with the wall law, a scene with inflow,
+ *    rain and a sink, and the coarse 3-D inlet (street, grate bars, drop shaft with its
+ *    sink, rain; mass balance exact on every rank count);
  *  - restart on another rank count: a checkpoint of the N-rank run continued on one rank
  *    ends bit for bit where the N-rank run ends, and the other way round;
  *  - rebalancing: a block of water sliding along a channel moves its load across the
@@ -201,6 +202,8 @@ static void test_invariance(void)
     invariance("periodic open channel, wall law", &sc, 100, 1, NULL, NULL);
     load_text(&sc, "decomp_sources", SOURCES_SCENE);
     invariance("inflow, rain and sink", &sc, 1500, 1, NULL, NULL);
+    load(&sc, "tests/scenes/inlet_coarse.ini", NULL, 0);
+    invariance("3-D street with a grate, shaft, taper mesh and rain", &sc, 600, 1, NULL, NULL);
 }
 
 /* Water standing in a shaft narrower than one slab: slabs cannot share it between ranks,

@@ -6,5 +6,5 @@ cd "$(dirname "$0")/.."
 scripts/install_deps.sh
 make -j2
 if [ "$(id -u)" -eq 0 ]; then export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1; fi
-scene=${1:-tests/scenes/dambreak_2d.ini}
+scene=${1:-runs/street.ini}
 mpirun -n 2 ./inletsph "$scene"

@@ -260,7 +260,7 @@ int wall_update_velocity(const struct wall_params *w, const struct wall_law *law
      * ceiling (a wall facing down by more than 30 degrees, n . g_hat > 0.5): there gravity
      * pulls the water off the wall, and eq. 10 (written for layers attached to a bed) would
      * hold it there; a drain grate's bars and frame would then keep the captured water
-     * hanging beneath them (measured: tests/scenes/inlet_coarse.ini, NOTES_issue4.md).
+     * hanging beneath them (measured: tests/scenes/inlet_coarse.ini, docs/inlet_status.md).
      * Under a ceiling the normal part follows the momentum equation, as away from walls. */
     double vn_new = -s->divt[a] * y;
     if (dot3(n, w->gdir) > 0.5) vn_new = vn + dt * an;

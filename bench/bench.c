@@ -1,7 +1,9 @@
 /* bench.c - particle-steps per second per core of a scene, for a fixed number of steps.
  * Usage: bench SCENE.ini STEPS REPEATS [section.key=value ...]
  * Prints the median over REPEATS runs (each from a fresh set-up) and the bytes per
- * particle (resident field list + neighbour list), so two versions compare as a ratio. */
+ * particle (resident field list + neighbour list), so two versions compare as a ratio.
+ * On more than one rank it also prints the halo, the exchange shares, the work of each rank
+ * and, with BENCH_PHASES=1 in the environment, every rank's time per phase of the step. */
 #include <mpi.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -88,12 +90,23 @@ int main(int argc, char **argv)
         double work = -m.halo.t_halo - m.halo.t_migrate;
         for (int k = 0; k < SIM_NPHASE; k++)
             if (k != SIM_T_DT) work += m.t_phase[k];
-        double *wr = rank == 0 ? malloc((size_t)nranks * sizeof *wr) : NULL;
-        MPI_Gather(&work, 1, MPI_DOUBLE, wr, 1, MPI_DOUBLE, 0, MPI_COMM_WORLD);
+        if (getenv("BENCH_PHASES")) {
+            for (int k = 0; k < SIM_NPHASE; k++) printf("rank %d phase %d %.3f\n", rank, k, m.t_phase[k]);
+            printf("rank %d halo %.3f migrate %.3f\n", rank, m.halo.t_halo, m.halo.t_migrate);
+        }
+        double nw = 0;
+        for (size_t a = 0; a < m.s.n; a++) nw += m.s.wdist[a] < m.kern.support;
+        double mine[3] = {work, (double)m.nl.start[m.s.n], nw};
+        double *wr = rank == 0 ? malloc(3 * (size_t)nranks * sizeof *wr) : NULL;
+        MPI_Gather(mine, 3, MPI_DOUBLE, wr, 3, MPI_DOUBLE, 0, MPI_COMM_WORLD);
         if (rank == 0 && nranks > 1 && r == reps - 1) {
             printf("%-22s work per rank (s, exchanges and waits excluded):", sc.name);
-            for (int k = 0; k < nranks; k++) printf(" %.3f", wr[k]);
-            printf(" of %.3f s wall\n", wall);
+            for (int k = 0; k < nranks; k++) printf(" %.3f", wr[3 * k]);
+            printf(" of %.3f s wall; neighbour pairs per rank:", wall);
+            for (int k = 0; k < nranks; k++) printf(" %.0f", wr[3 * k + 1]);
+            printf("; within a support of a wall:");
+            for (int k = 0; k < nranks; k++) printf(" %.0f", wr[3 * k + 2]);
+            printf("\n");
         }
         free(wr);
         bpp = (double)sim_memory(&m) / (double)(m.s.n ? m.s.n : 1);

@@ -48,10 +48,11 @@ int decomp_column(const struct decomp *d, double y);
 /* Rank owning position x (m). */
 int decomp_owner(const struct decomp *d, const double x[3]);
 
-/* Load per column over all ranks, in a fine map of ns * nc_max columns (collective): each
- * owned particle counts `weight` (1 for particle counts; this rank's cost per particle for
- * measured-cost balancing). w must hold ns * nc_max doubles. */
-void decomp_load(const struct decomp *d, const struct part_store *s, double weight, double *w);
+/* Load per column over all ranks, in a fine map of ns * nc_max columns (collective): owned
+ * particle a counts scale * weight[a] (weight NULL: 1 each). w must hold ns * nc_max
+ * doubles. */
+void decomp_load(const struct decomp *d, const struct part_store *s, const double *weight, double scale,
+                 double *w);
 /* New map from the load of decomp_load (collective, identical on every rank). Returns the
  * predicted imbalance (max / mean - 1). */
 double decomp_partition(struct decomp *d, const double *load);

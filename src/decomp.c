@@ -55,14 +55,15 @@ int decomp_owner(const struct decomp *d, const double x[3])
     return d->part[(size_t)i * (size_t)d->nc + (size_t)j];
 }
 
-void decomp_load(const struct decomp *d, const struct part_store *s, double weight, double *w)
+void decomp_load(const struct decomp *d, const struct part_store *s, const double *weight, double scale,
+                 double *w)
 {
     const size_t nf = (size_t)d->ns * (size_t)d->nc_max;
     double *loc = err_calloc(nf, sizeof *loc);
     for (size_t a = 0; a < s->n; a++) {
         const double *x = s->pos + 3 * a;
         const int j = d->axis2 < 0 ? 0 : decomp_column(d, x[d->axis2]);
-        loc[(size_t)decomp_slab(d, x[d->axis]) * (size_t)d->nc_max + (size_t)j] += weight;
+        loc[(size_t)decomp_slab(d, x[d->axis]) * (size_t)d->nc_max + (size_t)j] += scale * (weight ? weight[a] : 1.0);
     }
     MPI_Allreduce(loc, w, (int)nf, MPI_DOUBLE, MPI_SUM, d->comm);
     free(loc);

@@ -131,6 +131,32 @@ static double auto_c0(const struct scene *sc)
     return 10.0 * v;
 }
 
+/* Cost of a particle within one support of a wall relative to one in the interior: the
+ * per-surface nearest-point queries, the images and the wall law. Measured on the 3-D
+ * dam-break benchmark from the work of two ranks with different shares of near-wall
+ * particles (work = a N + b N_wall gave b/a = 1.5). */
+#define SIM_COST_NEAR_WALL 1.5
+
+/* Static cost weight of a particle at wall distance d (m): 1, or 1 + SIM_COST_NEAR_WALL
+ * within one support of a wall; 1 for everything in count mode. */
+static double cost_weight(const struct sim *m, double d)
+{
+    if (m->sc->balance_mode == BALANCE_COUNT) return 1.0;
+    return d > 0.0 && d < m->kern.support ? 1.0 + SIM_COST_NEAR_WALL : 1.0;
+}
+
+/* Sum of the cost weights of the owned particles, and (if w != NULL) each one into w. */
+static double cost_weights(const struct sim *m, double *w)
+{
+    double sum = 0.0;
+    for (size_t a = 0; a < m->s.n; a++) {
+        const double c = cost_weight(m, m->s.wdist[a]);
+        if (w) w[a] = c;
+        sum += c;
+    }
+    return sum;
+}
+
 static int sim_owns(const void *ctx, const double x[3])
 {
     const struct sim *m = ctx;
@@ -167,7 +193,8 @@ static void fill_fluid(struct sim *m, double *count)
                     if (count) {
                         const struct decomp *d = &m->dec;
                         const int j = d->axis2 < 0 ? 0 : decomp_column(d, x[d->axis2]);
-                        count[(size_t)decomp_slab(d, x[d->axis]) * (size_t)d->nc_max + (size_t)j] += 1.0;
+                        count[(size_t)decomp_slab(d, x[d->axis]) * (size_t)d->nc_max + (size_t)j] +=
+                            cost_weight(m, hit.idx >= 0 ? hit.dist : 1e30);
                         continue;
                     }
                     double p = f->pressure == PRESS_HYDROSTATIC
@@ -279,8 +306,10 @@ static void reload_boundary(struct sim *m)
 static double rebalance(struct sim *m)
 {
     const size_t nf = (size_t)m->dec.ns * (size_t)m->dec.nc_max;
-    double *load = err_malloc(nf * sizeof *load);
-    decomp_load(&m->dec, &m->s, m->cost > 0.0 ? m->cost : 1.0, load);
+    double *load = err_malloc(nf * sizeof *load), *w = err_malloc((m->s.n + 1) * sizeof *w);
+    cost_weights(m, w);
+    decomp_load(&m->dec, &m->s, w, m->cost > 0.0 ? m->cost : 1.0, load);
+    free(w);
     const double imb = decomp_partition(&m->dec, load);
     free(load);
     reload_boundary(m);
@@ -313,7 +342,7 @@ static void update_mixing_length(struct sim *m)
 static void measure_cost(struct sim *m)
 {
     if (m->sc->balance_mode != BALANCE_TIME) return;
-    m->cost_psteps += (double)m->s.n;
+    m->cost_psteps += cost_weights(m, NULL);
     if (++m->cost_steps < SIM_COST_WINDOW) return;
     double work = -m->halo.t_halo - m->halo.t_migrate;
     for (int k = 0; k < SIM_NPHASE; k++)
@@ -337,8 +366,7 @@ static int check_balance(struct sim *m)
 {
     if (m->nranks == 1) return 0;
     measure_cost(m);
-    const double w = m->cost > 0.0 ? m->cost : 1.0;
-    const double imb = decomp_imbalance(&m->dec, w * (double)m->s.n);
+    const double imb = decomp_imbalance(&m->dec, (m->cost > 0.0 ? m->cost : 1.0) * cost_weights(m, NULL));
     if (imb <= m->dec.threshold || m->step - m->balance_step < m->balance_wait) return 0;
     const double pred = rebalance(m);
     const long base = m->sc->balance_mode == BALANCE_TIME ? 2 * SIM_COST_WINDOW : 10;
@@ -363,7 +391,7 @@ static void build_neighbours(struct sim *m)
     halo_migrate(&m->halo, &m->dec, s);
     if (check_balance(m)) {
         halo_migrate(&m->halo, &m->dec, s);
-        decomp_imbalance(&m->dec, (m->cost > 0.0 ? m->cost : 1.0) * (double)s->n);
+        decomp_imbalance(&m->dec, (m->cost > 0.0 ? m->cost : 1.0) * cost_weights(m, NULL));
     }
     cells_sort_owned(&m->cells, s, m->kern.support);
     if (s->n) memcpy(s->vvis, s->vel, 3 * s->n * sizeof *s->vel);

@@ -32,9 +32,9 @@ struct sim_diag {
 
 /* Phases of a step, timed (sim.t_phase) for the benchmark's breakdown. */
 enum sim_phase {
-    SIM_T_FORCE,      /* force pass */
+    SIM_T_FORCE,      /* force pass, wall-law sampling and layer thickness */
     SIM_T_DT,         /* time step: the global minimum (waits for the slowest rank) */
-    SIM_T_WALL,       /* wall-law sampling, layer thickness, kick */
+    SIM_T_WALL,       /* kick (eq. 1, or eq. 7-10 near walls) */
     SIM_T_DENSITY,    /* ghost velocities (halo refresh) and density pass */
     SIM_T_MOVE,       /* drift, guard, sources, sinks, stability check */
     SIM_T_NEIGHBOURS, /* mixing length, migration, ghosts, halo, cells, lists */

@@ -30,6 +30,9 @@ struct halo {
     unsigned char *sbuf, *rbuf;
     size_t cap_sbuf, cap_rbuf;
     int *mark;           /* scratch per rank */
+    size_t *pair_e;      /* scratch: (entry, rank) pairs of a halo build */
+    int *pair_r;
+    size_t cap_pair;
     /* costs, accumulated since set-up */
     double t_halo, t_migrate; /* wall-clock (s) */
     long long n_migrated;     /* particles sent to another rank */

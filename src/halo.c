@@ -40,6 +40,8 @@ void halo_free(struct halo *h)
     free(h->mark);
     free(h->ext_s);
     free(h->ext_c);
+    free(h->pair_e);
+    free(h->pair_r);
     memset(h, 0, sizeof *h);
 }
 
@@ -276,10 +278,31 @@ void halo_build(struct halo *h, const struct decomp *d, struct part_store *s)
     const size_t nloc = s->n + s->n_ghost;
     memset(h->scount, 0, (size_t)P * sizeof *h->scount);
     int *tg = h->mark;
+    /* slabs with no other rank's slab within reach send nothing: skip their entries
+     * without the per-entry search (most of them); with columns every slab is searched */
+    const int ks = (int)ceil((h->support * (1.0 + 1e-9) + h->ysample) / d->w) + 1;
+    unsigned char *near = err_calloc((size_t)d->ns, 1);
+    for (int i = 0; i < d->ns; i++)
+        for (int j = i - ks; j <= i + ks && !near[i]; j++)
+            for (int c = 0; c < d->nc && j >= 0 && j < d->ns; c++)
+                if (d->nc > 1 || d->part[(size_t)j * (size_t)d->nc + (size_t)c] != d->rank) near[i] = 1;
+    /* one search per entry: (entry, rank) pairs, then grouped by rank in entry order */
+    size_t np = 0;
     for (size_t e = 0; e < nloc; e++) {
+        if (!near[decomp_slab(d, s->pos[3 * e + d->axis])]) continue;
         const size_t m = halo_targets(h, d, s->pos + 3 * e, tg);
-        for (size_t q = 0; q < m; q++) h->scount[tg[q]]++;
+        if (np + m > h->cap_pair) {
+            h->cap_pair = 2 * (np + m) + 1024;
+            h->pair_e = err_realloc(h->pair_e, h->cap_pair * sizeof *h->pair_e);
+            h->pair_r = err_realloc(h->pair_r, h->cap_pair * sizeof *h->pair_r);
+        }
+        for (size_t q = 0; q < m; q++) {
+            h->pair_e[np] = e;
+            h->pair_r[np++] = tg[q];
+            h->scount[tg[q]]++;
+        }
     }
+    free(near);
     size_t off = 0;
     for (int r = 0; r < P; r++) {
         h->sdispl[r] = (int)off;
@@ -289,10 +312,7 @@ void halo_build(struct halo *h, const struct decomp *d, struct part_store *s)
     ensure_sidx(h, off + 1);
     int *cur = err_malloc((size_t)P * sizeof *cur);
     memcpy(cur, h->sdispl, (size_t)P * sizeof *cur);
-    for (size_t e = 0; e < nloc; e++) {
-        const size_t m = halo_targets(h, d, s->pos + 3 * e, tg);
-        for (size_t q = 0; q < m; q++) h->sidx[cur[tg[q]]++] = e;
-    }
+    for (size_t q = 0; q < np; q++) h->sidx[cur[h->pair_r[q]]++] = h->pair_e[q];
     free(cur);
     const size_t eb = entry_bytes(F_GHOST, 1);
     pack_blocks(h, s, F_GHOST, 1, eb);

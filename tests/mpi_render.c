@@ -17,20 +17,10 @@
 #include "errors.h"
 #include "particles.h"
 #include "render.h"
+#include "mpiutil.h"
 #include "scene.h"
 
-static int rank, size, failures;
-
-#define CHECK(cond, ...)                                                                       \
-    do {                                                                                       \
-        if (!(cond)) {                                                                         \
-            failures++;                                                                        \
-            printf("[rank %d] FAIL %s:%d: %s: ", rank, __FILE__, __LINE__, #cond);            \
-            printf(__VA_ARGS__);                                                               \
-            printf("\n");                                                                      \
-            fflush(stdout);                                                                    \
-        }                                                                                      \
-    } while (0)
+static int rank, size;
 
 #define N 3000
 

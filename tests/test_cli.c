@@ -1,28 +1,15 @@
 /* The command line on bad input: each case gives its clear error (file, line, key)
  * and a non-zero exit, never a crash; --help, --version and --check work. Runs the
  * ./inletsph binary of the repository root. */
-#include <sys/wait.h>
 
 #include "testutil.h"
 
 /* Run a command, capture stdout+stderr into out, return the exit status (-1 if killed). */
-static int run(const char *cmd, char *out, size_t n)
-{
-    char full[1200];
-    snprintf(full, sizeof full, "%s 2>&1", cmd);
-    FILE *p = popen(full, "r");
-    assert_non_null(p);
-    size_t k = fread(out, 1, n - 1, p);
-    out[k] = '\0';
-    int st = pclose(p);
-    if (WIFSIGNALED(st)) return -1;
-    return WEXITSTATUS(st);
-}
 
 static void expect(const char *cmd, int status, const char *const *needles)
 {
     char out[8192];
-    int rc = run(cmd, out, sizeof out);
+    int rc = tu_run(cmd, out, sizeof out);
     printf("    $ %s -> %d\n    %s", cmd, rc, out);
     assert_int_equal(rc, status);
     for (; *needles; needles++) {
@@ -125,11 +112,11 @@ static void test_two_ranks_give_the_serial_result(void **st)
     const char *base = "-q -P time.t_end=0.02 -P output.csv_dt=0.005 tests/scenes/inflow_channel.ini";
     char cmd[512];
     snprintf(cmd, sizeof cmd, "./inletsph -o /tmp/isph_cli_n1 %s", base);
-    assert_int_equal(run(cmd, out, sizeof out), 0);
+    assert_int_equal(tu_run(cmd, out, sizeof out), 0);
     snprintf(cmd, sizeof cmd, "timeout 120 mpirun -n 2 --oversubscribe ./inletsph -o /tmp/isph_cli_n2 %s", base);
-    assert_int_equal(run(cmd, out, sizeof out), 0);
-    assert_int_equal(run("cmp /tmp/isph_cli_n1/series.csv /tmp/isph_cli_n2/series.csv", out, sizeof out), 0);
-    assert_int_equal(run("/usr/bin/python3 scripts/check_snapshot.py /tmp/isph_cli_n2/snap_000001.h5 "
+    assert_int_equal(tu_run(cmd, out, sizeof out), 0);
+    assert_int_equal(tu_run("cmp /tmp/isph_cli_n1/series.csv /tmp/isph_cli_n2/series.csv", out, sizeof out), 0);
+    assert_int_equal(tu_run("/usr/bin/python3 scripts/check_snapshot.py /tmp/isph_cli_n2/snap_000001.h5 "
                          "/tmp/isph_cli_n2/snapshots.xmf", out, sizeof out), 0);
 }
 
@@ -143,11 +130,11 @@ static void restart_matches(const char *scene)
              "rm -rf /tmp/isph_rA /tmp/isph_rC && ./inletsph %s -o /tmp/isph_rA -P time.t_end=0.01 %s && "
              "./inletsph %s -o /tmp/isph_rA --restart /tmp/isph_rA/checkpoint.h5 -P time.t_end=0.02 %s && "
              "./inletsph %s -o /tmp/isph_rC -P time.t_end=0.02 %s", P, scene, P, scene, P, scene);
-    assert_int_equal(run(cmd, out, sizeof out), 0);
+    assert_int_equal(tu_run(cmd, out, sizeof out), 0);
     snprintf(cmd, sizeof cmd,
              "f=$(cd /tmp/isph_rC && ls snap_*.h5 | tail -1) && h5diff -r /tmp/isph_rA/$f /tmp/isph_rC/$f /particles"
              " && h5diff /tmp/isph_rA/$f /tmp/isph_rC/$f /particles/pos && cmp /tmp/isph_rA/series.csv /tmp/isph_rC/series.csv");
-    int rc = run(cmd, out, sizeof out);
+    int rc = tu_run(cmd, out, sizeof out);
     printf("    %s: restart vs uninterrupted: %s", scene, rc == 0 ? "identical\n" : out);
     assert_int_equal(rc, 0);
 }
@@ -163,12 +150,12 @@ static void test_restart_continues_bit_for_bit(void **st)
 static void test_sigterm_writes_checkpoint_and_stops(void **st)
 {
     char out[8192];
-    int rc = run("rm -rf /tmp/isph_sig && (./inletsph -q -o /tmp/isph_sig tests/scenes/rain_box.ini & pid=$!; "
+    int rc = tu_run("rm -rf /tmp/isph_sig && (./inletsph -q -o /tmp/isph_sig tests/scenes/rain_box.ini & pid=$!; "
                  "sleep 2; kill -TERM $pid; wait $pid)", out, sizeof out);
     printf("    %s", out);
     assert_int_equal(rc, 0);
     assert_non_null(strstr(out, "stopped by signal 15"));
-    rc = run("./inletsph -q -o /tmp/isph_sig --restart /tmp/isph_sig/checkpoint.h5 -P time.t_end=0.02 "
+    rc = tu_run("./inletsph -q -o /tmp/isph_sig --restart /tmp/isph_sig/checkpoint.h5 -P time.t_end=0.02 "
              "tests/scenes/rain_box.ini", out, sizeof out);
     assert_int_equal(rc, 0);
     assert_non_null(strstr(out, "restarted from"));
@@ -177,7 +164,7 @@ static void test_sigterm_writes_checkpoint_and_stops(void **st)
 static void test_restart_from_garbage_is_clean_error(void **st)
 {
     char out[8192];
-    int rc = run("./inletsph -q -o /tmp/isph_bad --restart tests/scenes/rain_box.ini tests/scenes/rain_box.ini",
+    int rc = tu_run("./inletsph -q -o /tmp/isph_bad --restart tests/scenes/rain_box.ini tests/scenes/rain_box.ini",
                  out, sizeof out);
     printf("    %s", out);
     assert_int_equal(rc, 1);
@@ -194,7 +181,7 @@ static void test_readme_has_the_scene_reference(void **st)
              " && grep -c '' /tmp/isph_ref.md >/dev/null && awk 'NR==FNR{ref=ref $0 \"\\n\"; next} {all=all $0 \"\\n\"}"
              " END{exit index(all, ref) ? 0 : 1}' /tmp/isph_ref.md README.md");
     char out[256];
-    assert_int_equal(run(cmd, out, sizeof out), 0);
+    assert_int_equal(tu_run(cmd, out, sizeof out), 0);
 }
 
 int main(void)

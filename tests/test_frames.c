@@ -5,25 +5,12 @@
  * turns the frames into an H.264 MP4 with one video frame per PNG (ffprobe counts them);
  * the Figure 5 script draws a vector plot from a snapshot; a run without [render] writes no
  * frames and prints no render cost. */
-#include <sys/wait.h>
 
 #include "render.h"
 #include "testutil.h"
 
 static struct err_msg E;
 
-static int run(const char *cmd, char *out, size_t n)
-{
-    char full[1400];
-    snprintf(full, sizeof full, "%s 2>&1", cmd);
-    FILE *p = popen(full, "r");
-    assert_non_null(p);
-    size_t k = fread(out, 1, n - 1, p);
-    out[k] = '\0';
-    int st = pclose(p);
-    if (WIFSIGNALED(st)) return -1;
-    return WEXITSTATUS(st);
-}
 
 /* 0.03 s of the 2-D dam break, frames every 0.01 s (4 frames: t = 0, 0.01, 0.02, 0.03) */
 #define ARGS "-q -P time.t_end=0.03 -P output.snapshot_dt=0.01 -P render.dt=0.01 -P render.width=320 " \
@@ -48,12 +35,12 @@ static long png_diff(const char *a, const char *b)
 static void test_run_writes_frames_identical_on_one_and_two_ranks(void **st)
 {
     char out[8192];
-    int rc = run("rm -rf /tmp/isph_fr1 /tmp/isph_fr2 && ./inletsph -o /tmp/isph_fr1 " ARGS, out, sizeof out);
+    int rc = tu_run("rm -rf /tmp/isph_fr1 /tmp/isph_fr2 && ./inletsph -o /tmp/isph_fr1 " ARGS, out, sizeof out);
     printf("    %s", out);
     assert_int_equal(rc, 0);
     assert_non_null(strstr(out, "inletsph: render: 4 image(s)"));
     assert_non_null(strstr(out, "ms per image"));
-    rc = run("timeout 120 mpirun -n 2 --oversubscribe ./inletsph -o /tmp/isph_fr2 " ARGS, out, sizeof out);
+    rc = tu_run("timeout 120 mpirun -n 2 --oversubscribe ./inletsph -o /tmp/isph_fr2 " ARGS, out, sizeof out);
     assert_int_equal(rc, 0);
     for (int k = 0; k < 4; k++) {
         char a[128], b[128];
@@ -65,14 +52,14 @@ static void test_run_writes_frames_identical_on_one_and_two_ranks(void **st)
     }
     /* consecutive frames differ: the water moved (the frames are not a still image) */
     assert_true(png_diff("/tmp/isph_fr1/frames/side_000000.png", "/tmp/isph_fr1/frames/side_000003.png") > 100);
-    assert_int_equal(run("test ! -e /tmp/isph_fr1/frames/side_000004.png", out, sizeof out), 0);
+    assert_int_equal(tu_run("test ! -e /tmp/isph_fr1/frames/side_000004.png", out, sizeof out), 0);
 }
 
 static void test_render_from_snapshot_matches_the_run_frame(void **st)
 {
     char out[8192];
     /* the second snapshot is the state at t = 0.01 s, where frame 1 was drawn */
-    int rc = run("rm -rf /tmp/isph_frR && s=$(ls /tmp/isph_fr1/snap_*.h5 | sed -n 2p) && "
+    int rc = tu_run("rm -rf /tmp/isph_frR && s=$(ls /tmp/isph_fr1/snap_*.h5 | sed -n 2p) && "
                  "./inletsph --render $s -o /tmp/isph_frR -P render.width=320 -P render.height=180 "
                  "tests/scenes/dambreak_2d.ini", out, sizeof out);
     printf("    %s", out);
@@ -81,14 +68,14 @@ static void test_render_from_snapshot_matches_the_run_frame(void **st)
     printf("    --render vs in-run frame at t = 0.01 s: %ld bytes differ\n", d);
     assert_int_equal(d, 0);
     /* on 2 ranks each reads half the snapshot: a real split of the particles, same pixels */
-    rc = run("rm -rf /tmp/isph_frR2 && s=$(ls /tmp/isph_fr1/snap_*.h5 | sed -n 2p) && timeout 120 mpirun -n 2 "
+    rc = tu_run("rm -rf /tmp/isph_frR2 && s=$(ls /tmp/isph_fr1/snap_*.h5 | sed -n 2p) && timeout 120 mpirun -n 2 "
              "--oversubscribe ./inletsph --render $s -o /tmp/isph_frR2 -P render.width=320 -P render.height=180 "
              "tests/scenes/dambreak_2d.ini", out, sizeof out);
     assert_int_equal(rc, 0);
     d = png_diff("/tmp/isph_frR2/side_000000.png", "/tmp/isph_frR/side_000000.png");
     printf("    --render on 2 ranks (snapshot split between them) vs 1 rank: %ld bytes differ\n", d);
     assert_int_equal(d, 0);
-    rc = run("./inletsph --render /tmp/isph_no_such.h5 -o /tmp/isph_frR tests/scenes/dambreak_2d.ini", out, sizeof out);
+    rc = tu_run("./inletsph --render /tmp/isph_no_such.h5 -o /tmp/isph_frR tests/scenes/dambreak_2d.ini", out, sizeof out);
     printf("    %s", out);
     assert_int_equal(rc, 1);
     assert_non_null(strstr(out, "/tmp/isph_no_such.h5"));
@@ -97,16 +84,16 @@ static void test_render_from_snapshot_matches_the_run_frame(void **st)
 static void test_make_movie_encodes_every_frame(void **st)
 {
     char out[8192];
-    int rc = run("rm -f /tmp/isph_fr1/side.mp4 && scripts/make_movie.sh /tmp/isph_fr1 10", out, sizeof out);
+    int rc = tu_run("rm -f /tmp/isph_fr1/side.mp4 && scripts/make_movie.sh /tmp/isph_fr1 10", out, sizeof out);
     printf("    %s", out);
     assert_int_equal(rc, 0);
-    rc = run("ffprobe -v error -count_frames -select_streams v:0 -show_entries "
+    rc = tu_run("ffprobe -v error -count_frames -select_streams v:0 -show_entries "
              "stream=codec_name,pix_fmt,width,height,nb_read_frames -of csv=p=0 /tmp/isph_fr1/side.mp4",
              out, sizeof out);
     printf("    ffprobe: %s", out);
     assert_int_equal(rc, 0);
     assert_non_null(strstr(out, "h264,320,180,yuv420p,4"));
-    rc = run("scripts/make_movie.sh /tmp/isph_no_frames_here", out, sizeof out);
+    rc = tu_run("scripts/make_movie.sh /tmp/isph_no_frames_here", out, sizeof out);
     assert_int_not_equal(rc, 0);
 }
 
@@ -114,7 +101,7 @@ static void test_make_movie_encodes_every_frame(void **st)
 static void test_fig5_script_draws_vectors(void **st)
 {
     char out[8192];
-    int rc = run("s=$(ls /tmp/isph_fr1/snap_*.h5 | tail -1) && /usr/bin/python3 scripts/fig5_vectors.py $s "
+    int rc = tu_run("s=$(ls /tmp/isph_fr1/snap_*.h5 | tail -1) && /usr/bin/python3 scripts/fig5_vectors.py $s "
                  "-o /tmp/isph_fr1/fig5.png", out, sizeof out);
     printf("    %s", out);
     assert_int_equal(rc, 0);
@@ -127,18 +114,18 @@ static void test_fig5_script_draws_vectors(void **st)
     free(p);
     printf("    fig5.png %d x %d px, %ld dark pixels\n", w, h, dark);
     assert_true(dark > 1000);
-    rc = run("/usr/bin/python3 scripts/fig5_vectors.py /tmp/isph_no_such.h5", out, sizeof out);
+    rc = tu_run("/usr/bin/python3 scripts/fig5_vectors.py /tmp/isph_no_such.h5", out, sizeof out);
     assert_int_equal(rc, 1);
 }
 
 static void test_no_render_section_no_frames(void **st)
 {
     char out[8192];
-    int rc = run("rm -rf /tmp/isph_fr0 && ./inletsph -q -o /tmp/isph_fr0 -P time.t_end=0.01 tests/scenes/dambreak_2d.ini",
+    int rc = tu_run("rm -rf /tmp/isph_fr0 && ./inletsph -q -o /tmp/isph_fr0 -P time.t_end=0.01 tests/scenes/dambreak_2d.ini",
                  out, sizeof out);
     assert_int_equal(rc, 0);
     assert_null(strstr(out, "render:"));
-    assert_int_equal(run("test ! -e /tmp/isph_fr0/frames", out, sizeof out), 0);
+    assert_int_equal(tu_run("test ! -e /tmp/isph_fr0/frames", out, sizeof out), 0);
 }
 
 int main(void)

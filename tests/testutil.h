@@ -11,6 +11,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/wait.h>
 
 /* Directory of the test data, relative to the repository root (tests run from there). */
 #define TEST_DATA_DIR "tests/data"
@@ -31,6 +32,21 @@ static inline double tu_urand(uint64_t *st)
     *st ^= *st << 25;
     *st ^= *st >> 27;
     return (double)((*st * 2685821657736338717ull) >> 11) * 0x1.0p-53;
+}
+
+/* Run a shell command with stderr joined to stdout; its output (truncated to n - 1 bytes)
+ * into out. Returns the exit status, or -1 if a signal ended it. */
+static inline int tu_run(const char *cmd, char *out, size_t n)
+{
+    char full[1400];
+    snprintf(full, sizeof full, "%s 2>&1", cmd);
+    FILE *p = popen(full, "r");
+    assert_non_null(p);
+    size_t k = fread(out, 1, n - 1, p);
+    out[k] = '\0';
+    int st = pclose(p);
+    if (WIFSIGNALED(st)) return -1;
+    return WEXITSTATUS(st);
 }
 
 #endif

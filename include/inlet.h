@@ -23,10 +23,23 @@ void inlet_tilted_gravity(double sl, double sx, double g0, double g[3]);
 /* Print every grate's bar count, gap, open area, open-area ratio and blockage (--check). */
 void inlet_report(const struct scene *sc, FILE *f);
 
-/* Ponding depth over grate `g` (m): the opening is cut into columns of about dx x dx, each
- * column's depth is the volume of the fluid particles above the grate top in it divided
- * by its area; mean and max over the columns. Collective over comm. */
-void inlet_ponding(const struct scene *sc, int g, const struct part_store *s, double vol,
-                   MPI_Comm comm, double *mean, double *max);
+/* Ponding depth map of grate `g`: a grid of cells of about dx x dx whose edges fall on the
+ * opening's edges, over the opening plus map_margin on every side, clipped to the street's
+ * plan. A cell's depth is the volume of the fluid particles in its column above the grate
+ * top (under the opening) or the pavement (elsewhere), divided by its area (m). */
+struct inlet_pond {
+    int nx, ny;             /* cells along x and y */
+    double x0, y0, cx, cy;  /* grid origin and cell size (m) */
+    int i0, i1, j0, j1;     /* the opening's cells: [i0, i1) x [j0, j1) */
+    double *depth;          /* ny * nx depths, row-major (m); the same on every rank */
+    double mean, max;       /* over the opening's cells (m) */
+    double around;          /* mean over the cells outside the opening (m); 0 if none */
+};
+
+/* Fill p (its depth array is allocated here; inlet_pond_free releases it). Collective over
+ * comm. */
+void inlet_pond_map(const struct scene *sc, int g, const struct part_store *s, double vol,
+                    MPI_Comm comm, struct inlet_pond *p);
+void inlet_pond_free(struct inlet_pond *p);
 
 #endif

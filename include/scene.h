@@ -94,6 +94,7 @@ struct scene_grate {
     double taper_length, taper_drop; /* inclined entrance in front of the opening (m); 0 = none */
     double strip_height, strip_length; /* raised strips beside the opening along the curb (m) */
     double steady_from;    /* start of the steady averaging window (s); 0 = t_end / 2 */
+    double map_margin;     /* ponding map margin around the opening (m); 0 = width */
     /* derived by inlet_expand */
     int nbars;             /* bar count */
     double gap;            /* actual clear gap (m) */

@@ -45,6 +45,23 @@ int snap_attrs_get(const struct snap_attrs *a, const char *name, double *value,
 int snap_write(const char *path, const struct part_store *s, double time, long step,
                const struct snap_attrs *attrs, MPI_Comm comm, struct err_msg *e);
 
+/* A 2-D field on a regular grid over the plane (x, y), stored with a snapshot as the
+ * dataset /grids/<name> of shape (ny, nx), row j at y0 + (j + 1/2) cy, column i at
+ * x0 + (i + 1/2) cx, with attributes x0, y0, cx, cy (m), unit and description.
+ * v (ny * nx values, row-major) must be the same on every rank: rank 0 writes it. */
+struct snap_grid {
+    char name[SNAP_NAME_LEN];
+    int nx, ny;
+    double x0, y0, cx, cy; /* (m) */
+    const double *v;
+    const char *unit, *desc;
+};
+
+/* snap_write plus ngrid grids (collective; grid may be NULL when ngrid is 0). */
+int snap_write_grids(const char *path, const struct part_store *s, double time, long step,
+                     const struct snap_attrs *attrs, const struct snap_grid *grid, int ngrid,
+                     MPI_Comm comm, struct err_msg *e);
+
 /* Read a snapshot back (collective): each rank gets an even contiguous slice of the global
  * arrays (file order). s must be initialised (part_init); its contents are replaced, dim is
  * taken from the file, fields not in the file get part_add's defaults (0, wdist 1e30).

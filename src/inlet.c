@@ -455,32 +455,57 @@ void inlet_report(const struct scene *sc, FILE *f)
     }
 }
 
-void inlet_ponding(const struct scene *sc, int g, const struct part_store *s, double vol,
-                   MPI_Comm comm, double *mean, double *max)
+void inlet_pond_map(const struct scene *sc, int g, const struct part_store *s, double vol,
+                    MPI_Comm comm, struct inlet_pond *p)
 {
     const struct scene_grate *gr = &sc->grate[g];
+    const struct scene_street *st = &sc->street[0]; /* a grate needs the (single) street */
     const double dx = sc->dx;
-    const int nx = (int)ceil((gr->x1 - gr->x0) / dx - 1e-9), ny = (int)ceil((gr->y1 - gr->y0) / dx - 1e-9);
-    const double cx = (gr->x1 - gr->x0) / nx, cy = (gr->y1 - gr->y0) / ny;
-    long *cnt = err_calloc((size_t)nx * ny, sizeof *cnt), *all = err_calloc((size_t)nx * ny, sizeof *all);
+    const double margin = gr->map_margin > 0 ? gr->map_margin : gr->y1 - gr->y0;
+    const int nox = (int)ceil((gr->x1 - gr->x0) / dx - 1e-9), noy = (int)ceil((gr->y1 - gr->y0) / dx - 1e-9);
+    p->cx = (gr->x1 - gr->x0) / nox, p->cy = (gr->y1 - gr->y0) / noy;
+    /* whole cells of the margin that fit on the street on each side */
+    const int mxl = (int)floor(fmin(margin, gr->x0 - st->lo[0]) / p->cx + 1e-9);
+    const int mxr = (int)floor(fmin(margin, st->hi[0] - gr->x1) / p->cx + 1e-9);
+    const int myl = (int)floor(fmin(margin, gr->y0 - st->lo[1]) / p->cy + 1e-9);
+    const int myr = (int)floor(fmin(margin, st->hi[1] - gr->y1) / p->cy + 1e-9);
+    p->nx = mxl + nox + mxr, p->ny = myl + noy + myr;
+    p->i0 = mxl, p->i1 = mxl + nox, p->j0 = myl, p->j1 = myl + noy;
+    p->x0 = gr->x0 - mxl * p->cx, p->y0 = gr->y0 - myl * p->cy;
+    const size_t nc = (size_t)p->nx * p->ny;
+    long *cnt = err_calloc(nc, sizeof *cnt), *all = err_calloc(nc, sizeof *all);
     for (size_t a = 0; a < s->n; a++) {
         if (s->type[a] != PT_FLUID) continue;
         const double *x = s->pos + 3 * a;
-        if (x[2] < gr->z_top || x[0] < gr->x0 || x[0] >= gr->x1 || x[1] < gr->y0 || x[1] >= gr->y1) continue;
-        int i = (int)((x[0] - gr->x0) / cx), j = (int)((x[1] - gr->y0) / cy);
-        if (i >= nx) i = nx - 1;
-        if (j >= ny) j = ny - 1;
-        cnt[(size_t)j * nx + i]++;
+        const int i = (int)floor((x[0] - p->x0) / p->cx), j = (int)floor((x[1] - p->y0) / p->cy);
+        if (i < 0 || i >= p->nx || j < 0 || j >= p->ny) continue;
+        const int over = i >= p->i0 && i < p->i1 && j >= p->j0 && j < p->j1;
+        if (x[2] < (over ? gr->z_top : fmin(gr->z_top, st->hi[2]))) continue;
+        cnt[(size_t)j * p->nx + i]++;
     }
-    MPI_Allreduce(cnt, all, nx * ny, MPI_LONG, MPI_SUM, comm);
-    double sum = 0, mx = 0;
-    for (int k = 0; k < nx * ny; k++) {
-        double d = all[k] * vol / (cx * cy);
-        sum += d;
-        if (d > mx) mx = d;
-    }
-    *mean = sum / (nx * ny);
-    *max = mx;
+    MPI_Allreduce(cnt, all, (int)nc, MPI_LONG, MPI_SUM, comm);
+    p->depth = err_calloc(nc, sizeof *p->depth);
+    double sum = 0, mx = 0, sa = 0;
+    long na = 0;
+    for (int j = 0; j < p->ny; j++)
+        for (int i = 0; i < p->nx; i++) {
+            const double d = p->depth[(size_t)j * p->nx + i] = all[(size_t)j * p->nx + i] * vol / (p->cx * p->cy);
+            if (i >= p->i0 && i < p->i1 && j >= p->j0 && j < p->j1) {
+                sum += d;
+                if (d > mx) mx = d;
+            } else {
+                sa += d, na++;
+            }
+        }
+    p->mean = sum / (nox * noy);
+    p->max = mx;
+    p->around = na ? sa / na : 0.0;
     free(cnt);
     free(all);
+}
+
+void inlet_pond_free(struct inlet_pond *p)
+{
+    free(p->depth);
+    p->depth = NULL;
 }

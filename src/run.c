@@ -89,7 +89,12 @@ struct series {
 
 /* Columns of the inlet measurements: per sink and the open faces (exact counts), then
  * per grate captured flow, capture efficiency and ponding depth. */
-static int inlet_cols(const struct scene *sc) { return sc->ngrate ? 3 + sc->nsink + 4 * sc->ngrate : 0; }
+/* per grate: Q_captured, E, pond_mean, pond_max, pond_around */
+#define INLET_COLS_PER_GRATE 5
+static int inlet_cols(const struct scene *sc)
+{
+    return sc->ngrate ? 3 + sc->nsink + INLET_COLS_PER_GRATE * sc->ngrate : 0;
+}
 
 static int open_series(struct series *se, const struct sim *m, const char *dir, int root,
                        int append, struct err_msg *e)
@@ -127,10 +132,11 @@ static int open_series(struct series *se, const struct sim *m, const char *dir, 
             snprintf(names[nm], 96, "mass_sink_%s", sc->sink[q].name);
             cols[c] = names[nm++], units[c++] = "kg";
         }
-        static const char *what[4] = {"Q_captured_", "E_", "pond_mean_", "pond_max_"};
-        static const char *wu[4] = {"m3/s", "1", "m", "m"};
+        static const char *what[INLET_COLS_PER_GRATE] = {"Q_captured_", "E_", "pond_mean_", "pond_max_",
+                                                         "pond_around_"};
+        static const char *wu[INLET_COLS_PER_GRATE] = {"m3/s", "1", "m", "m", "m"};
         for (int g = 0; g < sc->ngrate; g++)
-            for (int w = 0; w < 4; w++) {
+            for (int w = 0; w < INLET_COLS_PER_GRATE; w++) {
                 snprintf(names[nm], 96, "%s%s", what[w], sc->grate[g].name);
                 cols[c] = names[nm++], units[c++] = wu[w];
             }
@@ -219,12 +225,14 @@ static int write_row(struct series *se, const struct sim *m, const struct sim_di
         }
         for (int g = 0; g < sc->ngrate; g++) {
             const double dcap = -dgv[sc->grate[g].gauge_cap];
-            double pm, px;
-            inlet_ponding(sc, g, &m->s, vol, m->comm, &pm, &px);
+            struct inlet_pond pd;
+            inlet_pond_map(sc, g, &m->s, vol, m->comm, &pd);
             v[i++] = span > 0.0 ? dcap / span : 0.0;
             v[i++] = dapp > 0.0 ? dcap / dapp : 0.0;
-            v[i++] = pm;
-            v[i++] = px;
+            v[i++] = pd.mean;
+            v[i++] = pd.max;
+            v[i++] = pd.around;
+            inlet_pond_free(&pd);
             if (span > 0.0) se->win_cap[(size_t)se->nwin * sc->ngrate + g] = dcap;
         }
         if (span > 0.0) se->nwin++;
@@ -251,7 +259,25 @@ static int write_snapshot(struct series *se, const struct sim *m, const char *di
     snap_attrs_set(&at, "mass_removed", (double)d.n_removed * m->mass, "kg", NULL);
     snap_attrs_set(&at, "dx", m->dx, "m", NULL);
     snap_attrs_set(&at, "h", m->h, "m", NULL);
-    if (snap_write(path, &m->s, m->t, m->step, &at, m->comm, e) != ISPH_OK) return ISPH_ERR;
+    /* every grate's ponding map goes into the snapshot as /grids/pond_NAME */
+    const struct scene *sc = m->sc;
+    struct inlet_pond *pd = err_calloc((size_t)sc->ngrate + 1, sizeof *pd);
+    struct snap_grid *gd = err_calloc((size_t)sc->ngrate + 1, sizeof *gd);
+    for (int g = 0; g < sc->ngrate; g++) {
+        inlet_pond_map(sc, g, &m->s, m->src.vol, m->comm, &pd[g]);
+        snprintf(gd[g].name, sizeof gd[g].name, "pond_%s", sc->grate[g].name);
+        gd[g].nx = pd[g].nx, gd[g].ny = pd[g].ny;
+        gd[g].x0 = pd[g].x0, gd[g].y0 = pd[g].y0, gd[g].cx = pd[g].cx, gd[g].cy = pd[g].cy;
+        gd[g].v = pd[g].depth;
+        gd[g].unit = "m";
+        gd[g].desc = "ponding depth: fluid volume per column above the grate top (opening) or the "
+                     "pavement, divided by the cell area";
+    }
+    const int wrc = snap_write_grids(path, &m->s, m->t, m->step, &at, gd, sc->ngrate, m->comm, e);
+    for (int g = 0; g < sc->ngrate; g++) inlet_pond_free(&pd[g]);
+    free(pd);
+    free(gd);
+    if (wrc != ISPH_OK) return ISPH_ERR;
     if (se->nsnap == se->capsnap) {
         se->capsnap = se->capsnap ? 2 * se->capsnap : 64;
         se->h5 = err_realloc(se->h5, (size_t)se->capsnap * sizeof *se->h5);

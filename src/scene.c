@@ -409,6 +409,8 @@ static const struct key KEYS[] = {
      "length (along x) of each raised strip; their width is the opening's"},
     {K_GRATE, "steady_from", T_DBL, U_TIME, OPT, "0", GE, 0, 0, NULL, GR(steady_from), 0,
      "start of the window over which the steady capture efficiency is averaged; 0 = t_end / 2"},
+    {K_GRATE, "map_margin", T_DBL, U_LEN, OPT, "0", GE, 0, 0, NULL, GR(map_margin), 0,
+     "margin around the opening covered by the ponding map (clipped to the street); 0 = the opening's width"},
 };
 #define NKEYS ((int)(sizeof KEYS / sizeof KEYS[0]))
 

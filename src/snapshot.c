@@ -449,9 +449,42 @@ done:
     return rc;
 }
 
+/* One grid dataset under grp, written whole by rank 0 (the others select nothing). */
+static int write_grid(hid_t grp, hid_t dxpl, const struct snap_grid *g, int rank,
+                      const char *path, struct err_msg *e)
+{
+    int rc = ISPH_OK;
+    char obj[96];
+    snprintf(obj, sizeof obj, "/grids/%s", g->name);
+    hsize_t dims[2] = {(hsize_t)g->ny, (hsize_t)g->nx};
+    hid_t fs = H5I_INVALID_HID, ms = H5I_INVALID_HID, ds = H5I_INVALID_HID;
+    TRY(fs = H5Screate_simple(2, dims, NULL), "create dataspace");
+    TRY(ds = H5Dcreate2(grp, g->name, H5T_IEEE_F64LE, fs, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
+        "create dataset");
+    TRY(attr_str(ds, "unit", g->unit ? g->unit : "1"), "write attribute unit");
+    TRY(attr_str(ds, "description", g->desc ? g->desc : ""), "write attribute description");
+    TRY(attr_double(ds, "x0", g->x0), "write attribute x0");
+    TRY(attr_double(ds, "y0", g->y0), "write attribute y0");
+    TRY(attr_double(ds, "cx", g->cx), "write attribute cx");
+    TRY(attr_double(ds, "cy", g->cy), "write attribute cy");
+    if (rank == 0) {
+        TRY(ms = H5Screate_simple(2, dims, NULL), "create memory space");
+    } else {
+        TRY(H5Sselect_none(fs), "select none");
+        TRY(ms = H5Scopy(fs), "create memory space");
+    }
+    static const double dummy[1];
+    TRY(H5Dwrite(ds, H5T_NATIVE_DOUBLE, ms, fs, dxpl, rank == 0 ? g->v : dummy), "write");
+done:
+    CLOSE(ms, H5Sclose, "close memory space");
+    CLOSE(ds, H5Dclose, "close dataset");
+    CLOSE(fs, H5Sclose, "close dataspace");
+    return rc;
+}
+
 static int write_file(const char *path, const struct part_store *s, enum snap_kind kind,
-                      double time, long step, const struct snap_attrs *attrs, MPI_Comm comm,
-                      struct err_msg *e)
+                      double time, long step, const struct snap_attrs *attrs,
+                      const struct snap_grid *grid, int ngrid, MPI_Comm comm, struct err_msg *e)
 {
     struct err_msg local;
     struct h5_quiet q;
@@ -497,6 +530,16 @@ static int write_file(const char *path, const struct part_store *s, enum snap_ki
         rc = write_field(grp, dxpl, s, f, (hsize_t)ntot, (hsize_t)off, path, e);
         rc = agree(rc, comm, e);
     }
+    if (ngrid > 0 && rc == ISPH_OK) {
+        hid_t gg = H5I_INVALID_HID;
+        obj = "/grids";
+        if (!h5ok(gg = H5Gcreate2(fid, "grids", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT)))
+            rc = h5_fail(e, path, obj, "create group");
+        rc = agree(rc, comm, e);
+        for (int k = 0; k < ngrid && rc == ISPH_OK; k++)
+            rc = agree(write_grid(gg, dxpl, &grid[k], rank, path, e), comm, e);
+        CLOSE(gg, H5Gclose, "close group /grids");
+    }
 
     /* 4. close (H5Fclose is collective and flushes), then rename on rank 0 */
     obj = "file";
@@ -526,13 +569,20 @@ static int write_file(const char *path, const struct part_store *s, enum snap_ki
 int snap_write(const char *path, const struct part_store *s, double time, long step,
                const struct snap_attrs *attrs, MPI_Comm comm, struct err_msg *e)
 {
-    return write_file(path, s, SK_SNAP, time, step, attrs, comm, e);
+    return write_file(path, s, SK_SNAP, time, step, attrs, NULL, 0, comm, e);
+}
+
+int snap_write_grids(const char *path, const struct part_store *s, double time, long step,
+                     const struct snap_attrs *attrs, const struct snap_grid *grid, int ngrid,
+                     MPI_Comm comm, struct err_msg *e)
+{
+    return write_file(path, s, SK_SNAP, time, step, attrs, grid, ngrid, comm, e);
 }
 
 int snap_checkpoint_write(const char *path, const struct part_store *s,
                           const struct snap_attrs *state, MPI_Comm comm, struct err_msg *e)
 {
-    return write_file(path, s, SK_CKPT, 0.0, 0, state, comm, e);
+    return write_file(path, s, SK_CKPT, 0.0, 0, state, NULL, 0, comm, e);
 }
 
 /* ---------------------------------------------------------------- reading */

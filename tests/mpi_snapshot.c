@@ -5,6 +5,7 @@
  * content written, bit for bit. Exit status: number of failed checks (same on all ranks). */
 #include <dirent.h>
 #include <math.h>
+#include <hdf5.h>
 #include <mpi.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -135,6 +136,58 @@ static void test_snapshot_uneven_counts(const char *dir, int dim)
     part_free(&all_r);
 }
 
+/* A grid written with a snapshot (rank 0's values; the others pass a different array to
+ * show that only rank 0's is used) reads back on rank 0 with serial HDF5: shape (ny, nx),
+ * every value and the placement attributes exact; the particles still read back. */
+static void test_snapshot_grid(const char *dir)
+{
+    struct part_store s, r;
+    struct err_msg e = {""};
+    char path[512];
+    snprintf(path, sizeof path, "%s/snap_grid.h5", dir);
+    fill_store(&s, (size_t)(20 + rank), 3);
+    enum { NX = 7, NY = 5 };
+    double v[NX * NY];
+    for (int k = 0; k < NX * NY; k++) v[k] = rank == 0 ? 0.01 * k + 1.0 / 3.0 : -1.0;
+    struct snap_grid g = {"pond_test", NX, NY, 0.25, -0.5, 0.01, 0.02, v, "m", "test grid"};
+    int rc = snap_write_grids(path, &s, 1.5, 3, NULL, &g, 1, MPI_COMM_WORLD, &e);
+    CHECK(rc == ISPH_OK, "snap_write_grids: %s", e.text);
+    part_init(&r, 3);
+    rc = snap_read(path, &r, NULL, NULL, MPI_COMM_WORLD, &e);
+    CHECK(rc == ISPH_OK, "snap_read of a file with grids: %s", e.text);
+    if (rank == 0 && rc == ISPH_OK) {
+        hid_t f = H5Fopen(path, H5F_ACC_RDONLY, H5P_DEFAULT);
+        hid_t d = f >= 0 ? H5Dopen2(f, "/grids/pond_test", H5P_DEFAULT) : -1;
+        CHECK(d >= 0, "%s: no dataset /grids/pond_test", path);
+        if (d >= 0) {
+            hid_t sp = H5Dget_space(d);
+            hsize_t dims[2] = {0, 0};
+            CHECK(H5Sget_simple_extent_ndims(sp) == 2, "grid rank");
+            H5Sget_simple_extent_dims(sp, dims, NULL);
+            CHECK(dims[0] == NY && dims[1] == NX, "grid shape %llu x %llu", (unsigned long long)dims[0],
+                  (unsigned long long)dims[1]);
+            double back[NX * NY], want[NX * NY];
+            for (int k = 0; k < NX * NY; k++) want[k] = 0.01 * k + 1.0 / 3.0;
+            CHECK(H5Dread(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, back) >= 0, "grid read");
+            CHECK(memcmp(back, want, sizeof back) == 0, "grid values differ from rank 0's");
+            const char *an[4] = {"x0", "y0", "cx", "cy"};
+            const double av[4] = {0.25, -0.5, 0.01, 0.02};
+            for (int k = 0; k < 4; k++) {
+                double a = 0;
+                hid_t at = H5Aopen(d, an[k], H5P_DEFAULT);
+                CHECK(at >= 0 && H5Aread(at, H5T_NATIVE_DOUBLE, &a) >= 0 && a == av[k],
+                      "grid attribute %s = %g (want %g)", an[k], a, av[k]);
+                if (at >= 0) H5Aclose(at);
+            }
+            H5Sclose(sp);
+            H5Dclose(d);
+        }
+        if (f >= 0) H5Fclose(f);
+    }
+    part_free(&s);
+    part_free(&r);
+}
+
 static void test_checkpoint_any_rank_count(const char *dir)
 {
     struct part_store s, r, all_w, all_r;
@@ -236,6 +289,7 @@ int main(int argc, char **argv)
 
     test_snapshot_uneven_counts(dir, 3);
     test_snapshot_uneven_counts(dir, 2);
+    test_snapshot_grid(dir);
     test_checkpoint_any_rank_count(dir);
     test_all_ranks_empty(dir);
     test_failure_is_reported_on_every_rank(dir);

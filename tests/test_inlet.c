@@ -395,7 +395,9 @@ static void test_street_gravity_and_resolved_round_trip(void **state)
 
 /* Ponding depth: three full layers of particles above the grate over its whole footprint
  * are 3 dx deep on average and at most; one more particle in one column makes that column
- * 4 dx; particles below the grate and outside the footprint do not count. */
+ * 4 dx; a particle below the grate does not count; one beside the opening lands in its
+ * map cell outside the opening and in the "around" mean. The map's cells meet the
+ * opening's edges exactly. */
 static void test_ponding_depth_counts_water_above_the_grate(void **state)
 {
     (void)state;
@@ -411,16 +413,29 @@ static void test_ponding_depth_counts_water_above_the_grate(void **state)
             for (double x = g->x0 + 0.5 * dx; x < g->x1; x += dx)
                 part_add(&s, (double[3]){x, y, g->z_top + (k + 0.5) * dx}, v0, 1000, 1, id++, PT_FLUID);
     part_add(&s, (double[3]){g->x0 + 0.5 * dx, g->y0 + 0.5 * dx, g->z_top - 0.01}, v0, 1000, 1, id++, PT_FLUID);
-    part_add(&s, (double[3]){g->x0 - 0.02, g->y0 + 0.5 * dx, g->z_top + 0.01}, v0, 1000, 1, id++, PT_FLUID);
-    double mean, max;
-    inlet_ponding(sc, 0, &s, vol, MPI_COMM_WORLD, &mean, &max);
-    assert_true(fabs(mean - 3 * dx) < 1e-12 && fabs(max - 3 * dx) < 1e-12);
+    const double xb = g->x0 - 0.5 * dx, yb = g->y0 + 0.5 * dx; /* beside the opening, upstream */
+    part_add(&s, (double[3]){xb, yb, g->z_top + 0.01}, v0, 1000, 1, id++, PT_FLUID);
+    struct inlet_pond p;
+    inlet_pond_map(sc, 0, &s, vol, MPI_COMM_WORLD, &p);
+    assert_true(fabs(p.mean - 3 * dx) < 1e-12 && fabs(p.max - 3 * dx) < 1e-12);
+    assert_true(fabs(p.x0 + p.i0 * p.cx - g->x0) < 1e-12 && fabs(p.x0 + p.i1 * p.cx - g->x1) < 1e-12);
+    assert_true(fabs(p.y0 + p.j0 * p.cy - g->y0) < 1e-12 && fabs(p.y0 + p.j1 * p.cy - g->y1) < 1e-12);
+    assert_true(p.i0 > 0); /* the test scene's street extends upstream of the opening */
+    const int ib = (int)floor((xb - p.x0) / p.cx), jb = (int)floor((yb - p.y0) / p.cy);
+    const double one = vol / (p.cx * p.cy);
+    const int nout = p.nx * p.ny - (p.i1 - p.i0) * (p.j1 - p.j0);
+    report("ponding map %d x %d cells of %.4g x %.4g m, opening cells [%d,%d) x [%d,%d); around %.6g m "
+           "(expected %.6g)", p.nx, p.ny, p.cx, p.cy, p.i0, p.i1, p.j0, p.j1, p.around, one / nout);
+    assert_true(fabs(p.depth[(size_t)jb * p.nx + ib] - one) < 1e-12);
+    assert_true(fabs(p.around - one / nout) < 1e-12);
+    inlet_pond_free(&p);
     part_add(&s, (double[3]){g->x0 + 1.5 * dx, g->y0 + 0.5 * dx, g->z_top + 3.5 * dx}, v0, 1000, 1, id++, PT_FLUID);
-    inlet_ponding(sc, 0, &s, vol, MPI_COMM_WORLD, &mean, &max);
+    inlet_pond_map(sc, 0, &s, vol, MPI_COMM_WORLD, &p);
     const long cols = lround((g->x1 - g->x0) / dx) * lround((g->y1 - g->y0) / dx);
-    report("ponding: mean %.6g m (expected %.6g), max %.6g m (expected %.6g)", mean, 3 * dx + dx / cols, max, 4 * dx);
-    assert_true(fabs(max - 4 * dx) < 1e-12);
-    assert_true(fabs(mean - (3 * dx + dx / cols)) < 1e-12);
+    report("ponding: mean %.6g m (expected %.6g), max %.6g m (expected %.6g)", p.mean, 3 * dx + dx / cols, p.max, 4 * dx);
+    assert_true(fabs(p.max - 4 * dx) < 1e-12);
+    assert_true(fabs(p.mean - (3 * dx + dx / cols)) < 1e-12);
+    inlet_pond_free(&p);
     part_free(&s);
 }
 
@@ -453,7 +468,7 @@ int main(void)
         cmocka_unit_test(test_ponding_depth_counts_water_above_the_grate),
         cmocka_unit_test(test_run_scenes_load),
     };
-    MPI_Init(NULL, NULL); /* inlet_ponding reduces over ranks */
+    MPI_Init(NULL, NULL); /* inlet_pond_map reduces over ranks */
     int rc = cmocka_run_group_tests(tests, NULL, NULL);
     MPI_Finalize();
     return rc;

@@ -89,6 +89,7 @@ struct scene_grate {
     int bars;              /* 0 = perpendicular to the curb (along y), 1 = parallel (along x) */
     double bar_width, bar_depth, bar_spacing; /* (m); spacing = nominal clear gap */
     double shaft_depth;    /* shaft bottom below the grate top (m) */
+    int shaft_outlet;      /* 0 = floor with a sink, 1 = open (ends into the scene's own solids) */
     double blockage;       /* fraction of the open area covered by plates (0..0.95) */
     double plate_size;     /* side of the square blockage plates (m) */
     double taper_length, taper_drop; /* inclined entrance in front of the opening (m); 0 = none */
@@ -103,7 +104,7 @@ struct scene_grate {
     int nplates;
     double z_top;          /* grate top (m) */
     double x0, x1, y0, y1; /* opening footprint (m) */
-    int gauge_cap, gauge_front, gauge_back, gauge_carry, sink; /* indices of generated objects */
+    int gauge_cap, gauge_front, gauge_back, gauge_carry, sink; /* indices of generated objects; sink -1 = none */
 };
 
 struct scene_fluid {

@@ -15,7 +15,8 @@
  *     nominal spacing; gaps made equal: HEC-22's "opening ratio" is clear area / L W);
  *  4. drop shaft: four walls and a bottom (one-sided polygons facing in) under the hole,
  *     down to zg - shaft_depth, with a sink 3 dx thick on its bottom (the paper's free
- *     outfall, section 3);
+ *     outfall, section 3); with shaft_outlet = open, no bottom and no sink: the shaft ends
+ *     into what the scene builds below it (a downstream channel);
  *  5. tapered entrance (the paper's Case 3, whose dimensions are not in the text): the slab
  *     in front of the opening is lowered by taper_drop over taper_length and a wedge (a
  *     closed triangle mesh) fills it up to an inclined surface from the pavement down to
@@ -273,10 +274,13 @@ int inlet_expand(struct scene *sc, int gravity_given, struct err_msg *e)
             return ierr(e, sc, gr->line, label, "frame %g m leaves no opening (allowed: < %g m)", gr->frame,
                         0.5 * fmin(gr->length, gr->width));
         const double zbot = gr->z_top - gr->shaft_depth;
-        if (!(zbot + INLET_SINK_LAYERS * dx < Z0))
+        if (gr->shaft_outlet == 0 && !(zbot + INLET_SINK_LAYERS * dx < Z0))
             return ierr(e, sc, gr->line, label, "shaft_depth %g m: the shaft bottom and its sink (%d dx) must "
                         "lie below the slab bottom (allowed: > %g m)", gr->shaft_depth, INLET_SINK_LAYERS,
                         gr->z_top - Z0 + INLET_SINK_LAYERS * dx);
+        if (gr->shaft_outlet == 1 && !(zbot < Z0 - 1e-12))
+            return ierr(e, sc, gr->line, label, "shaft_depth %g m: an open shaft must end below the slab "
+                        "bottom (allowed: > %g m)", gr->shaft_depth, gr->z_top - Z0);
         if (zbot < sc->lo[2] - 1e-9)
             return ierr(e, sc, gr->line, label, "shaft bottom z = %g m is below domain.lo %g m (allowed: "
                         "a deeper domain or a shorter shaft)", zbot, sc->lo[2]);
@@ -365,7 +369,8 @@ int inlet_expand(struct scene *sc, int gravity_given, struct err_msg *e)
                 {{a, Yc, zbot}, {b, Yc, zbot}, {b, Yc, Z0}, {a, Yc, Z0}},
                 {{a, yf, zbot}, {b, yf, zbot}, {b, Yc, zbot}, {a, Yc, zbot}}};
             const double nq[5][3] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}};
-            for (int w = 0; w < 5; w++) {
+            /* an open outlet has no floor: the shaft ends into the scene's own solids */
+            for (int w = 0; w < (gr->shaft_outlet ? 4 : 5); w++) {
                 struct scene_solid *o = new_solid(sc, gr->name, wn[w], gr->line);
                 if (!o) {
                     rc = -1;
@@ -377,7 +382,10 @@ int inlet_expand(struct scene *sc, int gravity_given, struct err_msg *e)
                 memcpy(o->normal, nq[w], sizeof nq[w]);
             }
         }
-        if (sc->nsink >= SCENE_MAX_OBJ) rc = -1;
+        gr->sink = -1;
+        if (gr->shaft_outlet) {
+            /* no sink: what the shaft delivers stays in the scene */
+        } else if (sc->nsink >= SCENE_MAX_OBJ) rc = -1;
         else {
             struct scene_sink *k = &sc->sink[sc->nsink];
             memset(k, 0, sizeof *k);

@@ -395,6 +395,9 @@ static const struct key KEYS[] = {
      "nominal clear spacing between bars; the bar count is the nearest that fits and the gaps are made equal"},
     {K_GRATE, "shaft_depth", T_DBL, U_LEN, OPT, "0.3", GT, 0, 0, NULL, GR(shaft_depth), 0,
      "depth of the drop shaft's bottom below the grate top; a sink 3 dx thick lies on the bottom"},
+    {K_GRATE, "shaft_outlet", T_ENUM, U_NONE, OPT, "sink", 0, 0, 0, "sink|open", GR(shaft_outlet), 0,
+     "shaft bottom: sink (a floor with a sink 3 dx thick on it, a free outfall) or open (no floor: the "
+     "shaft ends at its depth into what the scene puts there, e.g. a downstream channel)"},
     {K_GRATE, "blockage", T_DBL, U_NONE, OPT, "0", GE | LE, 0, 0.95, NULL, GR(blockage), 0,
      "fraction of the open area covered by thin plates (2 mm) placed at random from scene.seed; 0 = none"},
     {K_GRATE, "plate_size", T_DBL, U_LEN, OPT, "0.04", GT, 0, 0, NULL, GR(plate_size), 0,

@@ -1,5 +1,6 @@
 /* test_inlet.c - drain-inlet building blocks (issue 4): grate bars and open area, blockage,
  * taper, normals, STL import against the box primitive, errors, scene files in runs/. */
+#include <glob.h>
 #include <math.h>
 #include <unistd.h>
 
@@ -439,20 +440,46 @@ static void test_ponding_depth_counts_water_above_the_grate(void **state)
     part_free(&s);
 }
 
-/* Every scene in runs/ loads and builds its boundary points. */
+/* shaft_outlet = open: the shaft keeps its four walls but has no floor and no sink, so
+ * its water stays in the scene (a downstream channel); an open shaft that ends inside the
+ * slab is rejected. */
+static void test_open_shaft_has_no_floor_or_sink(void **state)
+{
+    (void)state;
+    load_inlet(&the_scene, NULL, NULL, 0);
+    load_inlet(&other_scene, "shaft_outlet = open\n", NULL, 0);
+    assert_int_equal(the_scene.grate[0].sink >= 0, 1);
+    assert_int_equal(other_scene.grate[0].sink, -1);
+    assert_int_equal(other_scene.nsink, the_scene.nsink - 1);
+    assert_int_equal(other_scene.nsolid, the_scene.nsolid - 1);
+    assert_true(find_solid(&the_scene, "g_shaft_bottom") >= 0);
+    assert_int_equal(find_solid(&other_scene, "g_shaft_bottom"), -1);
+    assert_true(find_solid(&other_scene, "g_shaft_front") >= 0);
+    char t[4096];
+    snprintf(t, sizeof t,
+             "[scene]\ndim = 3\n[domain]\nlo = 0, 0, -0.3\nhi = 0.45, 0.47, 0.34\n[particles]\ndx = 0.01\n"
+             "[time]\nt_end = 1\n[fluid.w]\nlo = 0, 0, 0\nhi = 0.1, 0.1, 0.01\n"
+             "[street.s]\nlo = 0, 0, -0.05\nhi = 0.45, 0.32, 0\n[grate.g]\nposition = 0.1\nlength = 0.2\n"
+             "width = 0.1\nshaft_depth = 0.04\nshaft_outlet = open\n");
+    expect_error(t, (const char *[]){"bad_inlet.ini:16:", "grate.g", "open shaft must end below the slab"}, 3);
+}
+
+/* Every scene in runs/ loads (every .ini file there, so that a new scene is covered). */
 static void test_run_scenes_load(void **state)
 {
     (void)state;
-    const char *files[] = {"runs/case1_baseline.ini", "runs/case2_blocked.ini", "runs/case3_tapered.ini",
-                           "runs/street.ini"};
-    for (size_t i = 0; i < sizeof files / sizeof files[0]; i++) {
-        if (access(files[i], R_OK) != 0) fail_msg("%s missing", files[i]);
+    glob_t gl;
+    assert_int_equal(glob("runs/*.ini", 0, NULL, &gl), 0);
+    report("%zu scenes in runs/", gl.gl_pathc);
+    assert_true(gl.gl_pathc >= 6);
+    for (size_t i = 0; i < gl.gl_pathc; i++) {
         struct err_msg e = {{0}};
-        int rc = scene_load(&the_scene, files[i], NULL, 0, &e);
-        if (rc != ISPH_OK) fprintf(stderr, "%s\n", e.text);
+        int rc = scene_load(&the_scene, gl.gl_pathv[i], NULL, 0, &e);
+        if (rc != ISPH_OK) fprintf(stderr, "%s: %s\n", gl.gl_pathv[i], e.text);
         assert_int_equal(rc, ISPH_OK);
         assert_true(the_scene.ngrate >= 1);
     }
+    globfree(&gl);
 }
 
 int main(void)
@@ -466,6 +493,7 @@ int main(void)
         cmocka_unit_test(test_inlet_and_stl_errors_name_file_line_key),
         cmocka_unit_test(test_street_gravity_and_resolved_round_trip),
         cmocka_unit_test(test_ponding_depth_counts_water_above_the_grate),
+        cmocka_unit_test(test_open_shaft_has_no_floor_or_sink),
         cmocka_unit_test(test_run_scenes_load),
     };
     MPI_Init(NULL, NULL); /* inlet_pond_map reduces over ranks */

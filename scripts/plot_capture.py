@@ -13,7 +13,6 @@ The steady mean and its uncertainty are in RUNDIR/inlet_summary.csv (printed at 
 the run). Needs numpy and matplotlib (Debian: python3-numpy, python3-matplotlib).
 """
 import argparse
-import csv
 import os
 
 import matplotlib
@@ -22,13 +21,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-
-def read_series(path):
-    with open(path) as f:
-        rows = [line for line in f if not line.startswith("#")]
-    r = list(csv.DictReader(rows))
-    cols = {k: np.array([float(x[k]) for x in r]) for k in r[0].keys()}
-    return cols
+from inletsph_series import read_series  # noqa: E402
 
 
 def main():

@@ -1,0 +1,39 @@
+"""Readers shared by the plotting and study scripts: a run's series.csv and its snapshots.
+
+series.csv (src/csvlog.c): '#' comment lines, a header of column names, one row per
+csv_dt; every value in SI units (the units are in a comment line).
+Snapshots: RUNDIR/snap_<step>.h5, root attribute time (s), datasets /particles/<field>
+and, for runs with grates, /grids/pond_<grate> (src/snapshot.h).
+"""
+import csv
+import glob
+import os
+
+import numpy as np
+
+
+def read_series(path):
+    """Columns of a series.csv as numpy arrays, by name."""
+    with open(path) as f:
+        rows = [line for line in f if not line.startswith("#")]
+    r = list(csv.DictReader(rows))
+    return {k: np.array([float(x[k]) for x in r]) for k in r[0].keys()}
+
+
+def snapshots(run):
+    """(time, path) of every snapshot of a run, in time order (needs h5py)."""
+    import h5py
+
+    out = []
+    for p in glob.glob(os.path.join(run, "snap_*.h5")):
+        with h5py.File(p, "r") as f:
+            out.append((float(f.attrs["time"]), p))
+    return sorted(out)
+
+
+def rate(t, v, t0, half):
+    """Mean rate of the cumulative series v(t) over [t0 - half, t0 + half] (clipped to the data)."""
+    a, b = max(t[0], t0 - half), min(t[-1], t0 + half)
+    if b <= a:
+        return float("nan")
+    return (np.interp(b, t, v) - np.interp(a, t, v)) / (b - a)

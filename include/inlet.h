@@ -23,6 +23,11 @@ void inlet_tilted_gravity(double sl, double sx, double g0, double g[3]);
 /* Print every grate's bar count, gap, open area, open-area ratio and blockage (--check). */
 void inlet_report(const struct scene *sc, FILE *f);
 
+/* Every grate's derived geometry as CSV (one row per grate: name, length, width, bar count,
+ * clear gap, open and blocked area, grate top, opening footprint; SI units), for scripts
+ * that compare a run with HEC-22. ISPH_ERR with the path in e if it cannot be written. */
+int inlet_write_geometry(const struct scene *sc, const char *path, struct err_msg *e);
+
 /* Ponding depth map of grate `g`: a grid of cells of about dx x dx whose edges fall on the
  * opening's edges, over the opening plus map_margin on every side, clipped to the street's
  * plan. A cell's depth is the volume of the fluid particles in its column above the grate

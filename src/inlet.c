@@ -33,6 +33,7 @@
  * solid are dropped), which is why the pieces may simply touch. */
 #include "inlet.h"
 
+#include <errno.h>
 #include <math.h>
 #include <stdarg.h>
 #include <stdint.h>
@@ -461,6 +462,20 @@ void inlet_report(const struct scene *sc, FILE *f)
         if (g->nbars > 0 && g->bar_width < sc->dx)
             fprintf(f, "    warning: the bars are thinner than dx (%g m): a known weak point of the wall images\n", sc->dx);
     }
+}
+
+int inlet_write_geometry(const struct scene *sc, const char *path, struct err_msg *e)
+{
+    FILE *f = fopen(path, "w");
+    if (!f) return err_set(e, "%s: cannot write: %s", path, strerror(errno));
+    fprintf(f, "grate,length_m,width_m,nbars,gap_m,open_area_m2,blocked_area_m2,z_top_m,x0_m,x1_m,y0_m,y1_m\n");
+    for (int g = 0; g < sc->ngrate; g++) {
+        const struct scene_grate *gr = &sc->grate[g];
+        fprintf(f, "%s,%.9g,%.9g,%d,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g\n", gr->name, gr->length, gr->width,
+                gr->nbars, gr->gap, gr->open_area, gr->blocked_area, gr->z_top, gr->x0, gr->x1, gr->y0, gr->y1);
+    }
+    if (fclose(f) != 0) return err_set(e, "%s: cannot write: %s", path, strerror(errno));
+    return ISPH_OK;
 }
 
 void inlet_pond_map(const struct scene *sc, int g, const struct part_store *s, double vol,

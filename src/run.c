@@ -496,6 +496,10 @@ int run_scene(const struct scene *sc, const struct run_opts *o, MPI_Comm comm)
             char p[RUN_FILE];
             snprintf(p, sizeof p, "%s/params.ini", dir);
             rc = scene_write_resolved(sc, p, &e);
+            if (rc == ISPH_OK && sc->ngrate) {
+                snprintf(p, sizeof p, "%s/inlet_geometry.csv", dir);
+                rc = inlet_write_geometry(sc, p, &e);
+            }
         }
     }
     if (!all_ok(rc, comm)) {

@@ -55,6 +55,20 @@ static void test_grate_bar_count_and_open_area_ratio(void **state)
     assert_int_equal(g->nbars, 7);
     assert_true(fabs(g->gap - 0.02) < 1e-12);
     assert_true(fabs(g->open_area - 0.16 * 0.10) < 1e-12);
+    /* the same figures in the run's inlet_geometry.csv */
+    struct err_msg e = {{0}};
+    assert_int_equal(inlet_write_geometry(sc, "/tmp/inlet_test_geometry.csv", &e), ISPH_OK);
+    FILE *f = fopen("/tmp/inlet_test_geometry.csv", "r");
+    assert_non_null(f);
+    char line[512], name[64];
+    int nb = 0;
+    double L, W, gap, area;
+    assert_non_null(fgets(line, sizeof line, f));
+    assert_int_equal(fscanf(f, "%63[^,],%lf,%lf,%d,%lf,%lf", name, &L, &W, &nb, &gap, &area), 6);
+    fclose(f);
+    assert_string_equal(name, "g");
+    assert_int_equal(nb, 7);
+    assert_true(fabs(gap - 0.02) < 1e-9 && fabs(area - 0.016) < 1e-9 && L == 0.25 && W == 0.12);
     /* nominal spacing that does not fit: the nearest count, equal gaps */
     const char *ov[] = {"grate.g.bar_spacing=0.025"};
     load_inlet(&other_scene, NULL, ov, 1);

@@ -1,0 +1,101 @@
+#!/usr/bin/python3
+"""Captured flow against ponded depth for a grate in a sag, against HEC-22 (issue 4).
+
+Usage: /usr/bin/python3 scripts/plot_hec22_sag.py OUT.png RUNDIR [RUNDIR ...]
+
+Each RUNDIR is a run of runs/hec22_sag.ini (a pond draining through the grate, so one run
+sweeps the head d from deep to shallow). From RUNDIR/series.csv:
+  - d(t): pond_around_<grate>, the mean depth over the ponding map's cells around the
+    opening (the map's margin, map_margin = 0.3 m): the head beside the grate;
+  - Q(t): the rate of the grate-plane gauge's captured volume V_<grate>_captured, as a
+    centred difference over +-0.1 s (particles cross in whole volumes dx^3: over 0.2 s
+    the count noise is a few per cent at these flows).
+The release transient (t < 0.25 s: the pond starts at rest over the open grate) is left out.
+HEC-22 (../shared/data/HEC22.md section 1.7; P, A and the blockage from the run's
+inlet_geometry.csv):
+  weir    Qw = Cw P d^1.5, Cw = 1.66, P = L + 2 W (against the curb),
+  orifice Qo = Co A sqrt(2 g d), Co = 0.67, A = clear opening,
+and the design rule for a sag takes the lesser of the two. A clogged run (blockage b) is
+compared with HEC-22's clogging assumption: the same laws with P and A times (1 - b)
+(TxDOT: "a multiplier of about 0.5" on perimeter and area for 50 %).
+Prints, per run, a table of t, d, Q, Q/Qw, Q/Qo, Q/min(Qw, Qo), and the mean ratios in
+the weir range (d < 0.8 d_t) and the orifice range (d > 1.0 d_t), d_t = 1.79 A / P.
+"""
+import argparse
+import csv
+import os
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from inletsph_series import rate, read_series  # noqa: E402
+
+G = 9.81
+CW, CO = 1.66, 0.67
+
+
+def grate_geometry(run):
+    """(name, L, W, A_clear, blockage) of the run's first grate, from RUNDIR/inlet_geometry.csv
+    (written by every run with a grate: the bar count, gaps and areas as inlet.c built them)."""
+    with open(os.path.join(run, "inlet_geometry.csv")) as f:
+        g = next(csv.DictReader(f))
+    A, B = float(g["open_area_m2"]), float(g["blocked_area_m2"])
+    return g["grate"], float(g["length_m"]), float(g["width_m"]), A, (B / A if A > 0 else 0.0)
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("out")
+    ap.add_argument("runs", nargs="+")
+    ap.add_argument("--half", type=float, default=0.1, help="half-window of the flow rate (s)")
+    a = ap.parse_args()
+    fig, ax = plt.subplots(figsize=(7.5, 5))
+    dmax = 0.0
+    for run in a.runs:
+        name, L, W, A, blk = grate_geometry(run)
+        P = L + 2 * W
+        Pe, Ae = P * (1 - blk), A * (1 - blk)  # HEC-22's clogging assumption
+        dt_ = 1.79 * Ae / Pe
+        s = read_series(os.path.join(run, "series.csv"))
+        t, vol, dd = s["time"], -s["V_%s_captured" % name], s["pond_around_%s" % name]
+        rows = []
+        for tt, d in zip(t, dd):
+            if tt < 0.25 or tt > t[-1] - a.half or d <= 0:
+                continue
+            q = rate(t, vol, tt, a.half)
+            qw, qo = CW * Pe * d**1.5, CO * Ae * np.sqrt(2 * G * d)
+            rows.append((tt, d, q, q / qw, q / qo, q / min(qw, qo)))
+        r = np.array(rows)
+        print("%s: grate %s %.3g x %.3g m, P = %.3g m, clear A = %.4g m2, blockage %.2f -> P, A x %.2f; "
+              "d_t = %.3f m" % (run, name, L, W, P, A, blk, 1 - blk, dt_))
+        print("   t (s)   d (m)  Q (m3/s)  Q/Qw   Q/Qo   Q/min")
+        for row in r[::5]:
+            print("  %6.2f  %6.3f  %7.4f  %5.2f  %5.2f  %5.2f" % tuple(row))
+        weir, orif = r[:, 1] < 0.8 * dt_, r[:, 1] > dt_
+        for lab, m, col in (("weir (d < 0.8 d_t)", weir, 3), ("orifice (d > d_t)", orif, 4)):
+            if m.any():
+                print("  %s: %d rows, d %.3f-%.3f m, Q / HEC-22 = %.3f (min %.3f, max %.3f)"
+                      % (lab, m.sum(), r[m, 1].min(), r[m, 1].max(), r[m, col].mean(), r[m, col].min(),
+                         r[m, col].max()))
+        lab = os.path.basename(run.rstrip("/")) + (" (blockage %.0f %%)" % (100 * blk) if blk else "")
+        ax.plot(r[:, 1], r[:, 2], "o", ms=3, label=lab)
+        dd_ = np.linspace(0.005, max(r[:, 1].max(), 0.05) * 1.05, 200)
+        ax.plot(dd_, CW * Pe * dd_**1.5, "--", lw=1, label="weir Cw P d^1.5" + (" x (1-b)" if blk else ""))
+        ax.plot(dd_, CO * Ae * np.sqrt(2 * G * dd_), ":", lw=1.5,
+                label="orifice Co A sqrt(2gd)" + (" x (1-b)" if blk else ""))
+        dmax = max(dmax, r[:, 1].max())
+    ax.set_xlim(0, dmax * 1.05)
+    ax.set_xlabel("ponded depth beside the grate d (m)")
+    ax.set_ylabel("captured flow Q (m3/s)")
+    ax.legend(fontsize=8)
+    ax.set_title("Grate in a sag: inletsph against HEC-22 (eq. 4-26, 4-27)")
+    fig.tight_layout()
+    fig.savefig(a.out, dpi=120)
+    print("wrote", a.out)
+
+
+if __name__ == "__main__":
+    main()

@@ -24,8 +24,9 @@ void inlet_tilted_gravity(double sl, double sx, double g0, double g[3]);
 void inlet_report(const struct scene *sc, FILE *f);
 
 /* Every grate's derived geometry as CSV (one row per grate: name, length, width, bar count,
- * clear gap, open and blocked area, grate top, opening footprint; SI units), for scripts
- * that compare a run with HEC-22. ISPH_ERR with the path in e if it cannot be written. */
+ * clear gap, open and blocked area, grate top, opening footprint, the street's plan area and
+ * dx; SI units), for scripts that compare a run with HEC-22. ISPH_ERR with the path in e
+ * if it cannot be written. */
 int inlet_write_geometry(const struct scene *sc, const char *path, struct err_msg *e);
 
 /* Ponding depth map of grate `g`: a grid of cells of about dx x dx whose edges fall on the

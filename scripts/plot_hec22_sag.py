@@ -5,8 +5,11 @@ Usage: /usr/bin/python3 scripts/plot_hec22_sag.py OUT.png RUNDIR [RUNDIR ...]
 
 Each RUNDIR is a run of runs/hec22_sag.ini (a pond draining through the grate, so one run
 sweeps the head d from deep to shallow). From RUNDIR/series.csv:
-  - d(t): pond_around_<grate>, the mean depth over the ponding map's cells around the
-    opening (the map's margin, map_margin = 0.3 m): the head beside the grate;
+  - d(t), the head: the pond's mean level, (initial volume - volume captured so far) / the
+    street's plan area. Exact (the grate plane is the pond's only way out, and its gauge
+    counts every crossing), and the static head the laws mean: the local depth beside the
+    opening (pond_around_<grate>, the ponding map's ring) is lower by the drawdown toward
+    the opening and swings with the pond's sloshing; it is printed too;
   - Q(t): the rate of the grate-plane gauge's captured volume V_<grate>_captured, as a
     centred difference over +-0.1 s (particles cross in whole volumes dx^3: over 0.2 s
     the count noise is a few per cent at these flows).
@@ -43,7 +46,8 @@ def grate_geometry(run):
     with open(os.path.join(run, "inlet_geometry.csv")) as f:
         g = next(csv.DictReader(f))
     A, B = float(g["open_area_m2"]), float(g["blocked_area_m2"])
-    return g["grate"], float(g["length_m"]), float(g["width_m"]), A, (B / A if A > 0 else 0.0)
+    return (g["grate"], float(g["length_m"]), float(g["width_m"]), A, (B / A if A > 0 else 0.0),
+            float(g["street_area_m2"]), float(g["dx_m"]))
 
 
 def main():
@@ -55,25 +59,27 @@ def main():
     fig, ax = plt.subplots(figsize=(7.5, 5))
     dmax = 0.0
     for run in a.runs:
-        name, L, W, A, blk = grate_geometry(run)
+        name, L, W, A, blk, area, dx = grate_geometry(run)
         P = L + 2 * W
         Pe, Ae = P * (1 - blk), A * (1 - blk)  # HEC-22's clogging assumption
         dt_ = 1.79 * Ae / Pe
         s = read_series(os.path.join(run, "series.csv"))
-        t, vol, dd = s["time"], -s["V_%s_captured" % name], s["pond_around_%s" % name]
+        t, vol, ring = s["time"], -s["V_%s_captured" % name], s["pond_around_%s" % name]
+        v0 = s["n_fluid"][0] * dx**3  # the pond at t = 0 (all of the scene's water)
+        level = (v0 - vol) / area
         rows = []
-        for tt, d in zip(t, dd):
+        for tt, d, dr in zip(t, level, ring):
             if tt < 0.25 or tt > t[-1] - a.half or d <= 0:
                 continue
             q = rate(t, vol, tt, a.half)
             qw, qo = CW * Pe * d**1.5, CO * Ae * np.sqrt(2 * G * d)
-            rows.append((tt, d, q, q / qw, q / qo, q / min(qw, qo)))
+            rows.append((tt, d, q, q / qw, q / qo, q / min(qw, qo), dr))
         r = np.array(rows)
         print("%s: grate %s %.3g x %.3g m, P = %.3g m, clear A = %.4g m2, blockage %.2f -> P, A x %.2f; "
               "d_t = %.3f m" % (run, name, L, W, P, A, blk, 1 - blk, dt_))
-        print("   t (s)   d (m)  Q (m3/s)  Q/Qw   Q/Qo   Q/min")
+        print("   t (s)   d (m)  Q (m3/s)  Q/Qw   Q/Qo   Q/min  (ring depth, m)")
         for row in r[::5]:
-            print("  %6.2f  %6.3f  %7.4f  %5.2f  %5.2f  %5.2f" % tuple(row))
+            print("  %6.2f  %6.3f  %7.4f  %5.2f  %5.2f  %5.2f  (%.3f)" % tuple(row))
         weir, orif = r[:, 1] < 0.8 * dt_, r[:, 1] > dt_
         for lab, m, col in (("weir (d < 0.8 d_t)", weir, 3), ("orifice (d > d_t)", orif, 4)):
             if m.any():

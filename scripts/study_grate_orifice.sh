@@ -9,6 +9,6 @@ out=${1:-out/grate_orifice}
 mkdir -p "$out"
 ./inletsph -q -o "$out/dx25" -P particles.dx=0.025 runs/studies/grate_orifice_2d.ini
 ./inletsph -q -o "$out/dx125" -P particles.dx=0.0125 runs/studies/grate_orifice_2d.ini
-# the finest to 1 s only: the head is still 0.17 m there, in the orifice regime
-./inletsph -q -o "$out/dx0625" -P particles.dx=0.00625 -P time.t_end=1 runs/studies/grate_orifice_2d.ini
+# the finest to 0.6 s only (the head is still ~0.2 m there): 4 x the steps of dx = 1.25 cm
+./inletsph -q -o "$out/dx0625" -P particles.dx=0.00625 -P time.t_end=0.6 runs/studies/grate_orifice_2d.ini
 /usr/bin/python3 scripts/grate_orifice.py "$out/co_vs_head.png" "$out/dx25" "$out/dx125" "$out/dx0625"

@@ -468,11 +468,15 @@ int inlet_write_geometry(const struct scene *sc, const char *path, struct err_ms
 {
     FILE *f = fopen(path, "w");
     if (!f) return err_set(e, "%s: cannot write: %s", path, strerror(errno));
-    fprintf(f, "grate,length_m,width_m,nbars,gap_m,open_area_m2,blocked_area_m2,z_top_m,x0_m,x1_m,y0_m,y1_m\n");
+    const struct scene_street *st = &sc->street[0]; /* a grate needs the (single) street */
+    const double street_area = (st->hi[0] - st->lo[0]) * (st->hi[1] - st->lo[1]);
+    fprintf(f, "grate,length_m,width_m,nbars,gap_m,open_area_m2,blocked_area_m2,z_top_m,x0_m,x1_m,y0_m,y1_m,"
+               "street_area_m2,dx_m\n");
     for (int g = 0; g < sc->ngrate; g++) {
         const struct scene_grate *gr = &sc->grate[g];
-        fprintf(f, "%s,%.9g,%.9g,%d,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g\n", gr->name, gr->length, gr->width,
-                gr->nbars, gr->gap, gr->open_area, gr->blocked_area, gr->z_top, gr->x0, gr->x1, gr->y0, gr->y1);
+        fprintf(f, "%s,%.9g,%.9g,%d,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g\n", gr->name, gr->length,
+                gr->width, gr->nbars, gr->gap, gr->open_area, gr->blocked_area, gr->z_top, gr->x0, gr->x1, gr->y0,
+                gr->y1, street_area, sc->dx);
     }
     if (fclose(f) != 0) return err_set(e, "%s: cannot write: %s", path, strerror(errno));
     return ISPH_OK;

@@ -96,6 +96,19 @@ static int inlet_cols(const struct scene *sc)
     return sc->ngrate ? 3 + sc->nsink + INLET_COLS_PER_GRATE * sc->ngrate : 0;
 }
 
+/* Net volume through every gauge since t = 0 (m^3; 2-D: m^2), summed over ranks
+ * (collective); a new array of ngauge + 1 values. */
+static double *gauge_volumes(const struct sim *m)
+{
+    const struct scene *sc = m->sc;
+    double *gv = err_calloc((size_t)sc->ngauge + 1, sizeof *gv);
+    int64_t *gn = err_calloc((size_t)sc->ngauge + 1, sizeof *gn);
+    MPI_Allreduce(m->src.gauge_n, gn, sc->ngauge, MPI_INT64_T, MPI_SUM, m->comm);
+    for (int q = 0; q < sc->ngauge; q++) gv[q] = (double)gn[q] * m->src.vol;
+    free(gn);
+    return gv;
+}
+
 static int open_series(struct series *se, const struct sim *m, const char *dir, int root,
                        int append, struct err_msg *e)
 {
@@ -151,7 +164,9 @@ static int open_series(struct series *se, const struct sim *m, const char *dir, 
     free(units);
     free(names);
     se->ncol = ncol;
-    se->gauge_prev = err_calloc((size_t)sc->ngauge + 1, sizeof *se->gauge_prev);
+    /* from the state the run starts at: a restart's first row then holds the flow since
+     * the checkpoint, not everything since t = 0 */
+    se->gauge_prev = gauge_volumes(m);
     se->t_prev = m->t;
     {
         struct sim_diag d0;
@@ -167,11 +182,7 @@ static int write_row(struct series *se, const struct sim *m, const struct sim_di
 {
     const struct scene *sc = m->sc;
     double *v = err_calloc((size_t)se->ncol, sizeof *v);
-    double *gv = err_calloc((size_t)sc->ngauge + 1, sizeof *gv);
-    int64_t *gn = err_calloc((size_t)sc->ngauge + 1, sizeof *gn);
-    MPI_Allreduce(m->src.gauge_n, gn, sc->ngauge, MPI_INT64_T, MPI_SUM, m->comm);
-    for (int q = 0; q < sc->ngauge; q++) gv[q] = (double)gn[q] * m->src.vol;
-    free(gn);
+    double *gv = gauge_volumes(m);
     int i = 0;
     v[i++] = d->time;
     v[i++] = (double)d->step;

@@ -120,20 +120,23 @@ static void test_two_ranks_give_the_serial_result(void **st)
                          "/tmp/isph_cli_n2/snapshots.xmf", out, sizeof out), 0);
 }
 
-/* A run stopped at t1 and restarted from its checkpoint ends bit for bit where the
- * uninterrupted run ends (particles compared by h5diff, the series row by row). */
-static void restart_matches(const char *scene)
+/* A run stopped at t1 and restarted from its checkpoint ends where the uninterrupted run
+ * ends: the series row by row, the particles by h5diff, bit for bit, or within a relative
+ * 1e-9 when rel is set (the 3-D inlet scene: its restart differs in the last bits, a known
+ * weakness, README). */
+static void restart_matches(const char *scene, double t1, double t2, int rel)
 {
     char out[8192], cmd[1024];
     const char *P = "-q -P output.csv_dt=0.005";
     snprintf(cmd, sizeof cmd,
-             "rm -rf /tmp/isph_rA /tmp/isph_rC && ./inletsph %s -o /tmp/isph_rA -P time.t_end=0.01 %s && "
-             "./inletsph %s -o /tmp/isph_rA --restart /tmp/isph_rA/checkpoint.h5 -P time.t_end=0.02 %s && "
-             "./inletsph %s -o /tmp/isph_rC -P time.t_end=0.02 %s", P, scene, P, scene, P, scene);
+             "rm -rf /tmp/isph_rA /tmp/isph_rC && ./inletsph %s -o /tmp/isph_rA -P time.t_end=%g %s && "
+             "./inletsph %s -o /tmp/isph_rA --restart /tmp/isph_rA/checkpoint.h5 -P time.t_end=%g %s && "
+             "./inletsph %s -o /tmp/isph_rC -P time.t_end=%g %s", P, t1, scene, P, t2, scene, P, t2, scene);
     assert_int_equal(tu_run(cmd, out, sizeof out), 0);
     snprintf(cmd, sizeof cmd,
-             "f=$(cd /tmp/isph_rC && ls snap_*.h5 | tail -1) && h5diff -r /tmp/isph_rA/$f /tmp/isph_rC/$f /particles"
-             " && h5diff /tmp/isph_rA/$f /tmp/isph_rC/$f /particles/pos && cmp /tmp/isph_rA/series.csv /tmp/isph_rC/series.csv");
+             "cmp /tmp/isph_rA/series.csv /tmp/isph_rC/series.csv && f=$(cd /tmp/isph_rC && ls snap_*.h5 | tail -1) && "
+             "h5diff -r %s /tmp/isph_rA/$f /tmp/isph_rC/$f /particles && h5diff %s /tmp/isph_rA/$f /tmp/isph_rC/$f "
+             "/particles/pos", rel ? "-p 1e-9" : "", rel ? "-p 1e-9" : "");
     int rc = tu_run(cmd, out, sizeof out);
     printf("    %s: restart vs uninterrupted: %s", scene, rc == 0 ? "identical\n" : out);
     assert_int_equal(rc, 0);
@@ -141,8 +144,11 @@ static void restart_matches(const char *scene)
 
 static void test_restart_continues_bit_for_bit(void **st)
 {
-    restart_matches("tests/scenes/inflow_channel.ini");
-    restart_matches("tests/scenes/rain_box.ini");
+    restart_matches("tests/scenes/inflow_channel.ini", 0.01, 0.02, 0);
+    restart_matches("tests/scenes/rain_box.ini", 0.01, 0.02, 0);
+    /* water has gone through the grate's gauges by the checkpoint: a restart's first row
+     * must hold the flow since the checkpoint, not all of it since t = 0 */
+    restart_matches("tests/scenes/inlet_coarse.ini", 0.1, 0.11, 1);
 }
 
 /* SIGTERM (what SLURM sends before the limit) ends the step, writes a checkpoint that

@@ -19,6 +19,13 @@ enum eddy_model {
     EDDY_SMAGORINSKY = 0,   /* nu_t = (Cs Delta)^2 |S| (paper eq. 4) */
     EDDY_MIXING_LENGTH = 1, /* nu_t = (kappa d_wall)^2 |S| (Prandtl), d_wall capped */
 };
+/* Normal velocity of a near-wall particle with no fluid above it (a film one particle
+ * thick) in wall-law mode (wall.c). */
+enum film_normal {
+    FILM_MOMENTUM = 0, /* from the momentum equation, as away from walls (default) */
+    FILM_EQ10 = 1,     /* from eq. 10 as for every near-wall particle (the paper, literally) */
+};
+
 enum wall_mode {
     WALL_NO_SLIP = 0,   /* laminar: images carry the reversed velocity */
     WALL_FREE_SLIP = 1, /* images carry the mirrored velocity, no wall shear */
@@ -187,6 +194,7 @@ struct scene {
     /* [wall] */
     int wall_mode;                   /* enum wall_mode */
     double hb;                       /* near-wall layer thickness h_b (m); 0 = dx */
+    int film_normal;                 /* enum film_normal: the normal velocity of one-particle films */
     double wall_sample;              /* height above the wall where the wall law reads the velocity (m); 0 = 2 dx, < 0 = at the particle */
     double kappa;                    /* von Karman constant */
     double log_b;                    /* log-law constant B (smooth wall) */

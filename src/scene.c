@@ -198,6 +198,8 @@ static const struct key KEYS[] = {
      SC(wall_mode), 0, "wall condition: no_slip, free_slip or wall_law (log law)"},
     {S_WALL, "hb", T_DBL, U_LEN, OPT, "0", GE, 0, 0, NULL, SC(hb), 0,
      "near-wall layer thickness; 0 = dx"},
+    {S_WALL, "film_normal", T_ENUM, U_NONE, OPT, "momentum", 0, 0, 0, "momentum|eq10", SC(film_normal), 0,
+     "wall law: normal velocity of a near-wall particle with no fluid above it (a film one particle thick): momentum, or eq10 as for the others (paper)"},
     {S_WALL, "sample_height", T_DBL, U_LEN, OPT, "0", 0, 0, 0, NULL, SC(wall_sample), 0,
      "height above the wall at which the wall law reads the flow speed; 0 = 2 dx, negative = at the near-wall particle itself"},
     {S_WALL, "kappa", T_DBL, U_NONE, OPT, "0.41", GT, 0, 0, NULL, SC(kappa), 0,

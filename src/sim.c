@@ -461,6 +461,7 @@ int sim_setup(struct sim *m, const struct scene *sc, MPI_Comm comm, struct err_m
     m->wp.hb = sc->hb > 0.0 ? sc->hb : sc->dx;
     m->wp.layer = sc->dx;
     m->wp.dmin = 0.25 * sc->dx;
+    m->wp.film_eq10 = sc->film_normal == FILM_EQ10;
     m->wp.ysample = sc->wall_sample > 0.0 ? sc->wall_sample : sc->wall_sample < 0.0 ? 0.0 : 2.0 * sc->dx;
     {   /* gravity direction for the wall treatment under ceilings (wall.c) */
         const double gl = sqrt(sc->gravity[0] * sc->gravity[0] + sc->gravity[1] * sc->gravity[1] + sc->gravity[2] * sc->gravity[2]);

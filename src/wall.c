@@ -264,6 +264,19 @@ int wall_update_velocity(const struct wall_params *w, const struct wall_law *law
      * Under a ceiling the normal part follows the momentum equation, as away from walls. */
     double vn_new = -s->divt[a] * y;
     if (dot3(n, w->gdir) > 0.5) vn_new = vn + dt * an;
+    /* Nor in a film one particle thick (s->film, wall_layer_thickness): eq. 10 reads the
+     * thinning of a layer from its tangential divergence, which needs fluid above the
+     * particle. In a one-particle film the film is the particle and its wall image, and
+     * eq. 5's truncated sums see 0.76 of the in-plane divergence but only 0.41 of the
+     * normal one (a layer at dx/2, h = 1.3 dx, 3-D): the density of a stretching film
+     * falls although eq. 10 keeps the motion volume-preserving, the film goes into tension
+     * (kPa where the water is at ~50 Pa), its particles pair up (tensile instability), and
+     * eq. 10, which ignores the normal forces, turns a pair's in-plane convergence
+     * (div_t ~ -60/s) into a launch off the wall that the momentum equation opposes
+     * (-1000 m/s^2): the Case 1 blow-up (docs/inlet_status.md). From the momentum
+     * equation the film's particle-image distance is held by the pressure between them,
+     * which is how the film thins. */
+    if (s->film[a] && !w->film_eq10) vn_new = vn + dt * an;
     for (int k = 0; k < 3; k++) v[k] = vt[k] + vn_new * n[k];
     return 1;
 }
@@ -312,8 +325,20 @@ void wall_layer_thickness(const struct wall_params *w, const struct kern *k, str
     for (size_t a = 0; a < s->n; a++) {
         const double y = s->wdist[a];
         s->wlay[a] = w->layer;
+        s->film[a] = 0;
         if (s->type[a] != PT_FLUID || !(y > 0.0 && y < w->hb)) continue;
         const double *n = s->wnorm + 3 * a;
+        /* a film one particle thick: no fluid neighbour (images left out) more than half a
+         * spacing farther from the wall than a (a second layer stands one spacing up) */
+        int film = 1;
+        for (size_t q = l->start[a]; q < l->start[a + 1] && film; q++) {
+            const size_t b = (size_t)l->nbr[q];
+            if (part_is_image(s, b) || s->type[b] != PT_FLUID) continue;
+            double up = 0.0;
+            for (int e = 0; e < 3; e++) up += (s->pos[3 * b + e] - s->pos[3 * a + e]) * n[e];
+            if (up > 0.5 * w->layer) film = 0;
+        }
+        s->film[a] = film;
         double sum = 0.0;
         for (size_t q = l->start[a]; q <= l->start[a + 1]; q++) {
             /* the particle itself (q == end) and its near-wall neighbours, images left out */

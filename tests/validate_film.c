@@ -1,0 +1,66 @@
+/* A water sheet one particle thick flowing over a grate's front frame into the gaps
+ * between its bars (tests/scenes/film_edge.ini: Case 1's front edge as a periodic strip,
+ * dx = 1 cm, wall law). The paper's Case 1 went unstable here (docs/inlet_status.md):
+ * eq. 10 set the film particles' normal velocity, the film went into tension, its particles
+ * paired up and eq. 10 launched the pairs off the wall (wall.c, wall_update_velocity).
+ * Criteria, checked at every step up to t = 0.8 s:
+ *  - the density stays within RHO_TOL of rho0: c0 is 10 x the fastest speed the scene can
+ *    make, so the Tait equation keeps density variations near 1 % (Monaghan 1994); the
+ *    sheet itself moves at < 0.5 m/s. With wall.film_normal = eq10 (the old rule:
+ *    INLETSPH_P="wall.film_normal=eq10" tests/bin/validate_film) the density leaves this
+ *    band at t = 0.59 s (981.8 kg/m^3, -1.6 %, the tensile pairs) and reaches -9 % by 1.3 s;
+ *    with the fix it stays within -0.35 % to +0.2 % to 1.5 s;
+ *  - no particle inside a solid, mass balance exact;
+ *  - water goes down through the grate plane (so the criteria do not hold vacuously). */
+#include "validate_util.h"
+
+#define RHO_TOL 0.01 /* |rho/rho0 - 1| */
+
+static void test_film_over_grate_edge_density_in_eos_range(void **st)
+{
+    static struct scene sc;
+    static struct sim m;
+    vu_load(&sc, "tests/scenes/film_edge.ini", NULL, 0);
+    vu_setup(&m, &sc);
+    long pen = 0, bad_balance = 0, steps = 0;
+    double worst = 0.0, t_worst = 0.0, rho_worst = sc.rho0, t_out = -1.0;
+    m.t_stop = sc.t_end;
+    while (m.t < sc.t_end) {
+        int rc = sim_step(&m);
+        if (rc != ISPH_OK) fprintf(stderr, "%s\n", m.why);
+        assert_int_equal(rc, ISPH_OK);
+        pen += m.ws.penetrations;
+        struct sim_diag d;
+        sim_diag(&m, &d);
+        if (d.balance != 0) bad_balance++;
+        const double dev = fmax(fabs(d.rho_min / sc.rho0 - 1.0), fabs(d.rho_max / sc.rho0 - 1.0));
+        if (dev > worst) {
+            worst = dev;
+            t_worst = m.t;
+            rho_worst = fabs(d.rho_min / sc.rho0 - 1.0) > fabs(d.rho_max / sc.rho0 - 1.0) ? d.rho_min : d.rho_max;
+        }
+        if (dev > RHO_TOL && t_out < 0.0) t_out = m.t;
+        steps++;
+    }
+    const double down = -(double)m.src.gauge_n[0] * m.src.vol;
+    report("%ld steps to t = %g s: worst density %.2f kg/m^3 (%.3f %% of rho0) at t = %.4g s; first beyond %g %%: "
+           "%s%.4g s; penetrations %ld; steps with a nonzero balance %ld; %.0f cm^3 down through the grate plane",
+           steps, m.t, rho_worst, 100.0 * worst, t_worst, 100.0 * RHO_TOL, t_out < 0.0 ? "never " : "t = ",
+           t_out < 0.0 ? 0.0 : t_out, pen, bad_balance, down * 1e6);
+    assert_true(worst <= RHO_TOL);
+    assert_int_equal(pen, 0);
+    assert_int_equal(bad_balance, 0);
+    assert_true(down > 0.0);
+    sim_free(&m);
+}
+
+int main(int argc, char **argv)
+{
+    vu_main_init(&argc, &argv);
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_film_over_grate_edge_density_in_eos_range),
+    };
+    int rc = cmocka_run_group_tests(tests, NULL, NULL);
+    MPI_Finalize();
+    return rc;
+}

@@ -19,10 +19,10 @@ enum eddy_model {
     EDDY_SMAGORINSKY = 0,   /* nu_t = (Cs Delta)^2 |S| (paper eq. 4) */
     EDDY_MIXING_LENGTH = 1, /* nu_t = (kappa d_wall)^2 |S| (Prandtl), d_wall capped */
 };
-/* Normal velocity of a near-wall particle with no fluid above it (a film one particle
- * thick) in wall-law mode (wall.c). */
+/* A near-wall particle with no fluid above it (a film one particle thick) in wall-law
+ * mode (wall.c, sim.c): wall.film. */
 enum film_normal {
-    FILM_MOMENTUM = 0, /* from the momentum equation, as away from walls (default) */
+    FILM_MOMENTUM = 0, /* normal velocity from the momentum equation, density >= rho0 (default) */
     FILM_EQ10 = 1,     /* from eq. 10 as for every near-wall particle (the paper, literally) */
 };
 

@@ -22,7 +22,7 @@ struct wall_params {
     double dmin;     /* closest approach allowed to a wall (m) */
     double ysample;  /* height above the wall where eq. 9 reads the speed (m); 0 = at the particle */
     double gdir[3];  /* unit gravity direction (0 if none): ceilings release the normal velocity */
-    int film_eq10;   /* 1: eq. 10 also for one-particle films (wall.film_normal = eq10) */
+    int film_eq10;   /* 1: eq. 10 and eq. 5 unchanged for one-particle films (wall.film = eq10) */
 };
 
 /* Counters of one step. */

@@ -662,6 +662,10 @@ int sim_step(struct sim *m)
              * density of a separating pair of drops far from rho0 */
             if (m->nl.start[a + 1] - m->nl.start[a] < m->n_spray) s->rho[a] = m->sp.rho0;
             else s->rho[a] += dt * s->drho[a];
+            /* a film one particle thick (wall.c) is not in tension: its eq.-5 density falls
+             * as it stretches only because the truncated sums miss most of its thinning;
+             * below rho0 it is at atmospheric pressure, like a spray drop */
+            if (s->film[a] && !m->wp.film_eq10 && s->rho[a] < m->sp.rho0) s->rho[a] = m->sp.rho0;
             s->pres[a] = sph_pressure(&m->sp, s->rho[a]);
         }
     t0 = lap(m, t0, SIM_T_DENSITY);

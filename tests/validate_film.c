@@ -2,14 +2,17 @@
  * between its bars (tests/scenes/film_edge.ini: Case 1's front edge as a periodic strip,
  * dx = 1 cm, wall law). The paper's Case 1 went unstable here (docs/inlet_status.md):
  * eq. 10 set the film particles' normal velocity, the film went into tension, its particles
- * paired up and eq. 10 launched the pairs off the wall (wall.c, wall_update_velocity).
+ * paired up and eq. 10 launched the pairs off the wall (wall.c, wall_update_velocity;
+ * the film rules: wall.c and sim.c, wall.film).
  * Criteria, checked at every step up to t = 0.8 s:
  *  - the density stays within RHO_TOL of rho0: c0 is 10 x the fastest speed the scene can
  *    make, so the Tait equation keeps density variations near 1 % (Monaghan 1994); the
- *    sheet itself moves at < 0.5 m/s. With wall.film_normal = eq10 (the old rule:
- *    INLETSPH_P="wall.film_normal=eq10" tests/bin/validate_film) the density leaves this
- *    band at t = 0.59 s (981.8 kg/m^3, -1.6 %, the tensile pairs) and reaches -9 % by 1.3 s;
- *    with the fix it stays within -0.35 % to +0.2 % to 1.5 s;
+ *    sheet itself moves at < 0.5 m/s. With wall.film = eq10 (the old rules:
+ *    INLETSPH_P="wall.film=eq10" tests/bin/validate_film) the density leaves this band
+ *    at t = 0.609 s and reaches 1116 kg/m^3 (+11.8 %) at 0.620 s; with the film's normal
+ *    velocity from momentum but no density floor, 1215 kg/m^3 (+22 %, a heap of paired
+ *    particles) at 0.742 s; with both film rules (the default) the worst is 989.1 kg/m^3
+ *    (-0.91 %) at 0.424 s;
  *  - no particle inside a solid, mass balance exact;
  *  - water goes down through the grate plane (so the criteria do not hold vacuously). */
 #include "validate_util.h"

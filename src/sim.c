@@ -461,6 +461,7 @@ int sim_setup(struct sim *m, const struct scene *sc, MPI_Comm comm, struct err_m
     m->wp.hb = sc->hb > 0.0 ? sc->hb : sc->dx;
     m->wp.layer = sc->dx;
     m->wp.dmin = 0.25 * sc->dx;
+    m->wp.film_eq10 = sc->film_normal == FILM_EQ10;
     m->wp.ysample = sc->wall_sample > 0.0 ? sc->wall_sample : sc->wall_sample < 0.0 ? 0.0 : 2.0 * sc->dx;
     {   /* gravity direction for the wall treatment under ceilings (wall.c) */
         const double gl = sqrt(sc->gravity[0] * sc->gravity[0] + sc->gravity[1] * sc->gravity[1] + sc->gravity[2] * sc->gravity[2]);
@@ -661,6 +662,10 @@ int sim_step(struct sim *m)
              * density of a separating pair of drops far from rho0 */
             if (m->nl.start[a + 1] - m->nl.start[a] < m->n_spray) s->rho[a] = m->sp.rho0;
             else s->rho[a] += dt * s->drho[a];
+            /* a film one particle thick (wall.c) is not in tension: its eq.-5 density falls
+             * as it stretches only because the truncated sums miss most of its thinning;
+             * below rho0 it is at atmospheric pressure, like a spray drop */
+            if (s->film[a] && !m->wp.film_eq10 && s->rho[a] < m->sp.rho0) s->rho[a] = m->sp.rho0;
             s->pres[a] = sph_pressure(&m->sp, s->rho[a]);
         }
     t0 = lap(m, t0, SIM_T_DENSITY);

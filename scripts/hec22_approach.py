@@ -1,0 +1,174 @@
+#!/usr/bin/python3
+"""Measure the approach flow that actually reaches the grate of runs/hec22_on_grade.ini, and
+the simulated capture efficiency, and set them against HEC-22 (issue 4).
+
+Usage: /usr/bin/python3 scripts/hec22_approach.py RUN_DIR [--sl SL] [--x0 2.2 --x1 2.55]
+                                                  [--t0 T0] [--json OUT.json]
+
+From every snapshot in RUN_DIR with t >= T0 (default: the grate's steady_from in
+RUN_DIR/params.ini) it takes the fluid on the pavement (z > -dx/2) in the window
+X0 <= x <= X1 upstream of the opening (default 0.4-0.05 m before it) and computes, in the
+street frame of src/inlet.c (y toward the curb face y = Yc, z normal to the pavement):
+  - the depth profile d(y) = particle volume (m/rho, m = rho0 dx^3) per column of width dx
+    across the street, per length of window; d_curb = d of the column next to the curb;
+  - the flow area A = volume / window length, the flow Q = sum(V_i u_x,i) / window length,
+    the mean velocity V = Q / A;
+  - the spread T two ways: T_edge = distance from the curb face to the outer edge of the last
+    column deeper than dx/4; T_tri = 2 A / d_curb (the triangle of that area and depth);
+  - Eo_flux = the share of Q within W of the curb (HEC-22's definition of Eo, measured),
+    and Eo(T_edge), Eo(T_tri) from eq. 4-16.
+Snapshot values are averaged; +- is the std over the snapshots.
+
+Simulated E: (a) inlet_summary.csv (captured / prescribed inflow over the window, 4 batch
+means); (b) captured / (captured + carry-over) from the gauges G_captured and G_carryover in
+series.csv over the same window, 4 batch means (the denominator is what reached the grate,
+not what was injected 2.4 m upstream).
+
+HEC-22 E (scripts/hec22.py, P-50 grate, L = W = 0.6 m): nominal (eq. 4-2 at the scene's n,
+Sx, SL, T) and for the measured approach (V measured, Eo measured as above, Sx of the scene).
+"""
+import argparse
+import configparser
+import csv
+import glob
+import json
+import os
+import sys
+
+import h5py
+import numpy as np
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import hec22  # noqa: E402
+
+N_MANNING, SX, T_NOM, L_GRATE, W_GRATE = 0.013, 0.05, 1.2, 0.6, 0.6  # runs/hec22_on_grade.ini
+
+
+def read_params(run):
+    cp = configparser.ConfigParser(inline_comment_prefixes=(";",), strict=False)
+    cp.read(os.path.join(run, "params.ini"))
+    return cp
+
+
+def measure_snapshot(path, x0, x1, yc, dx, rho0, W):
+    with h5py.File(path, "r") as f:
+        g = f["particles"]
+        p, v, rho, typ = g["pos"][:], g["vel"][:], g["rho"][:], g["type"][:]
+        t = float(f.attrs["time"])
+    sel = (typ == 0) & (p[:, 0] >= x0) & (p[:, 0] <= x1) & (p[:, 2] > -0.5 * dx)
+    p, v, rho = p[sel], v[sel], rho[sel]
+    vol = rho0 * dx ** 3 / rho
+    lx = x1 - x0
+    dist = yc - p[:, 1]  # distance from the curb face
+    nb = int(np.ceil(max(dist.max() if len(dist) else dx, dx) / dx)) + 1
+    k = np.clip((dist / dx).astype(int), 0, nb - 1)
+    d = np.bincount(k, weights=vol, minlength=nb) / (lx * dx)
+    A = vol.sum() / lx
+    Q = (vol * v[:, 0]).sum() / lx
+    Qf = (vol * v[:, 0])[dist <= W].sum() / lx
+    deep = np.nonzero(d > 0.25 * dx)[0]
+    T_edge = (deep.max() + 1) * dx if len(deep) else 0.0
+    d_curb = d[0]
+    zmax = np.percentile(p[dist < dx, 2], 95) + 0.5 * dx if np.any(dist < dx) else 0.0
+    return dict(t=t, A=A, Q=Q, V=Q / A if A > 0 else 0.0, d_curb=d_curb, z95_curb=zmax,
+                T_edge=T_edge, T_tri=2 * A / d_curb if d_curb > 0 else 0.0,
+                Eo_flux=Qf / Q if Q > 0 else 0.0, profile=d.tolist(), n=int(sel.sum()))
+
+
+def series_E(run, t0, nb=4):
+    with open(os.path.join(run, "series.csv")) as f:
+        rows = list(csv.DictReader(ln for ln in f if not ln.startswith("#")))
+    t = np.array([float(r["time"]) for r in rows])
+    Vc = np.array([float(r["V_inlet_captured"]) for r in rows])  # cumulative, negative = down
+    Vk = np.array([float(r["V_inlet_carryover"]) for r in rows])  # cumulative, + = downstream
+    t1 = t[-1]
+    edges = np.linspace(t0, t1, nb + 1)
+    cap = -np.interp(edges, t, Vc)
+    car = np.interp(edges, t, Vk)
+    dc, dk = np.diff(cap), np.diff(car)
+    eb = dc / (dc + dk)
+    E = (cap[-1] - cap[0]) / ((cap[-1] - cap[0]) + (car[-1] - car[0]))
+    return dict(E=float(E), err=float(eb.std(ddof=1) / np.sqrt(nb)), batches=eb.tolist(),
+                Q_captured=float((cap[-1] - cap[0]) / (t1 - t0)),
+                Q_carryover=float((car[-1] - car[0]) / (t1 - t0)), t0=t0, t1=float(t1))
+
+
+def summary_E(run):
+    with open(os.path.join(run, "inlet_summary.csv")) as f:
+        r = next(csv.DictReader(ln for ln in f if not ln.startswith("#")))
+    return {k: (float(v) if k != "grate" else v) for k, v in r.items()}
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("run")
+    ap.add_argument("--sl", type=float, help="SL of the run (default: street.main.sl of params.ini)")
+    ap.add_argument("--x0", type=float)
+    ap.add_argument("--x1", type=float)
+    ap.add_argument("--t0", type=float)
+    ap.add_argument("--json")
+    a = ap.parse_args()
+    cp = read_params(a.run)
+    dx = float(cp["particles"]["dx"].split()[0])
+    rho0 = float(cp["fluid"]["rho0"].split()[0])
+    sl = a.sl if a.sl is not None else float(cp["street.main"]["sl"].split()[0])
+    pos = 2.6 if "grate.inlet" not in cp else float(cp["grate.inlet"].get("position", "2.6").split()[0])
+    yc = 1.5
+    t0 = a.t0 if a.t0 is not None else 0.6
+    x0 = a.x0 if a.x0 is not None else pos - 0.4
+    x1 = a.x1 if a.x1 is not None else pos - 0.05
+    snaps = []
+    for s in sorted(glob.glob(os.path.join(a.run, "snap_*.h5"))):
+        if "unstable" in s:
+            continue
+        m = measure_snapshot(s, x0, x1, yc, dx, rho0, W_GRATE)
+        if m["t"] >= t0 - 1e-9:
+            snaps.append(m)
+    if not snaps:
+        sys.exit("no snapshot at t >= %g in %s" % (t0, a.run))
+    keys = ["A", "Q", "V", "d_curb", "z95_curb", "T_edge", "T_tri", "Eo_flux"]
+    meas = {k: float(np.mean([m[k] for m in snaps])) for k in keys}
+    meas_sd = {k: float(np.std([m[k] for m in snaps], ddof=1)) if len(snaps) > 1 else 0.0 for k in keys}
+    nom = hec22.on_grade(N_MANNING, SX, sl, T_NOM, L_GRATE, W_GRATE, "P-50")
+    hm = {}
+    for lab, eo in (("Eo_flux", meas["Eo_flux"]), ("T_edge", float(hec22.frontal_ratio(W_GRATE, meas["T_edge"]))),
+                    ("T_tri", float(hec22.frontal_ratio(W_GRATE, meas["T_tri"])))):
+        hm[lab] = hec22.on_grade(N_MANNING, SX, sl, T_NOM, L_GRATE, W_GRATE, "P-50", V=meas["V"], Eo=eo)
+    # the P-30 curve as the narrower-bar sensitivity
+    hm30 = hec22.on_grade(N_MANNING, SX, sl, T_NOM, L_GRATE, W_GRATE, "P-30", V=meas["V"], Eo=meas["Eo_flux"])
+    se = series_E(a.run, t0)
+    try:
+        su = summary_E(a.run)
+    except (OSError, StopIteration):
+        su = None
+    print("run %s: SL = %g, window x = %.3f..%.3f m, %d snapshots at t = %s s" %
+          (a.run, sl, x0, x1, len(snaps), ", ".join("%.3g" % m["t"] for m in snaps)))
+    print("nominal approach (eq. 4-2): Q %.4f m3/s, T %.3f m, d %.4f m, A %.4f m2, V %.3f m/s, Eo %.4f" %
+          (nom["Q"], nom["T"], nom["d"], nom["A"], nom["V"], nom["Eo"]))
+    print("measured approach: Q %.4f +- %.4f m3/s, A %.4f +- %.4f m2, V %.3f +- %.3f m/s, d_curb %.4f +- %.4f m "
+          "(95th pct surface at the curb %.4f), T_edge %.3f +- %.3f m, T_tri %.3f +- %.3f m, Eo_flux %.4f +- %.4f" %
+          (meas["Q"], meas_sd["Q"], meas["A"], meas_sd["A"], meas["V"], meas_sd["V"], meas["d_curb"],
+           meas_sd["d_curb"], meas["z95_curb"], meas["T_edge"], meas_sd["T_edge"], meas["T_tri"],
+           meas_sd["T_tri"], meas["Eo_flux"], meas_sd["Eo_flux"]))
+    print("Vo (P-50, L 0.6 m) %.3f m/s; (P-30) %.3f m/s" % (nom["Vo"], hm30["Vo"]))
+    print("HEC-22 E nominal: %.4f (Rf %.4f, Rs %.4f, Eo %.4f)" % (nom["E"], nom["Rf"], nom["Rs"], nom["Eo"]))
+    for lab, r in hm.items():
+        print("HEC-22 E measured approach, Eo from %-7s: %.4f (Rf %.4f, Rs %.4f, Eo %.4f)" %
+              (lab, r["E"], r["Rf"], r["Rs"], r["Eo"]))
+    print("HEC-22 E measured approach, P-30 curve, Eo_flux: %.4f (Rf %.4f)" % (hm30["E"], hm30["Rf"]))
+    if su:
+        print("simulated E (inlet_summary.csv, captured / prescribed inflow, t %.3g..%.3g s): %.4f +- %.4f" %
+              (su["t_from_s"], su["t_to_s"], su["E"], su["E_err"]))
+    print("simulated E (captured / (captured + carry-over), t %.3g..%.3g s): %.4f +- %.4f (batches %s); "
+          "Q captured %.4f, carry-over %.4f m3/s" %
+          (se["t0"], se["t1"], se["E"], se["err"], " ".join("%.3f" % b for b in se["batches"]),
+           se["Q_captured"], se["Q_carryover"]))
+    if a.json:
+        with open(a.json, "w") as f:
+            json.dump(dict(run=a.run, sl=sl, window=[x0, x1], snaps=snaps, measured=meas, measured_sd=meas_sd,
+                           nominal=nom, hec22_measured=hm, hec22_measured_p30=hm30, series=se, summary=su),
+                      f, indent=1)
+
+
+if __name__ == "__main__":
+    main()

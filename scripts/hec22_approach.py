@@ -3,10 +3,10 @@
 the simulated capture efficiency, and set them against HEC-22 (issue 4).
 
 Usage: /usr/bin/python3 scripts/hec22_approach.py RUN_DIR [--sl SL] [--x0 2.2 --x1 2.55]
-                                                  [--t0 T0] [--json OUT.json]
+                                                  [--t0 T0] [--t1 T1] [--json OUT.json]
 
-From every snapshot in RUN_DIR with t >= T0 (default: the grate's steady_from in
-RUN_DIR/params.ini) it takes the fluid on the pavement (z > -dx/2) in the window
+From every snapshot in RUN_DIR with T0 <= t <= T1 (default T0 = the grate's
+steady_from in RUN_DIR/params.ini, T1 = the last) it takes the fluid on the pavement (z > -dx/2) in the window
 X0 <= x <= X1 upstream of the opening (default 0.4-0.05 m before it) and computes, in the
 street frame of src/inlet.c (y toward the curb face y = Yc, z normal to the pavement):
   - the depth profile d(y) = particle volume (m/rho, m = rho0 dx^3) per column of width dx
@@ -75,13 +75,13 @@ def measure_snapshot(path, x0, x1, yc, dx, rho0, W):
                 Eo_flux=Qf / Q if Q > 0 else 0.0, profile=d.tolist(), n=int(sel.sum()))
 
 
-def series_E(run, t0, nb=4):
+def series_E(run, t0, t1=None, nb=4):
     with open(os.path.join(run, "series.csv")) as f:
         rows = list(csv.DictReader(ln for ln in f if not ln.startswith("#")))
     t = np.array([float(r["time"]) for r in rows])
     Vc = np.array([float(r["V_inlet_captured"]) for r in rows])  # cumulative, negative = down
     Vk = np.array([float(r["V_inlet_carryover"]) for r in rows])  # cumulative, + = downstream
-    t1 = t[-1]
+    t1 = t[-1] if t1 is None else min(t1, t[-1])
     edges = np.linspace(t0, t1, nb + 1)
     cap = -np.interp(edges, t, Vc)
     car = np.interp(edges, t, Vk)
@@ -106,6 +106,7 @@ def main():
     ap.add_argument("--x0", type=float)
     ap.add_argument("--x1", type=float)
     ap.add_argument("--t0", type=float)
+    ap.add_argument("--t1", type=float, help="end of the window (default: the last row and snapshot)")
     ap.add_argument("--json")
     a = ap.parse_args()
     cp = read_params(a.run)
@@ -114,7 +115,7 @@ def main():
     sl = a.sl if a.sl is not None else float(cp["street.main"]["sl"].split()[0])
     pos = 2.6 if "grate.inlet" not in cp else float(cp["grate.inlet"].get("position", "2.6").split()[0])
     yc = 1.5
-    t0 = a.t0 if a.t0 is not None else 0.6
+    t0 = a.t0 if a.t0 is not None else float(cp["grate.inlet"]["steady_from"].split()[0])
     x0 = a.x0 if a.x0 is not None else pos - 0.4
     x1 = a.x1 if a.x1 is not None else pos - 0.05
     snaps = []
@@ -122,7 +123,8 @@ def main():
         if "unstable" in s:
             continue
         m = measure_snapshot(s, x0, x1, yc, dx, rho0, W_GRATE)
-        if m["t"] >= t0 - 1e-9:
+        # the final snapshot may repeat the one that landed on t_end: keep one per time
+        if m["t"] >= t0 - 1e-9 and (a.t1 is None or m["t"] <= a.t1 + 1e-9) and all(abs(m["t"] - o["t"]) > 1e-6 for o in snaps):
             snaps.append(m)
     if not snaps:
         sys.exit("no snapshot at t >= %g in %s" % (t0, a.run))
@@ -136,9 +138,11 @@ def main():
         hm[lab] = hec22.on_grade(N_MANNING, SX, sl, T_NOM, L_GRATE, W_GRATE, "P-50", V=meas["V"], Eo=eo)
     # the P-30 curve as the narrower-bar sensitivity
     hm30 = hec22.on_grade(N_MANNING, SX, sl, T_NOM, L_GRATE, W_GRATE, "P-30", V=meas["V"], Eo=meas["Eo_flux"])
-    se = series_E(a.run, t0)
+    se = series_E(a.run, t0, a.t1)
     try:
         su = summary_E(a.run)
+        if abs(su["t_from_s"] - t0) > 1e-6 or abs(su["t_to_s"] - se["t1"]) > 1e-6:
+            su = None  # inlet_summary.csv is of another window (e.g. of a restart)
     except (OSError, StopIteration):
         su = None
     print("run %s: SL = %g, window x = %.3f..%.3f m, %d snapshots at t = %s s" %

@@ -40,14 +40,14 @@ def main():
     q = np.array([c["Q"] for c in cur]) * 1e3
     e = np.array([c["E"] for c in cur])
     e30 = np.array([c["E"] for c in cur30])
-    fig, ax = plt.subplots(figsize=(7, 4.6))
+    fig, ax = plt.subplots(figsize=(7, 6))
     ax.fill_between(q, 0.9 * e, 1.1 * e, color="0.85", label="HEC-22 ±10 %")
     ax.plot(q, e, "k-", label="HEC-22 eq. 4-21, nominal gutter (P-50 Vo)")
     ax.plot(q, e30, "k:", label="same with the P-30 Vo curve")
     vo = cur[0]["Vo"]
     k = np.argmin(abs(np.array([c["V"] for c in cur]) - vo))
     ax.axvline(q[k], color="0.5", lw=0.8, ls="--")
-    ax.text(q[k], 0.32, " V = Vo = %.2f m/s" % vo, color="0.4", fontsize=8)
+    ax.text(q[k], 0.02, " V = Vo = %.2f m/s" % vo, color="0.4", fontsize=8)
     for i, r in enumerate(runs):
         se, m, su = r["series"], r["measured"], r["summary"]
         lab = (lambda s: s if i == 0 else None)
@@ -59,14 +59,14 @@ def main():
         hm = r["hec22_measured"]["Eo_flux"]
         ax.plot(m["Q"] * 1e3, hm["E"], "x", color="C3", ms=8, mew=2,
                 label=lab("HEC-22 for the measured approach (V, frontal share)"))
-        ax.annotate("SL %.2g\nV %.2f m/s" % (r["sl"], m["V"]), (m["Q"] * 1e3, se["E"]), textcoords="offset points",
+        ax.annotate("SL %.2g, t %.2g-%.2g s\nV %.2f m/s" % (r["sl"], se["t0"], se["t1"], m["V"]), (m["Q"] * 1e3, se["E"]), textcoords="offset points",
                     xytext=(8, -22), fontsize=8)
     ax.set_xlabel("approach gutter flow Q (l/s)")
     ax.set_ylabel("capture efficiency E")
-    ax.set_ylim(0.3, 1.05)
+    ax.set_ylim(0.0, 1.05)
     ax.set_xlim(0, q.max())
     ax.set_title("0.6 × 0.6 m parallel-bar grate on grade, T = 1.2 m, Sx = 0.05, n = 0.013, dx = 2 cm", fontsize=9)
-    ax.legend(fontsize=7, loc="lower left")
+    ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.12), ncol=2)
     ax.grid(alpha=0.3)
     fig.tight_layout()
     fig.savefig(out, dpi=130)

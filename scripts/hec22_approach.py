@@ -75,7 +75,23 @@ def measure_snapshot(path, x0, x1, yc, dx, rho0, W):
                 Eo_flux=Qf / Q if Q > 0 else 0.0, profile=d.tolist(), n=int(sel.sum()))
 
 
-def series_E(run, t0, t1=None, nb=4):
+def prescribed_inflow(cp):
+    """Sum of the [inflow.*] faces' velocity x face area (m3/s), as src/run.c's summary does."""
+    q = 0.0
+    for sec in cp.sections():
+        if not sec.startswith("inflow."):
+            continue
+        lo = [float(v) for v in cp[sec]["lo"].split(";")[0].rsplit(" ", 1)[0].split(",")]
+        hi = [float(v) for v in cp[sec]["hi"].split(";")[0].rsplit(" ", 1)[0].split(",")]
+        ext = [b - a for a, b in zip(lo, hi) if b - a > 0]
+        q += float(cp[sec]["velocity"].split()[0]) * float(np.prod(ext))
+    return q
+
+
+def series_E(run, t0, t1=None, nb=4, q_in=None):
+    """E from the cumulative gauge volumes V_* of series.csv (not the per-row Q_* columns:
+    the first row after a --restart reports the whole cumulative volume as that row's flow,
+    see docs/hec22_on_grade.md)."""
     with open(os.path.join(run, "series.csv")) as f:
         rows = list(csv.DictReader(ln for ln in f if not ln.startswith("#")))
     t = np.array([float(r["time"]) for r in rows])
@@ -88,9 +104,14 @@ def series_E(run, t0, t1=None, nb=4):
     dc, dk = np.diff(cap), np.diff(car)
     eb = dc / (dc + dk)
     E = (cap[-1] - cap[0]) / ((cap[-1] - cap[0]) + (car[-1] - car[0]))
-    return dict(E=float(E), err=float(eb.std(ddof=1) / np.sqrt(nb)), batches=eb.tolist(),
+    r = dict(E=float(E), err=float(eb.std(ddof=1) / np.sqrt(nb)), batches=eb.tolist(),
                 Q_captured=float((cap[-1] - cap[0]) / (t1 - t0)),
                 Q_carryover=float((car[-1] - car[0]) / (t1 - t0)), t0=t0, t1=float(t1))
+    if q_in:
+        ep = dc / (q_in * np.diff(edges))
+        r.update(E_presc=float((cap[-1] - cap[0]) / (q_in * (t1 - t0))), E_presc_err=float(ep.std(ddof=1) / np.sqrt(nb)),
+                 E_presc_batches=ep.tolist(), Q_prescribed=q_in)
+    return r
 
 
 def summary_E(run):
@@ -138,7 +159,7 @@ def main():
         hm[lab] = hec22.on_grade(N_MANNING, SX, sl, T_NOM, L_GRATE, W_GRATE, "P-50", V=meas["V"], Eo=eo)
     # the P-30 curve as the narrower-bar sensitivity
     hm30 = hec22.on_grade(N_MANNING, SX, sl, T_NOM, L_GRATE, W_GRATE, "P-30", V=meas["V"], Eo=meas["Eo_flux"])
-    se = series_E(a.run, t0, a.t1)
+    se = series_E(a.run, t0, a.t1, q_in=prescribed_inflow(cp))
     try:
         su = summary_E(a.run)
         if abs(su["t_from_s"] - t0) > 1e-6 or abs(su["t_to_s"] - se["t1"]) > 1e-6:
@@ -163,6 +184,9 @@ def main():
     if su:
         print("simulated E (inlet_summary.csv, captured / prescribed inflow, t %.3g..%.3g s): %.4f +- %.4f" %
               (su["t_from_s"], su["t_to_s"], su["E"], su["E_err"]))
+    print("simulated E (captured / prescribed inflow %.4f m3/s, from the cumulative gauge, t %.3g..%.3g s): %.4f +- %.4f "
+          "(batches %s)" % (se["Q_prescribed"], se["t0"], se["t1"], se["E_presc"], se["E_presc_err"],
+                            " ".join("%.3f" % b for b in se["E_presc_batches"])))
     print("simulated E (captured / (captured + carry-over), t %.3g..%.3g s): %.4f +- %.4f (batches %s); "
           "Q captured %.4f, carry-over %.4f m3/s" %
           (se["t0"], se["t1"], se["E"], se["err"], " ".join("%.3f" % b for b in se["batches"]),

@@ -10,7 +10,8 @@ Each RUN.json is written by `scripts/hec22_approach.py RUN_DIR --json RUN.json`.
     with the P-30 splash-over curve; the vertical tick marks where V = Vo (P-50);
   - filled circles: simulated E = captured / (captured + carry-over) at the measured approach
     flow (error bar: 4 batch means);
-  - open squares: simulated E of inlet_summary.csv (captured / prescribed inflow) at the
+  - open squares: simulated captured / prescribed inflow (inlet_summary.csv's definition,
+    here from the cumulative gauge volumes, which a restart does not disturb) at the
     prescribed flow;
   - crosses: HEC-22 for the measured approach (measured V, Eo = measured frontal flow share).
 """
@@ -49,13 +50,12 @@ def main():
     ax.axvline(q[k], color="0.5", lw=0.8, ls="--")
     ax.text(q[k], 0.02, " V = Vo = %.2f m/s" % vo, color="0.4", fontsize=8)
     for i, r in enumerate(runs):
-        se, m, su = r["series"], r["measured"], r["summary"]
+        se, m = r["series"], r["measured"]
         lab = (lambda s: s if i == 0 else None)
         ax.errorbar(m["Q"] * 1e3, se["E"], yerr=se["err"], xerr=r["measured_sd"]["Q"] * 1e3, fmt="o", color="C0",
                     capsize=3, label=lab("simulated, captured / (captured + carry-over), at measured Q"))
-        if su:
-            ax.errorbar(su["Q_approach_m3s"] * 1e3, su["E"], yerr=su["E_err"], fmt="s", mfc="none", color="C1",
-                        capsize=3, label=lab("simulated, inlet_summary.csv (captured / prescribed inflow)"))
+        ax.errorbar(se["Q_prescribed"] * 1e3, se["E_presc"], yerr=se["E_presc_err"], fmt="s", mfc="none", color="C1",
+                    capsize=3, label=lab("simulated, captured / prescribed inflow (inlet_summary.csv's E), at prescribed Q"))
         hm = r["hec22_measured"]["Eo_flux"]
         ax.plot(m["Q"] * 1e3, hm["E"], "x", color="C3", ms=8, mew=2,
                 label=lab("HEC-22 for the measured approach (V, frontal share)"))

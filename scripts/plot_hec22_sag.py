@@ -13,6 +13,10 @@ sweeps the head d from deep to shallow). From RUNDIR/series.csv:
   - Q(t): the rate of the grate-plane gauge's captured volume V_<grate>_captured, as a
     centred difference over +-0.1 s (particles cross in whole volumes dx^3: over 0.2 s
     the count noise is a few per cent at these flows).
+  - from every snapshot: the energy head beside the opening, E = d_ring + mean(|u|^2) / 2g
+    over the particles in the map's ring (the weir and orifice laws are Bernoulli laws in
+    the head of still water; in a pond of this size no water is still, and the depth near
+    the opening is lower than the head by the velocity head, ~0.02-0.05 m here).
 The release transient (t < 0.25 s: the pond starts at rest over the open grate) is left out.
 HEC-22 (../shared/data/HEC22.md section 1.7; P, A and the blockage from the run's
 inlet_geometry.csv):
@@ -34,7 +38,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from inletsph_series import rate, read_series  # noqa: E402
+from inletsph_series import rate, read_series, snapshots  # noqa: E402
 
 G = 9.81
 CW, CO = 1.66, 0.67
@@ -48,6 +52,37 @@ def grate_geometry(run):
     A, B = float(g["open_area_m2"]), float(g["blocked_area_m2"])
     return (g["grate"], float(g["length_m"]), float(g["width_m"]), A, (B / A if A > 0 else 0.0),
             float(g["street_area_m2"]), float(g["dx_m"]))
+
+
+def energy_heads(run, name, t, vol, half):
+    """(t, E_ring, Q) at every snapshot: ring depth from /grids/pond_<name> (cells outside the
+    opening) plus the mean kinetic head of the particles above the pavement in those cells."""
+    import h5py
+
+    with open(os.path.join(run, "inlet_geometry.csv")) as f:
+        g = next(csv.DictReader(f))
+    X0, X1, Y0, Y1 = (float(g[k]) for k in ("x0_m", "x1_m", "y0_m", "y1_m"))
+    out = []
+    for ts, path in snapshots(run):
+        if ts < 0.25 or ts > t[-1] - half:
+            continue
+        with h5py.File(path, "r") as f:
+            x, u = f["particles/pos"][:], f["particles/vel"][:]
+            grid = f["grids/pond_%s" % name]
+            d = grid[:]
+            x0, y0, cx, cy = (float(grid.attrs[k]) for k in ("x0", "y0", "cx", "cy"))
+        ny, nx = d.shape
+        xc = x0 + (np.arange(nx) + 0.5) * cx
+        yc = y0 + (np.arange(ny) + 0.5) * cy
+        ring_cell = ~((xc[None, :] > X0) & (xc[None, :] < X1) & (yc[:, None] > Y0) & (yc[:, None] < Y1))
+        i = np.floor((x[:, 0] - x0) / cx).astype(int)
+        j = np.floor((x[:, 1] - y0) / cy).astype(int)
+        ok = (i >= 0) & (i < nx) & (j >= 0) & (j < ny) & (x[:, 2] >= float(g["z_top_m"]))
+        sel = np.zeros(len(x), bool)
+        sel[ok] = ring_cell[j[ok], i[ok]]
+        ke = (u[sel] ** 2).sum(axis=1).mean() / (2 * G) if sel.any() else 0.0
+        out.append((ts, d[ring_cell].mean() + ke, rate(t, vol, ts, half)))
+    return np.array(out)
 
 
 def main():
@@ -86,15 +121,23 @@ def main():
                 print("  %s: %d rows, d %.3f-%.3f m, Q / HEC-22 = %.3f (min %.3f, max %.3f)"
                       % (lab, m.sum(), r[m, 1].min(), r[m, 1].max(), r[m, col].mean(), r[m, col].min(),
                          r[m, col].max()))
+        e = energy_heads(run, name, t, vol, a.half)
+        if len(e):
+            print("  energy head beside the opening (snapshots): t, E, Q, Q / HEC-22 at E (regime)")
+            for ts, E, q in e:
+                qw, qo = CW * Pe * E**1.5, CO * Ae * np.sqrt(2 * G * E)
+                print("    %5.2f  %6.3f  %7.4f  %5.2f (%s)" % (ts, E, q, q / min(qw, qo), "orifice" if qo < qw else "weir"))
         lab = os.path.basename(run.rstrip("/")) + (" (blockage %.0f %%)" % (100 * blk) if blk else "")
-        ax.plot(r[:, 1], r[:, 2], "o", ms=3, label=lab)
+        ax.plot(r[:, 1], r[:, 2], "o", ms=3, label=lab + ": against the mean level d")
+        if len(e):
+            ax.plot(e[:, 1], e[:, 2], "s", mfc="none", ms=6, label=lab + ": against the energy head E")
         dd_ = np.linspace(0.005, max(r[:, 1].max(), 0.05) * 1.05, 200)
         ax.plot(dd_, CW * Pe * dd_**1.5, "--", lw=1, label="weir Cw P d^1.5" + (" x (1-b)" if blk else ""))
         ax.plot(dd_, CO * Ae * np.sqrt(2 * G * dd_), ":", lw=1.5,
                 label="orifice Co A sqrt(2gd)" + (" x (1-b)" if blk else ""))
         dmax = max(dmax, r[:, 1].max())
     ax.set_xlim(0, dmax * 1.05)
-    ax.set_xlabel("ponded depth beside the grate d (m)")
+    ax.set_xlabel("head: pond mean level d, or energy head E beside the opening (m)")
     ax.set_ylabel("captured flow Q (m3/s)")
     ax.legend(fontsize=8)
     ax.set_title("Grate in a sag: inletsph against HEC-22 (eq. 4-26, 4-27)")

@@ -38,10 +38,10 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+import hec22  # noqa: E402
 from inletsph_series import rate, read_series, snapshots  # noqa: E402
 
-G = 9.81
-CW, CO = 1.66, 0.67
+G = hec22.G
 
 
 def grate_geometry(run):
@@ -95,9 +95,9 @@ def main():
     dmax = 0.0
     for run in a.runs:
         name, L, W, A, blk, area, dx = grate_geometry(run)
-        P = L + 2 * W
+        P = hec22.sag_perimeter(L, W, curb=True)
         Pe, Ae = P * (1 - blk), A * (1 - blk)  # HEC-22's clogging assumption
-        dt_ = 1.79 * Ae / Pe
+        dt_ = hec22.sag_transition_depth(Ae, Pe)
         s = read_series(os.path.join(run, "series.csv"))
         t, vol, ring = s["time"], -s["V_%s_captured" % name], s["pond_around_%s" % name]
         v0 = s["n_fluid"][0] * dx**3  # the pond at t = 0 (all of the scene's water)
@@ -107,7 +107,7 @@ def main():
             if tt < 0.25 or tt > t[-1] - a.half or d <= 0:
                 continue
             q = rate(t, vol, tt, a.half)
-            qw, qo = CW * Pe * d**1.5, CO * Ae * np.sqrt(2 * G * d)
+            qw, qo = hec22.sag_weir(d, Pe), hec22.sag_orifice(d, Ae)
             rows.append((tt, d, q, q / qw, q / qo, q / min(qw, qo), dr))
         r = np.array(rows)
         print("%s: grate %s %.3g x %.3g m, P = %.3g m, clear A = %.4g m2, blockage %.2f -> P, A x %.2f; "
@@ -125,15 +125,15 @@ def main():
         if len(e):
             print("  energy head beside the opening (snapshots): t, E, Q, Q / HEC-22 at E (regime)")
             for ts, E, q in e:
-                qw, qo = CW * Pe * E**1.5, CO * Ae * np.sqrt(2 * G * E)
+                qw, qo = hec22.sag_weir(E, Pe), hec22.sag_orifice(E, Ae)
                 print("    %5.2f  %6.3f  %7.4f  %5.2f (%s)" % (ts, E, q, q / min(qw, qo), "orifice" if qo < qw else "weir"))
         lab = os.path.basename(run.rstrip("/")) + (" (blockage %.0f %%)" % (100 * blk) if blk else "")
         ax.plot(r[:, 1], r[:, 2], "o", ms=3, label=lab + ": against the mean level d")
         if len(e):
             ax.plot(e[:, 1], e[:, 2], "s", mfc="none", ms=6, label=lab + ": against the energy head E")
         dd_ = np.linspace(0.005, max(r[:, 1].max(), 0.05) * 1.05, 200)
-        ax.plot(dd_, CW * Pe * dd_**1.5, "--", lw=1, label="weir Cw P d^1.5" + (" x (1-b)" if blk else ""))
-        ax.plot(dd_, CO * Ae * np.sqrt(2 * G * dd_), ":", lw=1.5,
+        ax.plot(dd_, hec22.sag_weir(dd_, Pe), "--", lw=1, label="weir Cw P d^1.5" + (" x (1-b)" if blk else ""))
+        ax.plot(dd_, hec22.sag_orifice(dd_, Ae), ":", lw=1.5,
                 label="orifice Co A sqrt(2gd)" + (" x (1-b)" if blk else ""))
         dmax = max(dmax, r[:, 1].max())
     ax.set_xlim(0, dmax * 1.05)

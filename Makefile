@@ -34,13 +34,13 @@ tests/bin/%: tests/%.c tests/testutil.h tests/mpiutil.h $(LIB)
 	$(CC) $(CFLAGS) -Itests -o $@ $< $(LIB) $(LDLIBS) $(TEST_LDLIBS)
 
 unit: $(UNIT) inletsph
-	@scripts/run_tests.sh unit $(UNIT)
+	@scripts/run_tests.sh unit $(UNIT) tests/hec22_check.sh
 validate: $(VALID) inletsph
 	@scripts/run_tests.sh validate $(VALID)
 mpitest: $(MPIT) inletsph
 	@scripts/run_tests.sh mpi $(MPIT)
 test: $(UNIT) $(VALID) $(MPIT) inletsph
-	@scripts/run_tests.sh all $(UNIT) $(MPIT) $(VALID)
+	@scripts/run_tests.sh all $(UNIT) tests/hec22_check.sh $(MPIT) $(VALID)
 build/bench: bench/bench.c $(LIB)
 	$(CC) $(CFLAGS) -o $@ $< $(LIB) $(LDLIBS)
 build/study_%: studies/%.c $(LIB)

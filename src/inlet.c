@@ -28,7 +28,9 @@
  *  8. the curb: a box behind y = curb face from the slab bottom to curb_height above the
  *     pavement (its face is also the hole's back wall);
  *  9. gauges NAME_captured (grate plane), NAME_front and NAME_back (the halves of the
- *     opening away from and next to the curb) and NAME_carryover (x = b, above the grate).
+ *     opening away from and next to the curb) and NAME_carryover (x = b, above the grate);
+ * 10. the street's gauge STREET_curb_overflow: the plane y = middle of the curb top, above
+ *     the curb (positive: water going over the curb, away from the street).
  * Contacts between these boxes are resolved by geometry.c (points facing into another
  * solid are dropped), which is why the pieces may simply touch. */
 #include "inlet.h"
@@ -317,6 +319,12 @@ int inlet_expand(struct scene *sc, int gravity_given, struct err_msg *e)
     rc |= add_box(sc, S->name, "slab_end", S->line, xprev, X1, Y0, Yc, Z0, Zs);
     rc |= add_box(sc, S->name, "curb", S->line, X0, X1, Yc, Yc + S->curb_width, Z0, Zs + S->curb_height);
     if (rc) return ierr(e, sc, S->line, "street", "too many solids (allowed: %d)", SCENE_MAX_OBJ);
+    /* 10. the flow over the curb: the plane across the middle of the curb top, above it */
+    if (S->curb_height > 0 && Zs + S->curb_height < sc->hi[2]) {
+        const double clo[3] = {X0, 0, Zs + S->curb_height}, chi[3] = {X1, 0, sc->hi[2]};
+        if (add_gauge(sc, S->name, "curb_overflow", S->line, 1, Yc + 0.5 * S->curb_width, clo, chi) < 0)
+            return ierr(e, sc, S->line, "street", "too many gauges (allowed: %d)", SCENE_MAX_OBJ);
+    }
 
     for (int i = 0; i < sc->ngrate; i++) {
         struct scene_grate *gr = &sc->grate[i];

@@ -454,6 +454,25 @@ static void test_ponding_depth_counts_water_above_the_grate(void **state)
     part_free(&s);
 }
 
+/* The street's curb-overflow gauge: the plane across the middle of the curb top, from the
+ * curb top up, along the whole street. */
+static void test_curb_overflow_gauge_plane(void **state)
+{
+    (void)state;
+    load_inlet(&the_scene, NULL, NULL, 0);
+    const struct scene *sc = &the_scene;
+    int q = -1;
+    for (int i = 0; i < sc->ngauge; i++)
+        if (strcmp(sc->gauge[i].name, "s_curb_overflow") == 0) q = i;
+    assert_true(q >= 0);
+    const struct scene_gauge *g = &sc->gauge[q];
+    const struct scene_street *st = &sc->street[0];
+    assert_int_equal(g->axis, 1);
+    assert_true(fabs(g->position - (st->hi[1] + 0.5 * st->curb_width)) < 1e-12);
+    assert_true(fabs(g->lo[2] - (st->hi[2] + st->curb_height)) < 1e-12 && g->hi[2] == sc->hi[2]);
+    assert_true(g->lo[0] == st->lo[0] && g->hi[0] == st->hi[0]);
+}
+
 /* shaft_outlet = open: the shaft keeps its four walls but has no floor and no sink, so
  * its water stays in the scene (a downstream channel); an open shaft that ends inside the
  * slab is rejected. */
@@ -507,6 +526,7 @@ int main(void)
         cmocka_unit_test(test_inlet_and_stl_errors_name_file_line_key),
         cmocka_unit_test(test_street_gravity_and_resolved_round_trip),
         cmocka_unit_test(test_ponding_depth_counts_water_above_the_grate),
+        cmocka_unit_test(test_curb_overflow_gauge_plane),
         cmocka_unit_test(test_open_shaft_has_no_floor_or_sink),
         cmocka_unit_test(test_run_scenes_load),
     };

@@ -32,7 +32,8 @@ int inlet_write_geometry(const struct scene *sc, const char *path, struct err_ms
 /* Ponding depth map of grate `g`: a grid of cells of about dx x dx whose edges fall on the
  * opening's edges, over the opening plus map_margin on every side, clipped to the street's
  * plan. A cell's depth is the volume of the fluid particles in its column above the grate
- * top (under the opening) or the pavement (elsewhere), divided by its area (m). */
+ * top, divided by its area (m): the water on the grate over the opening, the water on the
+ * pavement or a tapered entrance elsewhere. */
 struct inlet_pond {
     int nx, ny;             /* cells along x and y */
     double x0, y0, cx, cy;  /* grid origin and cell size (m) */

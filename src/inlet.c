@@ -514,8 +514,10 @@ void inlet_pond_map(const struct scene *sc, int g, const struct part_store *s, d
         const double *x = s->pos + 3 * a;
         const int i = (int)floor((x[0] - p->x0) / p->cx), j = (int)floor((x[1] - p->y0) / p->cy);
         if (i < 0 || i >= p->nx || j < 0 || j >= p->ny) continue;
-        const int over = i >= p->i0 && i < p->i1 && j >= p->j0 && j < p->j1;
-        if (x[2] < (over ? gr->z_top : fmin(gr->z_top, st->hi[2]))) continue;
+        /* above the grate top: over the opening that is the water on the grate, elsewhere all
+         * the water on the pavement (solid below it) or on a tapered entrance (which lies
+         * between the grate top and the pavement) */
+        if (x[2] < gr->z_top) continue;
         cnt[(size_t)j * p->nx + i]++;
     }
     MPI_Allreduce(cnt, all, (int)nc, MPI_LONG, MPI_SUM, comm);

@@ -88,8 +88,8 @@ struct series {
 };
 
 /* Columns of the inlet measurements: per sink and the open faces (exact counts), then
- * per grate captured flow, capture efficiency and ponding depth. */
-/* per grate: Q_captured, E, pond_mean, pond_max, pond_around */
+ * per grate captured flow, capture efficiency and ponding depth (Q_captured, E, pond_mean,
+ * pond_max, pond_around). */
 #define INLET_COLS_PER_GRATE 5
 static int inlet_cols(const struct scene *sc)
 {
@@ -281,8 +281,8 @@ static int write_snapshot(struct series *se, const struct sim *m, const char *di
         gd[g].x0 = pd[g].x0, gd[g].y0 = pd[g].y0, gd[g].cx = pd[g].cx, gd[g].cy = pd[g].cy;
         gd[g].v = pd[g].depth;
         gd[g].unit = "m";
-        gd[g].desc = "ponding depth: fluid volume per column above the grate top (opening) or the "
-                     "pavement, divided by the cell area";
+        gd[g].desc = "ponding depth: fluid volume per column above the grate top, divided by the "
+                     "cell area";
     }
     const int wrc = snap_write_grids(path, &m->s, m->t, m->step, &at, gd, sc->ngrate, m->comm, e);
     for (int g = 0; g < sc->ngrate; g++) inlet_pond_free(&pd[g]);

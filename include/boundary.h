@@ -13,6 +13,16 @@ struct bnd_points {
     double *wvel;   /* 3 per point, wall velocity (m/s) */
     int32_t *surf;  /* surface id: one flat face or curved sheet of one solid copy */
     int32_t *solid; /* index of the scene solid it came from */
+    /* The patch of surface a point stands for (its cell of the sampling grid): a rectangle
+     * in the tangent plane, half-extents half[2i] along the unit tangent tu[3i..] and
+     * half[2i+1] along normal x tu (2-D: a segment, the second 0). A particle whose foot
+     * (projection on the tangent plane) falls outside it is past the surface's edge
+     * (bnd_hit.edge). half[2i] = 0: a point without extent (no edge test). */
+    double *tu;     /* 3 per point, unit */
+    double *half;   /* 2 per point (m) */
+    double pmax;    /* largest patch half-diagonal (m): bounds the search by patch distance */
+    int edges;      /* 1: queries use the patches (edge hits, patch-distance ranking);
+                     * 0: the points alone, their planes carried on past the edges */
     /* link cells (built by bnd_build_cells) */
     int dim;
     double lo[3], cell;  /* grid origin and cell size (m) */
@@ -26,20 +36,35 @@ struct bnd_points {
 /* Result of a nearest-wall query. */
 struct bnd_hit {
     long idx;         /* boundary point index, -1 if none within reach */
-    double dist;      /* signed normal distance (x - p).n (m): > 0 fluid side, < 0 inside solid */
-    double normal[3]; /* normal of that point */
+    double dist;      /* signed normal distance (x - p).n (m): > 0 fluid side, < 0 inside solid;
+                       * with edge = 1, the distance (> 0) to the rim of the point's patch */
+    double normal[3]; /* normal of that point; with edge = 1, unit vector from the rim to x */
+    int edge;         /* 1: x is on the fluid side and its foot lies beyond the point's patch,
+                       * i.e. past the edge of the surface (a convex edge: a bar's top, the
+                       * brink of an opening); 0 otherwise */
     double delta[3];  /* x - p with periodic minimum image (m) */
 };
 
 void bnd_init(struct bnd_points *b, int dim);
 void bnd_free(struct bnd_points *b);
-/* Append a point; returns its index. */
+/* Append a point (without a patch); returns its index. */
 size_t bnd_add(struct bnd_points *b, const double p[3], const double n[3], const double wv[3],
                int surf, int solid);
+/* Give point i the patch of half-extents hu along the unit tangent u (normal to its normal)
+ * and hv along normal x u (m). */
+void bnd_set_patch(struct bnd_points *b, size_t i, const double u[3], double hu, double hv);
+/* Append a copy of point i of src (patch included); returns its index. */
+size_t bnd_add_copy(struct bnd_points *b, const struct bnd_points *src, size_t i);
 /* Build link cells of size `cell` (m) over [lo, hi]; periodic axes wrap with period hi-lo. */
 void bnd_build_cells(struct bnd_points *b, const double lo[3], const double hi[3], double cell,
                      const int periodic[3]);
-/* Nearest boundary point (Euclidean) to x within rmax (<= cell size); hit->idx = -1 if none. */
+/* Nearest boundary point to x within rmax (<= cell size); hit->idx = -1 if none. With
+ * b->edges = 0 the Euclidean nearest point and its plane. With b->edges = 1 "nearest"
+ * is by the distance to the point's patch (to the point itself for points without one), so
+ * that where two coplanar surfaces sampled on different grids meet, the point whose patch
+ * holds the foot of x wins over a centre that happens to be closer. Past a surface's edge
+ * (the foot outside every patch) the hit describes the edge. A patch within rmax whose point
+ * lies farther than the cell size may be missed (at most pmax short of rmax). */
 void bnd_nearest(const struct bnd_points *b, const double x[3], double rmax, struct bnd_hit *hit);
 /* Nearest point of each distinct surface within rmax, up to `max` surfaces, nearest first.
  * Returns the number found. */

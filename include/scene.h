@@ -26,6 +26,13 @@ enum film_normal {
     FILM_EQ10 = 1,     /* from eq. 10 as for every near-wall particle (the paper, literally) */
 };
 
+/* The wall a particle sees past a surface's convex edge (boundary.c, wall.c): wall.edges. */
+enum wall_edges {
+    EDGES_PLANE = 0, /* the nearest point's plane carried on past the edge (default) */
+    EDGES_EDGE = 1,  /* the edge: Euclidean distance to the points' grid cells, no wall law
+                      * past the edge (experimental: docs/inlet_status.md) */
+};
+
 enum wall_mode {
     WALL_NO_SLIP = 0,   /* laminar: images carry the reversed velocity */
     WALL_FREE_SLIP = 1, /* images carry the mirrored velocity, no wall shear */
@@ -197,6 +204,7 @@ struct scene {
     int wall_mode;                   /* enum wall_mode */
     double hb;                       /* near-wall layer thickness h_b (m); 0 = dx */
     int film_normal;                 /* enum film_normal: the normal velocity of one-particle films */
+    int wall_edges;                  /* enum wall_edges: the wall past a convex edge */
     double wall_sample;              /* height above the wall where the wall law reads the velocity (m); 0 = 2 dx, < 0 = at the particle */
     double kappa;                    /* von Karman constant */
     double log_b;                    /* log-law constant B (smooth wall) */

@@ -34,6 +34,8 @@ void bnd_free(struct bnd_points *b)
     free(b->wvel);
     free(b->surf);
     free(b->solid);
+    free(b->tu);
+    free(b->half);
     free(b->cell_start);
     free(b->order);
     bnd_init(b, b->dim);
@@ -49,6 +51,8 @@ static void bnd_reserve(struct bnd_points *b, size_t n)
     b->wvel = err_realloc(b->wvel, cap * 3 * sizeof *b->wvel);
     b->surf = err_realloc(b->surf, cap * sizeof *b->surf);
     b->solid = err_realloc(b->solid, cap * sizeof *b->solid);
+    b->tu = err_realloc(b->tu, cap * 3 * sizeof *b->tu);
+    b->half = err_realloc(b->half, cap * 2 * sizeof *b->half);
     b->cap = cap;
 }
 
@@ -61,10 +65,28 @@ size_t bnd_add(struct bnd_points *b, const double p[3], const double n[3], const
         b->pos[3 * i + a] = p[a];
         b->normal[3 * i + a] = n[a];
         b->wvel[3 * i + a] = wv ? wv[a] : 0.0;
+        b->tu[3 * i + a] = 0.0;
     }
+    b->half[2 * i] = b->half[2 * i + 1] = 0.0;
     b->surf[i] = surf;
     b->solid[i] = solid;
     return i;
+}
+
+void bnd_set_patch(struct bnd_points *b, size_t i, const double u[3], double hu, double hv)
+{
+    err_assert(i < b->n && hu >= 0.0 && hv >= 0.0);
+    memcpy(b->tu + 3 * i, u, 3 * sizeof *u);
+    b->half[2 * i] = hu;
+    b->half[2 * i + 1] = hv;
+    b->pmax = fmax(b->pmax, hypot(hu, hv));
+}
+
+size_t bnd_add_copy(struct bnd_points *b, const struct bnd_points *src, size_t i)
+{
+    size_t j = bnd_add(b, src->pos + 3 * i, src->normal + 3 * i, src->wvel + 3 * i, src->surf[i], src->solid[i]);
+    bnd_set_patch(b, j, src->tu + 3 * i, src->half[2 * i], src->half[2 * i + 1]);
+    return j;
 }
 
 /* Cell index of coordinate x along axis a (clamped or wrapped). inv = 1 / cell size. */
@@ -169,16 +191,57 @@ static inline double diff(const struct bnd_points *b, const double x[3], const d
     return r2;
 }
 
+/* Squared distance from x (x - p = d) to point i's patch, on either side of it; to the point
+ * itself if it has no patch. The ranking of candidates. */
+static double patch_r2(const struct bnd_points *b, size_t i, const double d[3])
+{
+    const double *n = b->normal + 3 * i, *u = b->tu + 3 * i, *half = b->half + 2 * i;
+    if (!b->edges || !(half[0] > 0.0)) return d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+    const double v[3] = {n[1] * u[2] - n[2] * u[1], n[2] * u[0] - n[0] * u[2], n[0] * u[1] - n[1] * u[0]};
+    double dn = 0.0, tu = 0.0, tv = 0.0;
+    for (int a = 0; a < 3; a++) {
+        dn += d[a] * n[a];
+        tu += d[a] * u[a];
+        tv += d[a] * v[a];
+    }
+    const double eu = fmax(0.0, fabs(tu) - half[0]), ev = fmax(0.0, fabs(tv) - half[1]);
+    return dn * dn + eu * eu + ev * ev;
+}
+
+/* The hit of point i for x - p = d. On the fluid side, if the foot of x falls outside the
+ * point's patch, the wall x sees is the edge of the surface, not the surface's plane
+ * carried on past it: the distance is then the Euclidean one to the patch's rim and the
+ * normal points from the rim to x. Without this a particle over a gap beside a bar's top,
+ * or just past the brink of an opening, stood "on a floor" that is not there, and the
+ * near-wall treatment (eq. 7-10, the guard) held it at that height (docs/inlet_status.md).
+ * The patches of a face's grid tile the face, so their rims at a convex edge lie on the
+ * edge, where those of the other face meet them: both faces then give the same rim point
+ * and normal, and wall_images mirrors the particle through the edge once (the image of a
+ * convex corner). Behind the surface (dist <= 0) nothing changes: penetration tests and
+ * the guard's push-out see the plane. */
 static void fill_hit(const struct bnd_points *b, size_t i, const double d[3], struct bnd_hit *h)
 {
-    const double *n = b->normal + 3 * i;
+    const double *n = b->normal + 3 * i, *u = b->tu + 3 * i, *half = b->half + 2 * i;
     h->idx = (long)i;
-    h->dist = 0;
+    h->edge = 0;
+    h->dist = d[0] * n[0] + d[1] * n[1] + d[2] * n[2];
+    memcpy(h->delta, d, sizeof h->delta);
+    memcpy(h->normal, n, sizeof h->normal);
+    if (!b->edges || !(half[0] > 0.0) || !(h->dist > 0.0)) return;
+    const double v[3] = {n[1] * u[2] - n[2] * u[1], n[2] * u[0] - n[0] * u[2], n[0] * u[1] - n[1] * u[0]};
+    double tu = 0.0, tv = 0.0;
     for (int a = 0; a < 3; a++) {
-        h->delta[a] = d[a];
-        h->normal[a] = n[a];
-        h->dist += d[a] * n[a];
+        const double t = d[a] - h->dist * n[a];
+        tu += t * u[a];
+        tv += t * v[a];
     }
+    const double eu = fabs(tu) - half[0], ev = fabs(tv) - half[1];
+    if (eu <= 0.0 && ev <= 0.0) return;
+    const double ou = eu > 0.0 ? copysign(eu, tu) : 0.0, ov = ev > 0.0 ? copysign(ev, tv) : 0.0;
+    const double r = sqrt(h->dist * h->dist + ou * ou + ov * ov);
+    for (int a = 0; a < 3; a++) h->normal[a] = (h->dist * n[a] + ou * u[a] + ov * v[a]) / r;
+    h->dist = r;
+    h->edge = 1;
 }
 
 static void no_hit(struct bnd_hit *h)
@@ -255,11 +318,15 @@ void bnd_nearest(const struct bnd_points *b, const double x[3], double rmax, str
     double bound[27];
     int ncl = near_cells(b, x, cells, bound);
     for (int q = 0; q < ncl; q++) {
-        if (bound[q] > best) continue; /* strict: an equal point may still win the tie */
+        /* a patch lies at most pmax nearer than its point; strict: an equal point may
+         * still win the tie */
+        const double lim = sqrt(best) + (b->edges ? b->pmax : 0.0);
+        if (bound[q] > lim * lim) continue;
         for (size_t s = b->cell_start[cells[q]]; s < b->cell_start[cells[q] + 1]; s++) {
             size_t i = b->order[s];
             double d[3];
-            double r2 = diff(b, x, b->pos + 3 * i, d);
+            diff(b, x, b->pos + 3 * i, d);
+            const double r2 = patch_r2(b, i, d);
             if (r2 < best || (r2 == best && i < bi)) {
                 best = r2;
                 bi = i;
@@ -270,9 +337,9 @@ void bnd_nearest(const struct bnd_points *b, const double x[3], double rmax, str
     if (bi != (size_t)-1) fill_hit(b, bi, bd, hit);
 }
 
-static inline double hit_r2(const struct bnd_hit *h)
+static inline double hit_r2(const struct bnd_points *b, const struct bnd_hit *h)
 {
-    return h->delta[0] * h->delta[0] + h->delta[1] * h->delta[1] + h->delta[2] * h->delta[2];
+    return patch_r2(b, (size_t)h->idx, h->delta);
 }
 
 /* Total order of candidates: distance, then index. */
@@ -294,34 +361,36 @@ int bnd_nearest_per_surface(const struct bnd_points *b, const double x[3], doubl
     size_t cells[27];
     double bound[27];
     int ncl = near_cells(b, x, cells, bound);
+    const double lim = (rmax + (b->edges ? b->pmax : 0.0)) * (rmax + (b->edges ? b->pmax : 0.0));
     for (int q = 0; q < ncl; q++) {
-        if (bound[q] > r2max) continue;
+        if (bound[q] > lim) continue;
         for (size_t sp = b->cell_start[cells[q]]; sp < b->cell_start[cells[q] + 1]; sp++) {
             size_t i = b->order[sp];
             double d[3];
-            double r2 = diff(b, x, b->pos + 3 * i, d);
+            diff(b, x, b->pos + 3 * i, d);
+            const double r2 = patch_r2(b, i, d);
             if (r2 > r2max) continue;
             int s = b->surf[i], k;
             for (k = 0; k < nh; k++)
                 if (b->surf[hits[k].idx] == s) break;
             if (k < nh) {
-                if (closer(r2, (long)i, hit_r2(&hits[k]), hits[k].idx)) fill_hit(b, i, d, &hits[k]);
+                if (closer(r2, (long)i, hit_r2(b, &hits[k]), hits[k].idx)) fill_hit(b, i, d, &hits[k]);
             } else if (nh < max) {
                 fill_hit(b, i, d, &hits[nh++]);
             } else {
                 int w = 0;
                 for (k = 1; k < nh; k++)
-                    if (closer(hit_r2(&hits[w]), hits[w].idx, hit_r2(&hits[k]), hits[k].idx)) w = k;
-                if (closer(r2, (long)i, hit_r2(&hits[w]), hits[w].idx)) fill_hit(b, i, d, &hits[w]);
+                    if (closer(hit_r2(b, &hits[w]), hits[w].idx, hit_r2(b, &hits[k]), hits[k].idx)) w = k;
+                if (closer(r2, (long)i, hit_r2(b, &hits[w]), hits[w].idx)) fill_hit(b, i, d, &hits[w]);
             }
         }
     }
     /* Insertion sort, nearest first (nh is small). */
     for (int k = 1; k < nh; k++) {
         struct bnd_hit t = hits[k];
-        double r2 = hit_r2(&t);
+        double r2 = hit_r2(b, &t);
         int j = k - 1;
-        while (j >= 0 && closer(r2, t.idx, hit_r2(&hits[j]), hits[j].idx)) {
+        while (j >= 0 && closer(r2, t.idx, hit_r2(b, &hits[j]), hits[j].idx)) {
             hits[j + 1] = hits[j];
             j--;
         }

@@ -46,6 +46,7 @@ struct samp {
     int solid;
     double wv[3];          /* wall velocity (m/s) */
     size_t inside;         /* points generated before clipping (for "too small" checks) */
+    double pu[3], phu, phv; /* patch of the points put next (bnd_set_patch); phu 0 = none */
 };
 
 static const char *kind_name(int kind)
@@ -125,7 +126,17 @@ static void put(struct samp *m, const double p[3], const double n[3])
         if (q[a] < m->clo[a] || q[a] > m->chi[a]) return;
         if (m->per[a] && q[a] >= m->chi[a]) return;
     }
-    bnd_add(m->bp, q, nn, m->wv, m->surf, m->solid);
+    size_t i = bnd_add(m->bp, q, nn, m->wv, m->surf, m->solid);
+    if (m->phu > 0.0) bnd_set_patch(m->bp, i, m->pu, m->phu, m->phv);
+}
+
+/* The patch (grid cell) of the points put next: half-extents hu along the unit tangent u,
+ * hv along n x u (m); hu = 0 for samplings that are not a grid of cells (rings). */
+static void set_patch(struct samp *m, const double u[3], double hu, double hv)
+{
+    for (int a = 0; a < 3; a++) m->pu[a] = u ? u[a] : 0.0;
+    m->phu = hu;
+    m->phv = hv;
 }
 
 /* Close the current surface: the next one gets a new id if this one got points. */
@@ -169,8 +180,10 @@ static int sample_box(struct samp *m, const struct scene_solid *so, const double
                 else cnt[k] = intervals(len[k], m->s);
             }
             if (empty) continue;
-            double n[3] = {0, 0, 0};
+            double n[3] = {0, 0, 0}, u[3] = {0, 0, 0};
             n[a] = (side ? 1.0 : -1.0) * (so->hollow ? -1.0 : 1.0);
+            u[t[0]] = 1.0;
+            set_patch(m, u, 0.5 * len[0] / cnt[0], nt > 1 ? 0.5 * len[1] / cnt[1] : 0.0);
             for (long j = 0; j < cnt[1]; j++)
                 for (long i = 0; i < cnt[0]; i++) {
                     double p[3] = {0, 0, 0};
@@ -218,6 +231,7 @@ static size_t sample_planar(struct samp *m, int nv, const double (*vert)[3], con
     }
     long nu = intervals(u1 - u0, m->s), nw = intervals(v1 - v0, m->s);
     size_t before = m->inside;
+    set_patch(m, u, 0.5 * (u1 - u0) / nu, 0.5 * (v1 - v0) / nw);
     for (long j = 0; j < nw; j++) {
         double y = v0 + (j + 0.5) * (v1 - v0) / nw;
         for (long i = 0; i < nu; i++) {
@@ -317,8 +331,9 @@ static int sample_polyline(struct samp *m, const struct scene_solid *so, const d
         double a[2] = {so->vert[i][0] + sh[0], so->vert[i][1] + sh[1]};
         double tx = so->vert[i + 1][0] - so->vert[i][0], ty = so->vert[i + 1][1] - so->vert[i][1];
         double l = hypot(tx, ty);
-        double n[3] = {-sg * ty / l, sg * tx / l, 0};
+        double n[3] = {-sg * ty / l, sg * tx / l, 0}, u[3] = {tx / l, ty / l, 0};
         long cnt = intervals(l, m->s);
+        set_patch(m, u, 0.5 * l / cnt, 0.0);
         for (long k = 0; k < cnt; k++) {
             double f = (k + 0.5) / cnt;
             double p[3] = {a[0] + f * tx, a[1] + f * ty, 0};
@@ -353,6 +368,8 @@ static int sample_plane(struct samp *m, const struct scene_solid *so, const doub
         }
         if (!(t1 > t0)) return GEOM_ERR(m, so, "the line does not cross the domain");
         long cnt = intervals(t1 - t0, m->s);
+        const double u[3] = {d[0], d[1], 0};
+        set_patch(m, u, 0.5 * (t1 - t0) / cnt, 0.0);
         for (long k = 0; k < cnt; k++) {
             double t = t0 + (k + 0.5) * (t1 - t0) / cnt;
             double p[3] = {p0[0] + t * d[0], p0[1] + t * d[1], 0};
@@ -426,6 +443,7 @@ static long ring_count(double r, double s)
 static int sample_cylinder(struct samp *m, const struct scene_solid *so, const double sh[3],
                            struct err_msg *e)
 {
+    set_patch(m, NULL, 0.0, 0.0); /* rings, not a grid of cells: no edge test */
     double r = so->radius, sg = so->hollow ? -1.0 : 1.0;
     if (!(r >= 0.25 * m->s))
         return GEOM_ERR(m, so, "radius %g m too small to sample at spacing %g m (needs >= "
@@ -611,6 +629,10 @@ static int sample_mesh(struct samp *m, const struct scene_solid *so, const doubl
         if (u1 > u0 && v1 > v0) {
             long cu = intervals(u1 - u0, m->s), cv = intervals(v1 - v0, m->s);
             double c = me->tri[list[0]][0][ax >= 0 ? ax : 0] + sh[ax >= 0 ? ax : 0];
+            double pu[3] = {0, 0, 0};
+            if (ax >= 0) pu[tb[0]] = 1.0;
+            else memcpy(pu, u, sizeof pu);
+            set_patch(m, pu, 0.5 * (u1 - u0) / cu, 0.5 * (v1 - v0) / cv);
             for (long j = 0; j < cv; j++)
                 for (long i = 0; i < cu; i++) {
                     double q2[2] = {u0 + (i + 0.5) * (u1 - u0) / cu, v0 + (j + 0.5) * (v1 - v0) / cv};
@@ -761,6 +783,8 @@ static void remove_contact_points(const struct scene *sc, struct bnd_points *bp,
             memcpy(bp->wvel + 3 * keep, bp->wvel + 3 * i, 3 * sizeof *bp->wvel);
             bp->surf[keep] = bp->surf[i];
             bp->solid[keep] = bp->solid[i];
+            memcpy(bp->tu + 3 * keep, bp->tu + 3 * i, 3 * sizeof *bp->tu);
+            memcpy(bp->half + 2 * keep, bp->half + 2 * i, 2 * sizeof *bp->half);
         }
         keep++;
     }

@@ -198,6 +198,8 @@ static const struct key KEYS[] = {
      SC(wall_mode), 0, "wall condition: no_slip, free_slip or wall_law (log law)"},
     {S_WALL, "hb", T_DBL, U_LEN, OPT, "0", GE, 0, 0, NULL, SC(hb), 0,
      "near-wall layer thickness; 0 = dx"},
+    {S_WALL, "edges", T_ENUM, U_NONE, OPT, "plane", 0, 0, 0, "plane|edge", SC(wall_edges), 0,
+     "the wall past a surface's convex edge (a bar's top, the brink of an opening): plane = the surface's plane carried on (the nearest point's plane); edge = the edge itself (Euclidean distance, no wall law past it; experimental)"},
     {S_WALL, "film", T_ENUM, U_NONE, OPT, "momentum", 0, 0, 0, "momentum|eq10", SC(film_normal), 0,
      "wall law, a near-wall particle with no fluid above it (a film one particle thick): momentum = normal velocity from the momentum equation and density not below rho0; eq10 = as the others (paper)"},
     {S_WALL, "sample_height", T_DBL, U_LEN, OPT, "0", 0, 0, 0, NULL, SC(wall_sample), 0,

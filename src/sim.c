@@ -265,6 +265,7 @@ static void keep_boundary(struct sim *m, const struct bnd_points *full, const un
     bnd_free(&m->bp_far);
     bnd_init(&m->bp_far, sc->dim);
     const int far = m->sp.eddy && m->sp.mixing;
+    m->bp.edges = m->bp_far.edges = sc->wall_edges == EDGES_EDGE;
     for (size_t i = 0; i < full->n; i++) {
         size_t c = 0;
         if (mask_near) {
@@ -272,11 +273,8 @@ static void keep_boundary(struct sim *m, const struct bnd_points *full, const un
             const int j = d->axis2 < 0 ? 0 : decomp_column(d, x[d->axis2]);
             c = (size_t)decomp_slab(d, x[d->axis]) * (size_t)d->nc_max + (size_t)j;
         }
-        if (!mask_near || mask_near[c])
-            bnd_add(&m->bp, full->pos + 3 * i, full->normal + 3 * i, full->wvel + 3 * i, full->surf[i], full->solid[i]);
-        if (far && (!mask_far || mask_far[c]))
-            bnd_add(&m->bp_far, full->pos + 3 * i, full->normal + 3 * i, full->wvel + 3 * i, full->surf[i],
-                    full->solid[i]);
+        if (!mask_near || mask_near[c]) bnd_add_copy(&m->bp, full, i);
+        if (far && (!mask_far || mask_far[c])) bnd_add_copy(&m->bp_far, full, i);
     }
     bnd_build_cells(&m->bp, sc->lo, sc->hi, m->kern.support, sc->periodic);
     if (far) bnd_build_cells(&m->bp_far, sc->lo, sc->hi, sc->mixing_length_max, sc->periodic);

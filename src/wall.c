@@ -15,18 +15,36 @@ static inline double dot3(const double *a, const double *b)
     return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
 }
 
+/* The near-wall treatment (eq. 7-10) applies to a particle within h_b of a surface on
+ * its fluid side whose foot lies on the surface; past a convex edge the flow leaves the
+ * wall (separates) and follows the momentum equation, the images and the guard keeping
+ * it out of the solid. */
+static inline int near_wall(const struct wall_params *w, const struct part_store *s, size_t a)
+{
+    const double y = s->wdist[a];
+    return y > 0.0 && y < w->hb && !s->wedge[a];
+}
+
+/* Particle a's nearest-wall fields from a query. */
+static void set_wall(struct part_store *s, size_t a, const struct bnd_hit *hit)
+{
+    if (hit->idx >= 0) {
+        s->wdist[a] = hit->dist;
+        s->wedge[a] = hit->edge;
+        memcpy(s->wnorm + 3 * a, hit->normal, sizeof hit->normal);
+    } else {
+        s->wdist[a] = 1e30;
+        s->wedge[a] = 0;
+        memset(s->wnorm + 3 * a, 0, 3 * sizeof(double));
+    }
+}
+
 void wall_find_one(const struct wall_params *w, const struct bnd_points *bp, struct part_store *s,
                    size_t a)
 {
     struct bnd_hit hit;
     bnd_nearest(bp, s->pos + 3 * a, w->support, &hit);
-    if (hit.idx >= 0) {
-        s->wdist[a] = hit.dist;
-        memcpy(s->wnorm + 3 * a, hit.normal, sizeof hit.normal);
-    } else {
-        s->wdist[a] = 1e30;
-        memset(s->wnorm + 3 * a, 0, 3 * sizeof(double));
-    }
+    set_wall(s, a, &hit);
 }
 
 void wall_find(const struct wall_params *w, const struct bnd_points *bp, struct part_store *s)
@@ -116,20 +134,26 @@ void wall_images(const struct wall_params *w, const struct sph_params *sp,
         struct plane pl[WALL_MAX_PLANES];
         int np = 0;
         for (int h = 0; h < nh && np < WALL_MAX_PLANES; h++) {
-            if (hits[h].dist <= 0.0) continue; /* behind this surface: not a wall of a */
+            /* the mirror is the surface's own plane, also past its edge (hit.edge): mirrors
+             * through the edges themselves (the Euclidean normal) overlap those of the
+             * faces at a convex corner, and the overfilled corner pushed the water off it
+             * (a pond draining through bars reached 7 m/s in 0.03 s) */
+            const double *hn = bp->normal + 3 * hits[h].idx;
+            const double hd = hits[h].delta[0] * hn[0] + hits[h].delta[1] * hn[1] + hits[h].delta[2] * hn[2];
+            if (hd <= 0.0) continue; /* behind this surface: not a wall of a */
             const double *bpp = bp->pos + 3 * hits[h].idx;
             int dup = 0;
             for (int q = 0; q < np; q++) {
                 double off = (bpp[0] - pl[q].p[0]) * pl[q].n[0] + (bpp[1] - pl[q].p[1]) * pl[q].n[1] +
                              (bpp[2] - pl[q].p[2]) * pl[q].n[2];
-                if (dot3(hits[h].normal, pl[q].n) > 0.99 && fabs(off) < 0.25 * w->support) dup = 1;
+                if (dot3(hn, pl[q].n) > 0.99 && fabs(off) < 0.25 * w->support) dup = 1;
             }
             if (dup) continue;
             /* the plane through the particle's projection keeps the image exact on
              * periodic walls (minimum image) */
             for (int k = 0; k < 3; k++) {
-                pl[np].n[k] = hits[h].normal[k];
-                pl[np].p[k] = s->pos[3 * a + k] - hits[h].dist * hits[h].normal[k];
+                pl[np].n[k] = hn[k];
+                pl[np].p[k] = s->pos[3 * a + k] - hd * hn[k];
                 pl[np].vw[k] = bp->wvel[3 * hits[h].idx + k];
             }
             np++;
@@ -183,7 +207,7 @@ void wall_sample_velocity(const struct wall_params *w, const struct kern *k, con
         const double y = s->wdist[a];
         double *us = s->usamp + 3 * a;
         memcpy(us, s->vel + 3 * a, 3 * sizeof *us);
-        if (s->type[a] != PT_FLUID || !(y > 0.0 && y < w->hb) || y >= w->ysample) continue;
+        if (s->type[a] != PT_FLUID || !near_wall(w, s, a) || y >= w->ysample) continue;
         const double *n = s->wnorm + 3 * a;
         double xs[3];
         for (int q = 0; q < 3; q++) xs[q] = s->pos[3 * a + q] + (w->ysample - y) * n[q];
@@ -224,7 +248,7 @@ int wall_update_velocity(const struct wall_params *w, const struct wall_law *law
     double *v = s->vel + 3 * a;
     const double *acc = s->acc + 3 * a;
     const double y = s->wdist[a];
-    if (w->mode != WALL_LAW || !(y > 0.0 && y < w->hb)) {
+    if (w->mode != WALL_LAW || !near_wall(w, s, a)) {
         for (int k = 0; k < 3; k++) v[k] += dt * acc[k];
         return 0;
     }
@@ -304,14 +328,8 @@ void wall_guard(const struct wall_params *w, const struct bnd_points *bp, struct
             st->clamped++;
             bnd_nearest(bp, x, w->support, &hit);
         }
-        if (hit.idx >= 0) {
-            s->wdist[a] = hit.dist;
-            memcpy(s->wnorm + 3 * a, hit.normal, sizeof hit.normal);
-            if (hit.dist < 0.0) st->penetrations++;
-        } else {
-            s->wdist[a] = 1e30;
-            memset(s->wnorm + 3 * a, 0, 3 * sizeof(double));
-        }
+        set_wall(s, a, &hit);
+        if (hit.idx >= 0 && hit.dist < 0.0) st->penetrations++;
     }
 }
 
@@ -323,13 +341,15 @@ void wall_layer_thickness(const struct wall_params *w, const struct kern *k, str
     /* M4 spline in d-1 dimensions: 2/3 h^-1 (1-D), 10/(7 pi) h^-2 (2-D) */
     const double sig = dim == 2 ? 2.0 / (3.0 * k->h) : 10.0 / (7.0 * KERN_PI * k->h * k->h);
     for (size_t a = 0; a < s->n; a++) {
-        const double y = s->wdist[a];
         s->wlay[a] = w->layer;
         s->film[a] = 0;
+        const double y = s->wdist[a];
         if (s->type[a] != PT_FLUID || !(y > 0.0 && y < w->hb)) continue;
         const double *n = s->wnorm + 3 * a;
         /* a film one particle thick: no fluid neighbour (images left out) more than half a
-         * spacing farther from the wall than a (a second layer stands one spacing up) */
+         * spacing farther from the wall than a (a second layer stands one spacing up). Past
+         * a convex edge too (n from the edge): a film running off a bar's top is still one
+         * particle thick, and its density would fall as it stretches (the film rules, sim.c) */
         int film = 1;
         for (size_t q = l->start[a]; q < l->start[a + 1] && film; q++) {
             const size_t b = (size_t)l->nbr[q];
@@ -339,12 +359,13 @@ void wall_layer_thickness(const struct wall_params *w, const struct kern *k, str
             if (up > 0.5 * w->layer) film = 0;
         }
         s->film[a] = film;
+        if (!near_wall(w, s, a)) continue;
         double sum = 0.0;
         for (size_t q = l->start[a]; q <= l->start[a + 1]; q++) {
             /* the particle itself (q == end) and its near-wall neighbours, images left out */
             const size_t b = q < l->start[a + 1] ? (size_t)l->nbr[q] : a;
             if (part_is_image(s, b)) continue;
-            if (s->type[b] != PT_FLUID || !(s->wdist[b] > 0.0 && s->wdist[b] < w->hb)) continue;
+            if (s->type[b] != PT_FLUID || !near_wall(w, s, b)) continue;
             double r[3], rn = 0.0, rt2 = 0.0;
             for (int e = 0; e < 3; e++) {
                 r[e] = s->pos[3 * a + e] - s->pos[3 * b + e];

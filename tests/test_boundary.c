@@ -337,6 +337,106 @@ static void test_bnd_signed_distance_negative_inside_positive_outside_box(void *
     bnd_free(&b);
 }
 
+/* Past a convex edge the hit is the edge: in 2-D, past the last point of a segment sampled
+ * at spacing s (patches s/2 on either side of each point, the last rim at the segment's
+ * end), the distance and normal are those to the end point of the segment, exactly. */
+static void test_bnd_edge_hit_is_the_segment_end_2d(void **state)
+{
+    struct bnd_points b;
+    bnd_init(&b, 2);
+    const double s = 0.05, n[3] = {0, 1, 0};
+    for (int i = 0; i < 20; i++) {
+        double p[3] = {(i + 0.5) * s, 0, 0};
+        const double u[3] = {1, 0, 0};
+        bnd_set_patch(&b, bnd_add(&b, p, n, NULL, 0, 0), u, 0.5 * s, 0.0);
+    }
+    b.edges = 1;
+    double lo[3] = {-0.2, -0.2, 0}, hi[3] = {1.2, 0.2, 0};
+    int per[3] = {0, 0, 0};
+    bnd_build_cells(&b, lo, hi, 0.1, per);
+    for (int q = 0; q < 2000; q++) {
+        double x[3] = {urange(-0.05, 1.05), urange(0.001, 0.05), 0};
+        struct bnd_hit h;
+        bnd_nearest(&b, x, 0.1, &h);
+        assert_true(h.idx >= 0);
+        const double over = x[0] < 0 ? -x[0] : x[0] > 1 ? x[0] - 1 : 0;
+        assert_int_equal(h.edge, over > 0);
+        assert_true(fabs(h.dist - (sqrt(x[1] * x[1] + over * over))) < 1e-12);
+        const double nx = (x[0] < 0 ? -over : over) / h.dist, ny = x[1] / h.dist;
+        assert_true(fabs(h.normal[0] - (nx)) < 1e-12);
+        assert_true(fabs(h.normal[1] - (ny)) < 1e-12);
+    }
+    /* behind the segment nothing changes: the plane's signed distance */
+    double x[3] = {1.02, -0.01, 0};
+    struct bnd_hit h;
+    bnd_nearest(&b, x, 0.1, &h);
+    assert_int_equal(h.edge, 0);
+    assert_true(fabs(h.dist - (-0.01)) < 1e-12);
+    bnd_free(&b);
+}
+
+/* A sampled cube (3-D) whose points carry their grid cells as patches: outside it the hit's
+ * distance is the Euclidean distance to the cube (to round-off: the cells tile the faces
+ * exactly and their rims lie on the edges), past an edge the hit is an edge, over the middle
+ * of a face it is the face's plane. The plane distance alone is off by up to 0.8 s here
+ * (sqrt(2) - 1 of 0.1 m past an edge). */
+static void test_bnd_edge_distance_is_euclidean_outside_a_cube(void **state)
+{
+    struct bnd_points b;
+    bnd_init(&b, 3);
+    const double s = 0.05, cell = 0.2;
+    add_cube(&b, s);
+    const double half = 0.5 / ceil(1.0 / s - 1e-9);
+    for (size_t i = 0; i < b.n; i++) {
+        int a = 0;
+        for (int k = 1; k < 3; k++)
+            if (fabs(b.normal[3 * i + k]) > fabs(b.normal[3 * i + a])) a = k;
+        double u[3] = {0, 0, 0};
+        u[(a + 1) % 3] = 1.0;
+        bnd_set_patch(&b, i, u, half, half);
+    }
+    b.edges = 1;
+    double lo[3] = {0, 0, 0}, hi[3] = {1, 1, 1};
+    int per[3] = {0, 0, 0};
+    bnd_build_cells(&b, lo, hi, cell, per);
+    int tested = 0, edges = 0, faces = 0;
+    double worst = 0;
+    while (tested < 4000) {
+        double x[3] = {urange(-0.15, 1.15), urange(-0.15, 1.15), urange(-0.15, 1.15)};
+        double sd = cube_signed_distance(x);
+        if (!(sd > 0.002 && sd < 0.14)) continue;
+        struct bnd_hit h;
+        bnd_nearest(&b, x, cell, &h);
+        assert_true(h.idx >= 0);
+        int outside = 0, margin = 1;
+        for (int a = 0; a < 3; a++) {
+            outside += x[a] < 0 || x[a] > 1;
+            if (x[a] >= 0 && x[a] <= 1 && fmin(x[a], 1 - x[a]) < 2 * s) margin = 0;
+        }
+        if (outside == 1 && margin) { /* over the middle of a face */
+            assert_int_equal(h.edge, 0);
+            faces++;
+        }
+        if (outside >= 2) {
+            assert_int_equal(h.edge, 1);
+            edges++;
+        }
+        worst = fmax(worst, fabs(h.dist - sd));
+        assert_true(fabs(h.dist - sd) < 1e-12);
+        double nx[3], r = 0; /* the normal points from the cube's nearest point to x */
+        for (int a = 0; a < 3; a++) {
+            nx[a] = x[a] < 0 ? x[a] : x[a] > 1 ? x[a] - 1 : 0;
+            r += nx[a] * nx[a];
+        }
+        for (int a = 0; a < 3; a++) assert_true(fabs(h.normal[a] - nx[a] / sqrt(r)) < 1e-9);
+        tested++;
+    }
+    report("cube, spacing %.2f m: worst |distance - Euclidean| = %.1e m (%d over faces, %d past edges)",
+           s, worst, faces, edges);
+    assert_true(faces > 500 && edges > 500);
+    bnd_free(&b);
+}
+
 static void test_bnd_empty_store_returns_no_hit(void **state)
 {
     struct bnd_points b;
@@ -417,6 +517,8 @@ int main(void)
         cmocka_unit_test(test_bnd_nearest_periodic_axis_with_fewer_than_three_cells),
         cmocka_unit_test(test_bnd_per_surface_matches_brute_force),
         cmocka_unit_test(test_bnd_signed_distance_negative_inside_positive_outside_box),
+        cmocka_unit_test(test_bnd_edge_hit_is_the_segment_end_2d),
+        cmocka_unit_test(test_bnd_edge_distance_is_euclidean_outside_a_cube),
         cmocka_unit_test(test_bnd_empty_store_returns_no_hit),
         cmocka_unit_test(test_bnd_ties_go_to_the_lowest_index),
         cmocka_unit_test(test_bnd_query_speed),

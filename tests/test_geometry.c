@@ -175,7 +175,7 @@ static void test_geom_3d_solid_box_points_on_surface_normals_outward(void **stat
     assert_true(bp.n >= area / (s * s) - 1e-9);
     assert_true(bp.n <= 2 * (ax * ay + ay * az + ax * az));
     assert_int_equal(count_surfaces(&bp), 6);
-    double c[3] = {1.0, 0.95, 0.85};
+    double c[3] = {1.0, 0.95, 0.85}, patch_area = 0;
     for (size_t i = 0; i < bp.n; i++) {
         const double *p = bp.pos + 3 * i, *n = bp.normal + 3 * i;
         double dot = 0;
@@ -184,7 +184,14 @@ static void test_geom_3d_solid_box_points_on_surface_normals_outward(void **stat
         assert_true(fabs(vnorm(n) - 1) < 1e-14);
         assert_true(fabs(box_sd(3, so->lo, so->hi, p)) < 1e-12);
         assert_true(bp.wvel[3 * i] == 0.25);
+        /* the point's patch (its grid cell): a unit tangent, half-extents within s/2 */
+        const double *u = bp.tu + 3 * i, *hh = bp.half + 2 * i;
+        assert_true(fabs(vnorm(u) - 1) < 1e-14 && fabs(u[0] * n[0] + u[1] * n[1] + u[2] * n[2]) < 1e-14);
+        assert_true(hh[0] > 0 && hh[0] <= 0.5 * s && hh[1] > 0 && hh[1] <= 0.5 * s);
+        patch_area += 4 * hh[0] * hh[1];
     }
+    /* the patches tile the faces: their rims at the edges lie on the edges (bnd_hit.edge) */
+    assert_true(fabs(patch_area - area) < 1e-12 * area);
     report("3-D box 1.0 x 0.7 x 0.3 m, spacing %.2f m: %zu points (area/s^2 = %.0f)", s, bp.n,
            area / (s * s));
     bnd_free(&bp);

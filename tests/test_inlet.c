@@ -313,6 +313,14 @@ static void test_stl_box_equals_box_primitive(void **state)
     assert_int_equal(a.n, c.n);
     double *rc = rows(&c);
     assert_memory_equal(ra, rc, a.n * 6 * sizeof *ra);
+    /* and the same patches (grid cells): the same edges (bnd_hit.edge). The tangent may
+     * differ in sign only */
+    for (size_t i = 0; i < a.n; i++) {
+        assert_true(fabs(a.half[2 * i] - b.half[2 * i]) < 1e-12 && fabs(a.half[2 * i + 1] - b.half[2 * i + 1]) < 1e-12);
+        double dot = 0;
+        for (int k = 0; k < 3; k++) dot += a.tu[3 * i + k] * b.tu[3 * i + k];
+        assert_true(fabs(fabs(dot) - 1) < 1e-12);
+    }
     /* one surface per face, as the box */
     int sa = 0, sb = 0;
     for (size_t i = 0; i < a.n; i++) sa = a.surf[i] > sa ? a.surf[i] : sa;

@@ -46,6 +46,7 @@ static void fill_store(struct part_store *s, size_t n, int dim, int64_t id0)
                 if (strcmp(d->name, "id") == 0) ((int64_t *)p)[k] = id + ((int64_t)1 << 40);
                 else if (strcmp(d->name, "type") == 0) ((int32_t *)p)[k] = (int32_t)(id % 2);
                 else if (strcmp(d->name, "film") == 0) ((int32_t *)p)[k] = (int32_t)((id / 2) % 2); /* a 0/1 flag */
+                else if (strcmp(d->name, "wedge") == 0) ((int32_t *)p)[k] = (int32_t)((id / 3) % 2); /* a 0/1 flag */
                 else if (d->is_int) fail_msg("new integer field %s: extend the test", d->name);
                 else if (d->ncomp == 3 && c >= dim) ((double *)p)[k] = 0.0;
                 else ((double *)p)[k] = pattern(f, id, c);

@@ -191,21 +191,37 @@ static inline double diff(const struct bnd_points *b, const double x[3], const d
     return r2;
 }
 
-/* Squared distance from x (x - p = d) to point i's patch, on either side of it; to the point
- * itself if it has no patch. The ranking of candidates. */
-static double patch_r2(const struct bnd_points *b, size_t i, const double d[3])
+/* Where x (x - p = d) stands against point i's patch: its normal distance dn, and how far
+ * its foot lies outside the patch along the tangents u and v = n x u (signed, 0 inside:
+ * ou, ov), v returned. 0 if the point has no patch or b->edges is off. */
+static int patch_offset(const struct bnd_points *b, size_t i, const double d[3], double *dn,
+                        double *ou, double *ov, double v[3])
 {
     const double *n = b->normal + 3 * i, *u = b->tu + 3 * i, *half = b->half + 2 * i;
-    if (!b->edges || !(half[0] > 0.0)) return d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
-    const double v[3] = {n[1] * u[2] - n[2] * u[1], n[2] * u[0] - n[0] * u[2], n[0] * u[1] - n[1] * u[0]};
-    double dn = 0.0, tu = 0.0, tv = 0.0;
+    if (!b->edges || !(half[0] > 0.0)) return 0;
+    v[0] = n[1] * u[2] - n[2] * u[1];
+    v[1] = n[2] * u[0] - n[0] * u[2];
+    v[2] = n[0] * u[1] - n[1] * u[0];
+    double s = 0.0, tu = 0.0, tv = 0.0;
     for (int a = 0; a < 3; a++) {
-        dn += d[a] * n[a];
-        tu += d[a] * u[a];
+        s += d[a] * n[a];
+        tu += d[a] * u[a]; /* the tangential part of d: u, v are normal to n */
         tv += d[a] * v[a];
     }
-    const double eu = fmax(0.0, fabs(tu) - half[0]), ev = fmax(0.0, fabs(tv) - half[1]);
-    return dn * dn + eu * eu + ev * ev;
+    const double eu = fabs(tu) - half[0], ev = fabs(tv) - half[1];
+    *dn = s;
+    *ou = eu > 0.0 ? copysign(eu, tu) : 0.0;
+    *ov = ev > 0.0 ? copysign(ev, tv) : 0.0;
+    return 1;
+}
+
+/* Squared distance from x to point i's patch, on either side of it; to the point itself if
+ * it has no patch. The ranking of candidates. */
+static double patch_r2(const struct bnd_points *b, size_t i, const double d[3])
+{
+    double dn, ou, ov, v[3];
+    if (!patch_offset(b, i, d, &dn, &ou, &ov, v)) return d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+    return dn * dn + ou * ou + ov * ov;
 }
 
 /* The hit of point i for x - p = d. On the fluid side, if the foot of x falls outside the
@@ -215,31 +231,21 @@ static double patch_r2(const struct bnd_points *b, size_t i, const double d[3])
  * or just past the brink of an opening, stood "on a floor" that is not there, and the
  * near-wall treatment (eq. 7-10, the guard) held it at that height (docs/inlet_status.md).
  * The patches of a face's grid tile the face, so their rims at a convex edge lie on the
- * edge, where those of the other face meet them: both faces then give the same rim point
- * and normal, and wall_images mirrors the particle through the edge once (the image of a
- * convex corner). Behind the surface (dist <= 0) nothing changes: penetration tests and
- * the guard's push-out see the plane. */
+ * edge, where those of the other face meet them: both faces give the same rim point and
+ * normal. Behind the surface (dist <= 0) nothing changes: penetration tests and the guard's
+ * push-out see the plane. */
 static void fill_hit(const struct bnd_points *b, size_t i, const double d[3], struct bnd_hit *h)
 {
-    const double *n = b->normal + 3 * i, *u = b->tu + 3 * i, *half = b->half + 2 * i;
+    const double *n = b->normal + 3 * i, *u = b->tu + 3 * i;
     h->idx = (long)i;
     h->edge = 0;
     h->dist = d[0] * n[0] + d[1] * n[1] + d[2] * n[2];
     memcpy(h->delta, d, sizeof h->delta);
     memcpy(h->normal, n, sizeof h->normal);
-    if (!b->edges || !(half[0] > 0.0) || !(h->dist > 0.0)) return;
-    const double v[3] = {n[1] * u[2] - n[2] * u[1], n[2] * u[0] - n[0] * u[2], n[0] * u[1] - n[1] * u[0]};
-    double tu = 0.0, tv = 0.0;
-    for (int a = 0; a < 3; a++) {
-        const double t = d[a] - h->dist * n[a];
-        tu += t * u[a];
-        tv += t * v[a];
-    }
-    const double eu = fabs(tu) - half[0], ev = fabs(tv) - half[1];
-    if (eu <= 0.0 && ev <= 0.0) return;
-    const double ou = eu > 0.0 ? copysign(eu, tu) : 0.0, ov = ev > 0.0 ? copysign(ev, tv) : 0.0;
-    const double r = sqrt(h->dist * h->dist + ou * ou + ov * ov);
-    for (int a = 0; a < 3; a++) h->normal[a] = (h->dist * n[a] + ou * u[a] + ov * v[a]) / r;
+    double dn, ou, ov, v[3];
+    if (!patch_offset(b, i, d, &dn, &ou, &ov, v) || !(dn > 0.0) || (ou == 0.0 && ov == 0.0)) return;
+    const double r = sqrt(dn * dn + ou * ou + ov * ov);
+    for (int a = 0; a < 3; a++) h->normal[a] = (dn * n[a] + ou * u[a] + ov * v[a]) / r;
     h->dist = r;
     h->edge = 1;
 }

@@ -17,7 +17,8 @@
  * Clip box: the domain widened by 3 dx on non-periodic axes, exactly [lo, hi) on periodic
  * ones (so a wall along a periodic axis samples seamlessly across the period).
  * Last, points that face into another solid are removed: those whose fluid side
- * (p + 0.01 spacing n) lies strictly inside a solid box or solid cylinder, and those on a
+ * (p + 0.01 spacing n, wrapped on periodic axes) lies strictly inside a solid box or solid
+ * cylinder (its own included: the end face of a box spanning a periodic axis), and those on a
  * tank's wall (hollow box) whose fluid side leaves the tank through a closed face. A curb
  * standing on a floor or on a tank's bottom would otherwise leave points with normals into
  * the floor, and the signed distance near the contact would have the wrong sign. */
@@ -772,6 +773,14 @@ static void remove_contact_points(const struct scene *sc, struct bnd_points *bp,
         int own_tank = own->kind == SOLID_BOX && own->hollow;
         double q[3];
         for (int a = 0; a < 3; a++) q[a] = bp->pos[3 * i + a] + eps * bp->normal[3 * i + a];
+        /* across a periodic face the fluid side is the other end of the period: the end
+         * face of a solid that spans the period (a street along a periodic strip) faces
+         * into its own continuation, and would otherwise stand as a wall across the flow */
+        for (int a = 0; a < sc->dim; a++)
+            if (sc->periodic[a]) {
+                const double L = sc->hi[a] - sc->lo[a];
+                q[a] -= L * floor((q[a] - sc->lo[a]) / L);
+            }
         int drop = 0;
         for (size_t k = 0; k < ns && !drop; k++)
             if (!(own_tank && list[k].tank))

@@ -657,8 +657,14 @@ int sim_step(struct sim *m)
         if (s->type[a] == PT_FLUID) {
             /* spray: a drop with almost no neighbours is at atmospheric pressure; the
              * continuity equation, which needs a full kernel, would otherwise drive the
-             * density of a separating pair of drops far from rho0 */
-            if (m->nl.start[a + 1] - m->nl.start[a] < m->n_spray) s->rho[a] = m->sp.rho0;
+             * density of a separating pair of drops far from rho0. Its wall images are not
+             * water: a drop left alone on a bar's top has a dozen of them, and counted as
+             * neighbours they kept it out of this rule while its density fell and the
+             * tension pulled it into the bar (tests/validate_film.c) */
+            size_t nfluid = 0;
+            for (size_t q = m->nl.start[a]; q < m->nl.start[a + 1] && nfluid < m->n_spray; q++)
+                nfluid += !part_is_image(s, (size_t)m->nl.nbr[q]);
+            if (nfluid < m->n_spray) s->rho[a] = m->sp.rho0;
             else s->rho[a] += dt * s->drho[a];
             /* a film one particle thick (wall.c) is not in tension: its eq.-5 density falls
              * as it stretches only because the truncated sums miss most of its thinning;

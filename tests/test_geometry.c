@@ -558,6 +558,34 @@ static void test_geom_plane_clipped_to_the_widened_domain(void **state)
     bnd_free(&bp);
 }
 
+/* A box spanning a periodic axis continues across the seam: it has no face there (its end
+ * faces would stand as a wall across the flow). One that ends short of the far side keeps
+ * its end face on the seam: water lies beyond it, at the other end of the period. */
+static void test_geom_box_spanning_a_periodic_axis_has_no_seam_face(void **state)
+{
+    const double s = 0.01;
+    for (int reach = 0; reach < 2; reach++) {
+        struct scene *sc = test_scene(3, 0, 0.1, s);
+        sc->periodic[0] = 1;
+        struct scene_solid *so = add_solid(sc, SOLID_BOX, "street");
+        set3(so->lo, 0, 0, 0);
+        set3(so->hi, reach ? 0.1 : 0.07, 0.1, 0.02);
+        struct bnd_points bp;
+        bnd_init(&bp, 3);
+        struct err_msg e;
+        assert_int_equal(geom_sample_scene(sc, s, &bp, &e), ISPH_OK);
+        size_t seam = 0, top = 0;
+        for (size_t i = 0; i < bp.n; i++) {
+            if (fabs(bp.normal[3 * i]) > 0.5 && (bp.pos[3 * i] < 1e-12 || bp.pos[3 * i] > 0.1 - 1e-12)) seam++;
+            if (bp.normal[3 * i + 2] > 0.5) top++;
+        }
+        if (reach) assert_int_equal(seam, 0);
+        else assert_int_equal(seam, cnt(0.1, s) * cnt(0.02, s)); /* the end face at x = 0 */
+        assert_int_equal(top, cnt(reach ? 0.1 : 0.07, s) * cnt(0.1, s));
+        bnd_free(&bp);
+    }
+}
+
 static void test_geom_box_wall_beyond_the_domain_is_clipped(void **state)
 {
     const double dx = 0.01;
@@ -771,6 +799,7 @@ int main(void)
         cmocka_unit_test(test_geom_3d_polygon_sampled_inside_its_outline),
         cmocka_unit_test(test_geom_2d_polyline_normals_stay_on_the_fluid_side),
         cmocka_unit_test(test_geom_plane_clipped_to_the_widened_domain),
+        cmocka_unit_test(test_geom_box_spanning_a_periodic_axis_has_no_seam_face),
         cmocka_unit_test(test_geom_box_wall_beyond_the_domain_is_clipped),
         cmocka_unit_test(test_geom_faces_in_contact_are_removed),
         cmocka_unit_test(test_geom_box_on_tank_bottom_and_wall_loses_contact_faces),

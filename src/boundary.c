@@ -326,13 +326,13 @@ void bnd_nearest(const struct bnd_points *b, const double x[3], double rmax, str
     for (int q = 0; q < ncl; q++) {
         /* a patch lies at most pmax nearer than its point; strict: an equal point may
          * still win the tie */
-        const double lim = sqrt(best) + (b->edges ? b->pmax : 0.0);
-        if (bound[q] > lim * lim) continue;
+        const double lim = b->edges ? sqrt(best) + b->pmax : 0.0;
+        if (bound[q] > (b->edges ? lim * lim : best)) continue;
         for (size_t s = b->cell_start[cells[q]]; s < b->cell_start[cells[q] + 1]; s++) {
             size_t i = b->order[s];
             double d[3];
-            diff(b, x, b->pos + 3 * i, d);
-            const double r2 = patch_r2(b, i, d);
+            const double rc = diff(b, x, b->pos + 3 * i, d);
+            const double r2 = b->edges ? patch_r2(b, i, d) : rc;
             if (r2 < best || (r2 == best && i < bi)) {
                 best = r2;
                 bi = i;
@@ -373,8 +373,8 @@ int bnd_nearest_per_surface(const struct bnd_points *b, const double x[3], doubl
         for (size_t sp = b->cell_start[cells[q]]; sp < b->cell_start[cells[q] + 1]; sp++) {
             size_t i = b->order[sp];
             double d[3];
-            diff(b, x, b->pos + 3 * i, d);
-            const double r2 = patch_r2(b, i, d);
+            const double rc = diff(b, x, b->pos + 3 * i, d);
+            const double r2 = b->edges ? patch_r2(b, i, d) : rc;
             if (r2 > r2max) continue;
             int s = b->surf[i], k;
             for (k = 0; k < nh; k++)

@@ -20,6 +20,9 @@ struct bnd_points {
      * (bnd_hit.edge). half[2i] = 0: a point without extent (no edge test). */
     double *tu;     /* 3 per point, unit */
     double *half;   /* 2 per point (m) */
+    uint8_t *shut;  /* 1 per point: bits 0-3 = sides +u, -u, +v, -v that do not end the
+                     * surface at a convex edge (another solid lies beyond: a concave corner
+                     * or a contact); a foot past a shut side is not past an edge */
     double pmax;    /* largest patch half-diagonal (m): bounds the search by patch distance */
     int edges;      /* 1: queries use the patches (edge hits, patch-distance ranking);
                      * 0: the points alone, their planes carried on past the edges */
@@ -53,6 +56,8 @@ size_t bnd_add(struct bnd_points *b, const double p[3], const double n[3], const
 /* Give point i the patch of half-extents hu along the unit tangent u (normal to its normal)
  * and hv along normal x u (m). */
 void bnd_set_patch(struct bnd_points *b, size_t i, const double u[3], double hu, double hv);
+/* Mark sides of point i's patch shut (bits: +u, -u, +v, -v). */
+void bnd_shut_sides(struct bnd_points *b, size_t i, unsigned bits);
 /* Append a copy of point i of src (patch included); returns its index. */
 size_t bnd_add_copy(struct bnd_points *b, const struct bnd_points *src, size_t i);
 /* Build link cells of size `cell` (m) over [lo, hi]; periodic axes wrap with period hi-lo. */

@@ -36,6 +36,7 @@ void bnd_free(struct bnd_points *b)
     free(b->solid);
     free(b->tu);
     free(b->half);
+    free(b->shut);
     free(b->cell_start);
     free(b->order);
     bnd_init(b, b->dim);
@@ -53,6 +54,7 @@ static void bnd_reserve(struct bnd_points *b, size_t n)
     b->solid = err_realloc(b->solid, cap * sizeof *b->solid);
     b->tu = err_realloc(b->tu, cap * 3 * sizeof *b->tu);
     b->half = err_realloc(b->half, cap * 2 * sizeof *b->half);
+    b->shut = err_realloc(b->shut, cap * sizeof *b->shut);
     b->cap = cap;
 }
 
@@ -68,6 +70,7 @@ size_t bnd_add(struct bnd_points *b, const double p[3], const double n[3], const
         b->tu[3 * i + a] = 0.0;
     }
     b->half[2 * i] = b->half[2 * i + 1] = 0.0;
+    b->shut[i] = 0;
     b->surf[i] = surf;
     b->solid[i] = solid;
     return i;
@@ -82,10 +85,17 @@ void bnd_set_patch(struct bnd_points *b, size_t i, const double u[3], double hu,
     b->pmax = fmax(b->pmax, hypot(hu, hv));
 }
 
+void bnd_shut_sides(struct bnd_points *b, size_t i, unsigned bits)
+{
+    err_assert(i < b->n);
+    b->shut[i] |= (uint8_t)(bits & 15u);
+}
+
 size_t bnd_add_copy(struct bnd_points *b, const struct bnd_points *src, size_t i)
 {
     size_t j = bnd_add(b, src->pos + 3 * i, src->normal + 3 * i, src->wvel + 3 * i, src->surf[i], src->solid[i]);
     bnd_set_patch(b, j, src->tu + 3 * i, src->half[2 * i], src->half[2 * i + 1]);
+    b->shut[j] = src->shut[i];
     return j;
 }
 
@@ -209,9 +219,13 @@ static int patch_offset(const struct bnd_points *b, size_t i, const double d[3],
         tv += d[a] * v[a];
     }
     const double eu = fabs(tu) - half[0], ev = fabs(tv) - half[1];
+    const unsigned shut = b->shut[i];
+    const int su = tu > 0.0 ? 1 : 2, sv = tv > 0.0 ? 4 : 8; /* the side the foot is past */
     *dn = s;
-    *ou = eu > 0.0 ? copysign(eu, tu) : 0.0;
-    *ov = ev > 0.0 ? copysign(ev, tv) : 0.0;
+    /* a foot on the line between two patches (where the guard leaves a particle in a
+     * corner) may round to either: a millionth of the patch is not past it */
+    *ou = eu > 1e-6 * half[0] && !(shut & su) ? copysign(eu, tu) : 0.0;
+    *ov = ev > 1e-6 * half[1] && !(shut & sv) ? copysign(ev, tv) : 0.0;
     return 1;
 }
 

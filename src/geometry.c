@@ -794,6 +794,30 @@ static void remove_contact_points(const struct scene *sc, struct bnd_points *bp,
             bp->solid[keep] = bp->solid[i];
             memcpy(bp->tu + 3 * keep, bp->tu + 3 * i, 3 * sizeof *bp->tu);
             memcpy(bp->half + 2 * keep, bp->half + 2 * i, 2 * sizeof *bp->half);
+            bp->shut[keep] = bp->shut[i];
+        }
+        /* the sides of its patch past which another solid stands on the fluid side, where
+         * the next point of the grid would be (a concave corner, or the cut left by the
+         * points just removed): not an edge */
+        const double *n = bp->normal + 3 * keep, *u = bp->tu + 3 * keep, *hh = bp->half + 2 * keep;
+        if (hh[0] > 0.0) {
+            const double v[3] = {n[1] * u[2] - n[2] * u[1], n[2] * u[0] - n[0] * u[2], n[0] * u[1] - n[1] * u[0]};
+            for (int side = 0; side < 4; side++) {
+                const double *dir = side < 2 ? u : v, sg = side % 2 ? -1.0 : 1.0, h = hh[side / 2];
+                if (sc->dim == 2 && side >= 2) break;
+                double qs[3];
+                for (int a = 0; a < 3; a++)
+                    qs[a] = bp->pos[3 * keep + a] + sg * 2.0 * h * dir[a] + eps * n[a]; /* where the next point of the grid would stand */
+                for (int a = 0; a < sc->dim; a++)
+                    if (sc->periodic[a]) {
+                        const double L = sc->hi[a] - sc->lo[a];
+                        qs[a] -= L * floor((qs[a] - sc->lo[a]) / L);
+                    }
+                int in = 0;
+                for (size_t k = 0; k < ns && !in; k++)
+                    if (!(own_tank && list[k].tank)) in = faces_material(&list[k], sc->dim, bp->pos + 3 * keep, qs, eps);
+                if (in) bnd_shut_sides(bp, keep, 1u << side);
+            }
         }
         keep++;
     }

@@ -586,6 +586,45 @@ static void test_geom_box_spanning_a_periodic_axis_has_no_seam_face(void **state
     }
 }
 
+/* A patch side is shut where another solid stands on the fluid side one point further on
+ * (a concave corner: a curb on a floor), open where the surface ends at a convex edge (the
+ * curb's top edges): only open sides make edges (bnd_hit.edge). */
+static void test_geom_patch_sides_shut_at_concave_corners_open_at_convex_edges(void **state)
+{
+    const double s = 0.01;
+    struct scene *sc = test_scene(3, 0, 0.2, s);
+    struct scene_solid *fl = add_solid(sc, SOLID_BOX, "floor");
+    set3(fl->lo, -0.1, -0.1, -0.05);
+    set3(fl->hi, 0.3, 0.3, 0);
+    struct scene_solid *cu = add_solid(sc, SOLID_BOX, "curb");
+    set3(cu->lo, 0.1, -0.1, -0.05);
+    set3(cu->hi, 0.15, 0.3, 0.05);
+    struct bnd_points bp;
+    bnd_init(&bp, 3);
+    struct err_msg e;
+    assert_int_equal(geom_sample_scene(sc, s, &bp, &e), ISPH_OK);
+    int floor_next = 0, curb_foot = 0, curb_top = 0;
+    for (size_t i = 0; i < bp.n; i++) {
+        const double *p = bp.pos + 3 * i, *n = bp.normal + 3 * i;
+        if (p[1] < 0.05 || p[1] > 0.15) continue; /* away from the clip box's ends */
+        const unsigned sh = bp.shut[i];
+        if (n[2] > 0.5 && p[2] == 0 && fabs(p[0] - 0.095) < 1e-9) { /* floor, last row before the curb */
+            floor_next++;
+            assert_true(sh != 0);
+        }
+        if (n[0] < -0.5 && fabs(p[2] - 0.005) < 1e-9) { /* curb face, lowest row above the floor */
+            curb_foot++;
+            assert_true(sh != 0);
+        }
+        if (n[2] > 0.5 && fabs(p[2] - 0.05) < 1e-9) { /* curb top: both long edges convex */
+            curb_top++;
+            assert_int_equal(sh, 0);
+        }
+    }
+    assert_true(floor_next > 5 && curb_foot > 5 && curb_top > 5);
+    bnd_free(&bp);
+}
+
 static void test_geom_box_wall_beyond_the_domain_is_clipped(void **state)
 {
     const double dx = 0.01;
@@ -800,6 +839,7 @@ int main(void)
         cmocka_unit_test(test_geom_2d_polyline_normals_stay_on_the_fluid_side),
         cmocka_unit_test(test_geom_plane_clipped_to_the_widened_domain),
         cmocka_unit_test(test_geom_box_spanning_a_periodic_axis_has_no_seam_face),
+        cmocka_unit_test(test_geom_patch_sides_shut_at_concave_corners_open_at_convex_edges),
         cmocka_unit_test(test_geom_box_wall_beyond_the_domain_is_clipped),
         cmocka_unit_test(test_geom_faces_in_contact_are_removed),
         cmocka_unit_test(test_geom_box_on_tank_bottom_and_wall_loses_contact_faces),

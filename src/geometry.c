@@ -761,6 +761,25 @@ static struct material *collect_materials(const struct scene *sc, size_t *count)
 
 /* Drop points [first, n) that face into another solid's material. Tank walls are not tested
  * against other tanks: two tanks sharing a wall stay two compartments. */
+/* Does a point at p whose fluid side is at q face into a material of the list? On periodic
+ * axes q is wrapped first: across a periodic face the fluid side is the other end of the
+ * period, so the end face of a solid that spans the period (a street along a periodic
+ * strip) faces into its own continuation, and would otherwise stand as a wall across the
+ * flow. A tank's own walls are not tested against tanks. */
+static int faces_any(const struct scene *sc, const struct material *list, size_t ns, int own_tank,
+                     const double p[3], const double q0[3], double eps)
+{
+    double q[3] = {q0[0], q0[1], q0[2]};
+    for (int a = 0; a < sc->dim; a++)
+        if (sc->periodic[a]) {
+            const double L = sc->hi[a] - sc->lo[a];
+            q[a] -= L * floor((q[a] - sc->lo[a]) / L);
+        }
+    for (size_t k = 0; k < ns; k++)
+        if (!(own_tank && list[k].tank) && faces_material(&list[k], sc->dim, p, q, eps)) return 1;
+    return 0;
+}
+
 static void remove_contact_points(const struct scene *sc, struct bnd_points *bp, size_t first,
                                   double spacing)
 {
@@ -773,18 +792,7 @@ static void remove_contact_points(const struct scene *sc, struct bnd_points *bp,
         int own_tank = own->kind == SOLID_BOX && own->hollow;
         double q[3];
         for (int a = 0; a < 3; a++) q[a] = bp->pos[3 * i + a] + eps * bp->normal[3 * i + a];
-        /* across a periodic face the fluid side is the other end of the period: the end
-         * face of a solid that spans the period (a street along a periodic strip) faces
-         * into its own continuation, and would otherwise stand as a wall across the flow */
-        for (int a = 0; a < sc->dim; a++)
-            if (sc->periodic[a]) {
-                const double L = sc->hi[a] - sc->lo[a];
-                q[a] -= L * floor((q[a] - sc->lo[a]) / L);
-            }
-        int drop = 0;
-        for (size_t k = 0; k < ns && !drop; k++)
-            if (!(own_tank && list[k].tank))
-                drop = faces_material(&list[k], sc->dim, bp->pos + 3 * i, q, eps);
+        const int drop = faces_any(sc, list, ns, own_tank, bp->pos + 3 * i, q, eps);
         if (drop) continue;
         if (keep != i) {
             memcpy(bp->pos + 3 * keep, bp->pos + 3 * i, 3 * sizeof *bp->pos);
@@ -808,14 +816,7 @@ static void remove_contact_points(const struct scene *sc, struct bnd_points *bp,
                 double qs[3];
                 for (int a = 0; a < 3; a++)
                     qs[a] = bp->pos[3 * keep + a] + sg * 2.0 * h * dir[a] + eps * n[a]; /* where the next point of the grid would stand */
-                for (int a = 0; a < sc->dim; a++)
-                    if (sc->periodic[a]) {
-                        const double L = sc->hi[a] - sc->lo[a];
-                        qs[a] -= L * floor((qs[a] - sc->lo[a]) / L);
-                    }
-                int in = 0;
-                for (size_t k = 0; k < ns && !in; k++)
-                    if (!(own_tank && list[k].tank)) in = faces_material(&list[k], sc->dim, bp->pos + 3 * keep, qs, eps);
+                const int in = faces_any(sc, list, ns, own_tank, bp->pos + 3 * keep, qs, eps);
                 if (in) bnd_shut_sides(bp, keep, 1u << side);
             }
         }

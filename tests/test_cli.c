@@ -111,13 +111,16 @@ static void test_two_ranks_give_the_serial_result(void **st)
     char out[8192];
     const char *base = "-q -P time.t_end=0.02 -P output.csv_dt=0.005 tests/scenes/inflow_channel.ini";
     char cmd[512];
-    snprintf(cmd, sizeof cmd, "./inletsph -o /tmp/isph_cli_n1 %s", base);
+    /* fresh folders: a snapshot left by an earlier run must not stand in for this one's */
+    snprintf(cmd, sizeof cmd, "rm -rf /tmp/isph_cli_n1 /tmp/isph_cli_n2 && ./inletsph -o /tmp/isph_cli_n1 %s", base);
     assert_int_equal(tu_run(cmd, out, sizeof out), 0);
     snprintf(cmd, sizeof cmd, "timeout 120 mpirun -n 2 --oversubscribe ./inletsph -o /tmp/isph_cli_n2 %s", base);
     assert_int_equal(tu_run(cmd, out, sizeof out), 0);
     assert_int_equal(tu_run("cmp /tmp/isph_cli_n1/series.csv /tmp/isph_cli_n2/series.csv", out, sizeof out), 0);
-    assert_int_equal(tu_run("/usr/bin/python3 scripts/check_snapshot.py /tmp/isph_cli_n2/snap_000001.h5 "
-                         "/tmp/isph_cli_n2/snapshots.xmf", out, sizeof out), 0);
+    /* snapshots are named by step: check the last one the two ranks wrote */
+    assert_int_equal(tu_run("s=$(ls /tmp/isph_cli_n2/snap_*.h5 | tail -1) && test -n \"$s\" && "
+                            "/usr/bin/python3 scripts/check_snapshot.py $s /tmp/isph_cli_n2/snapshots.xmf",
+                            out, sizeof out), 0);
 }
 
 /* A run stopped at t1 and restarted from its checkpoint ends where the uninterrupted run

@@ -28,7 +28,7 @@ struct wall_params {
 /* Counters of one step. */
 struct wall_stats {
     long near_wall;   /* owned fluid particles with 0 < distance < h_b */
-    long clamped;     /* particles moved back to dmin by the guard */
+    long clamped;     /* particles pushed out by the guard */
     long penetrations;/* particles inside a solid after the guard (must stay 0) */
 };
 
@@ -72,8 +72,9 @@ void wall_layer_thickness(const struct wall_params *w, const struct kern *k, str
  * otherwise v += dt a. Returns 1 if the near-wall treatment was applied. */
 int wall_update_velocity(const struct wall_params *w, const struct wall_law *law,
                          struct part_store *s, size_t a, double dt);
-/* After the drift: refresh s->wdist/wnorm at the new positions, push particles closer
- * than dmin back to dmin (removing the velocity into the wall) and count what happened. */
+/* After the drift: refresh s->wdist/wnorm at the new positions, push a particle closer
+ * than dmin out to 2 dmin - dist (its intrusion reflected about dmin; the velocity into the
+ * wall removed) and count what happened. */
 void wall_guard(const struct wall_params *w, const struct bnd_points *bp, struct part_store *s,
                 struct wall_stats *st);
 

@@ -313,11 +313,16 @@ void wall_guard(const struct wall_params *w, const struct bnd_points *bp, struct
         double *x = s->pos + 3 * a, *v = s->vel + 3 * a;
         struct bnd_hit hit;
         int moved = 0;
-        /* twice: a push out of one wall can end near another (corners) */
+        /* twice: a push out of one wall can end near another (corners).
+         * The push reflects the intrusion about the plane at dmin (a particle at dist ends at
+         * 2 dmin - dist), it does not set every intruder to dmin: clamping maps the whole
+         * band onto one surface, and in a concave corner the two passes map it onto the
+         * corner line (onto a point in a three-wall corner), where particles crowd.
+         * The reflection is one to one, so distinct particles stay distinct. */
         for (int pass = 0; pass < 2; pass++) {
             bnd_nearest(bp, x, w->support, &hit);
             if (hit.idx < 0 || hit.dist >= w->dmin) break;
-            const double push = w->dmin - hit.dist;
+            const double push = 2.0 * (w->dmin - hit.dist);
             for (int k = 0; k < 3; k++) x[k] += push * hit.normal[k];
             const double vn = dot3(v, hit.normal);
             if (vn < 0.0)

@@ -1,0 +1,82 @@
+/* test_wall.c - the wall guard (wall.h). */
+#include <math.h>
+
+#include "testutil.h"
+
+#include "boundary.h"
+#include "particles.h"
+#include "scene.h"
+#include "wall.h"
+
+static uint64_t rng_state = 1234567ull;
+
+/* A 2-D concave corner: the floor y = 0 (normal +y) and the wall x = 0 (normal +x), each
+ * 1 m long, sampled at spacing s. */
+static void corner_2d(struct bnd_points *b, double s)
+{
+    bnd_init(b, 2);
+    const double up[3] = {0, 1, 0}, right[3] = {1, 0, 0};
+    for (int i = 0; i < (int)(1.0 / s); i++) {
+        const double pf[3] = {(i + 0.5) * s, 0, 0}, pw[3] = {0, (i + 0.5) * s, 0};
+        bnd_add(b, pf, up, NULL, 0, 0);
+        bnd_add(b, pw, right, NULL, 1, 0);
+    }
+    const double lo[3] = {-0.1, -0.1, 0}, hi[3] = {1.1, 1.1, 0};
+    const int per[3] = {0, 0, 0};
+    bnd_build_cells(b, lo, hi, 0.05, per);
+}
+
+/* Particles that end a drift within dmin of both walls of a corner (some inside a solid)
+ * leave the guard outside dmin from both, with no velocity into a wall they were pushed off, and still
+ * apart: the guard reflects each intrusion about the plane at dmin (2 dmin - d). Setting
+ * them to dmin instead (the guard before session 10) put all of them on the one point
+ * (dmin, dmin), where coincident particles stay (the on-grade runs' clumps). */
+static void test_guard_keeps_particles_in_a_concave_corner_apart(void **state)
+{
+    const double dx = 0.01, dmin = 0.25 * dx;
+    struct bnd_points b;
+    corner_2d(&b, 0.5 * dx);
+    struct wall_params w = {.mode = WALL_NO_SLIP, .support = 2.6 * dx, .hb = dx, .dmin = dmin};
+    struct part_store s;
+    part_init(&s, 2);
+    enum { N = 40 };
+    double x0[N][2];
+    for (int i = 0; i < N; i++) {
+        const double x[3] = {dmin * (1.6 * tu_urand(&rng_state) - 0.3),
+                             dmin * (1.6 * tu_urand(&rng_state) - 0.3), 0};
+        const double v[3] = {-1.0, -0.5, 0};
+        part_add(&s, x, v, 1000.0, 0.1, i, PT_FLUID);
+        x0[i][0] = x[0];
+        x0[i][1] = x[1];
+    }
+    struct wall_stats st = {0};
+    wall_guard(&w, &b, &s, &st);
+    assert_int_equal(st.penetrations, 0);
+    assert_true(st.clamped > 0);
+    double closest = 1e30;
+    for (size_t a = 0; a < s.n; a++) {
+        const double *x = s.pos + 3 * a, *v = s.vel + 3 * a;
+        /* the walls are sampled at dx/2: the nearest point's plane is the wall's plane */
+        assert_true(x[0] >= dmin - 1e-12 && x[1] >= dmin - 1e-12);
+        /* pushed off a wall: no velocity into it left */
+        if (x0[a][0] < dmin) assert_true(v[0] >= 0.0);
+        if (x0[a][1] < dmin) assert_true(v[1] >= 0.0);
+        for (size_t c = 0; c < a; c++)
+            closest = fmin(closest, hypot(x[0] - s.pos[3 * c], x[1] - s.pos[3 * c + 1]));
+    }
+    print_message("    [measure] %d particles within dmin of a corner: %ld pushes, closest pair after "
+                  "the guard %.3g dmin (clamping to dmin: 0)\n", N, st.clamped, closest / dmin);
+    /* 40 uniform points in a square of side 1.6 dmin: the closest pair is ~0.01 dmin apart;
+     * the reflection keeps distances, so anything above round-off shows they stay apart */
+    assert_true(closest > 1e-6 * dmin);
+    part_free(&s);
+    bnd_free(&b);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_guard_keeps_particles_in_a_concave_corner_apart),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}

@@ -22,6 +22,7 @@ struct sph_params {
     double delta_hc0; /* delta h c0 (m^2/s) */
     double eta2;      /* 0.01 h^2 (m^2): keeps the viscous terms finite at r -> 0 */
     double av;        /* Monaghan artificial viscosity alpha h c0 (m^2/s); 0 = off */
+    int wall_pull;    /* 0: the pressure term of a pair with a wall image is not below 0 */
     double gravity[3];/* (m/s^2) */
 };
 

@@ -442,6 +442,7 @@ int sim_setup(struct sim *m, const struct scene *sc, MPI_Comm comm, struct err_m
     sp->c0 = auto_c0(sc);
     sp->gamma = sc->gamma;
     sp->B = sc->rho0 * sp->c0 * sp->c0 / sc->gamma;
+    sp->wall_pull = sc->wall_tension;
     sp->nu = sc->nu;
     sp->visc_form = sc->visc_form;
     sp->eddy = sc->eddy_viscosity;

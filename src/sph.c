@@ -118,7 +118,13 @@ void sph_pass_force(const struct sph_params *p, const struct kern *k, struct par
             const double mb = mass[b], rhob = rho[b];
             /* Pressure: the symmetric form (p_a/rho_a^2 + p_b/rho_b^2), which conserves
              * momentum exactly, instead of the paper's (1/rho_a)(p_a/rho_a + p_b/rho_b). */
-            const double fp = -mb * (pa + (prr ? prr[b] : pres[b] / (rhob * rhob))) * F;
+            double pab = pa + (prr ? prr[b] : pres[b] / (rhob * rhob));
+            /* wall.tension = off: an image stands for the wall, which pushes water but does
+             * not pull it; where the water under a grate's brink goes into tension its
+             * images pulled it onto the walls, the guard held it at d_min, and particles
+             * crowded on the corner line of a bar and the shaft wall (docs/inlet_status.md) */
+            if (pab < 0.0 && !p->wall_pull && part_is_image(s, b)) pab = 0.0;
+            const double fp = -mb * pab * F;
             ax += fp * r0; ay += fp * r1; az += fp * r2;
             /* molecular (eq. 2) plus eddy (eq. 3) viscosity, arithmetic mean of nut */
             const double nuab = p->nu + 0.5 * (nuta + nut[b]);

@@ -1,11 +1,14 @@
-/* test_wall.c - the wall guard (wall.h). */
+/* test_wall.c - the wall guard (wall.h) and the pressure pull of wall images (wall.tension). */
 #include <math.h>
 
 #include "testutil.h"
 
 #include "boundary.h"
+#include "cells.h"
+#include "kernel.h"
 #include "particles.h"
 #include "scene.h"
+#include "sph.h"
 #include "wall.h"
 
 static uint64_t rng_state = 1234567ull;
@@ -73,10 +76,58 @@ static void test_guard_keeps_particles_in_a_concave_corner_apart(void **state)
     bnd_free(&b);
 }
 
+/* The vertical acceleration (m/s^2) of one particle in tension (p = -10 kPa) alone at
+ * 0.5 dx above a floor, from its pressure term with its own wall image (no gravity, no
+ * viscosity). */
+static double image_pull(int wall_pull)
+{
+    const double dx = 0.01;
+    struct bnd_points b;
+    corner_2d(&b, 0.5 * dx);
+    struct kern k;
+    kern_init(&k, 2, 1.3 * dx);
+    struct sph_params sp = {.dim = 2, .rho0 = 1000.0, .gamma = 7.0, .B = 1e5, .wall_pull = wall_pull};
+    struct wall_params w = {.mode = WALL_FREE_SLIP, .support = k.support, .hb = dx, .dmin = 0.25 * dx};
+    struct part_store s;
+    part_init(&s, 2);
+    const double x[3] = {0.5, 0.5 * dx, 0}, v[3] = {0, 0, 0};
+    const size_t a = part_add(&s, x, v, 980.0, 0.1, 0, PT_FLUID);
+    s.pres[a] = -1e4;
+    struct wall_image_map map = {0};
+    wall_images(&w, &sp, &b, &s, &map);
+    assert_int_equal(s.n_ghost, 1); /* the floor's image only: the side wall is 0.5 m away */
+    struct cells c;
+    struct nlist l;
+    cells_init(&c, 2);
+    nlist_init(&l);
+    cells_build(&c, &s, 0.5 * k.support);
+    nlist_build_kern(&l, &c, &s, &k);
+    sph_pass_force(&sp, &k, &s, &l);
+    const double ay = s.acc[1];
+    nlist_free(&l);
+    cells_free(&c);
+    wall_image_map_free(&map);
+    part_free(&s);
+    bnd_free(&b);
+    return ay;
+}
+
+/* wall.tension = on: the image carries the particle's tension and pulls it onto the floor;
+ * off: a wall pushes but does not pull, so the pair term with the image is 0. */
+static void test_wall_images_pull_only_with_wall_tension_on(void **state)
+{
+    const double on = image_pull(1), off = image_pull(0);
+    print_message("    [measure] particle at p = -10 kPa, 0.5 dx above a floor: a_y = %.4g m/s^2 (wall.tension "
+                  "on), %.4g (off)\n", on, off);
+    assert_true(on < -1.0); /* pulled down, toward the wall */
+    assert_true(off == 0.0);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_guard_keeps_particles_in_a_concave_corner_apart),
+        cmocka_unit_test(test_wall_images_pull_only_with_wall_tension_on),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -30,10 +30,11 @@ static void corner_2d(struct bnd_points *b, double s)
 }
 
 /* Particles that end a drift within dmin of both walls of a corner (some inside a solid)
- * leave the guard outside dmin from both, with no velocity into a wall they were pushed off, and still
- * apart: the guard reflects each intrusion about the plane at dmin (2 dmin - d). Setting
- * them to dmin instead (the guard before session 10) put all of them on the one point
- * (dmin, dmin), where coincident particles stay (the on-grade runs' clumps). */
+ * leave the guard outside dmin from both, with no velocity into a wall they were pushed
+ * off, and still apart: the guard reflects each intrusion about the plane at dmin
+ * (2 dmin - d). Setting them to dmin instead (the guard before session 10) put all of them
+ * on the one point (dmin, dmin), and coincident particles stay coincident. (The on-grade
+ * runs' clumps in such corners needed more than this: the images' pull, wall.tension.) */
 static void test_guard_keeps_particles_in_a_concave_corner_apart(void **state)
 {
     const double dx = 0.01, dmin = 0.25 * dx;

@@ -71,8 +71,9 @@ void bnd_build_cells(struct bnd_points *b, const double lo[3], const double hi[3
  * (the foot outside every patch) the hit describes the edge. A patch within rmax whose point
  * lies farther than the cell size may be missed (at most pmax short of rmax). */
 void bnd_nearest(const struct bnd_points *b, const double x[3], double rmax, struct bnd_hit *hit);
-/* Nearest point of each distinct surface within rmax, up to `max` surfaces, nearest first.
- * Returns the number found. */
+/* Nearest point of each distinct surface within rmax, up to `max` (<= BND_MAX_HITS)
+ * surfaces, nearest first. Returns the number found. */
+#define BND_MAX_HITS 16
 int bnd_nearest_per_surface(const struct bnd_points *b, const double x[3], double rmax,
                             struct bnd_hit *hits, int max);
 

@@ -327,6 +327,16 @@ static void check_query(const struct bnd_points *b, double rmax)
     err_assert(rmax <= b->cell * (1 + 1e-12)); /* else 3^dim cells miss points */
 }
 
+/* The squared centre distance beyond which a point's patch cannot come within sqrt(r2)
+ * of x: |x - p| - pmax bounds the distance to the patch from below (pmax is the largest
+ * patch's half-diagonal) unless a side of the patch is shut; the margin covers round-off,
+ * so no candidate that could tie is skipped. */
+static inline double patch_lim2(const struct bnd_points *b, double r2)
+{
+    const double l = (sqrt(r2) + b->pmax) * (1 + 1e-9);
+    return l * l;
+}
+
 void bnd_nearest(const struct bnd_points *b, const double x[3], double rmax, struct bnd_hit *hit)
 {
     no_hit(hit);
@@ -346,6 +356,11 @@ void bnd_nearest(const struct bnd_points *b, const double x[3], double rmax, str
             size_t i = b->order[s];
             double d[3];
             const double rc = diff(b, x, b->pos + 3 * i, d);
+            /* a patch is no nearer than its point less pmax: points beyond the best by
+             * more than that cannot win, and need no patch distance (edges: 80 % of a
+             * step in runs/street.ini before this test). Not for a patch with a shut
+             * side: it reaches on along that side (patch_offset) */
+            if (b->edges && !b->shut[i] && rc > patch_lim2(b, best)) continue;
             const double r2 = b->edges ? patch_r2(b, i, d) : rc;
             if (r2 < best || (r2 == best && i < bi)) {
                 best = r2;
@@ -357,10 +372,6 @@ void bnd_nearest(const struct bnd_points *b, const double x[3], double rmax, str
     if (bi != (size_t)-1) fill_hit(b, bi, bd, hit);
 }
 
-static inline double hit_r2(const struct bnd_points *b, const struct bnd_hit *h)
-{
-    return patch_r2(b, (size_t)h->idx, h->delta);
-}
 
 /* Total order of candidates: distance, then index. */
 static inline int closer(double r2a, long ia, double r2b, long ib)
@@ -382,39 +393,54 @@ int bnd_nearest_per_surface(const struct bnd_points *b, const double x[3], doubl
     double bound[27];
     int ncl = near_cells(b, x, cells, bound);
     const double lim = (rmax + (b->edges ? b->pmax : 0.0)) * (rmax + (b->edges ? b->pmax : 0.0));
+    /* the ranking distance of each kept hit (patch distance with edges), so that no
+     * candidate recomputes it */
+    double hr2[BND_MAX_HITS];
+    err_assert(max <= BND_MAX_HITS);
     for (int q = 0; q < ncl; q++) {
         if (bound[q] > lim) continue;
         for (size_t sp = b->cell_start[cells[q]]; sp < b->cell_start[cells[q] + 1]; sp++) {
             size_t i = b->order[sp];
             double d[3];
             const double rc = diff(b, x, b->pos + 3 * i, d);
-            const double r2 = b->edges ? patch_r2(b, i, d) : rc;
-            if (r2 > r2max) continue;
             int s = b->surf[i], k;
             for (k = 0; k < nh; k++)
                 if (b->surf[hits[k].idx] == s) break;
+            /* as in bnd_nearest: a point too far to beat its surface's hit (or rmax) */
+            if (b->edges && !b->shut[i] && rc > patch_lim2(b, k < nh ? hr2[k] : r2max)) continue;
+            const double r2 = b->edges ? patch_r2(b, i, d) : rc;
+            if (r2 > r2max) continue;
             if (k < nh) {
-                if (closer(r2, (long)i, hit_r2(b, &hits[k]), hits[k].idx)) fill_hit(b, i, d, &hits[k]);
+                if (closer(r2, (long)i, hr2[k], hits[k].idx)) {
+                    fill_hit(b, i, d, &hits[k]);
+                    hr2[k] = r2;
+                }
             } else if (nh < max) {
+                hr2[nh] = r2;
                 fill_hit(b, i, d, &hits[nh++]);
             } else {
                 int w = 0;
                 for (k = 1; k < nh; k++)
-                    if (closer(hit_r2(b, &hits[w]), hits[w].idx, hit_r2(b, &hits[k]), hits[k].idx)) w = k;
-                if (closer(r2, (long)i, hit_r2(b, &hits[w]), hits[w].idx)) fill_hit(b, i, d, &hits[w]);
+                    if (closer(hr2[w], hits[w].idx, hr2[k], hits[k].idx)) w = k;
+                if (closer(r2, (long)i, hr2[w], hits[w].idx)) {
+                    fill_hit(b, i, d, &hits[w]);
+                    hr2[w] = r2;
+                }
             }
         }
     }
     /* Insertion sort, nearest first (nh is small). */
     for (int k = 1; k < nh; k++) {
         struct bnd_hit t = hits[k];
-        double r2 = hit_r2(b, &t);
+        double r2 = hr2[k];
         int j = k - 1;
-        while (j >= 0 && closer(r2, t.idx, hit_r2(b, &hits[j]), hits[j].idx)) {
+        while (j >= 0 && closer(r2, t.idx, hr2[j], hits[j].idx)) {
             hits[j + 1] = hits[j];
+            hr2[j + 1] = hr2[j];
             j--;
         }
         hits[j + 1] = t;
+        hr2[j + 1] = r2;
     }
     return nh;
 }

@@ -337,6 +337,94 @@ static void test_bnd_signed_distance_negative_inside_positive_outside_box(void *
     bnd_free(&b);
 }
 
+/* The ranking distance of wall.edges = edge, written from its definition: squared distance
+ * from x to the rectangle of half-sides hu, hv about point i in its plane (u, v = n x u);
+ * the point itself if it has no patch. No shut sides here. */
+static double brute_patch_r2(const struct bnd_points *b, size_t i, const double x[3])
+{
+    const double *p = b->pos + 3 * i, *n = b->normal + 3 * i, *u = b->tu + 3 * i;
+    const double hu = b->half[2 * i], hv = b->half[2 * i + 1];
+    const double v[3] = {n[1] * u[2] - n[2] * u[1], n[2] * u[0] - n[0] * u[2], n[0] * u[1] - n[1] * u[0]};
+    double d[3], dn = 0, tu = 0, tv = 0;
+    for (int a = 0; a < 3; a++) {
+        d[a] = x[a] - p[a];
+        dn += d[a] * n[a];
+        tu += d[a] * u[a];
+        tv += d[a] * v[a];
+    }
+    if (!(hu > 0)) return d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+    const double ou = fabs(tu) > hu * (1 + 1e-6) ? fabs(tu) - hu : 0;
+    const double ov = fabs(tv) > hv * (1 + 1e-6) ? fabs(tv) - hv : 0;
+    return dn * dn + ou * ou + ov * ov;
+}
+
+/* With edges the link-cell search prunes candidates by centre distance before it computes
+ * patch distances, and caches each kept surface's distance: the result must be that of a
+ * brute-force ranking by patch distance, index for index (queries within rmax = cell -
+ * 2 pmax, where no patch can hide beyond the searched cells). */
+static void test_bnd_edges_ranking_matches_brute_force(void **state)
+{
+    enum { NS = 6, NP = 3000, MAXH = 4 };
+    struct bnd_points b;
+    bnd_init(&b, 3);
+    for (int i = 0; i < NP; i++) {
+        double p[3], n[3], w[3] = {0, 0, 0}, r[3], u[3];
+        for (int a = 0; a < 3; a++) p[a] = urange(0, 0.4);
+        random_unit(3, n);
+        random_unit(3, r); /* u: r without its normal part */
+        const double rn = r[0] * n[0] + r[1] * n[1] + r[2] * n[2];
+        double l = 0;
+        for (int a = 0; a < 3; a++) {
+            u[a] = r[a] - rn * n[a];
+            l += u[a] * u[a];
+        }
+        for (int a = 0; a < 3; a++) u[a] /= sqrt(l);
+        size_t k = bnd_add(&b, p, n, w, (int)(urand() * NS), 0);
+        if (i % 7) bnd_set_patch(&b, k, u, urange(0.002, 0.01), urange(0.002, 0.01));
+    }
+    b.edges = 1;
+    double lo[3] = {0, 0, 0}, hi[3] = {0.4, 0.4, 0.4};
+    int per[3] = {0, 0, 0};
+    bnd_build_cells(&b, lo, hi, 0.06, per);
+    const double rmax = 0.06 - 2 * b.pmax;
+    assert_true(rmax > 0.02);
+    int found = 0, multi = 0;
+    for (int q = 0; q < 3000; q++) {
+        double x[3] = {urange(0, 0.4), urange(0, 0.4), urange(0, 0.4)};
+        long ref = -1, sref[NS];
+        double br = rmax * rmax, sr[NS];
+        for (int k = 0; k < NS; k++) sref[k] = -1, sr[k] = rmax * rmax;
+        for (size_t i = 0; i < b.n; i++) {
+            const double r2 = brute_patch_r2(&b, i, x);
+            if (r2 < br) br = r2, ref = (long)i;
+            const int s = b.surf[i];
+            if (r2 <= sr[s] && (sref[s] < 0 || r2 < sr[s])) sr[s] = r2, sref[s] = (long)i;
+        }
+        struct bnd_hit h, hits[MAXH];
+        bnd_nearest(&b, x, rmax, &h);
+        assert_int_equal(h.idx, ref);
+        found += ref >= 0;
+        /* the brute per-surface list: nearest first, the first MAXH */
+        long want[NS];
+        int nw = 0;
+        for (int k = 0; k < NS; k++)
+            if (sref[k] >= 0) want[nw++] = k;
+        for (int i = 1; i < nw; i++)
+            for (int j = i; j > 0 && sr[want[j]] < sr[want[j - 1]]; j--) {
+                long t = want[j];
+                want[j] = want[j - 1];
+                want[j - 1] = t;
+            }
+        const int nh = bnd_nearest_per_surface(&b, x, rmax, hits, MAXH);
+        assert_int_equal(nh, nw < MAXH ? nw : MAXH);
+        for (int k = 0; k < nh; k++) assert_int_equal(hits[k].idx, sref[want[k]]);
+        multi += nh > 1;
+    }
+    report("edges ranking: %d of 3000 queries hit, %d with several surfaces, pmax %.4f m", found, multi, b.pmax);
+    assert_true(found > 2000 && multi > 1000);
+    bnd_free(&b);
+}
+
 /* Past a convex edge the hit is the edge: in 2-D, past the last point of a segment sampled
  * at spacing s (patches s/2 on either side of each point, the last rim at the segment's
  * end), the distance and normal are those to the end point of the segment, exactly. */
@@ -518,6 +606,7 @@ int main(void)
         cmocka_unit_test(test_bnd_per_surface_matches_brute_force),
         cmocka_unit_test(test_bnd_signed_distance_negative_inside_positive_outside_box),
         cmocka_unit_test(test_bnd_edge_hit_is_the_segment_end_2d),
+        cmocka_unit_test(test_bnd_edges_ranking_matches_brute_force),
         cmocka_unit_test(test_bnd_edge_distance_is_euclidean_outside_a_cube),
         cmocka_unit_test(test_bnd_empty_store_returns_no_hit),
         cmocka_unit_test(test_bnd_ties_go_to_the_lowest_index),

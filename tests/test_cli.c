@@ -112,14 +112,14 @@ static void test_two_ranks_give_the_serial_result(void **st)
     const char *base = "-q -P time.t_end=0.02 -P output.csv_dt=0.005 tests/scenes/inflow_channel.ini";
     char cmd[512];
     /* fresh folders: a snapshot left by an earlier run must not stand in for this one's */
-    snprintf(cmd, sizeof cmd, "rm -rf /tmp/isph_cli_n1 /tmp/isph_cli_n2 && ./inletsph -o /tmp/isph_cli_n1 %s", base);
+    snprintf(cmd, sizeof cmd, "rm -rf $ISPH_TMP/isph_cli_n1 $ISPH_TMP/isph_cli_n2 && ./inletsph -o $ISPH_TMP/isph_cli_n1 %s", base);
     assert_int_equal(tu_run(cmd, out, sizeof out), 0);
-    snprintf(cmd, sizeof cmd, "timeout 120 mpirun -n 2 --oversubscribe ./inletsph -o /tmp/isph_cli_n2 %s", base);
+    snprintf(cmd, sizeof cmd, "timeout 120 mpirun -n 2 --oversubscribe ./inletsph -o $ISPH_TMP/isph_cli_n2 %s", base);
     assert_int_equal(tu_run(cmd, out, sizeof out), 0);
-    assert_int_equal(tu_run("cmp /tmp/isph_cli_n1/series.csv /tmp/isph_cli_n2/series.csv", out, sizeof out), 0);
+    assert_int_equal(tu_run("cmp $ISPH_TMP/isph_cli_n1/series.csv $ISPH_TMP/isph_cli_n2/series.csv", out, sizeof out), 0);
     /* snapshots are named by step: check the last one the two ranks wrote */
-    assert_int_equal(tu_run("s=$(ls /tmp/isph_cli_n2/snap_*.h5 | tail -1) && test -n \"$s\" && "
-                            "/usr/bin/python3 scripts/check_snapshot.py $s /tmp/isph_cli_n2/snapshots.xmf",
+    assert_int_equal(tu_run("s=$(ls $ISPH_TMP/isph_cli_n2/snap_*.h5 | tail -1) && test -n \"$s\" && "
+                            "/usr/bin/python3 scripts/check_snapshot.py $s $ISPH_TMP/isph_cli_n2/snapshots.xmf",
                             out, sizeof out), 0);
 }
 
@@ -132,13 +132,13 @@ static void restart_matches(const char *scene, double t1, double t2, int rel)
     char out[8192], cmd[1024];
     const char *P = "-q -P output.csv_dt=0.005";
     snprintf(cmd, sizeof cmd,
-             "rm -rf /tmp/isph_rA /tmp/isph_rC && ./inletsph %s -o /tmp/isph_rA -P time.t_end=%g %s && "
-             "./inletsph %s -o /tmp/isph_rA --restart /tmp/isph_rA/checkpoint.h5 -P time.t_end=%g %s && "
-             "./inletsph %s -o /tmp/isph_rC -P time.t_end=%g %s", P, t1, scene, P, t2, scene, P, t2, scene);
+             "rm -rf $ISPH_TMP/isph_rA $ISPH_TMP/isph_rC && ./inletsph %s -o $ISPH_TMP/isph_rA -P time.t_end=%g %s && "
+             "./inletsph %s -o $ISPH_TMP/isph_rA --restart $ISPH_TMP/isph_rA/checkpoint.h5 -P time.t_end=%g %s && "
+             "./inletsph %s -o $ISPH_TMP/isph_rC -P time.t_end=%g %s", P, t1, scene, P, t2, scene, P, t2, scene);
     assert_int_equal(tu_run(cmd, out, sizeof out), 0);
     snprintf(cmd, sizeof cmd,
-             "cmp /tmp/isph_rA/series.csv /tmp/isph_rC/series.csv && f=$(cd /tmp/isph_rC && ls snap_*.h5 | tail -1) && "
-             "h5diff -r %s /tmp/isph_rA/$f /tmp/isph_rC/$f /particles && h5diff %s /tmp/isph_rA/$f /tmp/isph_rC/$f "
+             "cmp $ISPH_TMP/isph_rA/series.csv $ISPH_TMP/isph_rC/series.csv && f=$(cd $ISPH_TMP/isph_rC && ls snap_*.h5 | tail -1) && "
+             "h5diff -r %s $ISPH_TMP/isph_rA/$f $ISPH_TMP/isph_rC/$f /particles && h5diff %s $ISPH_TMP/isph_rA/$f $ISPH_TMP/isph_rC/$f "
              "/particles/pos", rel ? "-p 1e-9" : "", rel ? "-p 1e-9" : "");
     int rc = tu_run(cmd, out, sizeof out);
     printf("    %s: restart vs uninterrupted: %s", scene, rc == 0 ? "identical\n" : out);
@@ -159,12 +159,12 @@ static void test_restart_continues_bit_for_bit(void **st)
 static void test_sigterm_writes_checkpoint_and_stops(void **st)
 {
     char out[8192];
-    int rc = tu_run("rm -rf /tmp/isph_sig && (./inletsph -q -o /tmp/isph_sig tests/scenes/rain_box.ini & pid=$!; "
+    int rc = tu_run("rm -rf $ISPH_TMP/isph_sig && (./inletsph -q -o $ISPH_TMP/isph_sig tests/scenes/rain_box.ini & pid=$!; "
                  "sleep 2; kill -TERM $pid; wait $pid)", out, sizeof out);
     printf("    %s", out);
     assert_int_equal(rc, 0);
     assert_non_null(strstr(out, "stopped by signal 15"));
-    rc = tu_run("./inletsph -q -o /tmp/isph_sig --restart /tmp/isph_sig/checkpoint.h5 -P time.t_end=0.02 "
+    rc = tu_run("./inletsph -q -o $ISPH_TMP/isph_sig --restart $ISPH_TMP/isph_sig/checkpoint.h5 -P time.t_end=0.02 "
              "tests/scenes/rain_box.ini", out, sizeof out);
     assert_int_equal(rc, 0);
     assert_non_null(strstr(out, "restarted from"));
@@ -173,7 +173,7 @@ static void test_sigterm_writes_checkpoint_and_stops(void **st)
 static void test_restart_from_garbage_is_clean_error(void **st)
 {
     char out[8192];
-    int rc = tu_run("./inletsph -q -o /tmp/isph_bad --restart tests/scenes/rain_box.ini tests/scenes/rain_box.ini",
+    int rc = tu_run("./inletsph -q -o $ISPH_TMP/isph_bad --restart tests/scenes/rain_box.ini tests/scenes/rain_box.ini",
                  out, sizeof out);
     printf("    %s", out);
     assert_int_equal(rc, 1);
@@ -186,9 +186,9 @@ static void test_readme_has_the_scene_reference(void **st)
 {
     char cmd[512];
     snprintf(cmd, sizeof cmd,
-             "sed '1,/^## Example/{/^## Example/!d}' docs/scene_reference.md | sed 's/^## /### /' > /tmp/isph_ref.md"
-             " && grep -c '' /tmp/isph_ref.md >/dev/null && awk 'NR==FNR{ref=ref $0 \"\\n\"; next} {all=all $0 \"\\n\"}"
-             " END{exit index(all, ref) ? 0 : 1}' /tmp/isph_ref.md README.md");
+             "sed '1,/^## Example/{/^## Example/!d}' docs/scene_reference.md | sed 's/^## /### /' > $ISPH_TMP/isph_ref.md"
+             " && grep -c '' $ISPH_TMP/isph_ref.md >/dev/null && awk 'NR==FNR{ref=ref $0 \"\\n\"; next} {all=all $0 \"\\n\"}"
+             " END{exit index(all, ref) ? 0 : 1}' $ISPH_TMP/isph_ref.md README.md");
     char out[256];
     assert_int_equal(tu_run(cmd, out, sizeof out), 0);
 }

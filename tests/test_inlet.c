@@ -57,8 +57,8 @@ static void test_grate_bar_count_and_open_area_ratio(void **state)
     assert_true(fabs(g->open_area - 0.16 * 0.10) < 1e-12);
     /* the same figures in the run's inlet_geometry.csv */
     struct err_msg e = {{0}};
-    assert_int_equal(inlet_write_geometry(sc, "/tmp/inlet_test_geometry.csv", &e), ISPH_OK);
-    FILE *f = fopen("/tmp/inlet_test_geometry.csv", "r");
+    assert_int_equal(inlet_write_geometry(sc, tu_tmp("inlet_test_geometry.csv"), &e), ISPH_OK);
+    FILE *f = fopen(tu_tmp("inlet_test_geometry.csv"), "r");
     assert_non_null(f);
     char line[512], name[64];
     int nb = 0;
@@ -266,7 +266,7 @@ static double *rows(const struct bnd_points *bp)
 static void sample_text(struct scene *sc, const char *text, struct bnd_points *bp)
 {
     struct err_msg e = {{0}};
-    int rc = scene_load_string(sc, "/tmp/stl_test.ini", text, NULL, 0, &e);
+    int rc = scene_load_string(sc, tu_tmp("stl_test.ini"), text, NULL, 0, &e);
     if (rc != ISPH_OK) fprintf(stderr, "%s\n", e.text);
     assert_int_equal(rc, ISPH_OK);
     bnd_init(bp, 3);
@@ -284,8 +284,8 @@ static void test_stl_box_equals_box_primitive(void **state)
     struct stl_mesh m;
     box_mesh(&m, lo, hi);
     struct err_msg e = {{0}};
-    assert_int_equal(stl_write_binary("/tmp/inlet_test_box.stl", &m, &e), ISPH_OK);
-    write_ascii("/tmp/inlet_test_box_ascii.stl", &m);
+    assert_int_equal(stl_write_binary(tu_tmp("inlet_test_box.stl"), &m, &e), ISPH_OK);
+    write_ascii(tu_tmp("inlet_test_box_ascii.stl"), &m);
     /* inside test of the mesh */
     double pin[3] = {0.3, 0.2, 0.1}, pout[3] = {0.6, 0.2, 0.1}, pedge[3] = {0.25 - 1e-9, 0.2, 0.1};
     assert_true(stl_inside(&m, pin));
@@ -296,8 +296,8 @@ static void test_stl_box_equals_box_primitive(void **state)
                        "[time]\nt_end = 1\n[fluid.w]\nlo = 0.6, 0.6, 0.6\nhi = 0.7, 0.7, 0.7\n";
     char t1[2048], t2[2048], t3[2048];
     snprintf(t1, sizeof t1, "%s[box.b]\nlo = 0.25, 0.125, 0.0625\nhi = 0.5, 0.4375, 0.3125\n", head);
-    snprintf(t2, sizeof t2, "%s[stl.b]\nfile = /tmp/inlet_test_box.stl\n", head);
-    snprintf(t3, sizeof t3, "%s[stl.b]\nfile = inlet_test_box_ascii.stl\n", head); /* relative to /tmp */
+    snprintf(t2, sizeof t2, "%s[stl.b]\nfile = %s\n", head, tu_tmp("inlet_test_box.stl"));
+    snprintf(t3, sizeof t3, "%s[stl.b]\nfile = inlet_test_box_ascii.stl\n", head); /* relative to the scene file's folder, the scratch folder */
     struct bnd_points a, b, c;
     sample_text(&the_scene, t1, &a);
     sample_text(&other_scene, t2, &b);
@@ -329,9 +329,10 @@ static void test_stl_box_equals_box_primitive(void **state)
     report("STL box (binary and ASCII) = box primitive: %zu points, %d surfaces, identical", a.n, sa + 1);
     /* scale and offset: a box in mm moved by 0.1 m is the moved box */
     box_mesh(&m, (double[3]){250, 125, 62.5}, (double[3]){500, 437.5, 312.5});
-    assert_int_equal(stl_write_binary("/tmp/inlet_test_box_mm.stl", &m, &e), ISPH_OK);
+    assert_int_equal(stl_write_binary(tu_tmp("inlet_test_box_mm.stl"), &m, &e), ISPH_OK);
     stl_free(&m);
-    snprintf(t2, sizeof t2, "%s[stl.b]\nfile = /tmp/inlet_test_box_mm.stl\nscale = 0.001\noffset = 0.125, 0, 0\n", head);
+    snprintf(t2, sizeof t2, "%s[stl.b]\nfile = %s\nscale = 0.001\noffset = 0.125, 0, 0\n", head,
+             tu_tmp("inlet_test_box_mm.stl"));
     snprintf(t1, sizeof t1, "%s[box.b]\nlo = 0.375, 0.125, 0.0625\nhi = 0.625, 0.4375, 0.3125\n", head);
     struct bnd_points d, f;
     sample_text(&the_scene, t1, &d);
@@ -379,10 +380,10 @@ static void test_inlet_and_stl_errors_name_file_line_key(void **state)
     snprintf(t, sizeof t, "%s[grate.g]\nposition = 0.1\nlength = 0.2\nwidth = 0.1\nblockage = 1.5\n", head);
     expect_error(t, (const char *[]){"bad_inlet.ini:17:", "grate.g.blockage"}, 2);
     /* a file that is not an STL */
-    FILE *f = fopen("/tmp/inlet_test_junk.stl", "w");
+    FILE *f = fopen(tu_tmp("inlet_test_junk.stl"), "w");
     fprintf(f, "hello\n");
     fclose(f);
-    snprintf(t, sizeof t, "%s[stl.part]\nfile = /tmp/inlet_test_junk.stl\n", head);
+    snprintf(t, sizeof t, "%s[stl.part]\nfile = %s\n", head, tu_tmp("inlet_test_junk.stl"));
     expect_error(t, (const char *[]){"stl.part.file", "not an STL file"}, 2);
     /* 2-D */
     expect_error("[scene]\ndim = 2\n[domain]\nlo = 0, 0\nhi = 1, 1\n[particles]\ndx = 0.1\n[time]\nt_end = 1\n"
@@ -403,8 +404,8 @@ static void test_street_gravity_and_resolved_round_trip(void **state)
     assert_true(fabs(g[0] / -g[2] - 0.01 * sqrt(1 + 0.01 * 0.01 + 0.02 * 0.02) / sqrt(1 + 0.01 * 0.01)) < 1e-12);
     assert_true(g[1] > 0 && g[0] > 0);
     struct err_msg e = {{0}};
-    assert_int_equal(scene_write_resolved(&the_scene, "/tmp/inlet_resolved.ini", &e), ISPH_OK);
-    int rc = scene_load(&other_scene, "/tmp/inlet_resolved.ini", NULL, 0, &e);
+    assert_int_equal(scene_write_resolved(&the_scene, tu_tmp("inlet_resolved.ini"), &e), ISPH_OK);
+    int rc = scene_load(&other_scene, tu_tmp("inlet_resolved.ini"), NULL, 0, &e);
     if (rc != ISPH_OK) fprintf(stderr, "%s\n", e.text);
     assert_int_equal(rc, ISPH_OK);
     assert_int_equal(other_scene.nsolid, the_scene.nsolid);

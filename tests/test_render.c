@@ -260,10 +260,10 @@ static void test_png_round_trip_is_exact(void **st)
     static unsigned char a[W * H * 3];
     uint64_t s = 7;
     for (size_t i = 0; i < sizeof a; i++) a[i] = (unsigned char)(256 * tu_urand(&s));
-    assert_int_equal(render_png_write("/tmp/test_render_rt.png", W, H, a, &E), ISPH_OK);
+    assert_int_equal(render_png_write(tu_tmp("test_render_rt.png"), W, H, a, &E), ISPH_OK);
     int w, h;
     unsigned char *b = NULL;
-    assert_int_equal(render_png_read("/tmp/test_render_rt.png", &w, &h, &b, &E), ISPH_OK);
+    assert_int_equal(render_png_read(tu_tmp("test_render_rt.png"), &w, &h, &b, &E), ISPH_OK);
     assert_int_equal(w, W);
     assert_int_equal(h, H);
     assert_memory_equal(a, b, sizeof a);

@@ -508,7 +508,7 @@ static void test_write_resolved_round_trip_is_identical(void **state)
                       "[rain.r]\nlo = 0, 0.4\nhi = 1, 0.5\nintensity = 1 mm/min\ndrop_diameter = 1.7\n"
                       "[sink.s]\nlo = 0.9, 0\nhi = 1, 0.01\n[gauge.g]\naxis = x\nposition = 0.333333333333333333\n"
                       "[physics]\ngravity = 0.19616, -9.80804\nviscosity = morris\n[wall]\nmode = wall_law\nks = 0.1 mm\n",
-               "/tmp/test_scene_rt2.ini");
+               tu_tmp("test_scene_rt2.ini"));
 }
 
 static void test_write_resolved_round_trip_3d_and_unwritable_path(void **state)
@@ -520,7 +520,7 @@ static void test_write_resolved_round_trip_3d_and_unwritable_path(void **state)
     for (int i = 1; i < SCENE_MAX_POLY; i++) l += (size_t)snprintf(t + l, sizeof t - l, ";%.15g,0.%d,%d", 1.0 / 7 * i, i, i);
     snprintf(t + l, sizeof t - l, "\n[cylinder.c]\np0 = 0, 0, 0\np1 = 0.1, 0.2, 0.3\nradius = 0.01\n"
                                  "[inflow.i]\nlo = 0, 0, 0\nhi = 0, 0.1, 0.1\ndirection = +x\nvelocity = 1\n");
-    round_trip(t, "/tmp/test_scene_rt3.ini");
+    round_trip(t, tu_tmp("test_scene_rt3.ini"));
     expect_ok(load(BASE2D));
     expect_err(scene_write_resolved(&SC, "/nonexistent/dir/x.ini", &E), "/nonexistent/dir/x.ini: cannot open");
 }
@@ -605,7 +605,7 @@ static void test_garbage_input_is_rejected_without_crash(void **state)
 static void test_reference_doc_matches_key_table(void **state)
 {
     (void)state;
-    const char *out = "/tmp/test_scene_reference.md";
+    const char *out = tu_tmp("test_scene_reference.md");
     expect_ok(scene_write_reference(out, &E));
     FILE *a = fopen(out, "rb"), *b = fopen("docs/scene_reference.md", "rb");
     assert_non_null(a);

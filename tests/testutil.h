@@ -34,11 +34,50 @@ static inline double tu_urand(uint64_t *st)
     return (double)((*st * 2685821657736338717ull) >> 11) * 0x1.0p-53;
 }
 
+/* A scratch folder of this test process (TMPDIR or /tmp, isph_test_XXXXXX), made on first
+ * use and removed at exit (kept if ISPH_KEEP_TMP is set). Shell commands run by tu_run see
+ * it as $ISPH_TMP. Why: fixed names in /tmp let a test pass on a stale file of an earlier
+ * run (test_cli did, session 10) and let two suites run at once overwrite each other. */
+static char tu_tmp_dir[256];
+static void tu_tmp_cleanup(void)
+{
+    if (!tu_tmp_dir[0] || getenv("ISPH_KEEP_TMP")) return;
+    char cmd[300];
+    snprintf(cmd, sizeof cmd, "rm -rf '%s'", tu_tmp_dir);
+    if (system(cmd) != 0) fprintf(stderr, "could not remove %s\n", tu_tmp_dir);
+}
+static inline const char *tu_tmpdir(void)
+{
+    if (!tu_tmp_dir[0]) {
+        const char *base = getenv("TMPDIR");
+        snprintf(tu_tmp_dir, sizeof tu_tmp_dir, "%s/isph_test_XXXXXX", base && *base ? base : "/tmp");
+        if (!mkdtemp(tu_tmp_dir)) {
+            perror(tu_tmp_dir);
+            exit(2);
+        }
+        setenv("ISPH_TMP", tu_tmp_dir, 1);
+        atexit(tu_tmp_cleanup);
+    }
+    return tu_tmp_dir;
+}
+
+/* The path of `name` in the scratch folder; 8 rotating buffers, so that a call may take a
+ * few such paths at once. */
+static inline const char *tu_tmp(const char *name)
+{
+    static char buf[8][512];
+    static int k;
+    char *b = buf[k++ & 7];
+    snprintf(b, sizeof buf[0], "%s/%s", tu_tmpdir(), name);
+    return b;
+}
+
 /* Run a shell command with stderr joined to stdout; its output (truncated to n - 1 bytes)
  * into out. Returns the exit status, or -1 if a signal ended it. */
 static inline int tu_run(const char *cmd, char *out, size_t n)
 {
     char full[1400];
+    tu_tmpdir(); /* $ISPH_TMP */
     snprintf(full, sizeof full, "%s 2>&1", cmd);
     FILE *p = popen(full, "r");
     assert_non_null(p);

@@ -1,9 +1,15 @@
 #!/usr/bin/python3
-"""Measure the approach flow that actually reaches the grate of runs/hec22_on_grade.ini, and
-the simulated capture efficiency, and set them against HEC-22 (issue 4).
+"""Measure the approach flow that actually reaches the grate of an on-grade inlet run
+(runs/hec22_on_grade.ini, runs/street.ini), and the simulated capture efficiency, and set
+them against HEC-22 (issue 4).
 
 Usage: /usr/bin/python3 scripts/hec22_approach.py RUN_DIR [--sl SL] [--x0 2.2 --x1 2.55]
-                                                  [--t0 T0] [--t1 T1] [--json OUT.json]
+                          [--t0 T0] [--t1 T1] [--n N] [--spread T] [--json OUT.json]
+
+The street's Sx and curb face (street.main) and the grate's L, W and position (grate.inlet)
+come from RUN_DIR/params.ini; Manning's n and the nominal spread T are not scene keys and
+default to runs/hec22_on_grade.ini's (0.013, 1.2 m): runs/street.ini needs --n 0.016
+--spread 2.0.
 
 From every snapshot in RUN_DIR with T0 <= t <= T1 (default T0 = the grate's
 steady_from in RUN_DIR/params.ini, T1 = the last) it takes the fluid on the pavement (z > -dx/2) in the window
@@ -24,7 +30,7 @@ means); (b) captured / (captured + carry-over) from the gauges G_captured and G_
 series.csv over the same window, 4 batch means (the denominator is what reached the grate,
 not what was injected 2.4 m upstream).
 
-HEC-22 E (scripts/hec22.py, P-50 grate, L = W = 0.6 m): nominal (eq. 4-2 at the scene's n,
+HEC-22 E (scripts/hec22.py, P-50 grate, the scene's L and W): nominal (eq. 4-2 at the scene's n,
 Sx, SL, T) and for the measured approach (V measured, Eo measured as above, Sx of the scene).
 """
 import argparse
@@ -41,7 +47,7 @@ import numpy as np
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import hec22  # noqa: E402
 
-N_MANNING, SX, T_NOM, L_GRATE, W_GRATE = 0.013, 0.05, 1.2, 0.6, 0.6  # runs/hec22_on_grade.ini
+N_MANNING, T_NOM = 0.013, 1.2  # runs/hec22_on_grade.ini's n and spread (not scene keys)
 
 
 def read_params(run):
@@ -128,14 +134,18 @@ def main():
     ap.add_argument("--x1", type=float)
     ap.add_argument("--t0", type=float)
     ap.add_argument("--t1", type=float, help="end of the window (default: the last row and snapshot)")
+    ap.add_argument("--n", type=float, default=N_MANNING, help="Manning's n of the nominal approach")
+    ap.add_argument("--spread", type=float, default=T_NOM, help="nominal spread T (m)")
     ap.add_argument("--json")
     a = ap.parse_args()
     cp = read_params(a.run)
     dx = float(cp["particles"]["dx"].split()[0])
     rho0 = float(cp["fluid"]["rho0"].split()[0])
     sl = a.sl if a.sl is not None else float(cp["street.main"]["sl"].split()[0])
-    pos = 2.6 if "grate.inlet" not in cp else float(cp["grate.inlet"].get("position", "2.6").split()[0])
-    yc = 1.5
+    num = lambda sec, key: float(cp[sec][key].split(";")[0].split()[0])  # noqa: E731
+    sx = num("street.main", "sx")
+    yc = float(cp["street.main"]["hi"].split(";")[0].split(",")[1])  # the curb face
+    pos, L, W = num("grate.inlet", "position"), num("grate.inlet", "length"), num("grate.inlet", "width")
     t0 = a.t0 if a.t0 is not None else float(cp["grate.inlet"]["steady_from"].split()[0])
     x0 = a.x0 if a.x0 is not None else pos - 0.4
     x1 = a.x1 if a.x1 is not None else pos - 0.05
@@ -143,7 +153,7 @@ def main():
     for s in sorted(glob.glob(os.path.join(a.run, "snap_*.h5"))):
         if "unstable" in s:
             continue
-        m = measure_snapshot(s, x0, x1, yc, dx, rho0, W_GRATE)
+        m = measure_snapshot(s, x0, x1, yc, dx, rho0, W)
         # the final snapshot may repeat the one that landed on t_end: keep one per time
         if m["t"] >= t0 - 1e-9 and (a.t1 is None or m["t"] <= a.t1 + 1e-9) and all(abs(m["t"] - o["t"]) > 1e-6 for o in snaps):
             snaps.append(m)
@@ -152,13 +162,13 @@ def main():
     keys = ["A", "Q", "V", "d_curb", "z95_curb", "T_edge", "T_tri", "Eo_flux"]
     meas = {k: float(np.mean([m[k] for m in snaps])) for k in keys}
     meas_sd = {k: float(np.std([m[k] for m in snaps], ddof=1)) if len(snaps) > 1 else 0.0 for k in keys}
-    nom = hec22.on_grade(N_MANNING, SX, sl, T_NOM, L_GRATE, W_GRATE, "P-50")
+    nom = hec22.on_grade(a.n, sx, sl, a.spread, L, W, "P-50")
     hm = {}
-    for lab, eo in (("Eo_flux", meas["Eo_flux"]), ("T_edge", float(hec22.frontal_ratio(W_GRATE, meas["T_edge"]))),
-                    ("T_tri", float(hec22.frontal_ratio(W_GRATE, meas["T_tri"])))):
-        hm[lab] = hec22.on_grade(N_MANNING, SX, sl, T_NOM, L_GRATE, W_GRATE, "P-50", V=meas["V"], Eo=eo)
+    for lab, eo in (("Eo_flux", meas["Eo_flux"]), ("T_edge", float(hec22.frontal_ratio(W, meas["T_edge"]))),
+                    ("T_tri", float(hec22.frontal_ratio(W, meas["T_tri"])))):
+        hm[lab] = hec22.on_grade(a.n, sx, sl, a.spread, L, W, "P-50", V=meas["V"], Eo=eo)
     # the P-30 curve as the narrower-bar sensitivity
-    hm30 = hec22.on_grade(N_MANNING, SX, sl, T_NOM, L_GRATE, W_GRATE, "P-30", V=meas["V"], Eo=meas["Eo_flux"])
+    hm30 = hec22.on_grade(a.n, sx, sl, a.spread, L, W, "P-30", V=meas["V"], Eo=meas["Eo_flux"])
     se = series_E(a.run, t0, a.t1, q_in=prescribed_inflow(cp))
     try:
         su = summary_E(a.run)
@@ -175,7 +185,7 @@ def main():
           (meas["Q"], meas_sd["Q"], meas["A"], meas_sd["A"], meas["V"], meas_sd["V"], meas["d_curb"],
            meas_sd["d_curb"], meas["z95_curb"], meas["T_edge"], meas_sd["T_edge"], meas["T_tri"],
            meas_sd["T_tri"], meas["Eo_flux"], meas_sd["Eo_flux"]))
-    print("Vo (P-50, L 0.6 m) %.3f m/s; (P-30) %.3f m/s" % (nom["Vo"], hm30["Vo"]))
+    print("Vo (P-50, L %g m) %.3f m/s; (P-30) %.3f m/s" % (L, nom["Vo"], hm30["Vo"]))
     print("HEC-22 E nominal: %.4f (Rf %.4f, Rs %.4f, Eo %.4f)" % (nom["E"], nom["Rf"], nom["Rs"], nom["Eo"]))
     for lab, r in hm.items():
         print("HEC-22 E measured approach, Eo from %-7s: %.4f (Rf %.4f, Rs %.4f, Eo %.4f)" %

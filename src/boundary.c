@@ -357,9 +357,9 @@ void bnd_nearest(const struct bnd_points *b, const double x[3], double rmax, str
             double d[3];
             const double rc = diff(b, x, b->pos + 3 * i, d);
             /* a patch is no nearer than its point less pmax: points beyond the best by
-             * more than that cannot win, and need no patch distance (edges: 80 % of a
-             * step in runs/street.ini before this test). Not for a patch with a shut
-             * side: it reaches on along that side (patch_offset) */
+             * more than that cannot win, and need no patch distance (patch distances were
+             * 53 % of a step of runs/street.ini with edges before this test). Not for a
+             * patch with a shut side: it reaches on along that side (patch_offset) */
             if (b->edges && !b->shut[i] && rc > patch_lim2(b, best)) continue;
             const double r2 = b->edges ? patch_r2(b, i, d) : rc;
             if (r2 < best || (r2 == best && i < bi)) {
@@ -371,7 +371,6 @@ void bnd_nearest(const struct bnd_points *b, const double x[3], double rmax, str
     }
     if (bi != (size_t)-1) fill_hit(b, bi, bd, hit);
 }
-
 
 /* Total order of candidates: distance, then index. */
 static inline int closer(double r2a, long ia, double r2b, long ib)

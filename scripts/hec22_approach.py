@@ -139,14 +139,12 @@ def main():
     ap.add_argument("--json")
     a = ap.parse_args()
     cp = read_params(a.run)
-    dx = float(cp["particles"]["dx"].split()[0])
-    rho0 = float(cp["fluid"]["rho0"].split()[0])
-    sl = a.sl if a.sl is not None else float(cp["street.main"]["sl"].split()[0])
     num = lambda sec, key: float(cp[sec][key].split(";")[0].split()[0])  # noqa: E731
-    sx = num("street.main", "sx")
+    dx, rho0, sx = num("particles", "dx"), num("fluid", "rho0"), num("street.main", "sx")
+    sl = a.sl if a.sl is not None else num("street.main", "sl")
     yc = float(cp["street.main"]["hi"].split(";")[0].split(",")[1])  # the curb face
     pos, L, W = num("grate.inlet", "position"), num("grate.inlet", "length"), num("grate.inlet", "width")
-    t0 = a.t0 if a.t0 is not None else float(cp["grate.inlet"]["steady_from"].split()[0])
+    t0 = a.t0 if a.t0 is not None else num("grate.inlet", "steady_from")
     x0 = a.x0 if a.x0 is not None else pos - 0.4
     x1 = a.x1 if a.x1 is not None else pos - 0.05
     snaps = []

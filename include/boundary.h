@@ -34,6 +34,8 @@ struct bnd_points {
     double period[3];    /* domain length along periodic axes (m) */
     size_t *cell_start;  /* nc0*nc1*nc2 + 1 */
     size_t *order;       /* point indices sorted by cell */
+    uint8_t *cell_shut;  /* per cell: 1 if it holds a point with a shut side (edges only) */
+    int any_shut;        /* some cell does */
 };
 
 /* Result of a nearest-wall query. */
@@ -60,19 +62,33 @@ void bnd_set_patch(struct bnd_points *b, size_t i, const double u[3], double hu,
 void bnd_shut_sides(struct bnd_points *b, size_t i, unsigned bits);
 /* Append a copy of point i of src (patch included); returns its index. */
 size_t bnd_add_copy(struct bnd_points *b, const struct bnd_points *src, size_t i);
-/* Build link cells of size `cell` (m) over [lo, hi]; periodic axes wrap with period hi-lo. */
+/* Build link cells of size `cell` (m) over [lo, hi]; periodic axes wrap with period hi-lo.
+ * A query for rmax reads the cells within rmax (+ pmax with edges) of x, at most
+ * BND_MAX_REACH (3) cells each side: cell >= (rmax + pmax) / 3. */
 void bnd_build_cells(struct bnd_points *b, const double lo[3], const double hi[3], double cell,
                      const int periodic[3]);
-/* Nearest boundary point to x within rmax (<= cell size); hit->idx = -1 if none. With
+/* The cell size for queries up to rmax, called after the points are added (pmax is known):
+ * the query's reach split in BND_CELL_SPLIT, so that a query reads (2 BND_CELL_SPLIT + 1)^dim
+ * cells at most, nearest first, and stops at the first that cannot beat its best. Smaller
+ * cells read fewer points where a surface is dense in boundary points (the street's pavement:
+ * 27 per cell of 2h at dx/2 spacing). */
+#define BND_CELL_SPLIT 2
+double bnd_cell_for(const struct bnd_points *b, double rmax);
+/* Bytes held by the store and its link cells. */
+size_t bnd_bytes(const struct bnd_points *b);
+/* Nearest boundary point to x within rmax; hit->idx = -1 if none. With
  * b->edges = 0 the Euclidean nearest point and its plane. With b->edges = 1 "nearest"
  * is by the distance to the point's patch (to the point itself for points without one), so
  * that where two coplanar surfaces sampled on different grids meet, the point whose patch
  * holds the foot of x wins over a centre that happens to be closer. Past a surface's edge
- * (the foot outside every patch) the hit describes the edge. A patch within rmax whose point
- * lies farther than the cell size may be missed (at most pmax short of rmax). */
+ * (the foot outside every patch) the hit describes the edge. Ties in that distance go to
+ * the nearer point, then to the lower index. The candidates are the points within
+ * rmax + pmax (rmax without edges) of x, whatever the grid: a patch with a shut side (which
+ * reaches on along it) is found only if its point lies that near. b->edges must be set
+ * before bnd_build_cells. */
 void bnd_nearest(const struct bnd_points *b, const double x[3], double rmax, struct bnd_hit *hit);
 /* Nearest point of each distinct surface within rmax, up to `max` (<= BND_MAX_HITS)
- * surfaces, nearest first. Returns the number found. */
+ * surfaces, nearest first, ranked as bnd_nearest ranks. Returns the number found. */
 #define BND_MAX_HITS 16
 int bnd_nearest_per_surface(const struct bnd_points *b, const double x[3], double rmax,
                             struct bnd_hit *hits, int max);

@@ -4,14 +4,18 @@
  *  1. Non-periodic axes: the grid starts one cell below lo and ends at least one cell above
  *     hi; positions are clamped to the first/last cell, so points and queries outside the
  *     box are still found (clamping is monotone and moves indices by at most what the
- *     geometry does, so two positions within one cell size stay in adjacent cells).
+ *     geometry does, so two positions within k cell sizes stay within k cells).
  *  2. Periodic axes: nc = floor((hi-lo)/cell) cells of size (hi-lo)/nc >= cell, exactly
  *     spanning [lo, hi); indices wrap and position differences use the minimum image.
  *     The per-axis size is not stored: it is period[a]/nc[a] (struct fixed by boundary.h).
  *  3. Counting sort of the point indices by cell into order[], cell_start[]; within a cell
- *     indices stay increasing, and ties in distance go to the lowest index.
- * Queries read the home cell first, then those of the 3^dim - 1 neighbours (all cells once
- * if a periodic axis has < 3) that can still hold a closer point; they never allocate. */
+ *     indices stay increasing.
+ * Queries read the home cell first, then those within the query's reach (k cells each side
+ * per axis; all cells once if a periodic axis has <= 2k + 1) that can still hold a closer
+ * point; they never allocate. The cells may be smaller than the reach (bnd_cell_for: half
+ * of it), which is what makes a query cheap on a densely sampled surface: with cells of the
+ * reach a query on the street's pavement read 9 cells of 27 points each; the result is the
+ * same on any grid (the candidates are the points within the reach). */
 #include "boundary.h"
 
 #include <math.h>
@@ -19,6 +23,10 @@
 #include <string.h>
 
 #include "errors.h"
+
+/* A query reads up to BND_MAX_REACH cells each side of its own per axis (bnd_cell_for's
+ * grid needs BND_CELL_SPLIT), most dropped by their bound. */
+#define BND_MAX_REACH 3
 
 void bnd_init(struct bnd_points *b, int dim)
 {
@@ -39,6 +47,7 @@ void bnd_free(struct bnd_points *b)
     free(b->shut);
     free(b->cell_start);
     free(b->order);
+    free(b->cell_shut);
     bnd_init(b, b->dim);
 }
 
@@ -99,6 +108,17 @@ size_t bnd_add_copy(struct bnd_points *b, const struct bnd_points *src, size_t i
     return j;
 }
 
+size_t bnd_bytes(const struct bnd_points *b)
+{
+    const size_t per_point = 14 * sizeof(double) + 2 * sizeof(int32_t) + sizeof(uint8_t);
+    size_t s = b->cap * per_point;
+    if (b->cell_start) {
+        const size_t ncell = (size_t)b->nc[0] * (size_t)b->nc[1] * (size_t)b->nc[2];
+        s += (ncell + 1) * sizeof(size_t) + ncell * sizeof(uint8_t) + b->n * sizeof(size_t);
+    }
+    return s;
+}
+
 /* Cell index of coordinate x along axis a (clamped or wrapped). inv = 1 / cell size. */
 static inline int cell_coord(const struct bnd_points *b, int a, double x, double inv)
 {
@@ -128,6 +148,7 @@ void bnd_build_cells(struct bnd_points *b, const double lo[3], const double hi[3
     err_assert(cell > 0 && (b->dim == 2 || b->dim == 3));
     free(b->cell_start);
     free(b->order);
+    free(b->cell_shut);
     b->cell = cell;
     for (int a = 0; a < 3; a++) {
         b->periodic[a] = 0;
@@ -175,6 +196,12 @@ void bnd_build_cells(struct bnd_points *b, const double lo[3], const double hi[3
     memcpy(fill, b->cell_start, ncell * sizeof *fill);
     for (size_t i = 0; i < b->n; i++) b->order[fill[key[i]]++] = i;
     free(fill);
+    /* cells holding patches with a shut side: their bound is tested against the reach alone
+     * (such a patch reaches on along that side, so its point's distance says little) */
+    b->cell_shut = err_calloc(ncell ? ncell : 1, sizeof *b->cell_shut);
+    b->any_shut = 0;
+    for (size_t i = 0; i < b->n; i++)
+        if (b->edges && b->shut[i]) b->cell_shut[key[i]] = 1, b->any_shut = 1;
     free(key);
 }
 
@@ -270,61 +297,93 @@ static void no_hit(struct bnd_hit *h)
     h->idx = -1;
 }
 
-/* The (up to 3^dim, distinct) cells around x, the home cell first, each with a lower bound
- * on |x - p|^2 for its points (0 for the home cell); returns how many. */
-static int near_cells(const struct bnd_points *b, const double x[3], size_t cells[27],
-                      double bound[27])
+/* The cells that can hold a point within `reach` of x, visited row by row: along each axis
+ * the home cell, then 1, 2, ... cells down and up, each with a lower bound on the squared
+ * distance along that axis to the points it holds; a cell's bound is their sum. The cell may
+ * be smaller than the reach: k = ceil(reach / cell) cells each side per axis (all the cells
+ * of a periodic axis once, bound 0, if 2k + 1 covers it). */
+struct cell_iter {
+    const struct bnd_points *b;
+    int n[3];                           /* cells per axis in the range */
+    int ci[3][2 * BND_MAX_REACH + 1];   /* their indices */
+    double cb[3][2 * BND_MAX_REACH + 1]; /* their bounds (m^2) */
+    int kz, ky, kx;                     /* next to visit */
+};
+
+static void cell_iter_init(struct cell_iter *it, const struct bnd_points *b, const double x[3],
+                           double reach)
 {
     double inv[3];
-    int nax[3], ci[3][3];
-    double cb[3][3];
     cell_inv(b, inv);
+    it->b = b;
+    it->kz = it->ky = it->kx = 0;
     for (int a = 0; a < 3; a++) {
-        int nc = b->nc[a];
-        nax[a] = 1;
-        ci[a][0] = 0;
-        cb[a][0] = 0;
+        const int nc = b->nc[a];
+        it->n[a] = 1;
+        it->ci[a][0] = 0;
+        it->cb[a][0] = 0;
         if (a >= b->dim) continue;
-        int ic = cell_coord(b, a, x[a], inv[a]);
-        ci[a][0] = ic;
-        if (b->periodic[a] && nc < 3) { /* every cell once, no bound */
-            for (int k = 1; k < nc; k++) {
-                ci[a][nax[a]] = (ic + k) % nc;
-                cb[a][nax[a]++] = 0;
+        const int ic = cell_coord(b, a, x[a], inv[a]);
+        it->ci[a][0] = ic;
+        const int k = (int)ceil(reach * inv[a] * (1 - 1e-12)); /* 1e-12: reach = cell stays 1 */
+        err_assert(k >= 0 && k <= BND_MAX_REACH); /* the grid is too fine for this reach */
+        if (b->periodic[a] && 2 * k + 1 >= nc) { /* every cell once, no bound */
+            for (int j = 1; j < nc; j++) {
+                it->ci[a][it->n[a]] = (ic + j) % nc;
+                it->cb[a][it->n[a]++] = 0;
             }
             continue;
         }
         /* Distances (m) from x to the lower and upper faces of its cell. */
         double t = (x[a] - b->lo[a]) * inv[a];
         if (b->periodic[a]) t -= nc * floor(t / nc);
-        double dl = fmax(0, (t - ic) / inv[a]), du = fmax(0, (ic + 1 - t) / inv[a]);
-        if (b->periodic[a] || ic > 0) {
-            ci[a][nax[a]] = ic > 0 ? ic - 1 : nc - 1;
-            cb[a][nax[a]++] = dl * dl;
-        }
-        if (b->periodic[a] || ic < nc - 1) {
-            ci[a][nax[a]] = ic < nc - 1 ? ic + 1 : 0;
-            cb[a][nax[a]++] = du * du;
+        const double c = 1.0 / inv[a];
+        const double dl = fmax(0, (t - ic) * c), du = fmax(0, (ic + 1 - t) * c);
+        for (int j = 1; j <= k; j++) {
+            if (b->periodic[a] || ic - j >= 0) {
+                const double g = dl + (j - 1) * c;
+                it->ci[a][it->n[a]] = wrap(ic - j, nc);
+                it->cb[a][it->n[a]++] = g * g;
+            }
+            if (b->periodic[a] || ic + j <= nc - 1) {
+                const double g = du + (j - 1) * c;
+                it->ci[a][it->n[a]] = wrap(ic + j, nc);
+                it->cb[a][it->n[a]++] = g * g;
+            }
         }
     }
-    int nn = 0;
-    for (int k = 0; k < nax[2]; k++)
-        for (int j = 0; j < nax[1]; j++)
-            for (int l = 0; l < nax[0]; l++) {
-                cells[nn] = ((size_t)ci[2][k] * (size_t)b->nc[1] + (size_t)ci[1][j]) *
-                                (size_t)b->nc[0] + (size_t)ci[0][l];
-                /* 1 - 1e-9: round-off must never make a bound exceed a true distance. */
-                bound[nn++] = (cb[2][k] + cb[1][j] + cb[0][l]) * (1 - 1e-9);
-            }
-    return nn;
 }
 
-static void check_query(const struct bnd_points *b, double rmax)
+/* The next cell of the range whose bound does not exceed lim2 (m^2; the caller's limit may
+ * shrink between calls), or reach2 for a cell holding shut patches; 0 when none is left. */
+static int cell_next(struct cell_iter *it, double lim2, double reach2, size_t *cell)
+{
+    const struct bnd_points *b = it->b;
+    const double row2 = b->any_shut ? fmax(lim2, reach2) : lim2;
+    for (; it->kz < it->n[2]; it->kz++, it->ky = 0) {
+        for (; it->ky < it->n[1]; it->ky++, it->kx = 0) {
+            /* 1 - 1e-9: round-off must never make a bound exceed a true distance. */
+            const double bzy = it->cb[2][it->kz] + it->cb[1][it->ky];
+            if (bzy * (1 - 1e-9) > row2) continue;
+            const size_t row = ((size_t)it->ci[2][it->kz] * (size_t)b->nc[1] + (size_t)it->ci[1][it->ky]) *
+                               (size_t)b->nc[0];
+            while (it->kx < it->n[0]) {
+                const int l = it->kx++;
+                const size_t c = row + (size_t)it->ci[0][l];
+                if ((bzy + it->cb[0][l]) * (1 - 1e-9) > (b->cell_shut[c] ? reach2 : lim2)) continue;
+                *cell = c;
+                return 1;
+            }
+        }
+    }
+    return 0;
+}
+
+static void check_query(const struct bnd_points *b)
 {
     err_assert(b->cell_start != NULL); /* bnd_build_cells not called */
     size_t ncell = (size_t)b->nc[0] * (size_t)b->nc[1] * (size_t)b->nc[2];
     err_assert(b->cell_start[ncell] == b->n); /* points added after the build */
-    err_assert(rmax <= b->cell * (1 + 1e-12)); /* else 3^dim cells miss points */
 }
 
 /* The squared centre distance beyond which a point's patch cannot come within sqrt(r2)
@@ -337,33 +396,59 @@ static inline double patch_lim2(const struct bnd_points *b, double r2)
     return l * l;
 }
 
+/* How far a query for rmax must look: with edges a patch within rmax may have its point up
+ * to pmax farther. */
+static inline double query_reach(const struct bnd_points *b, double rmax)
+{
+    return rmax + (b->edges ? b->pmax : 0.0);
+}
+
+double bnd_cell_for(const struct bnd_points *b, double rmax)
+{
+    return query_reach(b, rmax) / BND_CELL_SPLIT;
+}
+
+/* Total order of candidates: ranking distance r2 (the patch distance with edges), then the
+ * distance to the point itself rc, then the index. The middle key matters where patches tie:
+ * a patch with a shut side reaches on along it, so beside a contact of two coplanar pieces
+ * (the street's slab boxes) the far piece's rim patches tie with the patch under x, and the
+ * point under x is the one whose wall patch x stands on (the wall law shares a point's wall
+ * shear among the particles that sit on it). Without it the winner was the lowest index
+ * inside the search window, so it changed with the window. */
+static inline int closer(double r2a, double rca, long ia, double r2b, double rcb, long ib)
+{
+    return r2a < r2b || (r2a == r2b && (rca < rcb || (rca == rcb && ia < ib)));
+}
+
 void bnd_nearest(const struct bnd_points *b, const double x[3], double rmax, struct bnd_hit *hit)
 {
     no_hit(hit);
     if (b->n == 0) return;
-    check_query(b, rmax);
-    double best = rmax * rmax, bd[3] = {0, 0, 0};
+    check_query(b);
+    double best = rmax * rmax, bestc = INFINITY, bd[3] = {0, 0, 0};
     size_t bi = (size_t)-1;
-    size_t cells[27];
-    double bound[27];
-    int ncl = near_cells(b, x, cells, bound);
-    for (int q = 0; q < ncl; q++) {
-        /* a patch lies at most pmax nearer than its point; strict: an equal point may
-         * still win the tie */
-        const double lim = b->edges ? sqrt(best) + b->pmax : 0.0;
-        if (bound[q] > (b->edges ? lim * lim : best)) continue;
-        for (size_t s = b->cell_start[cells[q]]; s < b->cell_start[cells[q] + 1]; s++) {
+    const double reach = query_reach(b, rmax), reach2 = reach * reach;
+    struct cell_iter it;
+    cell_iter_init(&it, b, x, reach);
+    size_t c;
+    /* a patch lies at most pmax nearer than its point; strict: an equal point may still
+     * win the tie. The candidates are the points within the reach, as for brute force: the
+     * result does not depend on the grid */
+    while (cell_next(&it, b->edges ? patch_lim2(b, best) : best, reach2, &c)) {
+        for (size_t s = b->cell_start[c]; s < b->cell_start[c + 1]; s++) {
             size_t i = b->order[s];
             double d[3];
             const double rc = diff(b, x, b->pos + 3 * i, d);
             /* a patch is no nearer than its point less pmax: points beyond the best by
              * more than that cannot win, and need no patch distance (patch distances were
              * 53 % of a step of runs/street.ini with edges before this test). Not for a
-             * patch with a shut side: it reaches on along that side (patch_offset) */
-            if (b->edges && !b->shut[i] && rc > patch_lim2(b, best)) continue;
+             * patch with a shut side: it reaches on along that side (patch_offset), as far
+             * as the reach */
+            if (b->edges && (b->shut[i] ? rc > reach2 : rc > patch_lim2(b, best))) continue;
             const double r2 = b->edges ? patch_r2(b, i, d) : rc;
-            if (r2 < best || (r2 == best && i < bi)) {
+            if (closer(r2, rc, (long)i, best, bestc, (long)bi)) {
                 best = r2;
+                bestc = rc;
                 bi = i;
                 memcpy(bd, d, sizeof bd);
             }
@@ -372,33 +457,27 @@ void bnd_nearest(const struct bnd_points *b, const double x[3], double rmax, str
     if (bi != (size_t)-1) fill_hit(b, bi, bd, hit);
 }
 
-/* Total order of candidates: distance, then index. */
-static inline int closer(double r2a, long ia, double r2b, long ib)
-{
-    return r2a < r2b || (r2a == r2b && ia < ib);
-}
 
 int bnd_nearest_per_surface(const struct bnd_points *b, const double x[3], double rmax,
                             struct bnd_hit *hits, int max)
 {
     if (b->n == 0 || max <= 0) return 0;
-    check_query(b, rmax);
+    check_query(b);
     double r2max = rmax * rmax;
     int nh = 0;
     /* Bounded list of the best `max` surfaces. An evicted surface was the worst in the list,
      * and the worst never grows afterwards, so if it comes back its new entry is already
      * below its old best: the running minimum per kept surface stays exact. */
-    size_t cells[27];
-    double bound[27];
-    int ncl = near_cells(b, x, cells, bound);
-    const double lim = (rmax + (b->edges ? b->pmax : 0.0)) * (rmax + (b->edges ? b->pmax : 0.0));
+    const double reach = query_reach(b, rmax), reach2 = reach * reach;
+    struct cell_iter it;
+    cell_iter_init(&it, b, x, reach);
+    size_t c;
     /* the ranking distance of each kept hit (patch distance with edges), so that no
      * candidate recomputes it */
-    double hr2[BND_MAX_HITS];
+    double hr2[BND_MAX_HITS], hrc[BND_MAX_HITS];
     err_assert(max <= BND_MAX_HITS);
-    for (int q = 0; q < ncl; q++) {
-        if (bound[q] > lim) continue;
-        for (size_t sp = b->cell_start[cells[q]]; sp < b->cell_start[cells[q] + 1]; sp++) {
+    while (cell_next(&it, reach2, reach2, &c)) {
+        for (size_t sp = b->cell_start[c]; sp < b->cell_start[c + 1]; sp++) {
             size_t i = b->order[sp];
             double d[3];
             const double rc = diff(b, x, b->pos + 3 * i, d);
@@ -406,40 +485,39 @@ int bnd_nearest_per_surface(const struct bnd_points *b, const double x[3], doubl
             for (k = 0; k < nh; k++)
                 if (b->surf[hits[k].idx] == s) break;
             /* as in bnd_nearest: a point too far to beat its surface's hit (or rmax) */
-            if (b->edges && !b->shut[i] && rc > patch_lim2(b, k < nh ? hr2[k] : r2max)) continue;
+            if (b->edges && (b->shut[i] ? rc > reach2 : rc > patch_lim2(b, k < nh ? hr2[k] : r2max)))
+                continue;
             const double r2 = b->edges ? patch_r2(b, i, d) : rc;
             if (r2 > r2max) continue;
             if (k < nh) {
-                if (closer(r2, (long)i, hr2[k], hits[k].idx)) {
-                    fill_hit(b, i, d, &hits[k]);
-                    hr2[k] = r2;
-                }
+                if (!closer(r2, rc, (long)i, hr2[k], hrc[k], hits[k].idx)) continue;
             } else if (nh < max) {
-                hr2[nh] = r2;
-                fill_hit(b, i, d, &hits[nh++]);
+                k = nh++;
             } else {
-                int w = 0;
-                for (k = 1; k < nh; k++)
-                    if (closer(hr2[w], hits[w].idx, hr2[k], hits[k].idx)) w = k;
-                if (closer(r2, (long)i, hr2[w], hits[w].idx)) {
-                    fill_hit(b, i, d, &hits[w]);
-                    hr2[w] = r2;
-                }
+                k = 0;
+                for (int q = 1; q < nh; q++)
+                    if (closer(hr2[k], hrc[k], hits[k].idx, hr2[q], hrc[q], hits[q].idx)) k = q;
+                if (!closer(r2, rc, (long)i, hr2[k], hrc[k], hits[k].idx)) continue;
             }
+            fill_hit(b, i, d, &hits[k]);
+            hr2[k] = r2;
+            hrc[k] = rc;
         }
     }
     /* Insertion sort, nearest first (nh is small). */
     for (int k = 1; k < nh; k++) {
         struct bnd_hit t = hits[k];
-        double r2 = hr2[k];
+        double r2 = hr2[k], rc = hrc[k];
         int j = k - 1;
-        while (j >= 0 && closer(r2, t.idx, hr2[j], hits[j].idx)) {
+        while (j >= 0 && closer(r2, rc, t.idx, hr2[j], hrc[j], hits[j].idx)) {
             hits[j + 1] = hits[j];
             hr2[j + 1] = hr2[j];
+            hrc[j + 1] = hrc[j];
             j--;
         }
         hits[j + 1] = t;
         hr2[j + 1] = r2;
+        hrc[j + 1] = rc;
     }
     return nh;
 }

@@ -276,8 +276,10 @@ static void keep_boundary(struct sim *m, const struct bnd_points *full, const un
         if (!mask_near || mask_near[c]) bnd_add_copy(&m->bp, full, i);
         if (far && (!mask_far || mask_far[c])) bnd_add_copy(&m->bp_far, full, i);
     }
-    bnd_build_cells(&m->bp, sc->lo, sc->hi, m->kern.support, sc->periodic);
-    if (far) bnd_build_cells(&m->bp_far, sc->lo, sc->hi, sc->mixing_length_max, sc->periodic);
+    bnd_build_cells(&m->bp, sc->lo, sc->hi, bnd_cell_for(&m->bp, m->kern.support), sc->periodic);
+    if (far)
+        bnd_build_cells(&m->bp_far, sc->lo, sc->hi, bnd_cell_for(&m->bp_far, sc->mixing_length_max),
+                        sc->periodic);
     if (!mask_near) m->n_bp_scene = (long)full->n;
 }
 
@@ -777,7 +779,7 @@ size_t sim_memory(const struct sim *m)
     b += m->nl.cap_nbr * sizeof *m->nl.nbr + m->nl.cap_start * sizeof *m->nl.start;
     b += m->nl.cap_f * sizeof *m->nl.f; /* kernel factor stored per pair */
     b += m->cells.cap_cell * sizeof(size_t) + m->cells.cap_order * sizeof(size_t) * 2;
-    b += (m->bp.cap + m->bp_far.cap) * (9 * sizeof(double) + 2 * sizeof(int32_t));
+    b += bnd_bytes(&m->bp) + bnd_bytes(&m->bp_far);
     return b;
 }
 

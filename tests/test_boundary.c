@@ -96,6 +96,18 @@ static void check_nearest(struct bnd_points *b, const int per[3], const double L
     assert_true(found > nq / 2);
 }
 
+/* The same queries on grids of cells smaller than the reach (a half, as bnd_cell_for makes
+ * them, and a third): a query then reads 2 or 3 cells each side per axis. */
+static void check_nearest_fine_grids(struct bnd_points *b, const double lo[3], const double hi[3],
+                                     const int per[3], const double L[3], const double qlo[3],
+                                     const double qhi[3], size_t nq, double rmax)
+{
+    for (int split = 2; split <= 3; split++) {
+        bnd_build_cells(b, lo, hi, rmax / split, per);
+        check_nearest(b, per, L, qlo, qhi, nq, rmax);
+    }
+}
+
 static void test_bnd_nearest_matches_brute_force_2d(void **state)
 {
     struct bnd_points b;
@@ -110,6 +122,7 @@ static void test_bnd_nearest_matches_brute_force_2d(void **state)
     double qlo[3] = {-0.1, -0.1, 0}, qhi[3] = {1.1, 0.7, 0};
     check_nearest(&b, per, L, qlo, qhi, 2000, 0.05);
     check_nearest(&b, per, L, qlo, qhi, 500, 0.02); /* rmax below the cell size */
+    check_nearest_fine_grids(&b, lo, hi, per, L, qlo, qhi, 1000, 0.05);
     bnd_free(&b);
 }
 
@@ -125,6 +138,7 @@ static void test_bnd_nearest_matches_brute_force_3d(void **state)
     bnd_build_cells(&b, lo, hi, 0.06, per);
     double qlo[3] = {-0.08, -0.08, -0.08}, qhi[3] = {0.58, 0.48, 0.38};
     check_nearest(&b, per, L, qlo, qhi, 2000, 0.06);
+    check_nearest_fine_grids(&b, lo, hi, per, L, qlo, qhi, 1000, 0.06);
     bnd_free(&b);
 }
 
@@ -164,6 +178,7 @@ static void test_bnd_nearest_periodic_uses_minimum_image_2d(void **state)
     /* Queries hugging the periodic seam. */
     double slo[3] = {-0.02, -0.05, 0}, shi[3] = {0.02, 0.55, 0};
     check_nearest(&b, per, L, slo, shi, 500, 0.07);
+    check_nearest_fine_grids(&b, lo, hi, per, L, qlo, qhi, 1000, 0.07);
     bnd_free(&b);
 }
 
@@ -179,6 +194,7 @@ static void test_bnd_nearest_periodic_uses_minimum_image_3d(void **state)
     bnd_build_cells(&b, lo, hi, 0.06, per);
     double qlo[3] = {-0.3, -0.08, 0.0}, qhi[3] = {0.4, 0.48, 0.6};
     check_nearest(&b, per, L, qlo, qhi, 2000, 0.06);
+    check_nearest_fine_grids(&b, lo, hi, per, L, qlo, qhi, 1000, 0.06);
     bnd_free(&b);
 }
 
@@ -197,6 +213,8 @@ static void test_bnd_nearest_periodic_axis_with_fewer_than_three_cells(void **st
     assert_int_equal(b.nc[0], 2);
     double qlo[3] = {-0.05, -0.05, -0.02}, qhi[3] = {0.15, 0.15, 0.52};
     check_nearest(&b, per, L, qlo, qhi, 1000, 0.05);
+    /* 4 and 6 cells along the periodic axes with 2 and 3 read each side: each cell once */
+    check_nearest_fine_grids(&b, lo, hi, per, L, qlo, qhi, 1000, 0.05);
     bnd_free(&b);
 }
 
@@ -232,7 +250,7 @@ static int brute_per_surface(const struct bnd_points *b, const int per[3], const
     return n < max ? n : max;
 }
 
-static void check_per_surface(int dim, const int per[3], const double L[3], int max)
+static void check_per_surface(int dim, const int per[3], const double L[3], int max, double cell)
 {
     enum { NSURF = 12 };
     struct bnd_points b;
@@ -240,7 +258,7 @@ static void check_per_surface(int dim, const int per[3], const double L[3], int 
     double lo[3] = {0, 0, 0}, hi[3] = {0.4, 0.4, dim == 3 ? 0.4 : 0};
     double plo[3] = {0, 0, 0}, phi[3] = {0.4, 0.4, dim == 3 ? 0.4 : 0};
     fill_random(&b, 2000, plo, phi, NSURF);
-    bnd_build_cells(&b, lo, hi, 0.08, per);
+    bnd_build_cells(&b, lo, hi, cell, per);
     size_t multi = 0;
     for (int q = 0; q < 2000; q++) {
         double x[3] = {0, 0, 0};
@@ -270,13 +288,17 @@ static void test_bnd_per_surface_matches_brute_force(void **state)
 {
     int none[3] = {0, 0, 0}, px[3] = {1, 0, 1};
     double L[3] = {0.4, 0.4, 0.4};
-    check_per_surface(2, none, L, 12);
-    check_per_surface(3, none, L, 12);
-    check_per_surface(3, px, L, 12);
-    /* Fewer slots than surfaces in reach: keeps the `max` nearest surfaces. */
-    check_per_surface(2, none, L, 3);
-    check_per_surface(3, px, L, 2);
-    check_per_surface(3, none, L, 1);
+    /* cells of the reach (0.08 m), and of a half and a third of it */
+    for (int split = 1; split <= 3; split++) {
+        const double cell = 0.08 / split;
+        check_per_surface(2, none, L, 12, cell);
+        check_per_surface(3, none, L, 12, cell);
+        check_per_surface(3, px, L, 12, cell);
+        /* Fewer slots than surfaces in reach: keeps the `max` nearest surfaces. */
+        check_per_surface(2, none, L, 3, cell);
+        check_per_surface(3, px, L, 2, cell);
+        check_per_surface(3, none, L, 1, cell);
+    }
 }
 
 /* Unit cube [0,1]^3 faces sampled at cell centres of spacing s, outward normals. */
@@ -360,8 +382,8 @@ static double brute_patch_r2(const struct bnd_points *b, size_t i, const double 
 
 /* With edges the link-cell search prunes candidates by centre distance before it computes
  * patch distances, and caches each kept surface's distance: the result must be that of a
- * brute-force ranking by patch distance, index for index (queries within rmax = cell -
- * 2 pmax, where no patch can hide beyond the searched cells). */
+ * brute-force ranking by patch distance, index for index (random patches do not tie, so the
+ * centre-distance key of the ranking plays no part here: see the coplanar test below). */
 static void test_bnd_edges_ranking_matches_brute_force(void **state)
 {
     enum { NS = 6, NP = 3000, MAXH = 4 };
@@ -385,43 +407,47 @@ static void test_bnd_edges_ranking_matches_brute_force(void **state)
     b.edges = 1;
     double lo[3] = {0, 0, 0}, hi[3] = {0.4, 0.4, 0.4};
     int per[3] = {0, 0, 0};
-    bnd_build_cells(&b, lo, hi, 0.06, per);
-    const double rmax = 0.06 - 2 * b.pmax;
-    assert_true(rmax > 0.02);
+    /* grid 0: cells of 0.06 m and rmax = cell - 2 pmax, where no patch can hide beyond the
+     * searched cells; grid 1: bnd_cell_for's (the reach rmax + pmax in 2) and the full rmax */
     int found = 0, multi = 0;
-    for (int q = 0; q < 3000; q++) {
-        double x[3] = {urange(0, 0.4), urange(0, 0.4), urange(0, 0.4)};
-        long ref = -1, sref[NS];
-        double br = rmax * rmax, sr[NS];
-        for (int k = 0; k < NS; k++) sref[k] = -1, sr[k] = rmax * rmax;
-        for (size_t i = 0; i < b.n; i++) {
-            const double r2 = brute_patch_r2(&b, i, x);
-            if (r2 < br) br = r2, ref = (long)i;
-            const int s = b.surf[i];
-            if (r2 <= sr[s] && (sref[s] < 0 || r2 < sr[s])) sr[s] = r2, sref[s] = (long)i;
-        }
-        struct bnd_hit h, hits[MAXH];
-        bnd_nearest(&b, x, rmax, &h);
-        assert_int_equal(h.idx, ref);
-        found += ref >= 0;
-        /* the brute per-surface list: nearest first, the first MAXH */
-        long want[NS];
-        int nw = 0;
-        for (int k = 0; k < NS; k++)
-            if (sref[k] >= 0) want[nw++] = k;
-        for (int i = 1; i < nw; i++)
-            for (int j = i; j > 0 && sr[want[j]] < sr[want[j - 1]]; j--) {
-                long t = want[j];
-                want[j] = want[j - 1];
-                want[j - 1] = t;
+    for (int g = 0; g < 2; g++) {
+        bnd_build_cells(&b, lo, hi, g ? bnd_cell_for(&b, 0.06) : 0.06, per);
+        const double rmax = g ? 0.06 : 0.06 - 2 * b.pmax;
+        assert_true(rmax > 0.02);
+        for (int q = 0; q < 3000; q++) {
+            double x[3] = {urange(0, 0.4), urange(0, 0.4), urange(0, 0.4)};
+            long ref = -1, sref[NS];
+            double br = rmax * rmax, sr[NS];
+            for (int k = 0; k < NS; k++) sref[k] = -1, sr[k] = rmax * rmax;
+            for (size_t i = 0; i < b.n; i++) {
+                const double r2 = brute_patch_r2(&b, i, x);
+                if (r2 < br) br = r2, ref = (long)i;
+                const int s = b.surf[i];
+                if (r2 <= sr[s] && (sref[s] < 0 || r2 < sr[s])) sr[s] = r2, sref[s] = (long)i;
             }
-        const int nh = bnd_nearest_per_surface(&b, x, rmax, hits, MAXH);
-        assert_int_equal(nh, nw < MAXH ? nw : MAXH);
-        for (int k = 0; k < nh; k++) assert_int_equal(hits[k].idx, sref[want[k]]);
-        multi += nh > 1;
+            struct bnd_hit h, hits[MAXH];
+            bnd_nearest(&b, x, rmax, &h);
+            assert_int_equal(h.idx, ref);
+            found += ref >= 0;
+            /* the brute per-surface list: nearest first, the first MAXH */
+            long want[NS];
+            int nw = 0;
+            for (int k = 0; k < NS; k++)
+                if (sref[k] >= 0) want[nw++] = k;
+            for (int i = 1; i < nw; i++)
+                for (int j = i; j > 0 && sr[want[j]] < sr[want[j - 1]]; j--) {
+                    long t = want[j];
+                    want[j] = want[j - 1];
+                    want[j - 1] = t;
+                }
+            const int nh = bnd_nearest_per_surface(&b, x, rmax, hits, MAXH);
+            assert_int_equal(nh, nw < MAXH ? nw : MAXH);
+            for (int k = 0; k < nh; k++) assert_int_equal(hits[k].idx, sref[want[k]]);
+            multi += nh > 1;
+        }
     }
-    report("edges ranking: %d of 3000 queries hit, %d with several surfaces, pmax %.4f m", found, multi, b.pmax);
-    assert_true(found > 2000 && multi > 1000);
+    report("edges ranking: %d of 2 x 3000 queries hit, %d with several surfaces, pmax %.4f m", found, multi, b.pmax);
+    assert_true(found > 4000 && multi > 2000);
     bnd_free(&b);
 }
 
@@ -568,6 +594,52 @@ static void test_bnd_ties_go_to_the_lowest_index(void **state)
     bnd_free(&b);
 }
 
+/* Two coplanar pieces of floor in contact along x = 0.5 (the street's slab boxes), each
+ * sampled at spacing s with patches, the sides at the contact shut: a rim patch of the far
+ * piece then ties with the patch under x (both at the height of x), and the hit must be the
+ * point under x on every grid, not the far piece's lowest index inside the search window. */
+static void test_bnd_coplanar_contact_ties_go_to_the_point_under_x(void **state)
+{
+    struct bnd_points b;
+    bnd_init(&b, 3);
+    const double s = 0.05, n[3] = {0, 0, 1}, u[3] = {1, 0, 0};
+    for (int piece = 0; piece < 2; piece++)
+        for (int i = 0; i < 10; i++)
+            for (int j = 0; j < 10; j++) {
+                const double p[3] = {piece * 0.5 + (i + 0.5) * s, (j + 0.5) * s, 0};
+                const size_t k = bnd_add(&b, p, n, NULL, piece, piece);
+                bnd_set_patch(&b, k, u, 0.5 * s, 0.5 * s);
+                if (piece == 0 && i == 9) bnd_shut_sides(&b, k, 1u); /* +u at the contact */
+                if (piece == 1 && i == 0) bnd_shut_sides(&b, k, 2u); /* -u at the contact */
+            }
+    b.edges = 1;
+    double lo[3] = {0, 0, -0.2}, hi[3] = {1, 0.5, 0.2};
+    int per[3] = {0, 0, 0};
+    const double rmax = 0.3;
+    for (int g = 0; g < 2; g++) {
+        bnd_build_cells(&b, lo, hi, g ? bnd_cell_for(&b, rmax) : rmax, per);
+        int tied = 0;
+        for (int q = 0; q < 500; q++) {
+            double x[3] = {urange(0.51, 0.99), urange(0.01, 0.49), urange(0.005, 0.1)};
+            const int i = (int)floor((x[0] - 0.5) / s), j = (int)floor(x[1] / s);
+            const long under = 100 + 10 * i + j;
+            struct bnd_hit h, hits[4];
+            bnd_nearest(&b, x, rmax, &h);
+            assert_int_equal(h.idx, under);
+            assert_int_equal(h.edge, 0);
+            assert_true(fabs(h.dist - x[2]) < 1e-12);
+            const int nh = bnd_nearest_per_surface(&b, x, rmax, hits, 4);
+            assert_true(nh >= 1);
+            assert_int_equal(hits[0].idx, under);
+            /* the far piece's rim patch, when in reach, ties at the same distance */
+            if (nh == 2 && fabs(hits[1].dist - x[2]) < 1e-12) tied++;
+        }
+        report("coplanar contact, grid %d: %d of 500 queries with a tying rim patch", g, tied);
+        assert_true(tied > 100);
+    }
+    bnd_free(&b);
+}
+
 static void test_bnd_query_speed(void **state)
 {
     /* Not a pass/fail benchmark: prints queries per second for a sampled cube. */
@@ -610,6 +682,7 @@ int main(void)
         cmocka_unit_test(test_bnd_edge_distance_is_euclidean_outside_a_cube),
         cmocka_unit_test(test_bnd_empty_store_returns_no_hit),
         cmocka_unit_test(test_bnd_ties_go_to_the_lowest_index),
+        cmocka_unit_test(test_bnd_coplanar_contact_ties_go_to_the_point_under_x),
         cmocka_unit_test(test_bnd_query_speed),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

@@ -34,8 +34,8 @@ struct bnd_points {
     double period[3];    /* domain length along periodic axes (m) */
     size_t *cell_start;  /* nc0*nc1*nc2 + 1 */
     size_t *order;       /* point indices sorted by cell */
-    uint8_t *cell_shut;  /* per cell: 1 if it holds a point with a shut side (edges only) */
-    int any_shut;        /* some cell does */
+    uint8_t *cell_flag;  /* per cell: whether it holds points, a patch with a shut side, or
+                          * lies near any point (bits in boundary.c) */
 };
 
 /* Result of a nearest-wall query. */

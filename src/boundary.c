@@ -27,6 +27,15 @@
 /* A query reads up to BND_MAX_REACH cells each side of its own per axis (bnd_cell_for's
  * grid needs BND_CELL_SPLIT), most dropped by their bound. */
 #define BND_MAX_REACH 3
+#define BND_MAX_CELLS ((2 * BND_MAX_REACH + 1) * (2 * BND_MAX_REACH + 1) * (2 * BND_MAX_REACH + 1))
+
+/* cell_flag bits: the cell holds points; one of them has a shut side (edges only); a point
+ * lies within BND_NEAR_CELLS cells of it along every axis */
+#define BND_CF_POINTS 1u
+#define BND_CF_SHUT 2u
+#define BND_CF_NEAR 4u
+#define BND_NEAR_CELLS 2 /* a query reading at most this many cells each side that starts in a
+                          * cell without BND_CF_NEAR has no candidate: it returns at once */
 
 void bnd_init(struct bnd_points *b, int dim)
 {
@@ -47,7 +56,7 @@ void bnd_free(struct bnd_points *b)
     free(b->shut);
     free(b->cell_start);
     free(b->order);
-    free(b->cell_shut);
+    free(b->cell_flag);
     bnd_init(b, b->dim);
 }
 
@@ -142,13 +151,50 @@ static inline void cell_inv(const struct bnd_points *b, double inv[3])
         inv[a] = b->periodic[a] ? b->nc[a] / b->period[a] : 1.0 / b->cell;
 }
 
+static inline int wrap(int i, int n)
+{
+    return i < 0 ? i + n : (i >= n ? i - n : i);
+}
+
+/* BND_CF_NEAR: the points' cells dilated by BND_NEAR_CELLS along each axis in turn (a box
+ * of 2 BND_NEAR_CELLS + 1 cells per axis around every occupied cell; wrapped on periodic
+ * axes), so that a query far from every wall, most of a dam break's, reads one byte. */
+static void mark_near(struct bnd_points *b)
+{
+    const size_t n0 = (size_t)b->nc[0], n1 = (size_t)b->nc[1], n2 = (size_t)b->nc[2];
+    const size_t ncell = n0 * n1 * n2, stride[3] = {1, n0, n0 * n1};
+    uint8_t *cur = err_malloc(ncell ? ncell : 1), *next = err_malloc(ncell ? ncell : 1);
+    for (size_t c = 0; c < ncell; c++) cur[c] = (b->cell_flag[c] & BND_CF_POINTS) != 0;
+    for (int a = 0; a < b->dim; a++) {
+        const int nc = b->nc[a];
+        for (size_t c = 0; c < ncell; c++) {
+            const int i = (int)((c / stride[a]) % (size_t)nc);
+            uint8_t any = 0;
+            for (int j = -BND_NEAR_CELLS; j <= BND_NEAR_CELLS && !any; j++) {
+                int k = i + j;
+                if (b->periodic[a]) k = ((k % nc) + nc) % nc;
+                else if (k < 0 || k >= nc) continue;
+                any = cur[c - (size_t)i * stride[a] + (size_t)k * stride[a]];
+            }
+            next[c] = any;
+        }
+        uint8_t *t = cur;
+        cur = next;
+        next = t;
+    }
+    for (size_t c = 0; c < ncell; c++)
+        if (cur[c]) b->cell_flag[c] |= BND_CF_NEAR;
+    free(cur);
+    free(next);
+}
+
 void bnd_build_cells(struct bnd_points *b, const double lo[3], const double hi[3], double cell,
                      const int periodic[3])
 {
     err_assert(cell > 0 && (b->dim == 2 || b->dim == 3));
     free(b->cell_start);
     free(b->order);
-    free(b->cell_shut);
+    free(b->cell_flag);
     b->cell = cell;
     for (int a = 0; a < 3; a++) {
         b->periodic[a] = 0;
@@ -198,17 +244,15 @@ void bnd_build_cells(struct bnd_points *b, const double lo[3], const double hi[3
     free(fill);
     /* cells holding patches with a shut side: their bound is tested against the reach alone
      * (such a patch reaches on along that side, so its point's distance says little) */
-    b->cell_shut = err_calloc(ncell ? ncell : 1, sizeof *b->cell_shut);
-    b->any_shut = 0;
-    for (size_t i = 0; i < b->n; i++)
-        if (b->edges && b->shut[i]) b->cell_shut[key[i]] = 1, b->any_shut = 1;
+    b->cell_flag = err_calloc(ncell ? ncell : 1, sizeof *b->cell_flag);
+    for (size_t i = 0; i < b->n; i++) {
+        b->cell_flag[key[i]] |= BND_CF_POINTS;
+        if (b->edges && b->shut[i]) b->cell_flag[key[i]] |= BND_CF_SHUT;
+    }
     free(key);
+    mark_near(b);
 }
 
-static inline int wrap(int i, int n)
-{
-    return i < 0 ? i + n : (i >= n ? i - n : i);
-}
 
 /* x - p with the minimum image on periodic axes; returns |x - p|^2. */
 static inline double diff(const struct bnd_points *b, const double x[3], const double *p,
@@ -297,40 +341,35 @@ static void no_hit(struct bnd_hit *h)
     h->idx = -1;
 }
 
-/* The cells that can hold a point within `reach` of x, visited row by row: along each axis
- * the home cell, then 1, 2, ... cells down and up, each with a lower bound on the squared
- * distance along that axis to the points it holds; a cell's bound is their sum. The cell may
- * be smaller than the reach: k = ceil(reach / cell) cells each side per axis (all the cells
- * of a periodic axis once, bound 0, if 2k + 1 covers it). */
-struct cell_iter {
-    const struct bnd_points *b;
-    int n[3];                           /* cells per axis in the range */
-    int ci[3][2 * BND_MAX_REACH + 1];   /* their indices */
-    double cb[3][2 * BND_MAX_REACH + 1]; /* their bounds (m^2) */
-    int kz, ky, kx;                     /* next to visit */
-};
-
-static void cell_iter_init(struct cell_iter *it, const struct bnd_points *b, const double x[3],
-                           double reach)
+/* The non-empty cells that can hold a point within `reach` of x, each with a lower bound on
+ * |x - p|^2 for its points; returns how many. Along each axis the range is the home cell,
+ * then 1, 2, ... cells down and up, each with a lower bound on the squared distance along
+ * that axis; a cell's bound is their sum, so the home cell (bound 0) comes first. The cell
+ * may be smaller than the reach: k = ceil(reach / cell) cells each side per axis (all the
+ * cells of a periodic axis once, bound 0, if 2k + 1 covers it). A query that starts in a
+ * cell without BND_CF_NEAR and reads at most BND_NEAR_CELLS each side has none. */
+static int near_cells(const struct bnd_points *b, const double x[3], double reach,
+                      size_t cells[BND_MAX_CELLS], double bound[BND_MAX_CELLS])
 {
     double inv[3];
+    int n[3], ci[3][2 * BND_MAX_REACH + 1], kmax = 0;
+    double cb[3][2 * BND_MAX_REACH + 1];
     cell_inv(b, inv);
-    it->b = b;
-    it->kz = it->ky = it->kx = 0;
     for (int a = 0; a < 3; a++) {
         const int nc = b->nc[a];
-        it->n[a] = 1;
-        it->ci[a][0] = 0;
-        it->cb[a][0] = 0;
+        n[a] = 1;
+        ci[a][0] = 0;
+        cb[a][0] = 0;
         if (a >= b->dim) continue;
         const int ic = cell_coord(b, a, x[a], inv[a]);
-        it->ci[a][0] = ic;
+        ci[a][0] = ic;
         const int k = (int)ceil(reach * inv[a] * (1 - 1e-12)); /* 1e-12: reach = cell stays 1 */
         err_assert(k >= 0 && k <= BND_MAX_REACH); /* the grid is too fine for this reach */
+        if (k > kmax) kmax = k;
         if (b->periodic[a] && 2 * k + 1 >= nc) { /* every cell once, no bound */
             for (int j = 1; j < nc; j++) {
-                it->ci[a][it->n[a]] = (ic + j) % nc;
-                it->cb[a][it->n[a]++] = 0;
+                ci[a][n[a]] = (ic + j) % nc;
+                cb[a][n[a]++] = 0;
             }
             continue;
         }
@@ -342,41 +381,36 @@ static void cell_iter_init(struct cell_iter *it, const struct bnd_points *b, con
         for (int j = 1; j <= k; j++) {
             if (b->periodic[a] || ic - j >= 0) {
                 const double g = dl + (j - 1) * c;
-                it->ci[a][it->n[a]] = wrap(ic - j, nc);
-                it->cb[a][it->n[a]++] = g * g;
+                ci[a][n[a]] = wrap(ic - j, nc);
+                cb[a][n[a]++] = g * g;
             }
             if (b->periodic[a] || ic + j <= nc - 1) {
                 const double g = du + (j - 1) * c;
-                it->ci[a][it->n[a]] = wrap(ic + j, nc);
-                it->cb[a][it->n[a]++] = g * g;
+                ci[a][n[a]] = wrap(ic + j, nc);
+                cb[a][n[a]++] = g * g;
             }
         }
     }
-}
-
-/* The next cell of the range whose bound does not exceed lim2 (m^2; the caller's limit may
- * shrink between calls), or reach2 for a cell holding shut patches; 0 when none is left. */
-static int cell_next(struct cell_iter *it, double lim2, double reach2, size_t *cell)
-{
-    const struct bnd_points *b = it->b;
-    const double row2 = b->any_shut ? fmax(lim2, reach2) : lim2;
-    for (; it->kz < it->n[2]; it->kz++, it->ky = 0) {
-        for (; it->ky < it->n[1]; it->ky++, it->kx = 0) {
+    const size_t n0 = (size_t)b->nc[0], n1 = (size_t)b->nc[1];
+    const size_t home = ((size_t)ci[2][0] * n1 + (size_t)ci[1][0]) * n0 + (size_t)ci[0][0];
+    if (kmax <= BND_NEAR_CELLS && !(b->cell_flag[home] & BND_CF_NEAR)) return 0;
+    const double r2 = reach * reach;
+    int nn = 0;
+    for (int kz = 0; kz < n[2]; kz++)
+        for (int ky = 0; ky < n[1]; ky++) {
             /* 1 - 1e-9: round-off must never make a bound exceed a true distance. */
-            const double bzy = it->cb[2][it->kz] + it->cb[1][it->ky];
-            if (bzy * (1 - 1e-9) > row2) continue;
-            const size_t row = ((size_t)it->ci[2][it->kz] * (size_t)b->nc[1] + (size_t)it->ci[1][it->ky]) *
-                               (size_t)b->nc[0];
-            while (it->kx < it->n[0]) {
-                const int l = it->kx++;
-                const size_t c = row + (size_t)it->ci[0][l];
-                if ((bzy + it->cb[0][l]) * (1 - 1e-9) > (b->cell_shut[c] ? reach2 : lim2)) continue;
-                *cell = c;
-                return 1;
+            const double bzy = cb[2][kz] + cb[1][ky];
+            if (bzy * (1 - 1e-9) > r2) continue;
+            const size_t row = ((size_t)ci[2][kz] * n1 + (size_t)ci[1][ky]) * n0;
+            for (int kx = 0; kx < n[0]; kx++) {
+                const double bd = (bzy + cb[0][kx]) * (1 - 1e-9);
+                const size_t c = row + (size_t)ci[0][kx];
+                if (bd > r2 || !(b->cell_flag[c] & BND_CF_POINTS)) continue;
+                cells[nn] = c;
+                bound[nn++] = bd;
             }
         }
-    }
-    return 0;
+    return nn;
 }
 
 static void check_query(const struct bnd_points *b)
@@ -428,13 +462,17 @@ void bnd_nearest(const struct bnd_points *b, const double x[3], double rmax, str
     double best = rmax * rmax, bestc = INFINITY, bd[3] = {0, 0, 0};
     size_t bi = (size_t)-1;
     const double reach = query_reach(b, rmax), reach2 = reach * reach;
-    struct cell_iter it;
-    cell_iter_init(&it, b, x, reach);
-    size_t c;
+    size_t cells[BND_MAX_CELLS];
+    double bound[BND_MAX_CELLS];
+    const int ncl = near_cells(b, x, reach, cells, bound);
     /* a patch lies at most pmax nearer than its point; strict: an equal point may still
      * win the tie. The candidates are the points within the reach, as for brute force: the
-     * result does not depend on the grid */
-    while (cell_next(&it, b->edges ? patch_lim2(b, best) : best, reach2, &c)) {
+     * result does not depend on the grid (a cell holding a shut patch is read whenever it is
+     * within the reach: such a patch reaches on along its shut side) */
+    double lim = b->edges ? patch_lim2(b, best) : best; /* of the best so far */
+    for (int q = 0; q < ncl; q++) {
+        const size_t c = cells[q];
+        if (bound[q] > lim && !(b->cell_flag[c] & BND_CF_SHUT)) continue;
         for (size_t s = b->cell_start[c]; s < b->cell_start[c + 1]; s++) {
             size_t i = b->order[s];
             double d[3];
@@ -444,12 +482,13 @@ void bnd_nearest(const struct bnd_points *b, const double x[3], double rmax, str
              * 53 % of a step of runs/street.ini with edges before this test). Not for a
              * patch with a shut side: it reaches on along that side (patch_offset), as far
              * as the reach */
-            if (b->edges && (b->shut[i] ? rc > reach2 : rc > patch_lim2(b, best))) continue;
+            if (rc > reach2 || (b->edges && !b->shut[i] && rc > lim)) continue;
             const double r2 = b->edges ? patch_r2(b, i, d) : rc;
             if (closer(r2, rc, (long)i, best, bestc, (long)bi)) {
                 best = r2;
                 bestc = rc;
                 bi = i;
+                lim = b->edges ? patch_lim2(b, best) : best;
                 memcpy(bd, d, sizeof bd);
             }
         }
@@ -463,61 +502,65 @@ int bnd_nearest_per_surface(const struct bnd_points *b, const double x[3], doubl
 {
     if (b->n == 0 || max <= 0) return 0;
     check_query(b);
-    double r2max = rmax * rmax;
+    const double r2max = rmax * rmax;
     int nh = 0;
     /* Bounded list of the best `max` surfaces. An evicted surface was the worst in the list,
      * and the worst never grows afterwards, so if it comes back its new entry is already
      * below its old best: the running minimum per kept surface stays exact. */
     const double reach = query_reach(b, rmax), reach2 = reach * reach;
-    struct cell_iter it;
-    cell_iter_init(&it, b, x, reach);
-    size_t c;
-    /* the ranking distance of each kept hit (patch distance with edges), so that no
-     * candidate recomputes it */
-    double hr2[BND_MAX_HITS], hrc[BND_MAX_HITS];
+    size_t cells[BND_MAX_CELLS];
+    double bound[BND_MAX_CELLS];
+    const int ncl = near_cells(b, x, reach, cells, bound);
+    /* per kept surface: its point, x - p, the ranking keys and the centre distance beyond
+     * which no point beats it, so that no candidate recomputes them; the hits are filled
+     * at the end */
+    long hidx[BND_MAX_HITS];
+    double hd[BND_MAX_HITS][3], hr2[BND_MAX_HITS], hrc[BND_MAX_HITS], hlim[BND_MAX_HITS];
+    int hsurf[BND_MAX_HITS];
     err_assert(max <= BND_MAX_HITS);
-    while (cell_next(&it, reach2, reach2, &c)) {
+    for (int q = 0; q < ncl; q++) {
+        const size_t c = cells[q];
         for (size_t sp = b->cell_start[c]; sp < b->cell_start[c + 1]; sp++) {
-            size_t i = b->order[sp];
+            const size_t i = b->order[sp];
             double d[3];
             const double rc = diff(b, x, b->pos + 3 * i, d);
-            int s = b->surf[i], k;
+            if (rc > reach2) continue; /* the candidates: as in bnd_nearest */
+            const int s = b->surf[i];
+            int k;
             for (k = 0; k < nh; k++)
-                if (b->surf[hits[k].idx] == s) break;
-            /* as in bnd_nearest: a point too far to beat its surface's hit (or rmax) */
-            if (b->edges && (b->shut[i] ? rc > reach2 : rc > patch_lim2(b, k < nh ? hr2[k] : r2max)))
-                continue;
+                if (hsurf[k] == s) break;
+            /* as in bnd_nearest: a point too far to beat its surface's hit */
+            if (b->edges && !b->shut[i] && k < nh && rc > hlim[k]) continue;
             const double r2 = b->edges ? patch_r2(b, i, d) : rc;
             if (r2 > r2max) continue;
             if (k < nh) {
-                if (!closer(r2, rc, (long)i, hr2[k], hrc[k], hits[k].idx)) continue;
+                if (!closer(r2, rc, (long)i, hr2[k], hrc[k], hidx[k])) continue;
             } else if (nh < max) {
                 k = nh++;
             } else {
                 k = 0;
                 for (int q = 1; q < nh; q++)
-                    if (closer(hr2[k], hrc[k], hits[k].idx, hr2[q], hrc[q], hits[q].idx)) k = q;
-                if (!closer(r2, rc, (long)i, hr2[k], hrc[k], hits[k].idx)) continue;
+                    if (closer(hr2[k], hrc[k], hidx[k], hr2[q], hrc[q], hidx[q])) k = q;
+                if (!closer(r2, rc, (long)i, hr2[k], hrc[k], hidx[k])) continue;
             }
-            fill_hit(b, i, d, &hits[k]);
+            hidx[k] = (long)i;
+            memcpy(hd[k], d, sizeof d);
             hr2[k] = r2;
             hrc[k] = rc;
+            hlim[k] = b->edges ? patch_lim2(b, r2) : r2;
+            hsurf[k] = s;
         }
     }
-    /* Insertion sort, nearest first (nh is small). */
-    for (int k = 1; k < nh; k++) {
-        struct bnd_hit t = hits[k];
-        double r2 = hr2[k], rc = hrc[k];
-        int j = k - 1;
-        while (j >= 0 && closer(r2, rc, t.idx, hr2[j], hrc[j], hits[j].idx)) {
-            hits[j + 1] = hits[j];
-            hr2[j + 1] = hr2[j];
-            hrc[j + 1] = hrc[j];
+    /* Nearest first: insertion sort of the slots (nh is small), then the hits. */
+    int slot[BND_MAX_HITS];
+    for (int k = 0; k < nh; k++) {
+        int j = k;
+        while (j > 0 && closer(hr2[k], hrc[k], hidx[k], hr2[slot[j - 1]], hrc[slot[j - 1]], hidx[slot[j - 1]])) {
+            slot[j] = slot[j - 1];
             j--;
         }
-        hits[j + 1] = t;
-        hr2[j + 1] = r2;
-        hrc[j + 1] = rc;
+        slot[j] = k;
     }
+    for (int k = 0; k < nh; k++) fill_hit(b, (size_t)hidx[slot[k]], hd[slot[k]], &hits[k]);
     return nh;
 }

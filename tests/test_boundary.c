@@ -142,6 +142,38 @@ static void test_bnd_nearest_matches_brute_force_3d(void **state)
     bnd_free(&b);
 }
 
+/* Few points in a large box: most queries have no point within reach and return at the
+ * first cell (BND_CF_NEAR); those that have one must still find it, on grids of the reach
+ * and of a half and a third of it, periodic or not. */
+static void test_bnd_sparse_points_far_queries_match_brute_force(void **state)
+{
+    for (int p = 0; p < 2; p++) {
+        struct bnd_points b;
+        bnd_init(&b, 3);
+        double lo[3] = {0, 0, 0}, hi[3] = {1.0, 0.8, 0.6};
+        fill_random(&b, 25, lo, hi, 1);
+        int per[3] = {p, 0, p};
+        double L[3] = {1.0, 0.8, 0.6};
+        const double rmax = 0.06;
+        int found = 0, none = 0;
+        for (int split = 1; split <= 3; split++) {
+            bnd_build_cells(&b, lo, hi, rmax / split, per);
+            for (int q = 0; q < 3000; q++) {
+                double x[3] = {urange(-0.1, 1.1), urange(-0.1, 0.9), urange(-0.1, 0.7)};
+                struct bnd_hit h;
+                double r2;
+                bnd_nearest(&b, x, rmax, &h);
+                assert_int_equal(h.idx, brute_nearest(&b, per, L, x, rmax, &r2));
+                if (h.idx >= 0) found++;
+                else none++;
+            }
+        }
+        report("sparse points (periodic %d): %d queries found a point, %d none", p, found, none);
+        assert_true(found > 50 && none > 5000);
+        bnd_free(&b);
+    }
+}
+
 static void test_bnd_nearest_far_outside_grid_is_clamped_not_lost(void **state)
 {
     /* Points and queries far beyond the box land in the edge cells and are still found. */
@@ -671,6 +703,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_bnd_nearest_matches_brute_force_2d),
         cmocka_unit_test(test_bnd_nearest_matches_brute_force_3d),
+        cmocka_unit_test(test_bnd_sparse_points_far_queries_match_brute_force),
         cmocka_unit_test(test_bnd_nearest_far_outside_grid_is_clamped_not_lost),
         cmocka_unit_test(test_bnd_nearest_periodic_uses_minimum_image_2d),
         cmocka_unit_test(test_bnd_nearest_periodic_uses_minimum_image_3d),

@@ -32,6 +32,17 @@ not what was injected 2.4 m upstream).
 
 HEC-22 E (scripts/hec22.py, P-50 grate, the scene's L and W): nominal (eq. 4-2 at the scene's n,
 Sx, SL, T) and for the measured approach (V measured, Eo measured as above, Sx of the scene).
+
+Frontal and side capture measured apart (HEC-22's E = Rf Eo + Rs (1 - Eo)): every particle
+captured in [T0, T1] (seen over the opening, x in [a, b] and within W of the curb, and at the
+next snapshot below the bars, z < -bar_depth, or gone: the shaft's sink) is traced back
+through the earlier snapshots to the last one where it was outside the opening's footprint:
+there, farther than W from the curb means it came in over the side (side flow), else over the
+upstream edge (frontal flow). Rf_sim = frontal captured / (Eo_flux Q), Rs_sim = side
+captured / ((1 - Eo_flux) Q), Q and Eo_flux of the measured approach (HEC-22's definitions);
+a particle's volume is taken as dx^3 (the count agrees with the captured gauge within 6 % in
+the street and the on-grade runs). The snapshots' interval bounds what it resolves: a particle that enters and
+falls between two snapshots is classed by where it was at the earlier one.
 """
 import argparse
 import configparser
@@ -79,6 +90,51 @@ def measure_snapshot(path, x0, x1, yc, dx, rho0, W):
     return dict(t=t, A=A, Q=Q, V=Q / A if A > 0 else 0.0, d_curb=d_curb, z95_curb=zmax,
                 T_edge=T_edge, T_tri=2 * A / d_curb if d_curb > 0 else 0.0,
                 Eo_flux=Qf / Q if Q > 0 else 0.0, profile=d.tolist(), n=int(sel.sum()))
+
+
+def entry_split(snap_paths, a, b, yf, yc, zcap, t0, t1):
+    """Captured particles in [t0, t1] by the face they entered the footprint through:
+    returns (n_front, n_side, n_unknown, seconds covered)."""
+    hist = []  # (t, {id: (x, y, z)}) in time order
+    for path in snap_paths:
+        with h5py.File(path, "r") as f:
+            g = f["particles"]
+            typ = g["type"][:]
+            sel = typ == 0
+            ids, p = g["id"][:][sel], g["pos"][:][sel]
+            t = float(f.attrs["time"])
+        if hist and abs(t - hist[-1][0]) < 1e-9:
+            continue  # the final snapshot may repeat the one at t_end
+        hist.append((t, dict(zip(ids.tolist(), map(tuple, p.tolist())))))
+    inside = lambda q: a <= q[0] <= b and yf <= q[1] <= yc  # noqa: E731
+    nf = ns = nu = 0
+    covered = 0.0
+    for k in range(len(hist) - 1):
+        (ta, A), (tb, B) = hist[k], hist[k + 1]
+        if ta < t0 - 1e-9 or tb > t1 + 1e-9:
+            continue
+        covered += tb - ta
+        for i, q in A.items():
+            if q[2] < zcap or not inside(q):
+                continue
+            r = B.get(i)
+            if r is not None and r[2] >= zcap:
+                continue  # not captured in this interval
+            kind = None
+            for j in range(k, -1, -1):  # back to where it was outside the footprint
+                o = hist[j][1].get(i)
+                if o is None:
+                    break
+                if not inside(o):
+                    kind = "side" if o[1] < yf else "front"
+                    break
+            if kind == "front":
+                nf += 1
+            elif kind == "side":
+                ns += 1
+            else:
+                nu += 1
+    return nf, ns, nu, covered
 
 
 def prescribed_inflow(cp):
@@ -199,11 +255,27 @@ def main():
           "Q captured %.4f, carry-over %.4f m3/s" %
           (se["t0"], se["t1"], se["E"], se["err"], " ".join("%.3f" % b for b in se["batches"]),
            se["Q_captured"], se["Q_carryover"]))
+    paths = [s for s in sorted(glob.glob(os.path.join(a.run, "snap_*.h5"))) if "unstable" not in s]
+    nf, ns, nu, cov = entry_split(paths, pos, pos + L, yc - W, yc, -num("grate.inlet", "bar_depth"), t0,
+                                  a.t1 if a.t1 is not None else 1e30)
+    split = None
+    if cov > 0:
+        vp = dx ** 3
+        qf, qs, qu = nf * vp / cov, ns * vp / cov, nu * vp / cov
+        # HEC-22's definitions: Q and Eo of the approach (measured upstream). Normalised by
+        # what reached the grate instead (captured + carry-over, smaller while the water over
+        # and around the grate still deepens) Rf comes out above 1 (1.03-1.13 in the street)
+        eo, q = meas["Eo_flux"], meas["Q"]
+        rf, rs = qf / (eo * q), qs / ((1 - eo) * q)
+        h = hm["Eo_flux"]
+        split = dict(Q_front=qf, Q_side=qs, Q_unknown=qu, Rf=rf, Rs=rs, seconds=cov)
+        print("captured by entry face (%d particles over %.3g s): frontal %.4f m3/s, side %.4f m3/s, unclassed %.4f m3/s; "
+              "Rf_sim %.3f (HEC-22 %.3f), Rs_sim %.3f (HEC-22 %.3f)" % (nf + ns + nu, cov, qf, qs, qu, rf, h["Rf"], rs, h["Rs"]))
     if a.json:
         with open(a.json, "w") as f:
             json.dump(dict(run=a.run, sl=sl, window=[x0, x1], snaps=snaps, measured=meas, measured_sd=meas_sd,
-                           nominal=nom, hec22_measured=hm, hec22_measured_p30=hm30, series=se, summary=su),
-                      f, indent=1)
+                           nominal=nom, hec22_measured=hm, hec22_measured_p30=hm30, series=se, summary=su,
+                           entry_split=split), f, indent=1)
 
 
 if __name__ == "__main__":

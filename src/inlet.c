@@ -451,9 +451,10 @@ void inlet_report(const struct scene *sc, FILE *f)
     for (int i = 0; i < sc->ngrate; i++) {
         const struct scene_grate *g = &sc->grate[i];
         const double area = g->length * g->width;
-        fprintf(f, "  grate %s: %g x %g m, frame %g m, %d bars %s the curb (width %g m, depth %g m), "
+        fprintf(f, "  grate %s: %g x %g m, frame %g m, %d bar%s %s the curb (width %g m, depth %g m), "
                    "clear gap %.4g m (nominal %g m)\n",
-                g->name, g->length, g->width, g->frame, g->nbars, g->bars == 0 ? "perpendicular to" : "parallel to",
+                g->name, g->length, g->width, g->frame, g->nbars, g->nbars == 1 ? "" : "s",
+                g->bars == 0 ? "perpendicular to" : "parallel to",
                 g->bar_width, g->bar_depth, g->gap, g->bar_spacing);
         fprintf(f, "    open area %.6g m2 of %.6g m2: open-area ratio %.4f; gaps %.2f dx wide, bars %.2f dx\n",
                 g->open_area, area, g->open_area / area, g->gap / sc->dx, g->bar_width / sc->dx);

@@ -22,8 +22,12 @@ struct bnd_points {
     double *half;   /* 2 per point (m) */
     uint8_t *shut;  /* 1 per point: bits 0-3 = sides +u, -u, +v, -v that do not end the
                      * surface at a convex edge (another solid lies beyond: a concave corner
-                     * or a contact); a foot past a shut side is not past an edge */
+                     * or a contact); the patch reaches one more half-extent past a shut
+                     * side (a foot on the line between two patches, or a particle the guard
+                     * left in a corner, is not past an edge), no farther */
     double pmax;    /* largest patch half-diagonal (m): bounds the search by patch distance */
+    double pmax_shut; /* the same for patches with a shut side, that side reaching on one
+                       * half-extent more (m) */
     int edges;      /* 1: queries use the patches (edge hits, patch-distance ranking);
                      * 0: the points alone, their planes carried on past the edges */
     /* link cells (built by bnd_build_cells) */

@@ -94,26 +94,36 @@ size_t bnd_add(struct bnd_points *b, const double p[3], const double n[3], const
     return i;
 }
 
+/* pmax and pmax_shut with point i's patch (a shut side reaches one half-extent on) */
+static void note_patch(struct bnd_points *b, size_t i)
+{
+    const double hu = b->half[2 * i], hv = b->half[2 * i + 1];
+    const unsigned s = b->shut[i];
+    b->pmax = fmax(b->pmax, hypot(hu, hv));
+    if (s) b->pmax_shut = fmax(b->pmax_shut, hypot(s & 3u ? 2.0 * hu : hu, s & 12u ? 2.0 * hv : hv));
+}
+
 void bnd_set_patch(struct bnd_points *b, size_t i, const double u[3], double hu, double hv)
 {
     err_assert(i < b->n && hu >= 0.0 && hv >= 0.0);
     memcpy(b->tu + 3 * i, u, 3 * sizeof *u);
     b->half[2 * i] = hu;
     b->half[2 * i + 1] = hv;
-    b->pmax = fmax(b->pmax, hypot(hu, hv));
+    note_patch(b, i);
 }
 
 void bnd_shut_sides(struct bnd_points *b, size_t i, unsigned bits)
 {
     err_assert(i < b->n);
     b->shut[i] |= (uint8_t)(bits & 15u);
+    note_patch(b, i);
 }
 
 size_t bnd_add_copy(struct bnd_points *b, const struct bnd_points *src, size_t i)
 {
     size_t j = bnd_add(b, src->pos + 3 * i, src->normal + 3 * i, src->wvel + 3 * i, src->surf[i], src->solid[i]);
-    bnd_set_patch(b, j, src->tu + 3 * i, src->half[2 * i], src->half[2 * i + 1]);
     b->shut[j] = src->shut[i];
+    bnd_set_patch(b, j, src->tu + 3 * i, src->half[2 * i], src->half[2 * i + 1]);
     return j;
 }
 
@@ -242,8 +252,8 @@ void bnd_build_cells(struct bnd_points *b, const double lo[3], const double hi[3
     memcpy(fill, b->cell_start, ncell * sizeof *fill);
     for (size_t i = 0; i < b->n; i++) b->order[fill[key[i]]++] = i;
     free(fill);
-    /* cells holding patches with a shut side: their bound is tested against the reach alone
-     * (such a patch reaches on along that side, so its point's distance says little) */
+    /* cells holding patches with a shut side: their bound is tested against pmax_shut's
+     * limit (such a patch reaches farther) */
     b->cell_flag = err_calloc(ncell ? ncell : 1, sizeof *b->cell_flag);
     for (size_t i = 0; i < b->n; i++) {
         b->cell_flag[key[i]] |= BND_CF_POINTS;
@@ -289,14 +299,19 @@ static int patch_offset(const struct bnd_points *b, size_t i, const double d[3],
         tu += d[a] * u[a]; /* the tangential part of d: u, v are normal to n */
         tv += d[a] * v[a];
     }
-    const double eu = fabs(tu) - half[0], ev = fabs(tv) - half[1];
     const unsigned shut = b->shut[i];
     const int su = tu > 0.0 ? 1 : 2, sv = tv > 0.0 ? 4 : 8; /* the side the foot is past */
+    /* past a shut side the patch reaches one more half-extent: a foot on the line between
+     * two patches (where the guard leaves a particle in a corner) is not past an edge. No
+     * farther: a thin plate's underside, shut where it lies on a bar, "reached on" under the
+     * water beside the plate 2 cm away, and the guard pushed that water down through the
+     * grate (case 2, session 12) */
+    const double eu = fabs(tu) - (shut & su ? 2.0 : 1.0) * half[0];
+    const double ev = fabs(tv) - (shut & sv ? 2.0 : 1.0) * half[1];
     *dn = s;
-    /* a foot on the line between two patches (where the guard leaves a particle in a
-     * corner) may round to either: a millionth of the patch is not past it */
-    *ou = eu > 1e-6 * half[0] && !(shut & su) ? copysign(eu, tu) : 0.0;
-    *ov = ev > 1e-6 * half[1] && !(shut & sv) ? copysign(ev, tv) : 0.0;
+    /* a millionth of the patch is not past it (round-off) */
+    *ou = eu > 1e-6 * half[0] ? copysign(eu, tu) : 0.0;
+    *ov = ev > 1e-6 * half[1] ? copysign(ev, tv) : 0.0;
     return 1;
 }
 
@@ -430,11 +445,18 @@ static inline double patch_lim2(const struct bnd_points *b, double r2)
     return l * l;
 }
 
+/* The same for a patch with a shut side (it reaches farther: pmax_shut). */
+static inline double shut_lim2(const struct bnd_points *b, double r2)
+{
+    const double l = (sqrt(r2) + b->pmax_shut) * (1 + 1e-9);
+    return l * l;
+}
+
 /* How far a query for rmax must look: with edges a patch within rmax may have its point up
  * to pmax farther. */
 static inline double query_reach(const struct bnd_points *b, double rmax)
 {
-    return rmax + (b->edges ? b->pmax : 0.0);
+    return rmax + (b->edges ? fmax(b->pmax, b->pmax_shut) : 0.0);
 }
 
 double bnd_cell_for(const struct bnd_points *b, double rmax)
@@ -465,30 +487,29 @@ void bnd_nearest(const struct bnd_points *b, const double x[3], double rmax, str
     size_t cells[BND_MAX_CELLS];
     double bound[BND_MAX_CELLS];
     const int ncl = near_cells(b, x, reach, cells, bound);
-    /* a patch lies at most pmax nearer than its point; strict: an equal point may still
-     * win the tie. The candidates are the points within the reach, as for brute force: the
-     * result does not depend on the grid (a cell holding a shut patch is read whenever it is
-     * within the reach: such a patch reaches on along its shut side) */
-    double lim = b->edges ? patch_lim2(b, best) : best; /* of the best so far */
+    /* a patch lies at most pmax (pmax_shut) nearer than its point; strict: an equal point
+     * may still win the tie. The candidates are the points within the reach, as for brute
+     * force: the result does not depend on the grid */
+    double lim = b->edges ? patch_lim2(b, best) : best, lims = b->edges ? shut_lim2(b, best) : best;
     for (int q = 0; q < ncl; q++) {
         const size_t c = cells[q];
-        if (bound[q] > lim && !(b->cell_flag[c] & BND_CF_SHUT)) continue;
+        if (bound[q] > (b->cell_flag[c] & BND_CF_SHUT ? lims : lim)) continue;
         for (size_t s = b->cell_start[c]; s < b->cell_start[c + 1]; s++) {
             size_t i = b->order[s];
             double d[3];
             const double rc = diff(b, x, b->pos + 3 * i, d);
             /* a patch is no nearer than its point less pmax: points beyond the best by
              * more than that cannot win, and need no patch distance (patch distances were
-             * 53 % of a step of runs/street.ini with edges before this test). Not for a
-             * patch with a shut side: it reaches on along that side (patch_offset), as far
-             * as the reach */
-            if (rc > reach2 || (b->edges && !b->shut[i] && rc > lim)) continue;
+             * 53 % of a step of runs/street.ini with edges before this test); pmax_shut
+             * for a patch with a shut side (it reaches on past it, patch_offset) */
+            if (rc > reach2 || (b->edges && rc > (b->shut[i] ? lims : lim))) continue;
             const double r2 = b->edges ? patch_r2(b, i, d) : rc;
             if (closer(r2, rc, (long)i, best, bestc, (long)bi)) {
                 best = r2;
                 bestc = rc;
                 bi = i;
                 lim = b->edges ? patch_lim2(b, best) : best;
+                lims = b->edges ? shut_lim2(b, best) : best;
                 memcpy(bd, d, sizeof bd);
             }
         }
@@ -515,7 +536,8 @@ int bnd_nearest_per_surface(const struct bnd_points *b, const double x[3], doubl
      * which no point beats it, so that no candidate recomputes them; the hits are filled
      * at the end */
     long hidx[BND_MAX_HITS];
-    double hd[BND_MAX_HITS][3], hr2[BND_MAX_HITS], hrc[BND_MAX_HITS], hlim[BND_MAX_HITS];
+    double hd[BND_MAX_HITS][3], hr2[BND_MAX_HITS], hrc[BND_MAX_HITS], hlim[BND_MAX_HITS],
+        hlims[BND_MAX_HITS];
     int hsurf[BND_MAX_HITS];
     err_assert(max <= BND_MAX_HITS);
     for (int q = 0; q < ncl; q++) {
@@ -530,7 +552,7 @@ int bnd_nearest_per_surface(const struct bnd_points *b, const double x[3], doubl
             for (k = 0; k < nh; k++)
                 if (hsurf[k] == s) break;
             /* as in bnd_nearest: a point too far to beat its surface's hit */
-            if (b->edges && !b->shut[i] && k < nh && rc > hlim[k]) continue;
+            if (b->edges && k < nh && rc > (b->shut[i] ? hlims[k] : hlim[k])) continue;
             const double r2 = b->edges ? patch_r2(b, i, d) : rc;
             if (r2 > r2max) continue;
             if (k < nh) {
@@ -548,6 +570,7 @@ int bnd_nearest_per_surface(const struct bnd_points *b, const double x[3], doubl
             hr2[k] = r2;
             hrc[k] = rc;
             hlim[k] = b->edges ? patch_lim2(b, r2) : r2;
+            hlims[k] = b->edges ? shut_lim2(b, r2) : r2;
             hsurf[k] = s;
         }
     }

@@ -627,9 +627,11 @@ static void test_bnd_ties_go_to_the_lowest_index(void **state)
 }
 
 /* Two coplanar pieces of floor in contact along x = 0.5 (the street's slab boxes), each
- * sampled at spacing s with patches, the sides at the contact shut: a rim patch of the far
- * piece then ties with the patch under x (both at the height of x), and the hit must be the
- * point under x on every grid, not the far piece's lowest index inside the search window. */
+ * sampled at spacing s with patches, the sides at the contact shut. A shut side reaches one
+ * more half-extent (s/2): within it a rim patch of the far piece ties with the patch under x
+ * (both at the height of x), and the hit must be the point under x on every grid, not the far
+ * piece's lowest index; beyond it the far piece's patches are farther than the floor (they
+ * do not reach on under the water: the thin plate of case 2, session 12). */
 static void test_bnd_coplanar_contact_ties_go_to_the_point_under_x(void **state)
 {
     struct bnd_points b;
@@ -652,7 +654,7 @@ static void test_bnd_coplanar_contact_ties_go_to_the_point_under_x(void **state)
         bnd_build_cells(&b, lo, hi, g ? bnd_cell_for(&b, rmax) : rmax, per);
         int tied = 0;
         for (int q = 0; q < 500; q++) {
-            double x[3] = {urange(0.51, 0.99), urange(0.01, 0.49), urange(0.005, 0.1)};
+            double x[3] = {urange(0.5, 0.55), urange(0.01, 0.49), urange(0.005, 0.1)};
             const int i = (int)floor((x[0] - 0.5) / s), j = (int)floor(x[1] / s);
             const long under = 100 + 10 * i + j;
             struct bnd_hit h, hits[4];
@@ -663,11 +665,20 @@ static void test_bnd_coplanar_contact_ties_go_to_the_point_under_x(void **state)
             const int nh = bnd_nearest_per_surface(&b, x, rmax, hits, 4);
             assert_true(nh >= 1);
             assert_int_equal(hits[0].idx, under);
-            /* the far piece's rim patch, when in reach, ties at the same distance */
-            if (nh == 2 && fabs(hits[1].dist - x[2]) < 1e-12) tied++;
+            /* the far piece's rim patch ties at the same distance within its reach past the
+             * shut side (x < 0.525), and is farther beyond it */
+            const int far = hits[1].idx < 100 ? 1 : 0;
+            assert_true(nh == 2 && hits[far].idx < 100);
+            const double beyond = x[0] - (0.5 + 0.5 * s);
+            if (beyond <= 0) {
+                assert_true(fabs(hits[far].dist - x[2]) < 1e-12);
+                tied++;
+            } else {
+                assert_true(fabs(hits[far].dist - hypot(x[2], beyond)) < 1e-12);
+            }
         }
         report("coplanar contact, grid %d: %d of 500 queries with a tying rim patch", g, tied);
-        assert_true(tied > 100);
+        assert_true(tied > 100 && tied < 400);
     }
     bnd_free(&b);
 }

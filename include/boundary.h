@@ -67,8 +67,8 @@ void bnd_shut_sides(struct bnd_points *b, size_t i, unsigned bits);
 /* Append a copy of point i of src (patch included); returns its index. */
 size_t bnd_add_copy(struct bnd_points *b, const struct bnd_points *src, size_t i);
 /* Build link cells of size `cell` (m) over [lo, hi]; periodic axes wrap with period hi-lo.
- * A query for rmax reads the cells within rmax (+ pmax with edges) of x, at most
- * BND_MAX_REACH (3) cells each side: cell >= (rmax + pmax) / 3. */
+ * A query for rmax reads the cells within its reach (rmax, + max(pmax, pmax_shut) with
+ * edges) of x, at most BND_MAX_REACH (3) cells each side: cell >= reach / 3. */
 void bnd_build_cells(struct bnd_points *b, const double lo[3], const double hi[3], double cell,
                      const int periodic[3]);
 /* The cell size for queries up to rmax, called after the points are added (pmax is known):
@@ -87,9 +87,8 @@ size_t bnd_bytes(const struct bnd_points *b);
  * holds the foot of x wins over a centre that happens to be closer. Past a surface's edge
  * (the foot outside every patch) the hit describes the edge. Ties in that distance go to
  * the nearer point, then to the lower index. The candidates are the points within
- * rmax + pmax (rmax without edges) of x, whatever the grid: a patch with a shut side (which
- * reaches on along it) is found only if its point lies that near. b->edges must be set
- * before bnd_build_cells. */
+ * rmax + max(pmax, pmax_shut) (rmax without edges) of x, whatever the grid. b->edges must be
+ * set before bnd_build_cells. */
 void bnd_nearest(const struct bnd_points *b, const double x[3], double rmax, struct bnd_hit *hit);
 /* Nearest point of each distinct surface within rmax, up to `max` (<= BND_MAX_HITS)
  * surfaces, nearest first, ranked as bnd_nearest ranks. Returns the number found. */

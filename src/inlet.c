@@ -462,6 +462,15 @@ void inlet_report(const struct scene *sc, FILE *f)
             fprintf(f, "    blockage: %d plates cover %.6g m2 = %.4f of the open area; effective ratio %.4f\n",
                     g->nplates, g->blocked_area, g->blocked_area / g->open_area,
                     (g->open_area - g->blocked_area) / area);
+        /* where the plates lie, so that a reader can relate a local result to them */
+        char pre[SCENE_NAME_LEN];
+        snprintf(pre, sizeof pre, "%.40s_plate", g->name);
+        for (int k = 0; k < sc->nsolid; k++) {
+            const struct scene_solid *o = &sc->solid[k];
+            if (o->generated && !strncmp(o->name, pre, strlen(pre)))
+                fprintf(f, "      %s: x %.4g..%.4g m, y %.4g..%.4g m\n", o->name + strlen(g->name) + 1,
+                        o->lo[0], o->hi[0], o->lo[1], o->hi[1]);
+        }
         if (g->taper_length > 0)
             fprintf(f, "    tapered entrance: %g m long, %g m drop (%.2f degrees); grate top at z = %g m\n",
                     g->taper_length, g->taper_drop, atan2(g->taper_drop, g->taper_length) * 180 / 3.14159265358979,

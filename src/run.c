@@ -84,7 +84,7 @@ struct series {
     /* inlet measurements (issue 4): the previous row's totals, and the steady window */
     double vin_prev, vrain_prev; /* inflow and rain volume at the last row (m^3) */
     int nwin, capwin;
-    double *win_t, *win_cap, *win_app; /* per row in a window: time, captured and approach volume per grate */
+    double *win_t, *win_cap; /* per row: its time and the volume each grate captured since the row before (m^3) */
 };
 
 /* Columns of the inlet measurements: per sink and the open faces (exact counts), then
@@ -107,6 +107,98 @@ static double *gauge_volumes(const struct sim *m)
     for (int q = 0; q < sc->ngauge; q++) gv[q] = (double)gn[q] * m->src.vol;
     free(gn);
     return gv;
+}
+
+/* One row of the capture history write_inlet_summary averages: its time (s) and the volume
+ * each of the ngrate grates captured since the row before (m^3). */
+static void win_push(struct series *se, int ngrate, double t, const double *cap)
+{
+    if (se->nwin == se->capwin) {
+        se->capwin = se->capwin ? 2 * se->capwin : 256;
+        se->win_t = err_realloc(se->win_t, (size_t)se->capwin * sizeof *se->win_t);
+        se->win_cap = err_realloc(se->win_cap, (size_t)se->capwin * ngrate * sizeof *se->win_cap);
+    }
+    se->win_t[se->nwin] = t;
+    memcpy(se->win_cap + (size_t)se->nwin * ngrate, cap, (size_t)ngrate * sizeof *cap);
+    se->nwin++;
+}
+
+/* A restart appends to the series of the run it continues, and the steady window of
+ * write_inlet_summary may begin before the checkpoint: the capture history before it is
+ * read back from the series' cumulative V_<gauge> columns (without it a window that begins
+ * before the restart counted nothing there: a case run restarted at 3 s reported E 0.61
+ * over 2..6 s where the series gives 0.74). Rows later than the checkpoint (a run killed
+ * after its last checkpoint) are left out, since the restart recomputes them; the span from
+ * the last row kept to the checkpoint comes from the checkpoint's gauge totals gv.
+ * Rank 0 only (it alone writes the series and the summary). */
+static int win_reload(struct series *se, const struct sim *m, const char *path, const double *gv,
+                      struct err_msg *e)
+{
+    const struct scene *sc = m->sc;
+    FILE *f = fopen(path, "r");
+    if (!f) return err_set(e, "%s: cannot read the series to continue: %s", path, strerror(errno));
+    int *col = err_calloc((size_t)sc->ngrate, sizeof *col);
+    double *prev = err_calloc((size_t)sc->ngrate, sizeof *prev), *cur = err_calloc((size_t)sc->ngrate, sizeof *cur),
+           *cap = err_calloc((size_t)sc->ngrate, sizeof *cap);
+    char *line = NULL;
+    size_t cap_line = 0;
+    int header = 0, have_prev = 0, rc = ISPH_OK;
+    long lineno = 0;
+    while (rc == ISPH_OK && getline(&line, &cap_line, f) > 0) {
+        lineno++;
+        if (line[0] == '#') continue;
+        if (!header) { /* column names: where each grate's captured-volume gauge is */
+            for (int g = 0; g < sc->ngrate; g++) col[g] = -1;
+            int k = 0;
+            for (char *tok = strtok(line, ",\n"); tok; tok = strtok(NULL, ",\n"), k++)
+                for (int g = 0; g < sc->ngrate; g++)
+                    if (!strncmp(tok, "V_", 2) && !strcmp(tok + 2, sc->gauge[sc->grate[g].gauge_cap].name)) col[g] = k;
+            for (int g = 0; g < sc->ngrate && rc == ISPH_OK; g++)
+                if (col[g] < 0)
+                    rc = err_set(e, "%s:%ld: no column V_%s (allowed: the series this scene wrote)", path, lineno,
+                                 sc->gauge[sc->grate[g].gauge_cap].name);
+            header = 1;
+            continue;
+        }
+        char *c = line, *end;
+        const double t = strtod(c, &end);
+        if (end == c) {
+            rc = err_set(e, "%s:%ld: time: not a number", path, lineno);
+            break;
+        }
+        if (t > m->t + 1e-9 * fmax(1.0, m->t)) break;
+        int k = 0, got = 0;
+        for (; *c && got < sc->ngrate; k++) {
+            const double v = strtod(c, &end);
+            for (int g = 0; g < sc->ngrate; g++)
+                if (col[g] == k) cur[g] = v, got++;
+            c = strchr(end, ',');
+            if (!c) break;
+            c++;
+        }
+        if (got < sc->ngrate) {
+            rc = err_set(e, "%s:%ld: a row with fewer columns than its header", path, lineno);
+            break;
+        }
+        if (have_prev) {
+            for (int g = 0; g < sc->ngrate; g++) cap[g] = -(cur[g] - prev[g]);
+            win_push(se, sc->ngrate, t, cap);
+        }
+        memcpy(prev, cur, (size_t)sc->ngrate * sizeof *cur);
+        have_prev = 1;
+        se->t_prev = t;
+    }
+    if (rc == ISPH_OK && have_prev && m->t > se->t_prev + 1e-12) {
+        for (int g = 0; g < sc->ngrate; g++) cap[g] = -(gv[sc->grate[g].gauge_cap] - prev[g]);
+        win_push(se, sc->ngrate, m->t, cap);
+    }
+    free(line);
+    free(col);
+    free(prev);
+    free(cur);
+    free(cap);
+    fclose(f);
+    return rc;
 }
 
 static int open_series(struct series *se, const struct sim *m, const char *dir, int root,
@@ -167,6 +259,7 @@ static int open_series(struct series *se, const struct sim *m, const char *dir, 
     /* from the state the run starts at: a restart's first row then holds the flow since
      * the checkpoint, not everything since t = 0 */
     se->gauge_prev = gauge_volumes(m);
+    if (rc == ISPH_OK && append && root && sc->ngrate) rc = win_reload(se, m, path, se->gauge_prev, e);
     se->t_prev = m->t;
     {
         struct sim_diag d0;
@@ -224,16 +317,7 @@ static int write_row(struct series *se, const struct sim *m, const struct sim_di
         MPI_Allreduce(m->src.n_sink, ns, sc->nsink, MPI_INT64_T, MPI_SUM, m->comm);
         for (int q = 0; q < sc->nsink; q++) v[i++] = (double)ns[q] * m->mass;
         free(ns);
-        if (span > 0.0) {
-            if (se->nwin == se->capwin) {
-                se->capwin = se->capwin ? 2 * se->capwin : 256;
-                se->win_t = err_realloc(se->win_t, (size_t)se->capwin * sizeof *se->win_t);
-                se->win_cap = err_realloc(se->win_cap, (size_t)se->capwin * sc->ngrate * sizeof *se->win_cap);
-                se->win_app = err_realloc(se->win_app, (size_t)se->capwin * sizeof *se->win_app);
-            }
-            se->win_t[se->nwin] = d->time;
-            se->win_app[se->nwin] = dapp;
-        }
+        double *cap = err_calloc((size_t)sc->ngrate, sizeof *cap);
         for (int g = 0; g < sc->ngrate; g++) {
             const double dcap = -dgv[sc->grate[g].gauge_cap];
             struct inlet_pond pd;
@@ -244,9 +328,10 @@ static int write_row(struct series *se, const struct sim *m, const struct sim_di
             v[i++] = pd.max;
             v[i++] = pd.around;
             inlet_pond_free(&pd);
-            if (span > 0.0) se->win_cap[(size_t)se->nwin * sc->ngrate + g] = dcap;
+            cap[g] = dcap;
         }
-        if (span > 0.0) se->nwin++;
+        if (span > 0.0) win_push(se, sc->ngrate, d->time, cap);
+        free(cap);
     }
     free(dgv);
     se->t_prev = d->time;
@@ -356,22 +441,20 @@ static void write_inlet_summary(const struct series *se, const struct sim *m, co
     for (int g = 0; g < sc->ngrate; g++) {
         const struct scene_grate *gr = &sc->grate[g];
         const double t1 = m->t, t0 = gr->steady_from > 0 && gr->steady_from < t1 ? gr->steady_from : 0.5 * t1;
-        double cap = 0, app = 0, bc[4] = {0}, ba[4] = {0};
+        double cap = 0, bc[4] = {0}, ba[4];
         for (int r = 0; r < se->nwin; r++) {
             if (se->win_t[r] <= t0 + 1e-12) continue;
             int b = (int)(4 * (se->win_t[r] - t0) / (t1 - t0) - 1e-9);
             if (b < 0) b = 0;
             if (b > 3) b = 3;
             cap += se->win_cap[(size_t)r * sc->ngrate + g];
-            app += se->win_app[r];
             bc[b] += se->win_cap[(size_t)r * sc->ngrate + g];
-            ba[b] += se->win_app[r];
         }
         /* the approach volume from the prescribed rates, not the counts: the inflow enters
          * whole lattice layers at a time, which makes counted batches lumpy (the counts
          * deliver the rate exactly on average) */
         for (int k = 0; k < 4; k++) ba[k] = prescribed_volume(sc, t0 + k * (t1 - t0) / 4, t0 + (k + 1) * (t1 - t0) / 4);
-        app = ba[0] + ba[1] + ba[2] + ba[3];
+        const double app = ba[0] + ba[1] + ba[2] + ba[3];
         double E = app > 0 ? cap / app : 0, mean = 0, var = 0;
         int nb = 0;
         double eb[4];
@@ -394,7 +477,6 @@ static void close_series(struct series *se)
 {
     free(se->win_t);
     free(se->win_cap);
-    free(se->win_app);
     csv_close(&se->csv, NULL);
     for (int i = 0; i < se->nsnap; i++) free(se->h5[i]);
     free(se->h5);

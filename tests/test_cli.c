@@ -124,7 +124,7 @@ static void test_two_ranks_give_the_serial_result(void **st)
 }
 
 /* A run stopped at t1 and restarted from its checkpoint ends where the uninterrupted run
- * ends: the series row by row, the particles by h5diff, bit for bit, or within a relative
+ * ends: the series row by row and the inlet summary (if any), the particles by h5diff, bit for bit, or within a relative
  * 1e-9 when rel is set (the 3-D inlet scene: its restart differs in the last bits, a known
  * weakness, README). */
 static void restart_matches(const char *scene, double t1, double t2, int rel)
@@ -137,7 +137,9 @@ static void restart_matches(const char *scene, double t1, double t2, int rel)
              "./inletsph %s -o $ISPH_TMP/isph_rC -P time.t_end=%g %s", P, t1, scene, P, t2, scene, P, t2, scene);
     assert_int_equal(tu_run(cmd, out, sizeof out), 0);
     snprintf(cmd, sizeof cmd,
-             "cmp $ISPH_TMP/isph_rA/series.csv $ISPH_TMP/isph_rC/series.csv && f=$(cd $ISPH_TMP/isph_rC && ls snap_*.h5 | tail -1) && "
+             "cmp $ISPH_TMP/isph_rA/series.csv $ISPH_TMP/isph_rC/series.csv && "
+             "{ test ! -f $ISPH_TMP/isph_rC/inlet_summary.csv || cmp $ISPH_TMP/isph_rA/inlet_summary.csv $ISPH_TMP/isph_rC/inlet_summary.csv; } && "
+             "f=$(cd $ISPH_TMP/isph_rC && ls snap_*.h5 | tail -1) && "
              "h5diff -r %s $ISPH_TMP/isph_rA/$f $ISPH_TMP/isph_rC/$f /particles && h5diff %s $ISPH_TMP/isph_rA/$f $ISPH_TMP/isph_rC/$f "
              "/particles/pos", rel ? "-p 1e-9" : "", rel ? "-p 1e-9" : "");
     int rc = tu_run(cmd, out, sizeof out);
@@ -149,9 +151,11 @@ static void test_restart_continues_bit_for_bit(void **st)
 {
     restart_matches("tests/scenes/inflow_channel.ini", 0.01, 0.02, 0);
     restart_matches("tests/scenes/rain_box.ini", 0.01, 0.02, 0);
-    /* water has gone through the grate's gauges by the checkpoint: a restart's first row
-     * must hold the flow since the checkpoint, not all of it since t = 0 */
-    restart_matches("tests/scenes/inlet_coarse.ini", 0.1, 0.11, 1);
+    /* water goes through the grate's gauges from 0.11 s: a restart's first row must hold
+     * the flow since the checkpoint, not all of it since t = 0; and the steady summary's
+     * window (t_end / 2 = 0.085 s to 0.17 s) begins before the restart, so its E needs the
+     * capture history read back from the series (inlet_summary.csv identical) */
+    restart_matches("tests/scenes/inlet_coarse.ini", 0.16, 0.17, 1);
 }
 
 /* SIGTERM (what SLURM sends before the limit) ends the step, writes a checkpoint that

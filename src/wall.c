@@ -351,17 +351,30 @@ void wall_layer_thickness(const struct wall_params *w, const struct kern *k, str
         const double y = s->wdist[a];
         if (s->type[a] != PT_FLUID || !(y > 0.0 && y < w->hb)) continue;
         const double *n = s->wnorm + 3 * a;
-        /* a film one particle thick: no fluid neighbour (images left out) more than half a
-         * spacing farther from the wall than a (a second layer stands one spacing up). Past
-         * a convex edge too (n from the edge): a film running off a bar's top is still one
-         * particle thick, and its density would fall as it stretches (the film rules, sim.c) */
+        /* a film one particle thick: no fluid neighbour (images left out) stacked over a,
+         * more than half a spacing farther from the wall and less than one spacing from a's
+         * normal (a second layer stands one spacing up, in the hollows of the first: within
+         * dx / sqrt(2) of the normal). Neighbours beside the column do not count: until
+         * session 13 any fluid neighbour in the kernel half a spacing higher did, so a sheet
+         * with a bump or a raindrop 1-2.4 dx to the side lost the film rules; its density fell
+         * (tension, -5 kPa), its particles imploded toward a point at 1-3 m/s, and eq. 10
+         * turned the in-plane convergence (div_t -300 to -700 /s) into launches off the wall at
+         * 3-6 m/s against a momentum equation pulling them down (Case 2 at 5.09 s; it went
+         * unstable so at 5.056 s in session 12). Past a convex edge too (n from the edge): a
+         * film running off a bar's top is still one particle thick, and its density would
+         * fall as it stretches (the film rules, sim.c) */
         int film = 1;
+        const double lat2 = w->layer * w->layer;
         for (size_t q = l->start[a]; q < l->start[a + 1] && film; q++) {
             const size_t b = (size_t)l->nbr[q];
             if (part_is_image(s, b) || s->type[b] != PT_FLUID) continue;
-            double up = 0.0;
-            for (int e = 0; e < 3; e++) up += (s->pos[3 * b + e] - s->pos[3 * a + e]) * n[e];
-            if (up > 0.5 * w->layer) film = 0;
+            double up = 0.0, r2 = 0.0;
+            for (int e = 0; e < 3; e++) {
+                const double d = s->pos[3 * b + e] - s->pos[3 * a + e];
+                up += d * n[e];
+                r2 += d * d;
+            }
+            if (up > 0.5 * w->layer && r2 - up * up < lat2) film = 0;
         }
         s->film[a] = film;
         if (!near_wall(w, s, a)) continue;

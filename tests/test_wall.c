@@ -1,4 +1,5 @@
-/* test_wall.c - the wall guard (wall.h) and the pressure pull of wall images (wall.tension). */
+/* test_wall.c - the wall guard (wall.h), the pressure pull of wall images (wall.tension) and
+ * the film flag of the film rules (wall_layer_thickness). */
 #include <math.h>
 
 #include "testutil.h"
@@ -124,11 +125,58 @@ static void test_wall_images_pull_only_with_wall_tension_on(void **state)
     assert_true(off == 0.0);
 }
 
+/* The film flag (wall_layer_thickness) of a particle 0.5 dx above a floor with one more
+ * particle at (lateral, up) from it, in spacings: 2-D, wall law, h = 1.3 dx. */
+static int film_flag(double lateral, double up)
+{
+    const double dx = 0.01;
+    struct bnd_points b;
+    corner_2d(&b, 0.5 * dx);
+    struct kern k;
+    kern_init(&k, 2, 1.3 * dx);
+    struct wall_params w = {.mode = WALL_LAW, .support = k.support, .hb = dx, .dmin = 0.25 * dx, .layer = dx};
+    struct part_store s;
+    part_init(&s, 2);
+    const double xa[3] = {0.5, 0.5 * dx, 0}, xb[3] = {0.5 + lateral * dx, (0.5 + up) * dx, 0}, v[3] = {0, 0, 0};
+    const size_t a = part_add(&s, xa, v, 1000.0, 0.1, 0, PT_FLUID);
+    if (up > -1.0) part_add(&s, xb, v, 1000.0, 0.1, 1, PT_FLUID);
+    struct wall_stats st = {0};
+    wall_guard(&w, &b, &s, &st); /* sets the wall distance and normal; nobody is within dmin */
+    struct cells c;
+    struct nlist l;
+    cells_init(&c, 2);
+    nlist_init(&l);
+    cells_build(&c, &s, 0.5 * k.support);
+    nlist_build_kern(&l, &c, &s, &k);
+    wall_layer_thickness(&w, &k, &s, &l);
+    const int film = s.film[a];
+    nlist_free(&l);
+    cells_free(&c);
+    part_free(&s);
+    bnd_free(&b);
+    return film;
+}
+
+/* A film one particle thick keeps the film rules unless fluid is stacked over it: a
+ * neighbour 0.8 dx higher but 1.5 dx to the side (a bump in the sheet, a drop beside it)
+ * leaves it a film; one 1 dx higher within dx of its normal (a second layer) does not.
+ * Before session 13 any fluid neighbour dx/2 higher took the rules away, and Case 2's sheet
+ * imploded and was launched off the pavement by eq. 10 (wall.c). */
+static void test_film_is_lost_only_under_stacked_fluid(void **state)
+{
+    assert_int_equal(film_flag(0, -2), 1);   /* alone */
+    assert_int_equal(film_flag(1.5, 0.8), 1); /* beside the column */
+    assert_int_equal(film_flag(1.0, 0.0), 1); /* in the same layer */
+    assert_int_equal(film_flag(0.5, 1.0), 0); /* stacked: a second layer */
+    assert_int_equal(film_flag(0.0, 0.6), 0);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_guard_keeps_particles_in_a_concave_corner_apart),
         cmocka_unit_test(test_wall_images_pull_only_with_wall_tension_on),
+        cmocka_unit_test(test_film_is_lost_only_under_stacked_fluid),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -78,6 +78,15 @@ static void test_guard_keeps_particles_in_a_concave_corner_apart(void **state)
     bnd_free(&b);
 }
 
+/* Cell lists and kernel neighbour lists of s (2-D); free with nlist_free, cells_free. */
+static void neighbours(struct cells *c, struct nlist *l, struct part_store *s, const struct kern *k)
+{
+    cells_init(c, 2);
+    nlist_init(l);
+    cells_build(c, s, 0.5 * k->support);
+    nlist_build_kern(l, c, s, k);
+}
+
 /* The vertical acceleration (m/s^2) of one particle in tension (p = -10 kPa) alone at
  * 0.5 dx above a floor, from its pressure term with its own wall image (no gravity, no
  * viscosity). */
@@ -100,10 +109,7 @@ static double image_pull(int wall_pull)
     assert_int_equal(s.n_ghost, 1); /* the floor's image only: the side wall is 0.5 m away */
     struct cells c;
     struct nlist l;
-    cells_init(&c, 2);
-    nlist_init(&l);
-    cells_build(&c, &s, 0.5 * k.support);
-    nlist_build_kern(&l, &c, &s, &k);
+    neighbours(&c, &l, &s, &k);
     sph_pass_force(&sp, &k, &s, &l);
     const double ay = s.acc[1];
     nlist_free(&l);
@@ -144,10 +150,7 @@ static int film_flag(double lateral, double up)
     wall_guard(&w, &b, &s, &st); /* sets the wall distance and normal; nobody is within dmin */
     struct cells c;
     struct nlist l;
-    cells_init(&c, 2);
-    nlist_init(&l);
-    cells_build(&c, &s, 0.5 * k.support);
-    nlist_build_kern(&l, &c, &s, &k);
+    neighbours(&c, &l, &s, &k);
     wall_layer_thickness(&w, &k, &s, &l);
     const int film = s.film[a];
     nlist_free(&l);

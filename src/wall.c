@@ -158,7 +158,21 @@ void wall_images(const struct wall_params *w, const struct sph_params *sp,
             }
             np++;
         }
+        /* An image through several planes stands only where each image through one plane
+         * fewer stands: in a concave corner (floor and wall) the images through each are in
+         * the solid and so is the corner's double image. Past a convex edge (the brink of an
+         * opening) the images through the pavement's and the shaft wall's planes land in
+         * the fluid and are dropped, but the double one lands in the slab's corner, under
+         * the water still on the pavement, with both velocity components reversed: on-grade
+         * flow 2 (3 m/s) met it head on, was compressed to 1.05 rho0 and shot over the brink
+         * at 4-12 m/s from the moment its front reached it, and went unstable there
+         * (session 14). Masks grow, so each sub-set is decided before its super-sets. */
+        unsigned kept = 0; /* bit m: the image through plane set m stands */
         for (unsigned mask = 1; mask < (1u << np); mask++) {
+            int subs = 1;
+            for (int q = 0; q < np; q++)
+                if ((mask & (1u << q)) && mask != (1u << q) && !(kept >> (mask ^ (1u << q)) & 1u)) subs = 0;
+            if (!subs) continue;
             double x[3];
             /* velocity maps v' = R v + c, composed reflection by reflection: the mirror
              * (vel) and, for no-slip walls, the antisymmetric image (vvis) */
@@ -182,6 +196,7 @@ void wall_images(const struct wall_params *w, const struct sph_params *sp,
             struct bnd_hit in;
             bnd_nearest(bp, x, w->support, &in);
             if (in.idx >= 0 && in.dist > 0.0) continue;
+            kept |= 1u << mask;
             size_t g = part_add_ghost(s, a, GK_WALL, (int64_t)mask); /* mask <= 7 */
             map_push(map, g, R, c, Rv, cv);
             double dz = 0.0;

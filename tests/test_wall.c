@@ -1,5 +1,5 @@
-/* test_wall.c - the wall guard (wall.h), the pressure pull of wall images (wall.tension) and
- * the film flag of the film rules (wall_layer_thickness). */
+/* test_wall.c - the wall guard (wall.h), the pressure pull of wall images (wall.tension),
+ * the film flag of the film rules (wall_layer_thickness) and the images at a convex edge. */
 #include <math.h>
 
 #include "testutil.h"
@@ -75,6 +75,61 @@ static void test_guard_keeps_particles_in_a_concave_corner_apart(void **state)
      * the reflection keeps distances, so anything above round-off shows they stay apart */
     assert_true(closest > 1e-6 * dmin);
     part_free(&s);
+    bnd_free(&b);
+}
+
+/* A 2-D convex edge, the brink of an opening at the origin: the pavement y = 0 for x < 0
+ * (normal +y) and the shaft wall x = 0 for y < 0 (normal +x), 0.5 m each, sampled at s with
+ * patches (wall.edges = edge). */
+static void brink_2d(struct bnd_points *b, double s)
+{
+    bnd_init(b, 2);
+    const double up[3] = {0, 1, 0}, right[3] = {1, 0, 0};
+    for (int i = 0; i < (int)(0.5 / s); i++) {
+        const double pf[3] = {-(i + 0.5) * s, 0, 0}, pw[3] = {0, -(i + 0.5) * s, 0};
+        bnd_set_patch(b, bnd_add(b, pf, up, NULL, 0, 0), right, 0.5 * s, 0.0);
+        bnd_set_patch(b, bnd_add(b, pw, right, NULL, 1, 0), up, 0.5 * s, 0.0);
+    }
+    b->edges = 1;
+    const double lo[3] = {-0.6, -0.6, 0}, hi[3] = {0.6, 0.6, 0};
+    const int per[3] = {0, 0, 0};
+    bnd_build_cells(b, lo, hi, 0.05, per);
+}
+
+/* The wall images of one particle at (x, y) spacings from the corner of b (free slip). */
+static size_t images_of(const struct bnd_points *b, double x, double y)
+{
+    const double dx = 0.01;
+    struct sph_params sp = {.dim = 2, .rho0 = 1000.0, .gamma = 7.0, .B = 1e5};
+    struct wall_params w = {.mode = WALL_FREE_SLIP, .support = 2.6 * dx, .hb = dx, .dmin = 0.25 * dx};
+    struct part_store s;
+    part_init(&s, 2);
+    const double p[3] = {x * dx, y * dx, 0}, v[3] = {3.0, 0, 0};
+    part_add(&s, p, v, 1000.0, 0.1, 0, PT_FLUID);
+    struct wall_image_map map = {0};
+    wall_images(&w, &sp, b, &s, &map);
+    const size_t n = s.n_ghost;
+    wall_image_map_free(&map);
+    part_free(&s);
+    return n;
+}
+
+/* An image through two planes stands only where both single images do. In a concave corner
+ * all three stand (they fill the solid around the corner). Past the brink of an opening the
+ * single images land in the fluid (over the opening, over the pavement) and are dropped, and
+ * so must the double one: inside the slab's corner, under the water still on the pavement,
+ * with the particle's velocity reversed in both components, it met the oncoming sheet head
+ * on and shot it over the brink at up to 12 m/s (on-grade flow 2, session 14). */
+static void test_no_corner_image_past_a_convex_edge(void **state)
+{
+    struct bnd_points b;
+    corner_2d(&b, 0.005);
+    assert_int_equal(images_of(&b, 0.4, 0.3), 3); /* floor, wall and the corner's double */
+    bnd_free(&b);
+    brink_2d(&b, 0.005);
+    assert_int_equal(images_of(&b, -0.5, 0.4), 1); /* on the pavement: the pavement's */
+    assert_int_equal(images_of(&b, 0.4, -0.3), 1); /* below the brink: the shaft wall's */
+    assert_int_equal(images_of(&b, 0.3, 0.4), 0); /* just past it: none */
     bnd_free(&b);
 }
 
@@ -180,6 +235,7 @@ int main(void)
         cmocka_unit_test(test_guard_keeps_particles_in_a_concave_corner_apart),
         cmocka_unit_test(test_wall_images_pull_only_with_wall_tension_on),
         cmocka_unit_test(test_film_is_lost_only_under_stacked_fluid),
+        cmocka_unit_test(test_no_corner_image_past_a_convex_edge),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

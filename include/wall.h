@@ -23,6 +23,10 @@ struct wall_params {
     double ysample;  /* height above the wall where eq. 9 reads the speed (m); 0 = at the particle */
     double gdir[3];  /* unit gravity direction (0 if none): ceilings release the normal velocity */
     int film_eq10;   /* 1: eq. 10 and eq. 5 unchanged for one-particle films (wall.film = eq10) */
+    /* 1 if x (m) lies inside a solid of the scene (sim_inside_solid); NULL: the boundary
+     * points alone decide whether an image stands in a solid (wall_images) */
+    int (*in_solid)(const void *ctx, const double x[3]);
+    const void *in_solid_ctx;
 };
 
 /* Counters of one step. */

@@ -94,6 +94,8 @@ int sim_inside_solid(const struct scene *sc, const double x[3])
     return 0;
 }
 
+static int in_solid_cb(const void *sc, const double x[3]) { return sim_inside_solid(sc, x); }
+
 /* Speed of sound: the scene's, or 10 x the largest speed the scene can make. */
 static double auto_c0(const struct scene *sc)
 {
@@ -463,6 +465,8 @@ int sim_setup(struct sim *m, const struct scene *sc, MPI_Comm comm, struct err_m
     m->wp.layer = sc->dx;
     m->wp.dmin = 0.25 * sc->dx;
     m->wp.film_eq10 = sc->film_normal == FILM_EQ10;
+    m->wp.in_solid = in_solid_cb;
+    m->wp.in_solid_ctx = m->sc;
     m->wp.ysample = sc->wall_sample > 0.0 ? sc->wall_sample : sc->wall_sample < 0.0 ? 0.0 : 2.0 * sc->dx;
     {   /* gravity direction for the wall treatment under ceilings (wall.c) */
         const double gl = sqrt(sc->gravity[0] * sc->gravity[0] + sc->gravity[1] * sc->gravity[1] + sc->gravity[2] * sc->gravity[2]);

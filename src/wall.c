@@ -191,11 +191,17 @@ void wall_images(const struct wall_params *w, const struct sph_params *sp,
                     mirror_map(pl[q].n, Rv, cv);
                 }
             }
-            /* drop an image that lands on the fluid side of another surface (beyond a
-             * bar thinner than its distance): real particles stand there already */
+            /* drop an image that lands in the fluid (beyond a bar thinner than its
+             * distance): real particles stand there already. The fluid side of the nearest
+             * surface says so, unless the solids' own test puts the image inside one: a
+             * point inside a solid standing on another (the curb on the pavement's slab,
+             * whose points under the curb are removed) lies on the fluid side of the slab's
+             * top. Until session 14 that dropped the curb face's images of the gutter flow
+             * next to it (856 of 25 000 particles of runs/street.ini at 1.4 s); polygons,
+             * sheets without an inside, keep the points' test */
             struct bnd_hit in;
             bnd_nearest(bp, x, w->support, &in);
-            if (in.idx >= 0 && in.dist > 0.0) continue;
+            if (in.idx >= 0 && in.dist > 0.0 && !(w->in_solid && w->in_solid(w->in_solid_ctx, x))) continue;
             kept |= 1u << mask;
             size_t g = part_add_ghost(s, a, GK_WALL, (int64_t)mask); /* mask <= 7 */
             map_push(map, g, R, c, Rv, cv);

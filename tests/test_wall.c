@@ -1,5 +1,6 @@
 /* test_wall.c - the wall guard (wall.h), the pressure pull of wall images (wall.tension),
- * the film flag of the film rules (wall_layer_thickness) and the images at a convex edge. */
+ * the film flag of the film rules (wall_layer_thickness), the images at a convex edge and
+ * beside a curb. */
 #include <math.h>
 
 #include "testutil.h"
@@ -96,15 +97,18 @@ static void brink_2d(struct bnd_points *b, double s)
     bnd_build_cells(b, lo, hi, 0.05, per);
 }
 
-/* The wall images of one particle at (x, y) spacings from the corner of b (free slip). */
-static size_t images_of(const struct bnd_points *b, double x, double y)
+/* The wall images of one particle at (x0 + x dx, y dx) (free slip, dx = 1 cm), the solids'
+ * own test `in_solid` (NULL: none). */
+static size_t images_at(const struct bnd_points *b, double x0, double x, double y,
+                        int (*in_solid)(const void *, const double *))
 {
     const double dx = 0.01;
     struct sph_params sp = {.dim = 2, .rho0 = 1000.0, .gamma = 7.0, .B = 1e5};
-    struct wall_params w = {.mode = WALL_FREE_SLIP, .support = 2.6 * dx, .hb = dx, .dmin = 0.25 * dx};
+    struct wall_params w = {.mode = WALL_FREE_SLIP, .support = 2.6 * dx, .hb = dx, .dmin = 0.25 * dx,
+                            .in_solid = in_solid};
     struct part_store s;
     part_init(&s, 2);
-    const double p[3] = {x * dx, y * dx, 0}, v[3] = {3.0, 0, 0};
+    const double p[3] = {x0 + x * dx, y * dx, 0}, v[3] = {3.0, 0, 0};
     part_add(&s, p, v, 1000.0, 0.1, 0, PT_FLUID);
     struct wall_image_map map = {0};
     wall_images(&w, &sp, b, &s, &map);
@@ -112,6 +116,12 @@ static size_t images_of(const struct bnd_points *b, double x, double y)
     wall_image_map_free(&map);
     part_free(&s);
     return n;
+}
+
+/* The same at (x dx, y dx) from the corner of corner_2d or brink_2d, no solids' test. */
+static size_t images_of(const struct bnd_points *b, double x, double y)
+{
+    return images_at(b, 0.0, x, y, NULL);
 }
 
 /* An image through two planes stands only where both single images do. In a concave corner
@@ -130,6 +140,57 @@ static void test_no_corner_image_past_a_convex_edge(void **state)
     assert_int_equal(images_of(&b, -0.5, 0.4), 1); /* on the pavement: the pavement's */
     assert_int_equal(images_of(&b, 0.4, -0.3), 1); /* below the brink: the shaft wall's */
     assert_int_equal(images_of(&b, 0.3, 0.4), 0); /* just past it: none */
+    bnd_free(&b);
+}
+
+/* A 2-D curb on a pavement slab, as geom_sample_scene leaves them: the pavement y = 0 for
+ * x < 0.5 (normal +y; its points under the curb removed, the last patch shut toward the
+ * curb) and the curb's face x = 0.5 for 0 < y < 0.15 (normal -x, shut toward the pavement),
+ * sampled at s with patches. */
+static void curb_2d(struct bnd_points *b, double s)
+{
+    bnd_init(b, 2);
+    const double up[3] = {0, 1, 0}, left[3] = {-1, 0, 0};
+    const int nf = (int)(1.0 / s), nc = (int)(0.15 / s);
+    for (int i = 0; i < nf; i++) {
+        const double p[3] = {0.5 - (i + 0.5) * s, 0, 0}, u[3] = {1, 0, 0};
+        const size_t k = bnd_add(b, p, up, NULL, 0, 0);
+        bnd_set_patch(b, k, u, 0.5 * s, 0.0);
+        if (i == 0) bnd_shut_sides(b, k, 1u); /* +u: the curb stands there */
+    }
+    for (int i = 0; i < nc; i++) {
+        const double p[3] = {0.5, (i + 0.5) * s, 0}, u[3] = {0, 1, 0};
+        const size_t k = bnd_add(b, p, left, NULL, 1, 1);
+        bnd_set_patch(b, k, u, 0.5 * s, 0.0);
+        if (i == 0) bnd_shut_sides(b, k, 2u); /* -u: the pavement */
+    }
+    b->edges = 1;
+    const double lo[3] = {-0.6, -0.6, 0}, hi[3] = {1.1, 0.6, 0};
+    const int per[3] = {0, 0, 0};
+    bnd_build_cells(b, lo, hi, 0.05, per);
+}
+
+/* The solids of curb_2d: the slab below y = 0 and the curb 0.5 < x < 0.65, y < 0.15. */
+static int curb_solid(const void *ctx, const double x[3])
+{
+    (void)ctx;
+    return x[1] < 0.0 || (x[0] > 0.5 && x[0] < 0.65 && x[1] < 0.15);
+}
+
+/* Gutter flow beside a curb: a particle 2 dx from the curb's face and dx/2 above the
+ * pavement has three images (the pavement's, the curb's and the corner's). Its curb image
+ * lies 2 dx inside the curb, nearer to the rim of the pavement's last patch (1.8 dx, on its
+ * fluid side: the slab's points under the curb are removed) than to the curb's face, so the
+ * boundary points alone drop it, and with it the corner's: until session 14 the curb had no
+ * images of the gutter flow beside it (856 particles of runs/street.ini). */
+static void test_curb_images_stand_inside_the_curb(void **state)
+{
+    struct bnd_points b;
+    curb_2d(&b, 0.005);
+    assert_int_equal(images_at(&b, 0.5, -2.0, 0.5, curb_solid), 3);
+    assert_int_equal(images_at(&b, 0.5, -2.0, 0.5, NULL), 1); /* the points' test alone */
+    assert_int_equal(images_at(&b, 0.5, -0.5, 0.5, curb_solid), 3); /* in the corner */
+    assert_int_equal(images_at(&b, 0.5, -5.0, 0.5, curb_solid), 1); /* beyond the curb's reach */
     bnd_free(&b);
 }
 
@@ -236,6 +297,7 @@ int main(void)
         cmocka_unit_test(test_wall_images_pull_only_with_wall_tension_on),
         cmocka_unit_test(test_film_is_lost_only_under_stacked_fluid),
         cmocka_unit_test(test_no_corner_image_past_a_convex_edge),
+        cmocka_unit_test(test_curb_images_stand_inside_the_curb),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

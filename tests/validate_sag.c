@@ -11,7 +11,8 @@
  * 1.25e-4 m3 cross in 0.2 s), the head's error under 1 %, the quasi-steady approximation
  * (opening / pond area = 0.19) ~4 %: 15 % is wide enough not to fail by chance and narrow
  * enough to catch a choked opening (Q / HEC-22 = 0.1 - 0.2 when the clear gaps are 2 dx
- * wide, runs/studies/grate_orifice_2d.ini). Measured at this resolution: 0.96 - 1.05.
+ * wide, runs/studies/grate_orifice_2d.ini). Measured at this resolution: 0.96 - 1.05; since
+ * session 14 (no double image past the opening's rim, src/wall.c) 0.940 - 1.005.
  * Also: exact mass balance, no penetration, no particle inside a solid at the end. */
 #include "validate_util.h"
 

@@ -506,22 +506,29 @@ static void test_open_shaft_has_no_floor_or_sink(void **state)
     expect_error(t, (const char *[]){"bad_inlet.ini:16:", "grate.g", "open shaft must end below the slab"}, 3);
 }
 
-/* Every scene in runs/ loads (every .ini file there, so that a new scene is covered). */
-static void test_run_scenes_load(void **state)
+/* Every scene in runs/ loads, and every study scene in runs/studies/ (every .ini file
+ * there, so that a new scene is covered); the scenes in runs/ each have a grate. */
+static void load_all(const char *pattern, size_t at_least, int need_grate)
 {
-    (void)state;
     glob_t gl;
-    assert_int_equal(glob("runs/*.ini", 0, NULL, &gl), 0);
-    report("%zu scenes in runs/", gl.gl_pathc);
-    assert_true(gl.gl_pathc >= 6);
+    assert_int_equal(glob(pattern, 0, NULL, &gl), 0);
+    report("%zu scenes in %s", gl.gl_pathc, pattern);
+    assert_true(gl.gl_pathc >= at_least);
     for (size_t i = 0; i < gl.gl_pathc; i++) {
         struct err_msg e = {{0}};
         int rc = scene_load(&the_scene, gl.gl_pathv[i], NULL, 0, &e);
         if (rc != ISPH_OK) fprintf(stderr, "%s: %s\n", gl.gl_pathv[i], e.text);
         assert_int_equal(rc, ISPH_OK);
-        assert_true(the_scene.ngrate >= 1);
+        if (need_grate) assert_true(the_scene.ngrate >= 1);
     }
     globfree(&gl);
+}
+
+static void test_run_scenes_load(void **state)
+{
+    (void)state;
+    load_all("runs/*.ini", 6, 1);
+    load_all("runs/studies/*.ini", 5, 0);
 }
 
 int main(void)

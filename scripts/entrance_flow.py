@@ -20,8 +20,8 @@ as options. From every snapshot with T0 <= t <= T1:
   - backward: of the water in the zone's front half, the share moving back toward the
     street faster than 0.05 m/s (the paper's "flowing backwards"); up: of the whole zone,
     the share moving up faster than 0.05 m/s.
-The 0.05 m/s threshold keeps the SPH noise of water at rest out (it is 2-4 % of the speeds
-in the zone, which are 1-2 m/s after the bar depth's fall).
+The 0.05 m/s threshold keeps the SPH noise of water at rest out (it is 5-10 % of the speeds
+in the zone, 0.5-1 m/s after a fall of 1-5 cm).
 """
 import argparse
 import configparser

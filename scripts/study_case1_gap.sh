@@ -5,8 +5,8 @@
 # pitch wide (runs/studies/case1_strip.ini) at 1 cm and 5 mm, each with the scenes' wall in
 # tension (wall.tension = on) and, at the finer spacings, without it; then
 # scripts/entrance_flow.py from 1 s on.
-#   sh scripts/study_case1_gap.sh [OUTDIR]    (default out/case1_gap; ~20 min on 1 core,
-#                                              most of it the two 5 mm strips)
+#   sh scripts/study_case1_gap.sh [OUTDIR]    (default out/case1_gap; 12.5 min measured
+#                                              beside a CI run; most of it the 5 mm strips)
 # The 5 mm strip with tension is run to 2 s: at 2.05 s it goes unstable (a clump of
 # particles on the bar top, docs/inlet_status.md, session 15).
 # The full 3-D case at 5 mm (8 x the particles, 2 x the steps of runs/case1_baseline.ini) is

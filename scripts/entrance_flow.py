@@ -24,7 +24,6 @@ The 0.05 m/s threshold keeps the SPH noise of water at rest out (it is 5-10 % of
 in the zone, 0.5-1 m/s after a fall of 1-5 cm).
 """
 import argparse
-import configparser
 import csv
 import os
 import sys
@@ -33,20 +32,13 @@ import h5py
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from inletsph_series import snapshots  # noqa: E402
+from inletsph_series import read_params, snapshots  # noqa: E402
 
 THRESH = 0.05  # m/s
 
 
-def params(run):
-    cp = configparser.ConfigParser(inline_comment_prefixes=(";",))
-    cp.read(os.path.join(run, "params.ini"))
-    num = lambda sec, k: float(cp[sec][k].split()[0])  # noqa: E731
-    return cp, num
-
-
 def geometry(run, a):
-    cp, num = params(run)
+    _, num = read_params(run)
     dim = int(num("scene", "dim"))
     dx = num("particles", "dx")
     g = dict(dim=dim, dx=dx, along=a.along)

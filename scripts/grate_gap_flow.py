@@ -28,7 +28,6 @@ head d gives Cd of that order, a nappe a much smaller fill). Assumption: the gra
 the plane z = z_top (no taper correction; case 3's grate top is z_top = -taper_drop).
 """
 import argparse
-import configparser
 import csv
 import os
 import sys
@@ -37,7 +36,7 @@ import h5py
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from inletsph_series import read_series, snapshots  # noqa: E402
+from inletsph_series import read_params, read_series, snapshots  # noqa: E402
 
 G = 9.81
 
@@ -45,11 +44,9 @@ G = 9.81
 def geometry(run):
     with open(os.path.join(run, "inlet_geometry.csv")) as f:
         g = next(csv.DictReader(f))
-    cp = configparser.ConfigParser(inline_comment_prefixes=(";",))
-    cp.read(os.path.join(run, "params.ini"))
+    _, num = read_params(run)
     sec = "grate." + g["grate"]
-    num = lambda k: float(cp[sec][k].split()[0])  # noqa: E731
-    return g, num("bar_depth"), num("steady_from")
+    return g, num(sec, "bar_depth"), num(sec, "steady_from")
 
 
 def measure(run, t0, t1, above, below):

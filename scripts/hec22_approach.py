@@ -45,7 +45,6 @@ the street and the on-grade runs). The snapshots' interval bounds what it resolv
 falls between two snapshots is classed by where it was at the earlier one.
 """
 import argparse
-import configparser
 import csv
 import glob
 import json
@@ -57,14 +56,9 @@ import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import hec22  # noqa: E402
+from inletsph_series import read_params  # noqa: E402
 
 N_MANNING, T_NOM = 0.013, 1.2  # runs/hec22_on_grade.ini's n and spread (not scene keys)
-
-
-def read_params(run):
-    cp = configparser.ConfigParser(inline_comment_prefixes=(";",), strict=False)
-    cp.read(os.path.join(run, "params.ini"))
-    return cp
 
 
 def measure_snapshot(path, x0, x1, yc, dx, rho0, W):
@@ -194,8 +188,7 @@ def main():
     ap.add_argument("--spread", type=float, default=T_NOM, help="nominal spread T (m)")
     ap.add_argument("--json")
     a = ap.parse_args()
-    cp = read_params(a.run)
-    num = lambda sec, key: float(cp[sec][key].split(";")[0].split()[0])  # noqa: E731
+    cp, num = read_params(a.run)
     dx, rho0, sx = num("particles", "dx"), num("fluid", "rho0"), num("street.main", "sx")
     sl = a.sl if a.sl is not None else num("street.main", "sl")
     yc = float(cp["street.main"]["hi"].split(";")[0].split(",")[1])  # the curb face

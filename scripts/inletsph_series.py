@@ -4,7 +4,9 @@ series.csv (src/csvlog.c): '#' comment lines, a header of column names, one row 
 csv_dt; every value in SI units (the units are in a comment line).
 Snapshots: RUNDIR/snap_<step>.h5, root attribute time (s), datasets /particles/<field>
 and, for runs with grates, /grids/pond_<grate> (src/snapshot.h).
+params.ini: the run's fully resolved scene (src/run.c), values with their units and comments.
 """
+import configparser
 import csv
 import glob
 import os
@@ -18,6 +20,18 @@ def read_series(path):
         rows = [line for line in f if not line.startswith("#")]
     r = list(csv.DictReader(rows))
     return {k: np.array([float(x[k]) for x in r]) for k in r[0].keys()}
+
+
+def read_params(run):
+    """A run's params.ini as (ConfigParser, num), num(section, key) the value's number in SI
+    (the resolved file writes SI values; a unit word or comment after it is dropped)."""
+    cp = configparser.ConfigParser(inline_comment_prefixes=(";",), strict=False)
+    cp.read(os.path.join(run, "params.ini"))
+
+    def num(sec, key):
+        return float(cp[sec][key].split(";")[0].split()[0])
+
+    return cp, num
 
 
 def snapshots(run):

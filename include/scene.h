@@ -206,6 +206,7 @@ struct scene {
     int film_normal;                 /* enum film_normal: the normal velocity of one-particle films */
     int wall_edges;                  /* enum wall_edges: the wall past a convex edge */
     int wall_tension;                /* 0: image pairs repel only (a wall does not pull) */
+    int layer_tension;               /* 0: density within h_b of a wall not below rho0 */
     double wall_sample;              /* height above the wall where the wall law reads the velocity (m); 0 = 2 dx, < 0 = at the particle */
     double kappa;                    /* von Karman constant */
     double log_b;                    /* log-law constant B (smooth wall) */

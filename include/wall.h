@@ -23,6 +23,7 @@ struct wall_params {
     double ysample;  /* height above the wall where eq. 9 reads the speed (m); 0 = at the particle */
     double gdir[3];  /* unit gravity direction (0 if none): ceilings release the normal velocity */
     int film_eq10;   /* 1: eq. 10 and eq. 5 unchanged for one-particle films (wall.film = eq10) */
+    int layer_floor; /* 1: density within h_b of a wall not below rho0 (wall.layer_tension = off) */
     /* 1 if x (m) lies inside a solid of the scene (sim_inside_solid); NULL: the boundary
      * points alone decide whether an image stands in a solid (wall_images) */
     int (*in_solid)(const void *ctx, const double x[3]);
@@ -76,6 +77,10 @@ void wall_layer_thickness(const struct wall_params *w, const struct kern *k, str
  * otherwise v += dt a. Returns 1 if the near-wall treatment was applied. */
 int wall_update_velocity(const struct wall_params *w, const struct wall_law *law,
                          struct part_store *s, size_t a, double dt);
+/* 1 if owned fluid particle a may not go into tension (its density is not let below rho0
+ * by the continuity update): a film one particle thick (s->film, unless wall.film = eq10)
+ * or, with wall.layer_tension = off, any particle within h_b of a wall. */
+int wall_no_tension(const struct wall_params *w, const struct part_store *s, size_t a);
 /* After the drift: refresh s->wdist/wnorm at the new positions, push a particle closer
  * than dmin out to 2 dmin - dist (its intrusion reflected about dmin; the velocity into the
  * wall removed) and count what happened. */

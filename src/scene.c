@@ -202,6 +202,8 @@ static const struct key KEYS[] = {
      "the wall past a surface's convex edge (a bar's top, the brink of an opening): plane = the surface's plane carried on (the nearest point's plane); edge = the edge itself (Euclidean distance, no wall law past it; experimental)"},
     {S_WALL, "tension", T_BOOL, U_NONE, OPT, "on", 0, 0, 0, NULL, SC(wall_tension), 0,
      "on = a wall image pulls like fluid where the water is in tension; off = a wall pushes but does not pull (a particle's pressure term with its images is not let below 0: water separates from a wall instead of clinging to it)"},
+    {S_WALL, "layer_tension", T_BOOL, U_NONE, OPT, "on", 0, 0, 0, NULL, SC(layer_tension), 0,
+     "on = water within h_b of a wall may go into tension (eq. 5 as everywhere); off = its density is not let below rho0, as for a film (a clump draining off a narrow bar top both ways stays at atmospheric pressure instead of collapsing in tension)"},
     {S_WALL, "film", T_ENUM, U_NONE, OPT, "momentum", 0, 0, 0, "momentum|eq10", SC(film_normal), 0,
      "wall law, a near-wall particle with no fluid above it (a film one particle thick): momentum = normal velocity from the momentum equation and density not below rho0; eq10 = as the others (paper)"},
     {S_WALL, "sample_height", T_DBL, U_LEN, OPT, "0", 0, 0, 0, NULL, SC(wall_sample), 0,

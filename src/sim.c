@@ -465,6 +465,7 @@ int sim_setup(struct sim *m, const struct scene *sc, MPI_Comm comm, struct err_m
     m->wp.layer = sc->dx;
     m->wp.dmin = 0.25 * sc->dx;
     m->wp.film_eq10 = sc->film_normal == FILM_EQ10;
+    m->wp.layer_floor = !sc->layer_tension;
     m->wp.in_solid = in_solid_cb;
     m->wp.in_solid_ctx = m->sc;
     m->wp.ysample = sc->wall_sample > 0.0 ? sc->wall_sample : sc->wall_sample < 0.0 ? 0.0 : 2.0 * sc->dx;
@@ -673,10 +674,8 @@ int sim_step(struct sim *m)
                 nfluid += !part_is_image(s, (size_t)m->nl.nbr[q]);
             if (nfluid < m->n_spray) s->rho[a] = m->sp.rho0;
             else s->rho[a] += dt * s->drho[a];
-            /* a film one particle thick (wall.c) is not in tension: its eq.-5 density falls
-             * as it stretches only because the truncated sums miss most of its thinning;
-             * below rho0 it is at atmospheric pressure, like a spray drop */
-            if (s->film[a] && !m->wp.film_eq10 && s->rho[a] < m->sp.rho0) s->rho[a] = m->sp.rho0;
+            /* films, and the near-wall layer with wall.layer_tension = off (wall.c) */
+            if (s->rho[a] < m->sp.rho0 && wall_no_tension(&m->wp, s, a)) s->rho[a] = m->sp.rho0;
             s->pres[a] = sph_pressure(&m->sp, s->rho[a]);
         }
     t0 = lap(m, t0, SIM_T_DENSITY);

@@ -359,6 +359,20 @@ void wall_guard(const struct wall_params *w, const struct bnd_points *bp, struct
     }
 }
 
+int wall_no_tension(const struct wall_params *w, const struct part_store *s, size_t a)
+{
+    /* a film one particle thick is not in tension: its eq.-5 density falls as it stretches
+     * only because the truncated sums miss most of its thinning; below rho0 it is at
+     * atmospheric pressure, like a spray drop. wall.layer_tension = off extends this to
+     * the whole near-wall layer: water draining off a bar top two dx wide on both sides
+     * went into tension 2-3 particles deep (820-950 kg/m^3, -30 to -70 kPa at c0 = 25
+     * m/s, where water a few mm deep is at most rho g h ~ 100 Pa below atmospheric),
+     * crowded into clumps 0.4-3 mm apart and burst (SPH's tensile instability;
+     * docs/inlet_status.md, sessions 15-16) */
+    if (s->film[a] && !w->film_eq10) return 1;
+    return w->layer_floor && s->wdist[a] > 0.0 && s->wdist[a] < w->hb;
+}
+
 void wall_layer_thickness(const struct wall_params *w, const struct kern *k, struct part_store *s,
                           const struct nlist *l)
 {

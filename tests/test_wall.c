@@ -1,5 +1,6 @@
 /* test_wall.c - the wall guard (wall.h), the pressure pull of wall images (wall.tension),
- * the film flag of the film rules (wall_layer_thickness), the images at a convex edge and
+ * the film flag of the film rules (wall_layer_thickness), what may go into tension
+ * (wall_no_tension, wall.layer_tension), the images at a convex edge and
  * beside a curb. */
 #include <math.h>
 
@@ -247,19 +248,22 @@ static void test_wall_images_pull_only_with_wall_tension_on(void **state)
     assert_true(off == 0.0);
 }
 
-/* The film flag (wall_layer_thickness) of a particle 0.5 dx above a floor with one more
- * particle at (lateral, up) from it, in spacings: 2-D, wall law, h = 1.3 dx. */
-static int film_flag(double lateral, double up)
+/* The film flag (wall_layer_thickness) of a particle `height` spacings above a floor with
+ * one more particle at (lateral, up) from it, in spacings: 2-D, wall law, h = h_b / dx =
+ * 1.3; and in *no_tension what wall_no_tension says of it with wall.layer_tension = off
+ * (layer_floor) or on. */
+static int wall_flags(double height, double lateral, double up, int layer_floor, int *no_tension)
 {
     const double dx = 0.01;
     struct bnd_points b;
     corner_2d(&b, 0.5 * dx);
     struct kern k;
     kern_init(&k, 2, 1.3 * dx);
-    struct wall_params w = {.mode = WALL_LAW, .support = k.support, .hb = dx, .dmin = 0.25 * dx, .layer = dx};
+    struct wall_params w = {.mode = WALL_LAW, .support = k.support, .hb = 1.3 * dx, .dmin = 0.25 * dx,
+                            .layer = dx, .layer_floor = layer_floor};
     struct part_store s;
     part_init(&s, 2);
-    const double xa[3] = {0.5, 0.5 * dx, 0}, xb[3] = {0.5 + lateral * dx, (0.5 + up) * dx, 0}, v[3] = {0, 0, 0};
+    const double xa[3] = {0.5, height * dx, 0}, xb[3] = {0.5 + lateral * dx, (height + up) * dx, 0}, v[3] = {0, 0, 0};
     const size_t a = part_add(&s, xa, v, 1000.0, 0.1, 0, PT_FLUID);
     if (up > -1.0) part_add(&s, xb, v, 1000.0, 0.1, 1, PT_FLUID);
     struct wall_stats st = {0};
@@ -269,6 +273,7 @@ static int film_flag(double lateral, double up)
     neighbours(&c, &l, &s, &k);
     wall_layer_thickness(&w, &k, &s, &l);
     const int film = s.film[a];
+    if (no_tension) *no_tension = wall_no_tension(&w, &s, a);
     nlist_free(&l);
     cells_free(&c);
     part_free(&s);
@@ -281,6 +286,11 @@ static int film_flag(double lateral, double up)
  * leaves it a film; one 1 dx higher within dx of its normal (a second layer) does not.
  * Before session 13 any fluid neighbour dx/2 higher took the rules away, and Case 2's sheet
  * imploded and was launched off the pavement by eq. 10 (wall.c). */
+static int film_flag(double lateral, double up)
+{
+    return wall_flags(0.5, lateral, up, 0, NULL);
+}
+
 static void test_film_is_lost_only_under_stacked_fluid(void **state)
 {
     assert_int_equal(film_flag(0, -2), 1);   /* alone */
@@ -290,12 +300,32 @@ static void test_film_is_lost_only_under_stacked_fluid(void **state)
     assert_int_equal(film_flag(0.0, 0.6), 0);
 }
 
+/* What may go into tension (wall_no_tension): a film always not (its density is floored
+ * at rho0); water stacked two layers deep near a wall only with wall.layer_tension = on;
+ * with off, not within h_b (1.3 dx here) of the wall, but beyond it as anywhere. The
+ * clumps of 5 mm runs on bar tops were 2-3 particles deep (docs/inlet_status.md). */
+static void test_near_wall_layer_tension_switch(void **state)
+{
+    int nt;
+    assert_int_equal(wall_flags(0.5, 0, -2, 0, &nt), 1); /* a film: never in tension */
+    assert_int_equal(nt, 1);
+    assert_int_equal(wall_flags(0.5, 0, 1, 0, &nt), 0);  /* stacked, layer_tension = on */
+    assert_int_equal(nt, 0);
+    assert_int_equal(wall_flags(0.5, 0, 1, 1, &nt), 0);  /* stacked, off: inside h_b */
+    assert_int_equal(nt, 1);
+    assert_int_equal(wall_flags(1.2, 0, 1, 1, &nt), 0);  /* still inside h_b */
+    assert_int_equal(nt, 1);
+    assert_int_equal(wall_flags(1.5, 0, 1, 1, &nt), 0);  /* beyond h_b: free to go into tension */
+    assert_int_equal(nt, 0);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_guard_keeps_particles_in_a_concave_corner_apart),
         cmocka_unit_test(test_wall_images_pull_only_with_wall_tension_on),
         cmocka_unit_test(test_film_is_lost_only_under_stacked_fluid),
+        cmocka_unit_test(test_near_wall_layer_tension_switch),
         cmocka_unit_test(test_no_corner_image_past_a_convex_edge),
         cmocka_unit_test(test_curb_images_stand_inside_the_curb),
     };

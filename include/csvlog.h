@@ -19,8 +19,14 @@ struct csv_log {
  * written. */
 int csv_open(struct csv_log *c, const char *path, const char *const *columns,
              const char *const *units, int ncol, int is_root, struct err_msg *e);
-/* Reopen an existing series (restart) to append rows with the same ncol columns. */
-int csv_open_append(struct csv_log *c, const char *path, int ncol, int is_root, struct err_msg *e);
+/* Reopen an existing series (restart at time t_keep, s) to append rows with the same ncol
+ * columns. Rows later than t_keep (the first column; those of a run that went on past its
+ * last checkpoint and was killed or went unstable, which the restart recomputes) are moved
+ * to superseded (created with the series' header lines, or appended to) and the series is
+ * rewritten without them (temporary file, fsync, rename), so that it stays one trajectory
+ * in time order and nothing written is lost. *n_moved (may be NULL): rows moved. */
+int csv_open_append(struct csv_log *c, const char *path, int ncol, int is_root, double t_keep,
+                    const char *superseded, long *n_moved, struct err_msg *e);
 /* Append one row of ncol values ("%.10g", SI units as declared) and fflush it;
  * ISPH_ERR if the write fails (disk full). */
 int csv_row(struct csv_log *c, const double *values, struct err_msg *e);

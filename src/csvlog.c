@@ -2,7 +2,10 @@
 #include "csvlog.h"
 
 #include <errno.h>
+#include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 /* A name that keeps the CSV parseable by any reader without quoting rules. */
 static int csv_name_ok(const char *s, int allow_empty)
@@ -45,12 +48,91 @@ int csv_open(struct csv_log *c, const char *path, const char *const *columns,
     return ISPH_OK;
 }
 
-int csv_open_append(struct csv_log *c, const char *path, int ncol, int is_root, struct err_msg *e)
+/* Write f's buffered data to the disk (the rename that follows must not point at data
+ * still in the page cache). */
+static int flush_sync(FILE *f)
+{
+    return fflush(f) == 0 && !ferror(f) && fsync(fileno(f)) == 0 ? 0 : -1;
+}
+
+/* The split of csv_open_append: rows of path later than t_keep go to superseded, the rest
+ * to path.tmp, which then replaces path. Nothing is changed if no row is later. */
+static int csv_split_after(const char *path, double t_keep, const char *superseded, long *n_moved,
+                           struct err_msg *e)
+{
+    *n_moved = 0;
+    FILE *in = fopen(path, "r");
+    if (!in) return err_set(e, "%s: cannot read the series to continue: %s", path, strerror(errno));
+    char *line = NULL;
+    size_t cap = 0;
+    ssize_t len;
+    long lineno = 0, first_late = 0;
+    const double tol = 1e-9 * (t_keep > 1.0 ? t_keep : 1.0);
+    /* pass 1: is any row later than t_keep? (a series is in time order) */
+    while ((len = getline(&line, &cap, in)) > 0) {
+        lineno++;
+        char *end;
+        const double t = strtod(line, &end);
+        if (line[0] == '#' || end == line) continue; /* comments and the column names */
+        if (t > t_keep + tol) {
+            first_late = lineno;
+            break;
+        }
+    }
+    if (!first_late) {
+        free(line);
+        fclose(in);
+        return ISPH_OK;
+    }
+    rewind(in);
+    char tmp[4096];
+    snprintf(tmp, sizeof tmp, "%s.tmp", path);
+    struct stat sb;
+    const int sup_new = stat(superseded, &sb) != 0;
+    FILE *keep = fopen(tmp, "w"), *late = fopen(superseded, "a");
+    int rc = ISPH_OK;
+    if (!keep || !late) rc = err_set(e, "%s: cannot write: %s", !keep ? tmp : superseded, strerror(errno));
+    lineno = 0;
+    while (rc == ISPH_OK && (len = getline(&line, &cap, in)) > 0) {
+        lineno++;
+        char *end;
+        strtod(line, &end);
+        const int header = line[0] == '#' || end == line;
+        if (header && lineno < first_late) {
+            /* the header lines go to both files, to the superseded rows only once */
+            fputs(line, keep);
+            if (sup_new) fputs(line, late);
+        } else if (lineno < first_late) {
+            fputs(line, keep);
+        } else {
+            fputs(line, late);
+            (*n_moved)++;
+        }
+    }
+    free(line);
+    fclose(in);
+    /* the superseded rows are on the disk before the series loses them */
+    if (rc == ISPH_OK && flush_sync(late) != 0) rc = err_set(e, "%s: writing failed: %s", superseded, strerror(errno));
+    if (rc == ISPH_OK && flush_sync(keep) != 0) rc = err_set(e, "%s: writing failed: %s", tmp, strerror(errno));
+    if (late) fclose(late);
+    if (keep) fclose(keep);
+    if (rc == ISPH_OK && rename(tmp, path) != 0)
+        rc = err_set(e, "%s: cannot replace with %s: %s", path, tmp, strerror(errno));
+    if (rc != ISPH_OK) remove(tmp);
+    return rc;
+}
+
+int csv_open_append(struct csv_log *c, const char *path, int ncol, int is_root, double t_keep,
+                    const char *superseded, long *n_moved, struct err_msg *e)
 {
     c->f = NULL;
     c->ncol = ncol;
     c->is_root = is_root;
+    long moved = 0;
+    if (n_moved) *n_moved = 0;
     if (!is_root) return ISPH_OK;
+    if (csv_split_after(path, t_keep, superseded, &moved, e) != ISPH_OK) return ISPH_ERR;
+    if (n_moved) *n_moved = moved;
     FILE *f = fopen(path, "a");
     if (!f) return err_set(e, "%s: cannot open for appending: %s", path, strerror(errno));
     c->f = f;

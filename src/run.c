@@ -128,8 +128,8 @@ static void win_push(struct series *se, int ngrate, double t, const double *cap)
  * read back from the series' cumulative V_<gauge> columns (without it a window that begins
  * before the restart counted nothing there: a case run restarted at 3 s reported E 0.61
  * over 2..6 s where the series gives 0.74). Rows later than the checkpoint (a run killed
- * after its last checkpoint) are left out, since the restart recomputes them; the span from
- * the last row kept to the checkpoint comes from the checkpoint's gauge totals gv.
+ * after its last checkpoint) have been moved out by csv_open_append; the span from the last
+ * row to the checkpoint comes from the checkpoint's gauge totals gv.
  * Rank 0 only (it alone writes the series and the summary). */
 static int win_reload(struct series *se, const struct sim *m, const char *path, const double *gv,
                       struct err_msg *e)
@@ -166,7 +166,6 @@ static int win_reload(struct series *se, const struct sim *m, const char *path, 
             rc = err_set(e, "%s:%ld: time: not a number", path, lineno);
             break;
         }
-        if (t > m->t + 1e-9 * fmax(1.0, m->t)) break;
         int k = 0, got = 0;
         for (; *c && got < sc->ngrate; k++) {
             const double v = strtod(c, &end);
@@ -248,10 +247,17 @@ static int open_series(struct series *se, const struct sim *m, const char *dir, 
     }
     char path[RUN_FILE];
     snprintf(path, sizeof path, "%s/series.csv", dir);
-    /* a restart appends to the series it continues: nothing written is lost */
+    /* a restart appends to the series it continues: nothing written is lost; rows the
+     * run it continues wrote after this checkpoint move to their own file */
     struct stat sb;
-    int rc = append && stat(path, &sb) == 0 ? csv_open_append(&se->csv, path, ncol, root, e)
+    char late[RUN_FILE];
+    snprintf(late, sizeof late, "%s/series_past_checkpoint_%ld.csv", dir, m->step);
+    long moved = 0;
+    int rc = append && stat(path, &sb) == 0 ? csv_open_append(&se->csv, path, ncol, root, m->t, late, &moved, e)
                                             : csv_open(&se->csv, path, cols, units, ncol, root, e);
+    if (moved)
+        printf("inletsph: %ld rows of %s were later than the checkpoint (t = %.9g s), moved to %s\n", moved,
+               path, m->t, late);
     free(cols);
     free(units);
     free(names);

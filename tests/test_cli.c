@@ -158,6 +158,35 @@ static void test_restart_continues_bit_for_bit(void **st)
     restart_matches("tests/scenes/inlet_coarse.ini", 0.16, 0.17, 1);
 }
 
+/* A run that went on past its last checkpoint (killed, or unstable) and is restarted from
+ * that checkpoint: the series must be one trajectory again (equal to the uninterrupted
+ * run's, not the dead run's rows followed by the restart's), and the dead run's rows after
+ * the checkpoint are kept in series_past_checkpoint_STEP.csv, not lost. */
+static void test_restart_moves_rows_past_the_checkpoint_aside(void **st)
+{
+    char out[8192];
+    const char *P = "-q -P output.csv_dt=0.005", *scene = "tests/scenes/rain_box.ini";
+    char cmd[1024];
+    snprintf(cmd, sizeof cmd,
+             "rm -rf $ISPH_TMP/isph_rK $ISPH_TMP/isph_rU && ./inletsph %s -o $ISPH_TMP/isph_rK -P time.t_end=0.01 %s && "
+             "cp $ISPH_TMP/isph_rK/checkpoint.h5 $ISPH_TMP/isph_rK/ck1.h5 && "
+             "./inletsph %s -o $ISPH_TMP/isph_rK --restart $ISPH_TMP/isph_rK/checkpoint.h5 -P time.t_end=0.02 %s && "
+             "./inletsph %s -o $ISPH_TMP/isph_rK --restart $ISPH_TMP/isph_rK/ck1.h5 -P time.t_end=0.02 %s && "
+             "./inletsph %s -o $ISPH_TMP/isph_rU -P time.t_end=0.02 %s",
+             P, scene, P, scene, P, scene, P, scene);
+    const int rc = tu_run(cmd, out, sizeof out);
+    printf("    %s", out);
+    assert_int_equal(rc, 0);
+    assert_non_null(strstr(out, "later than the checkpoint"));
+    /* the series as if never interrupted; the moved rows are the uninterrupted run's rows
+     * after 0.01 s (the dead run was the same trajectory), under the same three header lines */
+    assert_int_equal(tu_run("cmp $ISPH_TMP/isph_rK/series.csv $ISPH_TMP/isph_rU/series.csv", out, sizeof out), 0);
+    assert_int_equal(tu_run("f=$(ls $ISPH_TMP/isph_rK/series_past_checkpoint_*.csv) && "
+                            "test $(grep -vc '^#' $f) -gt 2 && "
+                            "awk -F, 'FNR<=3 || $1 > 0.01 + 1e-9' $ISPH_TMP/isph_rU/series.csv | cmp - $f",
+                            out, sizeof out), 0);
+}
+
 /* SIGTERM (what SLURM sends before the limit) ends the step, writes a checkpoint that
  * restarts, and exits 0 with a message. */
 static void test_sigterm_writes_checkpoint_and_stops(void **st)
@@ -215,6 +244,7 @@ int main(void)
         cmocka_unit_test(test_readme_has_the_scene_reference),
         cmocka_unit_test(test_two_ranks_give_the_serial_result),
         cmocka_unit_test(test_restart_continues_bit_for_bit),
+        cmocka_unit_test(test_restart_moves_rows_past_the_checkpoint_aside),
         cmocka_unit_test(test_sigterm_writes_checkpoint_and_stops),
         cmocka_unit_test(test_restart_from_garbage_is_clean_error),
     };

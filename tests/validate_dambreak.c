@@ -1,19 +1,25 @@
 /* Dam break, 2-D (Martin & Moyce 1952, column width a, height 2a): the surge front
  * Z = x_front/a against T = t sqrt(2 g/a), within 10 % of the tabulated measurements
- * (series MM_table_a2.25in) up to T = 3. The front is the largest x of the fluid plus
- * half a spacing (a particle stands for dx of fluid), so that Z(0) = 1 exactly.
+ * (series MM_table_a2.25in) up to T = 3, and the residual column height at the back wall
+ * H = h/(2a) against tau = t sqrt(g/a) (their Table 2, the same experiment). The front is
+ * the largest x of the fluid plus half a spacing (a particle stands for dx of fluid), so
+ * that Z(0) = 1 exactly; the column height the highest particle within dx of the back
+ * wall plus half a spacing.
  *
  * Time origin: the experiment's T = 0 is when the gate began to lift, while the model
- * column is released at once; the front then lags a fixed delay behind an instant
- * release (the measured front speed dZ/dT matches; README, dam break). The test fits
- * that one delay dT by least squares over [0, 0.5] (0.5 is 27 ms for a = 2.25 in, the
- * gate time scale), reports it and the unshifted errors, and asserts the shifted ones.
+ * column is released at once. The measured front hardly moves for T < 0.84 (1.11 -> 1.22)
+ * and then runs at the simulated speed; the test takes the delay dT in [0, 0.5] (0.5 is
+ * 27 ms for a = 2.25 in, the gate time scale) that minimises the worst front error, reports
+ * it and the unshifted errors, and asserts the shifted ones. The column height is compared
+ * unshifted: it is where a release delay would show as well (H falls 0.3 per unit of tau,
+ * so the front's delay would put it 4-9 % high), and it does not (session 16): what lags
+ * in the experiment is the front alone, not the whole release (README, dam break).
  * INLETSPH_P="particles.dx=0.002" runs another resolution (the note reports a/50). */
 #include "validate_util.h"
 
 #define NS 400
 
-static void test_dambreak_surge_front_matches_martin_moyce(void **st)
+static void test_dambreak_front_and_column_match_martin_moyce(void **st)
 {
     static struct scene sc;
     static struct sim m;
@@ -21,19 +27,29 @@ static void test_dambreak_surge_front_matches_martin_moyce(void **st)
     int nref = vu_read_csv(TEST_DATA_DIR "/martin_moyce_1952_surge_front_n2eq2.csv",
                            "MM_table_a2.25in", 3, ref, 64);
     assert_true(nref >= 10);
+    double col[32 * 2];
+    int ncol = vu_read_csv(TEST_DATA_DIR "/martin_moyce_1952_column_height_n2eq2.csv", NULL, 2, col, 32);
+    assert_true(ncol >= 10);
     vu_load(&sc, "tests/scenes/dambreak_2d.ini", NULL, 0);
     vu_setup(&m, &sc);
     const double a = sc.fluid[0].hi[0] - sc.fluid[0].lo[0];
     const double g = fabs(sc.gravity[1]), tscale = sqrt(2.0 * g / a);
     /* simulated front every 0.01 in T */
-    static double Zs[NS];
+    const double h0 = sc.fluid[0].hi[1] - sc.fluid[0].lo[1];
+    static double Zs[NS], Hs[NS];
     long pen = 0;
+    int ns = 0;
     for (int k = 0; k < NS; k++) {
         if (k > 0) pen += vu_run_to(&m, 0.01 * k / tscale);
-        double xmax = -1e30;
-        for (size_t q = 0; q < m.s.n; q++)
-            if (m.s.pos[3 * q] > xmax) xmax = m.s.pos[3 * q];
+        double xmax = -1e30, ymax = -1e30;
+        for (size_t q = 0; q < m.s.n; q++) {
+            const double *x = m.s.pos + 3 * q;
+            if (x[0] > xmax) xmax = x[0];
+            if (x[0] < sc.fluid[0].lo[0] + m.dx && x[1] > ymax) ymax = x[1];
+        }
         Zs[k] = (xmax + 0.5 * m.dx - sc.fluid[0].lo[0]) / a;
+        Hs[k] = (ymax + 0.5 * m.dx - sc.fluid[0].lo[1]) / h0;
+        ns = k + 1;
         if (0.01 * k > 3.5) break;
     }
     /* worst relative error over the points with T <= 3 for a delay dT */
@@ -60,6 +76,28 @@ static void test_dambreak_surge_front_matches_martin_moyce(void **st)
         report("T = %.2f: measured Z = %.3f; simulated %.3f (%+.1f %%), with the delay %.3f (%+.1f %%)", T, Z,
                ZSIM(T), 100 * (ZSIM(T) - Z) / Z, ZSIM(T - best_dt), 100 * (ZSIM(T - best_dt) - Z) / Z);
     }
+    /* the column height, unshifted: within half a reading step of the table (its H are
+     * multiples of 1/18, 0.5 in of the 9-in column, so a reading is good to 1/36) */
+    double hworst = 0.0, hworst_d = 0.0;
+    int nh = 0;
+    for (int r = 0; r < ncol; r++) {
+        const double tau = col[2 * r], H = col[2 * r + 1], T = sqrt(2.0) * tau;
+        if (T > 0.01 * (ns - 2)) continue; /* beyond the run */
+        const int i = (int)(T / 0.01);
+        const double Hsim = Hs[i] + (Hs[i + 1] - Hs[i]) * (T / 0.01 - i);
+        const double Td = T - best_dt;
+        const int j = (int)(Td / 0.01);
+        const double Hdel = Td <= 0 ? 1.0 : Hs[j] + (Hs[j + 1] - Hs[j]) * (Td / 0.01 - j);
+        report("tau = %.2f: measured H = %.3f; simulated %.3f (%+.3f), with the front's delay %.3f (%+.3f)", tau,
+               H, Hsim, Hsim - H, Hdel, Hdel - H);
+        hworst = fmax(hworst, fabs(Hsim - H));
+        hworst_d = fmax(hworst_d, fabs(Hdel - H));
+        nh++;
+    }
+    report("column height at the back wall, %d readings: worst |H error| %.3f unshifted, %.3f with the front's "
+           "delay (tolerance 1/36 = %.3f, unshifted)", nh, hworst, hworst_d, 1.0 / 36.0);
+    assert_true(nh >= 10);
+    assert_true(hworst < 1.0 / 36.0);
     struct sim_diag d;
     sim_diag(&m, &d);
     report("dx = a/%.0f, %ld particles, %ld steps: worst error %.1f %% unshifted; fitted delay dT = %.2f "
@@ -76,7 +114,7 @@ int main(int argc, char **argv)
 {
     vu_main_init(&argc, &argv);
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_dambreak_surge_front_matches_martin_moyce),
+        cmocka_unit_test(test_dambreak_front_and_column_match_martin_moyce),
     };
     int rc = cmocka_run_group_tests(tests, NULL, NULL);
     MPI_Finalize();

@@ -19,17 +19,19 @@ $B bench/dambreak2d.ini "$((STEPS * 5))" "$REPS" particles.h_factor=1.3
 rate() { sed -n 's/.*median \([0-9.e+]*\) particle.*/\1/p'; }
 S3=bench/dambreak3d.ini
 r1=(); r2=(); rc=()
+# private scratch files: two benches at once (or another user's) must not share them
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
 for i in $(seq "$REPS"); do
     r1+=("$(mpirun -n 1 $B $S3 "$STEPS" 1 particles.h_factor=1.3 | rate)")
-    taskset -c 0 $B $S3 "$STEPS" 1 particles.h_factor=1.3 > /tmp/inletsph_bench_c0 &
-    taskset -c 1 $B $S3 "$STEPS" 1 particles.h_factor=1.3 > /tmp/inletsph_bench_c1
+    taskset -c 0 $B $S3 "$STEPS" 1 particles.h_factor=1.3 > "$tmp/c0" &
+    taskset -c 1 $B $S3 "$STEPS" 1 particles.h_factor=1.3 > "$tmp/c1"
     wait
-    rc+=("$(cat /tmp/inletsph_bench_c0 /tmp/inletsph_bench_c1 | rate | awk '{s += $1} END {print s / NR}')")
+    rc+=("$(cat "$tmp/c0" "$tmp/c1" | rate | awk '{s += $1} END {print s / NR}')")
     out=$(mpirun -n 2 $B $S3 "$STEPS" 1 particles.h_factor=1.3)
     echo "$out" | grep -v median
     r2+=("$(echo "$out" | rate)")
 done
-rm -f /tmp/inletsph_bench_c0 /tmp/inletsph_bench_c1
 python3 - "${r1[@]}" -- "${rc[@]}" -- "${r2[@]}" <<'EOF'
 import sys, statistics
 a = sys.argv[1:]; i = a.index('--'); j = a.index('--', i + 1)

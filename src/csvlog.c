@@ -86,7 +86,11 @@ static int csv_split_after(const char *path, double t_keep, const char *supersed
     }
     rewind(in);
     char tmp[4096];
-    snprintf(tmp, sizeof tmp, "%s.tmp", path);
+    if (snprintf(tmp, sizeof tmp, "%s.tmp", path) >= (int)sizeof tmp) {
+        free(line);
+        fclose(in);
+        return err_set(e, "%s: path too long", path);
+    }
     struct stat sb;
     const int sup_new = stat(superseded, &sb) != 0;
     FILE *keep = fopen(tmp, "w"), *late = fopen(superseded, "a");

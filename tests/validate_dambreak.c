@@ -19,6 +19,15 @@
 
 #define NS 400
 
+/* A series sampled every 0.01 in T (Zs, Hs below) at T, linearly interpolated; both start
+ * at 1 (the column at rest), which they also are before T = 0. */
+static double sampled(const double *v, double T)
+{
+    if (T <= 0.0) return 1.0;
+    const int i = (int)(T / 0.01);
+    return v[i] + (v[i + 1] - v[i]) * (T / 0.01 - i);
+}
+
 static void test_dambreak_front_and_column_match_martin_moyce(void **st)
 {
     static struct scene sc;
@@ -53,7 +62,6 @@ static void test_dambreak_front_and_column_match_martin_moyce(void **st)
         if (0.01 * k > 3.5) break;
     }
     /* worst relative error over the points with T <= 3 for a delay dT */
-#define ZSIM(T) ((T) <= 0 ? 1.0 : Zs[(int)((T) / 0.01)] + (Zs[(int)((T) / 0.01) + 1] - Zs[(int)((T) / 0.01)]) * ((T) / 0.01 - (int)((T) / 0.01)))
     double best = 1e30, best_dt = 0.0, err0 = 0.0;
     for (int j = 0; j <= 50; j++) {
         const double dT = 0.01 * j;
@@ -61,7 +69,7 @@ static void test_dambreak_front_and_column_match_martin_moyce(void **st)
         for (int r = 0; r < nref; r++) {
             const double T = ref[3 * r], Z = ref[3 * r + 1];
             if (T > 3.0) continue;
-            const double e = fabs(ZSIM(T - dT) - Z) / Z;
+            const double e = fabs(sampled(Zs, T - dT) - Z) / Z;
             if (e > worst) worst = e;
         }
         if (j == 0) err0 = worst;
@@ -74,7 +82,7 @@ static void test_dambreak_front_and_column_match_martin_moyce(void **st)
         const double T = ref[3 * r], Z = ref[3 * r + 1];
         if (T > 3.0) continue;
         report("T = %.2f: measured Z = %.3f; simulated %.3f (%+.1f %%), with the delay %.3f (%+.1f %%)", T, Z,
-               ZSIM(T), 100 * (ZSIM(T) - Z) / Z, ZSIM(T - best_dt), 100 * (ZSIM(T - best_dt) - Z) / Z);
+               sampled(Zs, T), 100 * (sampled(Zs, T) - Z) / Z, sampled(Zs, T - best_dt), 100 * (sampled(Zs, T - best_dt) - Z) / Z);
     }
     /* the column height, unshifted: within half a reading step of the table (its H are
      * multiples of 1/18, 0.5 in of the 9-in column, so a reading is good to 1/36) */
@@ -83,11 +91,7 @@ static void test_dambreak_front_and_column_match_martin_moyce(void **st)
     for (int r = 0; r < ncol; r++) {
         const double tau = col[2 * r], H = col[2 * r + 1], T = sqrt(2.0) * tau;
         if (T > 0.01 * (ns - 2)) continue; /* beyond the run */
-        const int i = (int)(T / 0.01);
-        const double Hsim = Hs[i] + (Hs[i + 1] - Hs[i]) * (T / 0.01 - i);
-        const double Td = T - best_dt;
-        const int j = (int)(Td / 0.01);
-        const double Hdel = Td <= 0 ? 1.0 : Hs[j] + (Hs[j + 1] - Hs[j]) * (Td / 0.01 - j);
+        const double Hsim = sampled(Hs, T), Hdel = sampled(Hs, T - best_dt);
         report("tau = %.2f: measured H = %.3f; simulated %.3f (%+.3f), with the front's delay %.3f (%+.3f)", tau,
                H, Hsim, Hsim - H, Hdel, Hdel - H);
         hworst = fmax(hworst, fabs(Hsim - H));

@@ -66,6 +66,8 @@ struct scene_solid {
     double lo[3], hi[3]; /* box corners (m) */
     int hollow;          /* box/cylinder: 1 = fluid inside (tank, pipe), 0 = fluid outside */
     unsigned open_faces; /* hollow box: bit 2*axis (+0 low, +1 high) set = face omitted */
+    unsigned dry_faces;  /* box, same bits: face not sampled because no water can reach it (the
+                          * solid stays whole; set by inlet.c for the street slab's underside) */
     double p0[3], p1[3]; /* cylinder axis end points (m); plane: p0 = point */
     double radius;       /* cylinder radius (m) */
     int caps;            /* cylinder: 1 = end discs sampled */
@@ -91,6 +93,8 @@ struct scene_street {
     double sl, sx;         /* longitudinal slope (down along +x) and cross slope (down toward +y) (m/m) */
     double curb_height;    /* curb top above the surface (m) */
     double curb_width;     /* curb thickness along y (m) */
+    int underside_dry;     /* set by inlet_expand: 1 = no water can reach the slab's underside,
+                            * which is then not sampled */
 };
 
 /* A grate inlet at the street's curb, with its drop shaft, blockage, taper and strips. */

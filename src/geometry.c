@@ -4,7 +4,8 @@
  * n = ceil(L/spacing) intervals and points at (i + 1/2) L/n, so the spacing never exceeds
  * the request and faces meeting at an edge do not both put a point on it.
  *  - box: 2*dim faces, normals out of the box (solid) or into it (hollow tank, open_faces
- *    omitted); faces are first clipped to the clip box (below).
+ *    omitted); dry_faces are omitted too (faces no water reaches); faces are first clipped
+ *    to the clip box (below).
  *  - polygon, 3-D: grid in the polygon's plane (u along its first edge), centres kept by the
  *    even-odd rule; 2-D: an open polyline, one surface per segment, all normals on the same
  *    side of the direction of travel, the side chosen so that they agree with the given
@@ -164,6 +165,7 @@ static int sample_box(struct samp *m, const struct scene_solid *so, const double
     for (int a = 0; a < m->dim; a++) {
         for (int side = 0; side < 2; side++) {
             if (so->hollow && ((so->open_faces >> (2 * a + side)) & 1u)) continue;
+            if ((so->dry_faces >> (2 * a + side)) & 1u) continue;
             double c = side ? hi[a] : lo[a];
             if (c < m->clo[a] || c > m->chi[a]) continue;
             int t[2] = {-1, -1}, nt = 0;

@@ -99,6 +99,26 @@ static int add_box(struct scene *sc, const char *owner, const char *what, int li
     return 0;
 }
 
+/* Can no water reach the street slab's underside (z = Z0)? True when every shaft is closed
+ * (its floor and sink lie below Z0, so what falls in leaves there), no fluid block, inflow
+ * face or rain box reaches below Z0, and z is not periodic. The underside is then not
+ * sampled: at dx = 4 cm it is about 40 % of the street's boundary points, which cost memory
+ * and link-cell work in every wall query without ever being a particle's wall. An open
+ * shaft keeps it, since the scene may build its channel's ceiling there. */
+static int street_underside_dry(const struct scene *sc, double Z0)
+{
+    if (sc->periodic[2]) return 0;
+    for (int i = 0; i < sc->ngrate; i++)
+        if (sc->grate[i].shaft_outlet) return 0;
+    for (int i = 0; i < sc->nfluid; i++)
+        if (sc->fluid[i].lo[2] < Z0) return 0;
+    for (int i = 0; i < sc->ninflow; i++)
+        if (sc->inflow[i].lo[2] < Z0) return 0;
+    for (int i = 0; i < sc->nrain; i++)
+        if (sc->rain[i].lo[2] < Z0) return 0;
+    return 1;
+}
+
 static int add_gauge(struct scene *sc, const char *owner, const char *what, int line, int axis,
                      double pos, const double lo[3], const double hi[3])
 {
@@ -292,6 +312,7 @@ int inlet_expand(struct scene *sc, int gravity_given, struct err_msg *e)
 
     /* 1. slab, split along x around the openings; 8. curb */
     int rc = 0;
+    const int first_slab = sc->nsolid;
     xprev = X0;
     for (int i = 0; i < sc->ngrate; i++) {
         struct scene_grate *gr = ord[i];
@@ -319,6 +340,7 @@ int inlet_expand(struct scene *sc, int gravity_given, struct err_msg *e)
     rc |= add_box(sc, S->name, "slab_end", S->line, xprev, X1, Y0, Yc, Z0, Zs);
     rc |= add_box(sc, S->name, "curb", S->line, X0, X1, Yc, Yc + S->curb_width, Z0, Zs + S->curb_height);
     if (rc) return ierr(e, sc, S->line, "street", "too many solids (allowed: %d)", SCENE_MAX_OBJ);
+    const int end_slab = sc->nsolid; /* the slab pieces, the taper's wedge and the curb */
     /* 10. the flow over the curb: the plane across the middle of the curb top, above it */
     if (S->curb_height > 0 && Zs + S->curb_height < sc->hi[2]) {
         const double clo[3] = {X0, 0, Zs + S->curb_height}, chi[3] = {X1, 0, sc->hi[2]};
@@ -437,6 +459,11 @@ int inlet_expand(struct scene *sc, int gravity_given, struct err_msg *e)
             return ierr(e, sc, gr->line, label, "too many gauges (allowed: %d)", SCENE_MAX_OBJ);
         gr->gauge_cap = q0, gr->gauge_front = q1, gr->gauge_back = q2, gr->gauge_carry = q3;
     }
+    /* last, when every source of the scene is known: the slab's and the curb's bottom faces
+     * (all at Z0) are not sampled if no water can get there */
+    sc->street[0].underside_dry = street_underside_dry(sc, Z0);
+    for (int k = first_slab; k < end_slab; k++)
+        if (sc->solid[k].kind == SOLID_BOX && sc->street[0].underside_dry) sc->solid[k].dry_faces = 1u << 4;
     return ISPH_OK;
 }
 
@@ -447,6 +474,9 @@ void inlet_report(const struct scene *sc, FILE *f)
         fprintf(f, "  street %s: %g m long, %g m wide, SL = %g, Sx = %g, curb %g m; gravity (%.6g, %.6g, %.6g) m/s2\n",
                 S->name, S->hi[0] - S->lo[0], S->hi[1] - S->lo[1], S->sl, S->sx, S->curb_height,
                 sc->gravity[0], sc->gravity[1], sc->gravity[2]);
+        fprintf(f, "    slab underside (z = %g m): %s\n", S->lo[2],
+                S->underside_dry ? "not sampled (closed shafts, no source below it: no water reaches it)"
+                                 : "sampled (an open shaft or a source below it)");
     }
     for (int i = 0; i < sc->ngrate; i++) {
         const struct scene_grate *g = &sc->grate[i];

@@ -1878,12 +1878,16 @@ int scene_write_reference(const char *path, struct err_msg *e)
             "%d polygon vertices, %d streets and %d grates.\n\n"
             "Streets and grates (issue 4) are built from the other objects when the scene is loaded\n"
             "(`src/inlet.c`): the pavement slab, curb, frame, bars, strips and plates become boxes,\n"
-            "the tapered entrance a closed mesh, the drop shaft a hollow box open at the top with a\n"
-            "sink on its bottom, and every grate gets gauges `NAME_captured` (grate plane),\n"
+            "the tapered entrance a closed mesh, the drop shaft four walls and a floor (one-sided\n"
+            "polygons facing in) with a sink on its floor (no floor and no sink with `shaft_outlet =\n"
+            "open`), and every grate gets gauges `NAME_captured` (grate plane),\n"
             "`NAME_front`, `NAME_back` (the halves of the opening, away from and next to the curb)\n"
             "and `NAME_carryover` (the plane x = downstream edge of the opening). The street is flat\n"
             "in its own frame and gravity is tilted by SL and Sx. `--check` prints each grate's bar\n"
-            "count, gaps, open area and open-area ratio, and blockage.\n",
+            "count, gaps, open area and open-area ratio, and blockage. The slab's and the curb's\n"
+            "bottom faces are not sampled into boundary points when no water can reach them (every\n"
+            "shaft closed, no fluid block, inflow face or rain box below the slab, z not periodic;\n"
+            "`--check` says which): at dx = 4 cm they were 46 %% of the street's points.\n",
             SCENE_MAX_OBJ, SCENE_MAX_POLY, SCENE_MAX_INLET, SCENE_MAX_INLET);
     for (int s = 0; s < NSEC; s++) {
         int first, n;

@@ -506,6 +506,56 @@ static void test_open_shaft_has_no_floor_or_sink(void **state)
     expect_error(t, (const char *[]){"bad_inlet.ini:16:", "grate.g", "open shaft must end below the slab"}, 3);
 }
 
+/* Points on the slab's underside z = Z0 with their normal down, and the area they stand for. */
+static long underside_points(const struct scene *sc, double s)
+{
+    struct bnd_points bp;
+    bnd_init(&bp, 3);
+    struct err_msg e = {{0}};
+    assert_int_equal(geom_sample_scene(sc, s, &bp, &e), ISPH_OK);
+    long n = 0;
+    for (size_t i = 0; i < bp.n; i++)
+        if (fabs(bp.pos[3 * i + 2] - sc->street[0].lo[2]) < 1e-12 && bp.normal[3 * i + 2] < -0.5) n++;
+    bnd_free(&bp);
+    return n;
+}
+
+/* The slab's (and the curb's) underside is left unsampled only where no water can reach it:
+ * closed shafts and no source below it. An open shaft, or a fluid block below the slab,
+ * keeps it, with a point per spacing^2 of the slab's and curb's bottom less the opening. The
+ * slab stays solid either way (the fill and the inside tests do not depend on sampling). */
+static void test_slab_underside_sampled_only_where_water_can_reach(void **state)
+{
+    (void)state;
+    const double s = 0.005;
+    load_inlet(&the_scene, NULL, NULL, 0);
+    assert_int_equal(the_scene.street[0].underside_dry, 1);
+    const long dry = underside_points(&the_scene, s);
+    const double in_slab[3] = {0.05, 0.1, -0.025};
+    assert_true(sim_inside_solid(&the_scene, in_slab));
+
+    load_inlet(&other_scene, "shaft_outlet = open\n", NULL, 0);
+    assert_int_equal(other_scene.street[0].underside_dry, 0);
+    const long open = underside_points(&other_scene, s);
+    assert_true(sim_inside_solid(&other_scene, in_slab));
+
+    /* a fluid block under the slab, beside the (closed) shaft */
+    load_inlet(&other_scene, "[fluid.below]\nlo = 0.38, 0.05, -0.29\nhi = 0.44, 0.15, -0.25\n", NULL, 0);
+    assert_int_equal(other_scene.street[0].underside_dry, 0);
+    const long below = underside_points(&other_scene, s);
+
+    const struct scene_street *S = &the_scene.street[0];
+    const struct scene_grate *g = &the_scene.grate[0];
+    const double area = (S->hi[0] - S->lo[0]) * (S->hi[1] - S->lo[1] + S->curb_width) - g->length * g->width;
+    report("slab underside: %ld points closed, %ld with an open shaft, %ld with fluid below (area %.4f m2 "
+           "= %.0f points at %g m)", dry, open, below, area, area / (s * s), s);
+    assert_int_equal(dry, 0);
+    /* each piece's grid rounds its intervals up (n = ceil(L / s)): at most one extra row and
+     * column per piece, a few per cent here */
+    assert_true(open >= area / (s * s) && open < 1.1 * area / (s * s));
+    assert_int_equal(below, open);
+}
+
 /* Every scene in runs/ loads, and every study scene in runs/studies/ (every .ini file
  * there, so that a new scene is covered); the scenes in runs/ each have a grate. */
 static void load_all(const char *pattern, size_t at_least, int need_grate)
@@ -544,6 +594,7 @@ int main(void)
         cmocka_unit_test(test_ponding_depth_counts_water_above_the_grate),
         cmocka_unit_test(test_curb_overflow_gauge_plane),
         cmocka_unit_test(test_open_shaft_has_no_floor_or_sink),
+        cmocka_unit_test(test_slab_underside_sampled_only_where_water_can_reach),
         cmocka_unit_test(test_run_scenes_load),
     };
     MPI_Init(NULL, NULL); /* inlet_pond_map reduces over ranks */

@@ -9,7 +9,8 @@
  * differs from per horizontal area by 1 - cos, 2e-4 at 2 %).
  *
  * What each grate becomes (a, b: opening x-range; yf = curb face - width; zg: grate top):
- *  1. the pavement slab split along x into boxes with a hole over each opening;
+ *  1. the pavement slab split along x into boxes with a hole over each opening (its and the
+ *     curb's bottom faces not sampled where no water can reach them: street_underside_dry);
  *  2. frame: four boxes of width `frame` and depth `bar_depth` at the hole's rim;
  *  3. bars: one box repeated n times across the clear span (n = nearest count for the
  *     nominal spacing; gaps made equal: HEC-22's "opening ratio" is clear area / L W);
@@ -102,7 +103,7 @@ static int add_box(struct scene *sc, const char *owner, const char *what, int li
 /* Can no water reach the street slab's underside (z = Z0)? True when every shaft is closed
  * (its floor and sink lie below Z0, so what falls in leaves there), no fluid block, inflow
  * face or rain box reaches below Z0, and z is not periodic. The underside is then not
- * sampled: at dx = 4 cm it is about 40 % of the street's boundary points, which cost memory
+ * sampled: at dx = 4 cm it is 46 % of runs/street.ini's boundary points, which cost memory
  * and link-cell work in every wall query without ever being a particle's wall. An open
  * shaft keeps it, since the scene may build its channel's ceiling there. */
 static int street_underside_dry(const struct scene *sc, double Z0)
@@ -462,8 +463,9 @@ int inlet_expand(struct scene *sc, int gravity_given, struct err_msg *e)
     /* last, when every source of the scene is known: the slab's and the curb's bottom faces
      * (all at Z0) are not sampled if no water can get there */
     sc->street[0].underside_dry = street_underside_dry(sc, Z0);
-    for (int k = first_slab; k < end_slab; k++)
-        if (sc->solid[k].kind == SOLID_BOX && sc->street[0].underside_dry) sc->solid[k].dry_faces = 1u << 4;
+    if (sc->street[0].underside_dry)
+        for (int k = first_slab; k < end_slab; k++)
+            if (sc->solid[k].kind == SOLID_BOX) sc->solid[k].dry_faces = 1u << (2 * 2 + 0); /* z, low face */
     return ISPH_OK;
 }
 

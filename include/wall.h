@@ -27,7 +27,10 @@ struct wall_params {
     /* 1 if x (m) lies inside a solid of the scene (sim_inside_solid); NULL: the boundary
      * points alone decide whether an image stands in a solid (wall_images) */
     int (*in_solid)(const void *ctx, const double x[3]);
-    const void *in_solid_ctx;
+    /* 1 if x lies inside a box, cylinder or plane's half-space of the scene: a cheap test
+     * that may miss a mesh's inside but never answers 1 outside every solid; NULL: none */
+    int (*in_primitive)(const void *ctx, const double x[3]);
+    const void *in_solid_ctx; /* passed to both */
 };
 
 /* Counters of one step. */

@@ -81,10 +81,11 @@ static int inside_one(const struct scene *sc, const struct scene_solid *so, cons
     }
 }
 
-int sim_inside_solid(const struct scene *sc, const double x[3])
+static int inside_any(const struct scene *sc, const double x[3], int meshes)
 {
     for (int i = 0; i < sc->nsolid; i++) {
         const struct scene_solid *so = &sc->solid[i];
+        if (!meshes && so->kind == SOLID_MESH) continue;
         for (int r = 0; r < (so->repeat > 0 ? so->repeat : 1); r++) {
             double y[3];
             for (int k = 0; k < 3; k++) y[k] = x[k] - r * so->step[k];
@@ -94,7 +95,11 @@ int sim_inside_solid(const struct scene *sc, const double x[3])
     return 0;
 }
 
+int sim_inside_solid(const struct scene *sc, const double x[3]) { return inside_any(sc, x, 1); }
+
 static int in_solid_cb(const void *sc, const double x[3]) { return sim_inside_solid(sc, x); }
+/* the primitives only: a mesh's test is a pass over its triangles */
+static int in_primitive_cb(const void *sc, const double x[3]) { return inside_any(sc, x, 0); }
 
 /* Speed of sound: the scene's, or 10 x the largest speed the scene can make. */
 static double auto_c0(const struct scene *sc)
@@ -467,6 +472,7 @@ int sim_setup(struct sim *m, const struct scene *sc, MPI_Comm comm, struct err_m
     m->wp.film_eq10 = sc->film_normal == FILM_EQ10;
     m->wp.layer_floor = !sc->layer_tension;
     m->wp.in_solid = in_solid_cb;
+    m->wp.in_primitive = in_primitive_cb;
     m->wp.in_solid_ctx = m->sc;
     m->wp.ysample = sc->wall_sample > 0.0 ? sc->wall_sample : sc->wall_sample < 0.0 ? 0.0 : 2.0 * sc->dx;
     {   /* gravity direction for the wall treatment under ceilings (wall.c) */

@@ -198,10 +198,16 @@ void wall_images(const struct wall_params *w, const struct sph_params *sp,
              * whose points under the curb are removed) lies on the fluid side of the slab's
              * top. Until session 14 that dropped the curb face's images of the gutter flow
              * next to it (856 of 25 000 particles of runs/street.ini at 1.4 s); polygons,
-             * sheets without an inside, keep the points' test */
-            struct bnd_hit in;
-            bnd_nearest(bp, x, w->support, &in);
-            if (in.idx >= 0 && in.dist > 0.0 && !(w->in_solid && w->in_solid(w->in_solid_ctx, x))) continue;
+             * sheets without an inside, keep the points' test. An image inside a primitive
+             * stands whatever its nearest surface says, and most do (those under the
+             * pavement): the primitives' test first spares their wall query, a sixth of a
+             * step of runs/street.ini (the same images stand) */
+            if (!(w->in_primitive && w->in_primitive(w->in_solid_ctx, x))) {
+                struct bnd_hit in;
+                bnd_nearest(bp, x, w->support, &in);
+                if (in.idx >= 0 && in.dist > 0.0 && !(w->in_solid && w->in_solid(w->in_solid_ctx, x)))
+                    continue;
+            }
             kept |= 1u << mask;
             size_t g = part_add_ghost(s, a, GK_WALL, (int64_t)mask); /* mask <= 7 */
             map_push(map, g, R, c, Rv, cv);

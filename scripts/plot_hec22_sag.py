@@ -22,9 +22,10 @@ HEC-22 (../shared/data/HEC22.md section 1.7; P, A and the blockage from the run'
 inlet_geometry.csv):
   weir    Qw = Cw P d^1.5, Cw = 1.66, P = L + 2 W (against the curb),
   orifice Qo = Co A sqrt(2 g d), Co = 0.67, A = clear opening,
-and the design rule for a sag takes the lesser of the two. A clogged run (blockage b) is
-compared with HEC-22's clogging assumption: the same laws with P and A times (1 - b)
-(TxDOT: "a multiplier of about 0.5" on perimeter and area for 50 %).
+and the design rule for a sag takes the lesser of the two (drawn shaded with the issue's
++-15 % band). A clogged run (blockage b) is compared with HEC-22's clogging assumption: the
+same laws with P and A times (1 - b) (TxDOT: "a multiplier of about 0.5" on perimeter and
+area for 50 %).
 Prints, per run, a table of t, d, Q, Q/Qw, Q/Qo, Q/min(Qw, Qo), and the mean ratios in
 the weir range (d < 0.8 d_t) and the orifice range (d > 1.0 d_t), d_t = 1.79 A / P.
 """
@@ -132,6 +133,9 @@ def main():
         if len(e):
             ax.plot(e[:, 1], e[:, 2], "s", mfc="none", ms=6, label=lab + ": against the energy head E")
         dd_ = np.linspace(0.005, max(r[:, 1].max(), 0.05) * 1.05, 200)
+        qmin = np.minimum(hec22.sag_weir(dd_, Pe), hec22.sag_orifice(dd_, Ae))
+        ax.fill_between(dd_, 0.85 * qmin, 1.15 * qmin, color="0.88", lw=0,
+                        label="HEC-22's design flow min(weir, orifice) +-15 %" + (" x (1-b)" if blk else ""))
         ax.plot(dd_, hec22.sag_weir(dd_, Pe), "--", lw=1, label="weir Cw P d^1.5" + (" x (1-b)" if blk else ""))
         ax.plot(dd_, hec22.sag_orifice(dd_, Ae), ":", lw=1.5,
                 label="orifice Co A sqrt(2gd)" + (" x (1-b)" if blk else ""))

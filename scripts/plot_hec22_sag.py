@@ -133,12 +133,12 @@ def main():
         if len(e):
             ax.plot(e[:, 1], e[:, 2], "s", mfc="none", ms=6, label=lab + ": against the energy head E")
         dd_ = np.linspace(0.005, max(r[:, 1].max(), 0.05) * 1.05, 200)
-        qmin = np.minimum(hec22.sag_weir(dd_, Pe), hec22.sag_orifice(dd_, Ae))
+        qw_, qo_ = hec22.sag_weir(dd_, Pe), hec22.sag_orifice(dd_, Ae)
+        qmin = np.minimum(qw_, qo_)
         ax.fill_between(dd_, 0.85 * qmin, 1.15 * qmin, color="0.88", lw=0,
                         label="HEC-22's design flow min(weir, orifice) +-15 %" + (" x (1-b)" if blk else ""))
-        ax.plot(dd_, hec22.sag_weir(dd_, Pe), "--", lw=1, label="weir Cw P d^1.5" + (" x (1-b)" if blk else ""))
-        ax.plot(dd_, hec22.sag_orifice(dd_, Ae), ":", lw=1.5,
-                label="orifice Co A sqrt(2gd)" + (" x (1-b)" if blk else ""))
+        ax.plot(dd_, qw_, "--", lw=1, label="weir Cw P d^1.5" + (" x (1-b)" if blk else ""))
+        ax.plot(dd_, qo_, ":", lw=1.5, label="orifice Co A sqrt(2gd)" + (" x (1-b)" if blk else ""))
         dmax = max(dmax, r[:, 1].max())
     ax.set_xlim(0, dmax * 1.05)
     ax.set_xlabel("head: pond mean level d, or energy head E beside the opening (m)")

@@ -30,8 +30,13 @@ p1=$!
 # shellcheck disable=SC2086 # the overrides are separate words
 done_run "$out/flow2" || ./inletsph -q -o "$out/flow2" $flow2 "$@" "$scene" > "$out/flow2.log" 2>&1 &
 p2=$!
-wait $p1 || { echo "study_hec22_on_grade: flow 1 failed, see $out/flow1.log" >&2; exit 1; }
-wait $p2 || { echo "study_hec22_on_grade: flow 2 failed, see $out/flow2.log" >&2; exit 1; }
+# wait for both before judging either, so that a failed flow 1 leaves no flow 2 running
+r1=0; r2=0
+wait $p1 || r1=$?
+wait $p2 || r2=$?
+[ $r1 -eq 0 ] || echo "study_hec22_on_grade: flow 1 failed, see $out/flow1.log" >&2
+[ $r2 -eq 0 ] || echo "study_hec22_on_grade: flow 2 failed, see $out/flow2.log" >&2
+[ $r1 -eq 0 ] && [ $r2 -eq 0 ] || exit 1
 for f in 1 2; do
     /usr/bin/python3 scripts/hec22_approach.py "$out/flow$f" --t0 0.5 --t1 1.0 --json "$out/flow$f.json" |
         grep -E "^HEC-22 E measured approach, Eo from Eo_flux|captured / \(captured"

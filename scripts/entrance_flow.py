@@ -1,6 +1,6 @@
 #!/usr/bin/python3
 """Where the water enters a grate's opening, and whether it flows back under the entrance
-(issue 4; the paper's section 4, Figure 5: in Case 1 "the region directly below the
+(the paper's section 4, Figure 5: in Case 1 "the region directly below the
 entrance there are less number of particles and some are flowing backwards").
 
 Usage: /usr/bin/python3 scripts/entrance_flow.py RUNDIR [RUNDIR ...] [--t0 T0] [--t1 T1]
@@ -10,7 +10,7 @@ Works on 2-D and 3-D runs. "Across" is the axis from the street toward the curb 
 2-D: x), "up" the pavement normal (3-D: z, 2-D: y). The opening is Y0 < across < Y1 (the
 frame's inner faces), its grate top at Z, its bars D deep; ALONG (3-D only) limits x. A run
 with a grate (RUNDIR/inlet_geometry.csv) takes its opening from there (inside the frame,
-bar_depth from params.ini); a box-built study scene (runs/studies/case1_*.ini) gives them
+bar_depth from params.ini); a box-built study scene (studies/case1_entrance/*.ini) gives them
 as options. From every snapshot with T0 <= t <= T1:
   - front share: of the downward flux through the gap layer (Z - D < up < Z), the part in
     the opening's street-side half, sum(-w dx^dim) by half (as scripts/grate_gap_flow.py);

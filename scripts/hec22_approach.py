@@ -1,14 +1,14 @@
 #!/usr/bin/python3
 """Measure the approach flow that actually reaches the grate of an on-grade inlet run
-(runs/hec22_on_grade.ini, runs/street.ini), and the simulated capture efficiency, and set
-them against HEC-22 (issue 4).
+(studies/hec22_on_grade/hec22_on_grade.ini, runs/street.ini), and the simulated capture efficiency, and set
+them against HEC-22.
 
 Usage: /usr/bin/python3 scripts/hec22_approach.py RUN_DIR [--sl SL] [--x0 2.2 --x1 2.55]
                           [--t0 T0] [--t1 T1] [--n N] [--spread T] [--json OUT.json]
 
 The street's Sx and curb face (street.main) and the grate's L, W and position (grate.inlet)
 come from RUN_DIR/params.ini; Manning's n and the nominal spread T are not scene keys and
-default to runs/hec22_on_grade.ini's (0.013, 1.2 m): runs/street.ini needs --n 0.016
+default to studies/hec22_on_grade/hec22_on_grade.ini's (0.013, 1.2 m): runs/street.ini needs --n 0.016
 --spread 2.0.
 
 From every snapshot in RUN_DIR with T0 <= t <= T1 (default T0 = the grate's
@@ -58,7 +58,7 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import hec22  # noqa: E402
 from inletsph_series import read_params  # noqa: E402
 
-N_MANNING, T_NOM = 0.013, 1.2  # runs/hec22_on_grade.ini's n and spread (not scene keys)
+N_MANNING, T_NOM = 0.013, 1.2  # studies/hec22_on_grade/hec22_on_grade.ini's n and spread (not scene keys)
 
 
 def measure_snapshot(path, x0, x1, yc, dx, rho0, W):
@@ -145,9 +145,8 @@ def prescribed_inflow(cp):
 
 
 def series_E(run, t0, t1=None, nb=4, q_in=None):
-    """E from the cumulative gauge volumes V_* of series.csv (not the per-row Q_* columns:
-    the first row after a --restart reports the whole cumulative volume as that row's flow,
-    see docs/hec22_on_grade.md)."""
+    """E from the cumulative gauge volumes V_* of series.csv (not the per-row Q_* columns,
+    whose first row after a --restart is not the flow of a whole row's interval)."""
     with open(os.path.join(run, "series.csv")) as f:
         rows = list(csv.DictReader(ln for ln in f if not ln.startswith("#")))
     t = np.array([float(r["time"]) for r in rows])

@@ -1,6 +1,6 @@
 #!/usr/bin/python3
 """Water budget of an inlet run per time interval: is it steady, where does the water go
-(issue 4: "the flow then approaches steady state with all the inflow draining").
+(the paper: "the flow then approaches steady state with all the inflow draining").
 
 Usage: /usr/bin/python3 scripts/inlet_budget.py RUNDIR [RUNDIR ...] [--step 1] [--t1 T]
 

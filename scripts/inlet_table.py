@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""One table row per inlet run: what the paper's cases are compared by (issue 4).
+"""One table row per inlet run: what the paper's cases are compared by.
 
 Usage: /usr/bin/python3 scripts/inlet_table.py RUNDIR [RUNDIR ...] [--times 0.75,1.5,3]
        [--window 2,3]

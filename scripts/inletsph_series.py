@@ -1,4 +1,8 @@
+#!/usr/bin/python3
 """Readers shared by the plotting and study scripts: a run's series.csv and its snapshots.
+
+As a command, prints columns of a run's series as a table:
+    scripts/inletsph_series.py RUN [COLUMN ...]     (no column: the list of column names)
 
 series.csv (src/csvlog.c): '#' comment lines, a header of column names, one row per
 csv_dt; every value in SI units (the units are in a comment line).
@@ -51,3 +55,30 @@ def rate(t, v, t0, half):
     if b <= a:
         return float("nan")
     return (np.interp(b, t, v) - np.interp(a, t, v)) / (b - a)
+
+
+def main(argv):
+    """Print the named columns of RUN/series.csv (or the column names), one row per line."""
+    if len(argv) < 2 or argv[1] in ("-h", "--help"):
+        print(__doc__.split("\n\n")[1].strip())
+        return 0 if len(argv) >= 2 else 1
+    path = argv[1] if argv[1].endswith(".csv") else os.path.join(argv[1], "series.csv")
+    s = read_series(path)
+    cols = argv[2:]
+    if not cols:
+        print(" ".join(s.keys()))
+        return 0
+    bad = [c for c in cols if c not in s]
+    if bad:
+        print(f"{path}: no column {', '.join(bad)} (columns: {' '.join(s.keys())})")
+        return 1
+    print(" ".join(f"{c:>14}" for c in cols))
+    for i in range(len(s[cols[0]])):
+        print(" ".join(f"{s[c][i]:14.6g}" for c in cols))
+    return 0
+
+
+if __name__ == "__main__":
+    import sys
+
+    sys.exit(main(sys.argv))

@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Capture efficiency against time for one or more inlet runs (issue 4), one chart.
+"""Capture efficiency against time for one or more inlet runs, one chart.
 
 Usage: /usr/bin/python3 scripts/plot_capture.py OUT.png RUNDIR [RUNDIR ...]
 

@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Ponding-depth maps of a grate (issue 4): the /grids/pond_<grate> map of the snapshots.
+"""Ponding-depth maps of a grate: the /grids/pond_<grate> map of the snapshots.
 
 Usage: /usr/bin/python3 scripts/plot_ponding_map.py OUT.png RUNDIR [--times 0.75,1.5]
        [--grate NAME]

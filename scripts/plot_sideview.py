@@ -7,7 +7,7 @@ Usage: /usr/bin/python3 scripts/plot_sideview.py SNAP.h5 OUT.png [--x0 X0 --x1 X
 Projects the fluid particles with X0 <= x <= X1 (default: all) onto the y-z plane (y across
 the street toward the curb, z up, as in src/inlet.c) and draws their velocity (v_y, v_z) as
 arrows, coloured by speed. A 2-D snapshot (root attribute dim = 2, a side view already, as
-runs/studies/case1_gap_2d.ini) is drawn in its own x-y plane (--x0/--x1 do not apply).
+studies/case1_entrance/case1_gap_2d.ini) is drawn in its own x-y plane (--x0/--x1 do not apply).
 Reads the snapshot layout of src/snapshot.c (/particles/pos, vel, type; type 0 = fluid). Needs h5py, numpy and matplotlib (Debian: python3-h5py,
 python3-matplotlib).
 """

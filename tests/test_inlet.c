@@ -556,8 +556,8 @@ static void test_slab_underside_sampled_only_where_water_can_reach(void **state)
     assert_int_equal(below, open);
 }
 
-/* Every scene in runs/ loads, and every study scene in runs/studies/ (every .ini file
- * there, so that a new scene is covered); the scenes in runs/ each have a grate. */
+/* Every scene in runs/ loads, and every study scene in studies/ (every .ini file there, so
+ * that a new scene is covered); the scenes in runs/ each have a grate. */
 static void load_all(const char *pattern, size_t at_least, int need_grate)
 {
     glob_t gl;
@@ -577,8 +577,8 @@ static void load_all(const char *pattern, size_t at_least, int need_grate)
 static void test_run_scenes_load(void **state)
 {
     (void)state;
-    load_all("runs/*.ini", 6, 1);
-    load_all("runs/studies/*.ini", 5, 0);
+    load_all("runs/*.ini", 5, 1);
+    load_all("studies/*/*.ini", 7, 0);
 }
 
 int main(void)

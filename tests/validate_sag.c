@@ -24,7 +24,7 @@ static void test_sag_grate_follows_hec22_orifice_law(void **st)
     static struct sim m;
     static double tt[NMAX], vc[NMAX];
     const char *ov[] = {"particles.dx=0.05", "grate.inlet.shaft_depth=0.28", "time.t_end=0.62"};
-    vu_load(&sc, "runs/hec22_sag.ini", ov, 3);
+    vu_load(&sc, "studies/hec22_sag/hec22_sag.ini", ov, 3);
     vu_setup(&m, &sc);
     const struct scene_grate *g = &sc.grate[0];
     const struct scene_street *s = &sc.street[0];

@@ -1,6 +1,6 @@
 #ifndef ISPH_RENDER_H
 #define ISPH_RENDER_H
-/* Off-screen frames (issue 5): water particles as shaded sprites coloured by a field, solids
+/* Off-screen frames: water particles as shaded sprites coloured by a field, solids
  * as semi-transparent boundary points, a colour bar and a caption, drawn through OSMesa (no
  * X server, no GPU) and written as PNG. Under MPI the owned particles are gathered to rank 0
  * and drawn there (see src/render.c for the steps and the cost). */

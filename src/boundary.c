@@ -305,7 +305,7 @@ static int patch_offset(const struct bnd_points *b, size_t i, const double d[3],
      * two patches (where the guard leaves a particle in a corner) is not past an edge. No
      * farther: a thin plate's underside, shut where it lies on a bar, "reached on" under the
      * water beside the plate 2 cm away, and the guard pushed that water down through the
-     * grate (case 2, session 12) */
+     * grate (runs/case2_blocked.ini) */
     const double eu = fabs(tu) - (shut & su ? 2.0 : 1.0) * half[0];
     const double ev = fabs(tv) - (shut & sv ? 2.0 : 1.0) * half[1];
     *dn = s;
@@ -329,7 +329,7 @@ static double patch_r2(const struct bnd_points *b, size_t i, const double d[3])
  * carried on past it: the distance is then the Euclidean one to the patch's rim and the
  * normal points from the rim to x. Without this a particle over a gap beside a bar's top,
  * or just past the brink of an opening, stood "on a floor" that is not there, and the
- * near-wall treatment (eq. 7-10, the guard) held it at that height (docs/inlet_status.md).
+ * near-wall treatment (eq. 7-10, the guard) held it at that height (docs/method.md).
  * The patches of a face's grid tile the face, so their rims at a convex edge lie on the
  * edge, where those of the other face meet them: both faces give the same rim point and
  * normal. Behind the surface (dist <= 0) nothing changes: penetration tests and the guard's

@@ -11,7 +11,7 @@
  *      software, and writes one PNG per camera; the other ranks wait at the next collective.
  * Cost on rank 0: 36 N bytes of memory for the gathered cloud, O(N log N) for the sort, and
  * the draw; the other ranks idle during the draw. Depth compositing of per-rank images
- * would spread the draw but needs a depth-buffer exchange; not done (see README).
+ * would spread the draw but needs a depth-buffer exchange; not done (docs/rendering.md).
  *
  * The scene is drawn with fixed-function GL of the compatibility profile: water as point
  * sprites with a sphere-shading texture, sized by distance (depth tested, so nearer

@@ -122,7 +122,7 @@ void sph_pass_force(const struct sph_params *p, const struct kern *k, struct par
             /* wall.tension = off: an image stands for the wall, which pushes water but does
              * not pull it; where the water under a grate's brink goes into tension its
              * images pulled it onto the walls, the guard held it at d_min, and particles
-             * crowded on the corner line of a bar and the shaft wall (docs/inlet_status.md) */
+             * crowded on the corner line of a bar and the shaft wall (docs/method.md) */
             if (pab < 0.0 && !p->wall_pull && part_is_image(s, b)) pab = 0.0;
             const double fp = -mb * pab * F;
             ax += fp * r0; ay += fp * r1; az += fp * r2;
@@ -141,7 +141,7 @@ void sph_pass_force(const struct sph_params *p, const struct kern *k, struct par
         }
         if (p->av > 0.0) {
             /* Monaghan (1992) artificial viscosity on approaching pairs: the dissipation
-             * that lets a particle lattice settle (see README, stability) */
+             * that lets a particle lattice settle (docs/validation.md, hydrostatic tank) */
             for (size_t q = l->start[a]; q < l->start[a + 1]; q++) {
                 const size_t b = (size_t)l->nbr[q];
                 const double r0 = xa0 - pos[3 * b], r1 = xa1 - pos[3 * b + 1], r2 = xa2 - pos[3 * b + 2];

@@ -166,7 +166,7 @@ void wall_images(const struct wall_params *w, const struct sph_params *sp,
          * the water still on the pavement, with both velocity components reversed: on-grade
          * flow 2 (3 m/s) met it head on, was compressed to 1.05 rho0 and shot over the brink
          * at 4-12 m/s from the moment its front reached it, and went unstable there
-         * (session 14). Masks grow, so each sub-set is decided before its super-sets. */
+         * (tests/validate_overfall.c checks the brink). Masks grow, so each sub-set is decided before its super-sets. */
         unsigned kept = 0; /* bit m: the image through plane set m stands */
         for (unsigned mask = 1; mask < (1u << np); mask++) {
             int subs = 1;
@@ -196,7 +196,7 @@ void wall_images(const struct wall_params *w, const struct sph_params *sp,
              * surface says so, unless the solids' own test puts the image inside one: a
              * point inside a solid standing on another (the curb on the pavement's slab,
              * whose points under the curb are removed) lies on the fluid side of the slab's
-             * top. Until session 14 that dropped the curb face's images of the gutter flow
+             * top, so that test alone would drop the curb face's images of the gutter flow
              * next to it (856 of 25 000 particles of runs/street.ini at 1.4 s); polygons,
              * sheets without an inside, keep the points' test. An image inside a primitive
              * stands whatever its nearest surface says, and most do (those under the
@@ -311,7 +311,7 @@ int wall_update_velocity(const struct wall_params *w, const struct wall_law *law
      * ceiling (a wall facing down by more than 30 degrees, n . g_hat > 0.5): there gravity
      * pulls the water off the wall, and eq. 10 (written for layers attached to a bed) would
      * hold it there; a drain grate's bars and frame would then keep the captured water
-     * hanging beneath them (measured: tests/scenes/inlet_coarse.ini, docs/inlet_status.md).
+     * hanging beneath them (measured: tests/scenes/inlet_coarse.ini).
      * Under a ceiling the normal part follows the momentum equation, as away from walls. */
     double vn_new = -s->divt[a] * y;
     if (dot3(n, w->gdir) > 0.5) vn_new = vn + dt * an;
@@ -324,7 +324,7 @@ int wall_update_velocity(const struct wall_params *w, const struct wall_law *law
      * (kPa where the water is at ~50 Pa), its particles pair up (tensile instability), and
      * eq. 10, which ignores the normal forces, turns a pair's in-plane convergence
      * (div_t ~ -60/s) into a launch off the wall that the momentum equation opposes
-     * (-1000 m/s^2): the Case 1 blow-up (docs/inlet_status.md). From the momentum
+     * (-1000 m/s^2): the Case 1 blow-up (tests/validate_film.c). From the momentum
      * equation the film's particle-image distance is held by the pressure between them,
      * which is how the film thins. */
     if (s->film[a] && !w->film_eq10) vn_new = vn + dt * an;
@@ -374,7 +374,7 @@ int wall_no_tension(const struct wall_params *w, const struct part_store *s, siz
      * went into tension 2-3 particles deep (820-950 kg/m^3, -30 to -70 kPa at c0 = 25
      * m/s, where water a few mm deep is at most rho g h ~ 100 Pa below atmospheric),
      * crowded into clumps 0.4-3 mm apart and burst (SPH's tensile instability;
-     * docs/inlet_status.md, sessions 15-16) */
+     * studies/case1_entrance/) */
     if (s->film[a] && !w->film_eq10) return 1;
     return w->layer_floor && s->wdist[a] > 0.0 && s->wdist[a] < w->hb;
 }
@@ -395,13 +395,13 @@ void wall_layer_thickness(const struct wall_params *w, const struct kern *k, str
         /* a film one particle thick: no fluid neighbour (images left out) stacked over a,
          * more than half a spacing farther from the wall and less than one spacing from a's
          * normal (a second layer stands one spacing up, in the hollows of the first: within
-         * dx / sqrt(2) of the normal). Neighbours beside the column do not count: until
-         * session 13 any fluid neighbour in the kernel half a spacing higher did, so a sheet
-         * with a bump or a raindrop 1-2.4 dx to the side lost the film rules; its density fell
-         * (tension, -5 kPa), its particles imploded toward a point at 1-3 m/s, and eq. 10
-         * turned the in-plane convergence (div_t -300 to -700 /s) into launches off the wall at
-         * 3-6 m/s against a momentum equation pulling them down (Case 2 at 5.09 s; it went
-         * unstable so at 5.056 s in session 12). Past a convex edge too (n from the edge): a
+         * dx / sqrt(2) of the normal). Neighbours beside the column do not count: with any
+         * fluid neighbour in the kernel half a spacing higher counting, a sheet with a bump
+         * or a raindrop 1-2.4 dx to the side loses the film rules; its density falls
+         * (tension, -5 kPa), its particles implode toward a point at 1-3 m/s, and eq. 10
+         * turns the in-plane convergence (div_t -300 to -700 /s) into launches off the wall
+         * at 3-6 m/s against a momentum equation pulling them down (case 2 goes unstable so
+         * at 5.056 s). Past a convex edge too (n from the edge): a
          * film running off a bar's top is still one particle thick, and its density would
          * fall as it stretches (the film rules, sim.c) */
         int film = 1;

@@ -1,11 +1,16 @@
 /* mpi_decomp.c - the domain decomposition against one rank, on 1, 2 and 3 ranks.
- * Run: mpirun -n 1|2|3 [--oversubscribe] tests/bin/mpi_decomp
+ * Run: mpirun -n 1|2|3 [--oversubscribe] tests/bin/mpi_decomp [case1]
+ * (with the argument case1 only the paper's case 1 runs: scripts/run_tests.sh runs that
+ * on 4 ranks as well).
  * Rank 0 also runs every scene alone (MPI_COMM_SELF): the reference. Checks:
  *  - halo: every particle's neighbour list (keys, in order) equals the serial one;
  *  - migration and invariance: after N steps the same ids, and every field bit for bit,
  *    for a 3-D dam break, a periodic open channel with the wall law, a scene with inflow,
  *    rain and a sink, and the coarse 3-D inlet (street, grate bars, drop shaft with its
  *    sink, rain; mass balance exact on every rank count);
+ *  - the paper's case 1 as run (runs/case1_baseline.ini): its first steps, every field
+ *    bit for bit; from 3 ranks on its map uses columns, and a column boundary crosses the
+ *    inflow face, where the initial state already has an eddy viscosity;
  *  - restart on another rank count: a checkpoint of the N-rank run continued on one rank
  *    ends bit for bit where the N-rank run ends, and the other way round;
  *  - rebalancing: a block of water sliding along a channel moves its load across the
@@ -230,6 +235,19 @@ static void test_columns_split_a_shaft(void)
     }
 }
 
+/* The paper's case 1 as its scene file runs it. Its inflow starts at full speed, so the
+ * eddy viscosity of the set-up is not 0 along the inflow face; on 3 ranks and more the
+ * map uses columns, one of whose boundaries crosses that face, and the first step's
+ * force pass reads the set-up's nut of halo copies of particles across it. */
+static void test_paper_case1(void)
+{
+    static struct scene sc;
+    load(&sc, "runs/case1_baseline.ini", NULL, 0);
+    int nc = 0;
+    invariance("paper's case 1", &sc, 20, 0, &nc, NULL);
+    if (rank == 0) printf("  paper's case 1: %d column(s) per slab\n", nc);
+}
+
 /* Checkpoint after k steps on `from`, continue m steps on `to`; compare with `from`
  * continuing. */
 static void restart_across(const char *what, const struct scene *sc, const char *path, int from_world)
@@ -314,10 +332,15 @@ int main(int argc, char **argv)
     if (rank == 0 && !mkdtemp(dir)) err_fatal("mkdtemp failed");
     err_mpi(MPI_Bcast(dir, sizeof dir, MPI_CHAR, 0, MPI_COMM_WORLD));
 
-    test_invariance();
-    test_columns_split_a_shaft();
-    test_restart_other_rank_count(dir);
-    test_rebalancing_follows_the_water();
+    if (argc > 1 && strcmp(argv[1], "case1") == 0) {
+        test_paper_case1();
+    } else {
+        test_invariance();
+        test_paper_case1();
+        test_columns_split_a_shaft();
+        test_restart_other_rank_count(dir);
+        test_rebalancing_follows_the_water();
+    }
 
     int total = 0;
     err_mpi(MPI_Allreduce(&failures, &total, 1, MPI_INT, MPI_SUM, MPI_COMM_WORLD));

@@ -54,5 +54,8 @@ void halo_build(struct halo *h, const struct decomp *d, struct part_store *s);
 /* Send again the velocities (vel, vvis) of the entries of the last halo_build, after the
  * owners changed them. Collective. */
 void halo_refresh_velocity(struct halo *h, const struct decomp *d, struct part_store *s);
+/* Send again nut of the same entries after the owners computed it; ghosts go as their
+ * rank holds them, so each rank still sees what one rank would. Collective. */
+void halo_refresh_nut(struct halo *h, const struct decomp *d, struct part_store *s);
 
 #endif

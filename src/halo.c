@@ -332,23 +332,42 @@ void halo_build(struct halo *h, const struct decomp *d, struct part_store *s)
     h->t_halo += MPI_Wtime() - t0;
 }
 
-void halo_refresh_velocity(struct halo *h, const struct decomp *d, struct part_store *s)
+/* Send again nf double fields (arrays arr[f] of ncomp[f] components) of the entries of
+ * the last halo_build, as the owners hold them now. */
+static void refresh(struct halo *h, const struct decomp *d, double *const *arr, const int *ncomp, int nf)
 {
     if (h->nranks == 1) return;
     const double t0 = MPI_Wtime();
-    const size_t eb = 6 * sizeof(double);
+    size_t eb = 0;
+    for (int f = 0; f < nf; f++) eb += (size_t)ncomp[f] * sizeof(double);
     grow(&h->sbuf, &h->cap_sbuf, h->nsend * eb + 1);
     for (size_t q = 0; q < h->nsend; q++) {
-        const size_t e = h->sidx[q];
-        memcpy(h->sbuf + q * eb, s->vel + 3 * e, 3 * sizeof(double));
-        memcpy(h->sbuf + q * eb + 3 * sizeof(double), s->vvis + 3 * e, 3 * sizeof(double));
+        unsigned char *o = h->sbuf + q * eb;
+        for (int f = 0; f < nf; f++) {
+            const size_t fb = (size_t)ncomp[f] * sizeof(double);
+            memcpy(o, arr[f] + (size_t)ncomp[f] * h->sidx[q], fb);
+            o += fb;
+        }
     }
     const size_t nrecv = exchange(h, d->comm, eb, h->nsend, 1);
     err_assert(nrecv == h->nrecv);
     for (size_t q = 0; q < nrecv; q++) {
-        const size_t g = h->first + q;
-        memcpy(s->vel + 3 * g, h->rbuf + q * eb, 3 * sizeof(double));
-        memcpy(s->vvis + 3 * g, h->rbuf + q * eb + 3 * sizeof(double), 3 * sizeof(double));
+        const unsigned char *in = h->rbuf + q * eb;
+        for (int f = 0; f < nf; f++) {
+            const size_t fb = (size_t)ncomp[f] * sizeof(double);
+            memcpy(arr[f] + (size_t)ncomp[f] * (h->first + q), in, fb);
+            in += fb;
+        }
     }
     h->t_halo += MPI_Wtime() - t0;
+}
+
+void halo_refresh_velocity(struct halo *h, const struct decomp *d, struct part_store *s)
+{
+    refresh(h, d, (double *const[]){s->vel, s->vvis}, (const int[]){3, 3}, 2);
+}
+
+void halo_refresh_nut(struct halo *h, const struct decomp *d, struct part_store *s)
+{
+    refresh(h, d, (double *const[]){s->nut}, (const int[]){1}, 1);
 }

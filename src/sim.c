@@ -539,6 +539,9 @@ int sim_setup(struct sim *m, const struct scene *sc, MPI_Comm comm, struct err_m
     build_neighbours(m);
     /* eddy viscosity and tangential divergence of the initial state */
     sph_pass_density(&m->sp, &m->kern, &m->s, &m->nl);
+    /* the first force pass reads nut of the halo copies as one rank reads its own
+     * particles: the value just computed (an inflow starts at speed, so it is not 0) */
+    halo_refresh_nut(&m->halo, &m->dec, &m->s);
     return ISPH_OK;
 }
 

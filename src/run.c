@@ -15,6 +15,7 @@
 #include "geometry.h"
 #include "render.h"
 #include "inlet.h"
+#include "inlet_stats.h"
 #include "sim.h"
 #include "snapshot.h"
 
@@ -81,20 +82,8 @@ struct series {
     long *counts;
     int nsnap, capsnap;
     char xmf[64];       /* XDMF index file name in the output folder */
-    /* inlet measurements (issue 4): the previous row's totals, and the steady window */
-    double vin_prev, vrain_prev; /* inflow and rain volume at the last row (m^3) */
-    int nwin, capwin;
-    double *win_t, *win_cap; /* per row: its time and the volume each grate captured since the row before (m^3) */
+    struct inlet_stats inl; /* the inlet columns and the capture history (runs with grates) */
 };
-
-/* Columns of the inlet measurements: per sink and the open faces (exact counts), then
- * per grate captured flow, capture efficiency and ponding depth (Q_captured, E, pond_mean,
- * pond_max, pond_around). */
-#define INLET_COLS_PER_GRATE 5
-static int inlet_cols(const struct scene *sc)
-{
-    return sc->ngrate ? 3 + sc->nsink + INLET_COLS_PER_GRATE * sc->ngrate : 0;
-}
 
 /* Net volume through every gauge since t = 0 (m^3; 2-D: m^2), summed over ranks
  * (collective); a new array of ngauge + 1 values. */
@@ -109,97 +98,6 @@ static double *gauge_volumes(const struct sim *m)
     return gv;
 }
 
-/* One row of the capture history write_inlet_summary averages: its time (s) and the volume
- * each of the ngrate grates captured since the row before (m^3). */
-static void win_push(struct series *se, int ngrate, double t, const double *cap)
-{
-    if (se->nwin == se->capwin) {
-        se->capwin = se->capwin ? 2 * se->capwin : 256;
-        se->win_t = err_realloc(se->win_t, (size_t)se->capwin * sizeof *se->win_t);
-        se->win_cap = err_realloc(se->win_cap, (size_t)se->capwin * ngrate * sizeof *se->win_cap);
-    }
-    se->win_t[se->nwin] = t;
-    memcpy(se->win_cap + (size_t)se->nwin * ngrate, cap, (size_t)ngrate * sizeof *cap);
-    se->nwin++;
-}
-
-/* A restart appends to the series of the run it continues, and the steady window of
- * write_inlet_summary may begin before the checkpoint: the capture history before it is
- * read back from the series' cumulative V_<gauge> columns (without it a window that begins
- * before the restart counted nothing there: a case run restarted at 3 s reported E 0.61
- * over 2..6 s where the series gives 0.74). Rows later than the checkpoint (a run killed
- * after its last checkpoint) have been moved out by csv_open_append; the span from the last
- * row to the checkpoint comes from the checkpoint's gauge totals gv.
- * Rank 0 only (it alone writes the series and the summary). */
-static int win_reload(struct series *se, const struct sim *m, const char *path, const double *gv,
-                      struct err_msg *e)
-{
-    const struct scene *sc = m->sc;
-    FILE *f = fopen(path, "r");
-    if (!f) return err_set(e, "%s: cannot read the series to continue: %s", path, strerror(errno));
-    int *col = err_calloc((size_t)sc->ngrate, sizeof *col);
-    double *prev = err_calloc((size_t)sc->ngrate, sizeof *prev), *cur = err_calloc((size_t)sc->ngrate, sizeof *cur),
-           *cap = err_calloc((size_t)sc->ngrate, sizeof *cap);
-    char *line = NULL;
-    size_t cap_line = 0;
-    int header = 0, have_prev = 0, rc = ISPH_OK;
-    long lineno = 0;
-    while (rc == ISPH_OK && getline(&line, &cap_line, f) > 0) {
-        lineno++;
-        if (line[0] == '#') continue;
-        if (!header) { /* column names: where each grate's captured-volume gauge is */
-            for (int g = 0; g < sc->ngrate; g++) col[g] = -1;
-            int k = 0;
-            for (char *tok = strtok(line, ",\n"); tok; tok = strtok(NULL, ",\n"), k++)
-                for (int g = 0; g < sc->ngrate; g++)
-                    if (!strncmp(tok, "V_", 2) && !strcmp(tok + 2, sc->gauge[sc->grate[g].gauge_cap].name)) col[g] = k;
-            for (int g = 0; g < sc->ngrate && rc == ISPH_OK; g++)
-                if (col[g] < 0)
-                    rc = err_set(e, "%s:%ld: no column V_%s (allowed: the series this scene wrote)", path, lineno,
-                                 sc->gauge[sc->grate[g].gauge_cap].name);
-            header = 1;
-            continue;
-        }
-        char *c = line, *end;
-        const double t = strtod(c, &end);
-        if (end == c) {
-            rc = err_set(e, "%s:%ld: time: not a number", path, lineno);
-            break;
-        }
-        int k = 0, got = 0;
-        for (; *c && got < sc->ngrate; k++) {
-            const double v = strtod(c, &end);
-            for (int g = 0; g < sc->ngrate; g++)
-                if (col[g] == k) cur[g] = v, got++;
-            c = strchr(end, ',');
-            if (!c) break;
-            c++;
-        }
-        if (got < sc->ngrate) {
-            rc = err_set(e, "%s:%ld: a row with fewer columns than its header", path, lineno);
-            break;
-        }
-        if (have_prev) {
-            for (int g = 0; g < sc->ngrate; g++) cap[g] = -(cur[g] - prev[g]);
-            win_push(se, sc->ngrate, t, cap);
-        }
-        memcpy(prev, cur, (size_t)sc->ngrate * sizeof *cur);
-        have_prev = 1;
-        se->t_prev = t;
-    }
-    if (rc == ISPH_OK && have_prev && m->t > se->t_prev + 1e-12) {
-        for (int g = 0; g < sc->ngrate; g++) cap[g] = -(gv[sc->grate[g].gauge_cap] - prev[g]);
-        win_push(se, sc->ngrate, m->t, cap);
-    }
-    free(line);
-    free(col);
-    free(prev);
-    free(cur);
-    free(cap);
-    fclose(f);
-    return rc;
-}
-
 static int open_series(struct series *se, const struct sim *m, const char *dir, int root,
                        int append, struct err_msg *e)
 {
@@ -211,40 +109,23 @@ static int open_series(struct series *se, const struct sim *m, const char *dir, 
                                   "1", "1", "1", "kg", "kg", "kg", "1"};
     const int nb = (int)(sizeof base / sizeof base[0]);
     const struct scene *sc = m->sc;
-    int ncol = nb + 2 * sc->ngauge + inlet_cols(sc);
+    int ncol = nb + 2 * sc->ngauge + inlet_stats_ncols(sc);
     const char **cols = err_calloc((size_t)ncol, sizeof *cols);
     const char **units = err_calloc((size_t)ncol, sizeof *units);
-    char (*names)[96] = err_calloc((size_t)(2 * sc->ngauge + inlet_cols(sc) + 1), sizeof *names);
+    char (*names)[INLET_STATS_NAME] = err_calloc((size_t)(2 * sc->ngauge + inlet_stats_ncols(sc) + 1), sizeof *names);
     for (int i = 0; i < nb; i++) {
         cols[i] = base[i];
         units[i] = bunit[i];
     }
     for (int q = 0; q < sc->ngauge; q++) {
-        snprintf(names[2 * q], 96, "Q_%s", sc->gauge[q].name);
-        snprintf(names[2 * q + 1], 96, "V_%s", sc->gauge[q].name);
+        snprintf(names[2 * q], sizeof names[2 * q], "Q_%s", sc->gauge[q].name);
+        snprintf(names[2 * q + 1], sizeof names[2 * q + 1], "V_%s", sc->gauge[q].name);
         cols[nb + 2 * q] = names[2 * q];
         units[nb + 2 * q] = "m3/s";
         cols[nb + 2 * q + 1] = names[2 * q + 1];
         units[nb + 2 * q + 1] = "m3";
     }
-    if (sc->ngrate) {
-        int c = nb + 2 * sc->ngauge, nm = 2 * sc->ngauge;
-        cols[c] = "Q_inflow", units[c++] = "m3/s";
-        cols[c] = "Q_rain", units[c++] = "m3/s";
-        cols[c] = "mass_left", units[c++] = "kg";
-        for (int q = 0; q < sc->nsink; q++) {
-            snprintf(names[nm], 96, "mass_sink_%s", sc->sink[q].name);
-            cols[c] = names[nm++], units[c++] = "kg";
-        }
-        static const char *what[INLET_COLS_PER_GRATE] = {"Q_captured_", "E_", "pond_mean_", "pond_max_",
-                                                         "pond_around_"};
-        static const char *wu[INLET_COLS_PER_GRATE] = {"m3/s", "1", "m", "m", "m"};
-        for (int g = 0; g < sc->ngrate; g++)
-            for (int w = 0; w < INLET_COLS_PER_GRATE; w++) {
-                snprintf(names[nm], 96, "%s%s", what[w], sc->grate[g].name);
-                cols[c] = names[nm++], units[c++] = wu[w];
-            }
-    }
+    inlet_stats_columns(sc, cols + nb + 2 * sc->ngauge, units + nb + 2 * sc->ngauge, names + 2 * sc->ngauge);
     char path[RUN_FILE];
     snprintf(path, sizeof path, "%s/series.csv", dir);
     /* a restart appends to the series it continues: nothing written is lost; rows the
@@ -265,14 +146,9 @@ static int open_series(struct series *se, const struct sim *m, const char *dir, 
     /* from the state the run starts at: a restart's first row then holds the flow since
      * the checkpoint, not everything since t = 0 */
     se->gauge_prev = gauge_volumes(m);
-    if (rc == ISPH_OK && append && root && sc->ngrate) rc = win_reload(se, m, path, se->gauge_prev, e);
+    if (rc == ISPH_OK && append && root) rc = inlet_stats_reload(&se->inl, m, path, se->gauge_prev, e);
     se->t_prev = m->t;
-    {
-        struct sim_diag d0;
-        sim_diag(m, &d0);
-        se->vin_prev = (double)d0.n_inflow * m->src.vol;
-        se->vrain_prev = (double)d0.n_rain * m->src.vol;
-    }
+    inlet_stats_init(&se->inl, m);
     return rc;
 }
 
@@ -308,37 +184,7 @@ static int write_row(struct series *se, const struct sim *m, const struct sim_di
         v[i++] = gv[q];
         se->gauge_prev[q] = gv[q];
     }
-    if (sc->ngrate) {
-        /* every count is summed over ranks; captured = downward volume through the grate plane */
-        const double vol = m->src.vol;
-        const double vin = (double)d->n_inflow * vol, vrain = (double)d->n_rain * vol;
-        const double dapp = (vin - se->vin_prev) + (vrain - se->vrain_prev);
-        v[i++] = span > 0.0 ? (vin - se->vin_prev) / span : 0.0;
-        v[i++] = span > 0.0 ? (vrain - se->vrain_prev) / span : 0.0;
-        se->vin_prev = vin, se->vrain_prev = vrain;
-        int64_t nl = m->src.n_left, nla = 0;
-        MPI_Allreduce(&nl, &nla, 1, MPI_INT64_T, MPI_SUM, m->comm);
-        v[i++] = (double)nla * m->mass;
-        int64_t *ns = err_calloc((size_t)sc->nsink + 1, sizeof *ns);
-        MPI_Allreduce(m->src.n_sink, ns, sc->nsink, MPI_INT64_T, MPI_SUM, m->comm);
-        for (int q = 0; q < sc->nsink; q++) v[i++] = (double)ns[q] * m->mass;
-        free(ns);
-        double *cap = err_calloc((size_t)sc->ngrate, sizeof *cap);
-        for (int g = 0; g < sc->ngrate; g++) {
-            const double dcap = -dgv[sc->grate[g].gauge_cap];
-            struct inlet_pond pd;
-            inlet_pond_map(sc, g, &m->s, vol, m->comm, &pd);
-            v[i++] = span > 0.0 ? dcap / span : 0.0;
-            v[i++] = dapp > 0.0 ? dcap / dapp : 0.0;
-            v[i++] = pd.mean;
-            v[i++] = pd.max;
-            v[i++] = pd.around;
-            inlet_pond_free(&pd);
-            cap[g] = dcap;
-        }
-        if (span > 0.0) win_push(se, sc->ngrate, d->time, cap);
-        free(cap);
-    }
+    i += inlet_stats_row(&se->inl, m, d, dgv, span, v + i);
     free(dgv);
     se->t_prev = d->time;
     int rc = csv_row(&se->csv, v, e);
@@ -400,89 +246,9 @@ static int write_snapshot(struct series *se, const struct sim *m, const char *di
     return all_ok(rc, m->comm) ? ISPH_OK : (rc == ISPH_OK ? err_set(e, "XDMF write failed on rank 0") : rc);
 }
 
-/* Steady capture efficiency of every grate over [steady_from, t_end] (default: the second
- * half): E = captured volume / approach volume (inflow + rain at their prescribed rates)
- * over the window; its uncertainty from 4 batch means (rows are correlated, batches less
- * so): std / sqrt(4).
- * Written to inlet_summary.csv and printed. */
-/* Volume the scene's inflows and rain deliver over [t0, t1] at their prescribed rates (m^3). */
-static double prescribed_volume(const struct scene *sc, double t0, double t1)
-{
-    double v = 0;
-    for (int i = 0; i < sc->ninflow; i++) {
-        const struct scene_inflow *f = &sc->inflow[i];
-        double q = f->flow_rate;
-        if (!(q > 0)) { /* from the speed and the face area */
-            q = f->velocity;
-            for (int k = 0; k < sc->dim; k++)
-                if (k != f->axis) q *= f->hi[k] - f->lo[k];
-        }
-        const double a = fmax(t0, f->t_start), b = fmin(t1, f->t_end);
-        if (b > a) v += q * (b - a);
-    }
-    for (int i = 0; i < sc->nrain; i++) {
-        const struct scene_rain *r = &sc->rain[i];
-        double area = 1;
-        for (int k = 0; k < sc->dim - 1; k++) area *= r->hi[k] - r->lo[k];
-        const double a = fmax(t0, r->t_start), b = fmin(t1, r->t_end);
-        if (b > a) v += r->intensity * area * (b - a);
-    }
-    return v;
-}
-
-static void write_inlet_summary(const struct series *se, const struct sim *m, const char *dir)
-{
-    const struct scene *sc = m->sc;
-    if (!sc->ngrate || m->rank != 0) return;
-    char path[RUN_FILE];
-    snprintf(path, sizeof path, "%s/inlet_summary.csv", dir);
-    FILE *f = fopen(path, "w");
-    if (!f) {
-        fprintf(stderr, "inletsph: %s: cannot write: %s\n", path, strerror(errno));
-        return;
-    }
-    fprintf(f, "# steady capture efficiency E = captured / (inflow + rain at their prescribed rates) over the window; "
-               "err = std of 4 batch means / 2\n");
-    fprintf(f, "grate,t_from_s,t_to_s,E,E_err,Q_captured_m3s,Q_approach_m3s,open_area_m2,open_ratio,blocked_fraction\n");
-    for (int g = 0; g < sc->ngrate; g++) {
-        const struct scene_grate *gr = &sc->grate[g];
-        const double t1 = m->t, t0 = gr->steady_from > 0 && gr->steady_from < t1 ? gr->steady_from : 0.5 * t1;
-        double cap = 0, bc[4] = {0}, ba[4];
-        for (int r = 0; r < se->nwin; r++) {
-            if (se->win_t[r] <= t0 + 1e-12) continue;
-            int b = (int)(4 * (se->win_t[r] - t0) / (t1 - t0) - 1e-9);
-            if (b < 0) b = 0;
-            if (b > 3) b = 3;
-            cap += se->win_cap[(size_t)r * sc->ngrate + g];
-            bc[b] += se->win_cap[(size_t)r * sc->ngrate + g];
-        }
-        /* the approach volume from the prescribed rates, not the counts: the inflow enters
-         * whole lattice layers at a time, which makes counted batches lumpy (the counts
-         * deliver the rate exactly on average) */
-        for (int k = 0; k < 4; k++) ba[k] = prescribed_volume(sc, t0 + k * (t1 - t0) / 4, t0 + (k + 1) * (t1 - t0) / 4);
-        const double app = ba[0] + ba[1] + ba[2] + ba[3];
-        double E = app > 0 ? cap / app : 0, mean = 0, var = 0;
-        int nb = 0;
-        double eb[4];
-        for (int b = 0; b < 4; b++)
-            if (ba[b] > 0) eb[nb++] = bc[b] / ba[b];
-        for (int b = 0; b < nb; b++) mean += eb[b] / nb;
-        for (int b = 0; b < nb; b++) var += (eb[b] - mean) * (eb[b] - mean) / (nb > 1 ? nb - 1 : 1);
-        double err = nb > 1 ? sqrt(var / nb) : 0;
-        const double span = t1 > t0 ? t1 - t0 : 1;
-        fprintf(f, "%s,%.9g,%.9g,%.6g,%.3g,%.6g,%.6g,%.6g,%.6g,%.6g\n", gr->name, t0, t1, E, err, cap / span,
-                app / span, gr->open_area, gr->open_area / (gr->length * gr->width),
-                gr->open_area > 0 ? gr->blocked_area / gr->open_area : 0);
-        printf("inletsph: grate %s: steady capture efficiency E = %.4f +- %.4f over t = %g..%g s "
-               "(captured %.4g m3/s of %.4g m3/s approaching)\n", gr->name, E, err, t0, t1, cap / span, app / span);
-    }
-    fclose(f);
-}
-
 static void close_series(struct series *se)
 {
-    free(se->win_t);
-    free(se->win_cap);
+    inlet_stats_free(&se->inl);
     csv_close(&se->csv, NULL);
     for (int i = 0; i < se->nsnap; i++) free(se->h5[i]);
     free(se->h5);
@@ -749,7 +515,11 @@ int run_scene(const struct scene *sc, const struct run_opts *o, MPI_Comm comm)
                " mass balance %lld particles; output in %s\n",
                m.step, m.t, wall, wall > 0 ? ps_all / wall / m.nranks : 0.0, (long long)d.balance, dir);
     }
-    if (status == RUN_EXIT_OK && !signalled) write_inlet_summary(&se, &m, dir);
+    if (status == RUN_EXIT_OK && !signalled) {
+        char p[RUN_FILE];
+        snprintf(p, sizeof p, "%s/inlet_summary.csv", dir);
+        inlet_stats_write_summary(&se.inl, &m, p);
+    }
     if (rendering) {
         render_series_report(&rs, rank);
         render_series_close(&rs);

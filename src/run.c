@@ -1,5 +1,42 @@
 /* run.c - a whole run around the time loop: output folder, resolved parameters, CSV
- * time series, HDF5 snapshots and XDMF, progress line, stop on instability. */
+ * time series, HDF5 snapshots and XDMF, frames, checkpoints, progress line, stop on
+ * instability.
+ *
+ * run_scene takes a run through these phases, each a function over one struct run. Every
+ * rank makes the same collective calls in the same order; a failure on any rank is agreed
+ * on (all_ok) before the next collective call, and its message is printed by rank 0.
+ *
+ * run_open
+ *   1. run_open_sim: the simulation from the scene (sim_setup) or, with --restart, from a
+ *      checkpoint (sim_restore).
+ *   2. run_print_setup: rank 0 prints the scene, the particle and boundary-point counts,
+ *      the memory estimate, the decomposition and the streets and grates. --check ends
+ *      the run here.
+ *   3. run_write_setup: rank 0 creates the output folder and writes params.ini and, with
+ *      grates, inlet_geometry.csv.
+ *   4. run_open_series: series.csv (created, or appended to on a restart) and the XDMF
+ *      index (snapshots.xmf; a restart's: snapshots_from_STEP.xmf). A new run writes its
+ *      first row and snap_STEP.h5.
+ *   5. run_open_frames: with render.dt > 0, the frame series in frames/; a new run draws
+ *      its first frame.
+ * run_loop
+ *   6. Each step (sim_step, shortened to land on the next output time and on t_end), then
+ *      in this order:
+ *      a. a row of series.csv (every output.csv_dt, and at t_end);
+ *      b. snap_STEP.h5 and its XDMF index (every output.snapshot_dt, and at t_end);
+ *      c. the frames (every render.dt, and at t_end);
+ *      d. checkpoint.h5 (every output.checkpoint_dt, at t_end, and after a SIGTERM or
+ *         SIGUSR1 on any rank, which then ends the loop);
+ *      e. the rebalance line and the progress line (unless -q).
+ *      An unstable step ends the loop at once; a failed output, after its step.
+ * run_finish
+ *   7. After an unstable step: its message, a last row and snap_unstable.h5. Then the
+ *      parallel costs (more than one rank); after a run that reached t_end, the "done" line
+ *      and (with grates) inlet_summary.csv; the frames' cost line.
+ * run_close
+ *   8. Releases what phases 1-5 opened, in reverse order (frames, solids, series,
+ *      simulation), whichever phase the run ended in.
+ */
 #include "run.h"
 
 #include <errno.h>
@@ -72,6 +109,7 @@ static int all_ok(int rc, MPI_Comm comm)
     return !any;
 }
 
+/* The outputs over time: series.csv, the snapshots and their XDMF index. */
 struct series {
     struct csv_log csv;
     int ncol;
@@ -312,220 +350,318 @@ int run_render_snapshots(const struct scene *sc, const char *const *snaps, int n
     return rc == ISPH_OK ? RUN_EXIT_OK : RUN_EXIT_INPUT;
 }
 
-int run_scene(const struct scene *sc, const struct run_opts *o, MPI_Comm comm)
-{
+/* The state of one run, from run_open to run_close. */
+struct run {
+    const struct scene *sc;
+    const struct run_opts *o;
+    MPI_Comm comm;
     int rank;
-    MPI_Comm_rank(comm, &rank);
-    struct err_msg e = {{0}};
-    char dir[RUN_PATH];
-    if (o->outdir) snprintf(dir, sizeof dir, "%s", o->outdir);
-    else snprintf(dir, sizeof dir, "out/%s", sc->name);
+    struct err_msg e;
+    char dir[RUN_PATH];      /* output folder */
+    struct sim *m;
+    struct sim_diag d;       /* the last diagnostics taken */
+    char decomp[1024];       /* the decomposition, as last described */
+    long repartitions;       /* repartitions described so far */
+    /* what run_close releases (each flag set when its part is opened) */
+    int have_sim, have_series, have_solids, have_frames;
+    struct series se;
+    struct bnd_points rbp;   /* the solids of the whole scene, for the frames */
+    struct render_series rs; /* frames: only with render.dt > 0 */
+    /* the loop */
+    double t0;               /* wall clock at its start (s) */
+    double next_csv, next_snap, next_ckpt, next_frame; /* next output times (s) */
+    double next_progress;    /* wall clock of the next progress line (s) */
+    double psteps;           /* particle-steps on this rank */
+    char ckpt[RUN_FILE];     /* checkpoint file */
+    int signalled;           /* 1: stopped by SIGTERM / SIGUSR1 after a checkpoint */
+};
 
-    static struct sim m;
-    int rc = sim_setup(&m, sc, comm, &e);
-    if (all_ok(rc, comm) && o->restart) rc = sim_restore(&m, o->restart, &e);
-    if (!all_ok(rc, comm)) {
-        if (rank == 0) fprintf(stderr, "inletsph: %s\n", e.text);
-        sim_free(&m);
-        return RUN_EXIT_INPUT;
-    }
-    if (o->restart && rank == 0)
-        printf("inletsph: restarted from %s at t = %.9g s, step %ld\n", o->restart, m.t, m.step);
-    struct sim_diag d;
-    sim_diag(&m, &d);
-    long nbp = m.n_bp_scene;
-    unsigned long mem = (unsigned long)sim_memory(&m), memsum = 0;
-    MPI_Reduce(&mem, &memsum, 1, MPI_UNSIGNED_LONG, MPI_SUM, 0, comm);
-    char decomp[1024];
-    sim_describe_decomp(&m, decomp, sizeof decomp);
-    long repartitions = m.dec.repartitions;
-    if (rank == 0) {
+/* The message of a failed phase (rank 0); returns RUN_EXIT_INPUT. */
+static int run_fail(const struct run *r)
+{
+    if (r->rank == 0) fprintf(stderr, "inletsph: %s\n", r->e.text);
+    return RUN_EXIT_INPUT;
+}
+
+/* The first multiple of every (s) after time t (a restart continues the cadence);
+ * INFINITY when every <= 0 (never). */
+static double next_output(double t, double every)
+{
+    return every > 0 ? every * (floor(t / every + 1e-9) + 1) : INFINITY;
+}
+
+/* Phase 1: the simulation from the scene or, with --restart, from a checkpoint. */
+static int run_open_sim(struct run *r)
+{
+    r->have_sim = 1; /* sim_free also releases what a failed set-up leaves */
+    int rc = sim_setup(r->m, r->sc, r->comm, &r->e);
+    if (all_ok(rc, r->comm) && r->o->restart) rc = sim_restore(r->m, r->o->restart, &r->e);
+    return all_ok(rc, r->comm) ? ISPH_OK : ISPH_ERR;
+}
+
+/* Phase 2: what is about to run, on stdout (rank 0; collective). */
+static void run_print_setup(struct run *r)
+{
+    const struct scene *sc = r->sc;
+    const struct sim *m = r->m;
+    if (r->o->restart && r->rank == 0)
+        printf("inletsph: restarted from %s at t = %.9g s, step %ld\n", r->o->restart, m->t, m->step);
+    sim_diag(m, &r->d);
+    long nbp = m->n_bp_scene;
+    unsigned long mem = (unsigned long)sim_memory(m), memsum = 0;
+    MPI_Reduce(&mem, &memsum, 1, MPI_UNSIGNED_LONG, MPI_SUM, 0, r->comm);
+    sim_describe_decomp(m, r->decomp, sizeof r->decomp);
+    r->repartitions = m->dec.repartitions;
+    if (r->rank == 0) {
         printf("inletsph: scene '%s' (%s), %d-D, dx = %g m, h = %g m, c0 = %g m/s\n", sc->name,
-               sc->file, sc->dim, m.dx, m.h, m.sp.c0);
+               sc->file, sc->dim, m->dx, m->h, m->sp.c0);
         printf("  fluid particles %ld, inflow buffer %ld, boundary points %ld, neighbours/particle %.1f\n",
-               d.n_fluid, d.n_buffer, nbp, nlist_mean(&m.nl));
+               r->d.n_fluid, r->d.n_buffer, nbp, nlist_mean(&m->nl));
         printf("  memory estimate %.1f MiB (%zu bytes per particle in the field list), %d rank(s)\n",
-               memsum / 1048576.0, part_bytes_per_particle(), m.nranks);
-        printf("  decomposition: %s\n", decomp);
+               memsum / 1048576.0, part_bytes_per_particle(), m->nranks);
+        printf("  decomposition: %s\n", r->decomp);
         if (sc->nstreet || sc->ngrate) inlet_report(sc, stdout);
         fflush(stdout);
     }
-    if (o->check) {
-        sim_free(&m);
-        return RUN_EXIT_OK;
+}
+
+/* Phase 3: the output folder, params.ini and (with grates) inlet_geometry.csv; rank 0
+ * writes, the others return ISPH_OK. */
+static int run_write_setup(struct run *r)
+{
+    if (r->rank != 0) return ISPH_OK;
+    int rc = make_dirs(r->dir, &r->e);
+    if (rc != ISPH_OK) return rc;
+    char p[RUN_FILE];
+    snprintf(p, sizeof p, "%s/params.ini", r->dir);
+    rc = scene_write_resolved(r->sc, p, &r->e);
+    if (rc == ISPH_OK && r->sc->ngrate) {
+        snprintf(p, sizeof p, "%s/inlet_geometry.csv", r->dir);
+        rc = inlet_write_geometry(r->sc, p, &r->e);
     }
-    rc = ISPH_OK;
-    if (rank == 0) {
-        rc = make_dirs(dir, &e);
-        if (rc == ISPH_OK) {
-            char p[RUN_FILE];
-            snprintf(p, sizeof p, "%s/params.ini", dir);
-            rc = scene_write_resolved(sc, p, &e);
-            if (rc == ISPH_OK && sc->ngrate) {
-                snprintf(p, sizeof p, "%s/inlet_geometry.csv", dir);
-                rc = inlet_write_geometry(sc, p, &e);
-            }
-        }
-    }
-    if (!all_ok(rc, comm)) {
-        if (rank == 0) fprintf(stderr, "inletsph: %s\n", e.text);
-        sim_free(&m);
-        return RUN_EXIT_INPUT;
-    }
-    struct series se;
-    memset(&se, 0, sizeof se);
-    rc = open_series(&se, &m, dir, rank == 0, o->restart != NULL, &e);
-    if (all_ok(rc, comm) && !o->restart) rc = write_row(&se, &m, &d, &e);
+    return rc;
+}
+
+/* Phase 4: series.csv and the XDMF index; a new run (not a restart) writes its first row
+ * and its first snapshot. */
+static int run_open_series(struct run *r)
+{
+    const struct sim *m = r->m;
+    const int restart = r->o->restart != NULL;
+    r->have_series = 1; /* close_series also releases a series opened in part */
+    int rc = open_series(&r->se, m, r->dir, r->rank == 0, restart, &r->e);
+    if (all_ok(rc, r->comm) && !restart) rc = write_row(&r->se, m, &r->d, &r->e);
     /* snapshots are numbered by step, so a restart adds files and overwrites none; its
      * XDMF index lists the snapshots of this run (snapshots_from_STEP.xmf) */
     char name[64];
-    snprintf(name, sizeof name, "snap_%09ld.h5", m.step);
-    if (o->restart) snprintf(se.xmf, sizeof se.xmf, "snapshots_from_%ld.xmf", m.step);
-    else snprintf(se.xmf, sizeof se.xmf, "snapshots.xmf");
-    if (all_ok(rc, comm) && !o->restart) rc = write_snapshot(&se, &m, dir, name, &e);
-    if (!all_ok(rc, comm)) {
-        if (rank == 0) fprintf(stderr, "inletsph: %s\n", e.text);
-        close_series(&se);
-        sim_free(&m);
-        return RUN_EXIT_INPUT;
-    }
-    /* frames: only when asked (render.dt > 0), so a run without them pays nothing */
-    struct render_series rs;
-    memset(&rs, 0, sizeof rs);
-    const int rendering = sc->render_dt > 0;
+    snprintf(name, sizeof name, "snap_%09ld.h5", m->step);
+    if (restart) snprintf(r->se.xmf, sizeof r->se.xmf, "snapshots_from_%ld.xmf", m->step);
+    else snprintf(r->se.xmf, sizeof r->se.xmf, "snapshots.xmf");
+    if (all_ok(rc, r->comm) && !restart) rc = write_snapshot(&r->se, m, r->dir, name, &r->e);
+    return all_ok(rc, r->comm) ? ISPH_OK : ISPH_ERR;
+}
+
+/* Phase 5: frames, only when asked (render.dt > 0), so a run without them pays nothing;
+ * a new run draws its first frame. */
+static int run_open_frames(struct run *r)
+{
+    const struct scene *sc = r->sc;
+    const struct sim *m = r->m;
     /* the solids of the whole scene: a rank's own boundary points are only those near its
      * slabs (sampled again on rank 0, which draws) */
-    struct bnd_points rbp;
-    bnd_init(&rbp, sc->dim);
-    double next_frame = INFINITY;
-    if (rendering) {
-        char fdir[RUN_FILE];
-        snprintf(fdir, sizeof fdir, "%s/frames", dir);
-        /* frame files are numbered by frame time, so a restart continues the numbering */
-        long first = o->restart ? (long)floor(m.t / sc->render_dt + 1e-9) + 1 : 0;
-        rc = rank == 0 ? geom_sample_scene(sc, scene_bp_spacing(sc), &rbp, &e) : ISPH_OK;
-        if (all_ok(rc, comm)) rc = render_series_open(&rs, sc, m.dx, rank == 0 ? &rbp : NULL, fdir, first, comm, &e);
-        if (rc == ISPH_OK && !o->restart) rc = render_series_frame(&rs, &m.s, m.t, comm, &e);
-        if (rc != ISPH_OK) {
-            if (rank == 0) fprintf(stderr, "inletsph: %s\n", e.text);
-            render_series_close(&rs);
-            bnd_free(&rbp);
-            close_series(&se);
-            sim_free(&m);
-            return RUN_EXIT_INPUT;
-        }
-        next_frame = sc->render_dt * (floor(m.t / sc->render_dt + 1e-9) + 1);
-    }
-    const double t0 = wall_seconds();
+    bnd_init(&r->rbp, sc->dim);
+    r->have_solids = 1;
+    r->next_frame = INFINITY;
+    if (!(sc->render_dt > 0)) return ISPH_OK;
+    r->have_frames = 1;
+    char fdir[RUN_FILE];
+    snprintf(fdir, sizeof fdir, "%s/frames", r->dir);
+    /* frame files are numbered by frame time, so a restart continues the numbering */
+    long first = r->o->restart ? (long)floor(m->t / sc->render_dt + 1e-9) + 1 : 0;
+    int rc = r->rank == 0 ? geom_sample_scene(sc, scene_bp_spacing(sc), &r->rbp, &r->e) : ISPH_OK;
+    if (all_ok(rc, r->comm))
+        rc = render_series_open(&r->rs, sc, m->dx, r->rank == 0 ? &r->rbp : NULL, fdir, first, r->comm, &r->e);
+    if (rc == ISPH_OK && !r->o->restart) rc = render_series_frame(&r->rs, &m->s, m->t, r->comm, &r->e);
+    if (rc != ISPH_OK) return rc;
+    r->next_frame = next_output(m->t, sc->render_dt);
+    return ISPH_OK;
+}
+
+/* Phases 1-5. RUN_EXIT_OK or RUN_EXIT_INPUT (message on rank 0); --check stops after
+ * phase 2. */
+static int run_open(struct run *r)
+{
+    if (run_open_sim(r) != ISPH_OK) return run_fail(r);
+    run_print_setup(r);
+    if (r->o->check) return RUN_EXIT_OK;
+    if (!all_ok(run_write_setup(r), r->comm)) return run_fail(r);
+    if (run_open_series(r) != ISPH_OK) return run_fail(r);
+    if (run_open_frames(r) != ISPH_OK) return run_fail(r);
+    return RUN_EXIT_OK;
+}
+
+/* The clock, the output cadence and the signal handlers of the loop. */
+static void run_loop_start(struct run *r)
+{
+    const struct scene *sc = r->sc;
+    const double t = r->m->t;
+    r->t0 = wall_seconds();
     /* next output times after the current time (a restart continues the cadence) */
-    double next_csv = sc->csv_dt > 0 ? sc->csv_dt * (floor(m.t / sc->csv_dt + 1e-9) + 1) : INFINITY;
-    double next_snap = sc->snapshot_dt > 0 ? sc->snapshot_dt * (floor(m.t / sc->snapshot_dt + 1e-9) + 1) : INFINITY;
-    double next_ckpt = sc->checkpoint_dt > 0 ? sc->checkpoint_dt * (floor(m.t / sc->checkpoint_dt + 1e-9) + 1) : INFINITY;
-    char ckpt[RUN_FILE];
-    snprintf(ckpt, sizeof ckpt, "%s/checkpoint.h5", dir);
+    r->next_csv = next_output(t, sc->csv_dt);
+    r->next_snap = next_output(t, sc->snapshot_dt);
+    r->next_ckpt = next_output(t, sc->checkpoint_dt);
+    snprintf(r->ckpt, sizeof r->ckpt, "%s/checkpoint.h5", r->dir);
     install_signals();
-    int signalled = 0;
-    double next_progress = t0 + sc->progress_dt;
-    double psteps = 0.0; /* particle-steps on this rank */
-    int status = RUN_EXIT_OK;
-    while (m.t < sc->t_end) {
-        psteps += (double)m.s.n;
+    r->signalled = 0;
+    r->next_progress = r->t0 + sc->progress_dt;
+    r->psteps = 0.0;
+}
+
+/* Phase 6 a-c: the row, the snapshot and the frame due after this step, in that order.
+ * ISPH_OK, or ISPH_ERR on the ranks that saw a failure (message in r->e). */
+static int run_step_outputs(struct run *r, int last)
+{
+    const struct scene *sc = r->sc;
+    const struct sim *m = r->m;
+    int rc = ISPH_OK;
+    if (m->t >= r->next_csv || last) {
+        sim_diag(m, &r->d);
+        if (write_row(&r->se, m, &r->d, &r->e) != ISPH_OK) rc = ISPH_ERR;
+        while (r->next_csv <= m->t) r->next_csv += sc->csv_dt;
+        /* only the root writes the CSV: agree before the collective snapshot */
+        if (!all_ok(rc, r->comm)) rc = ISPH_ERR;
+    }
+    if ((m->t >= r->next_snap || last) && rc == ISPH_OK) {
+        char name[64];
+        snprintf(name, sizeof name, "snap_%09ld.h5", m->step);
+        if (write_snapshot(&r->se, m, r->dir, name, &r->e) != ISPH_OK) rc = ISPH_ERR;
+        while (r->next_snap <= m->t) r->next_snap += sc->snapshot_dt;
+    }
+    if (r->have_frames && (m->t >= r->next_frame || last) && rc == ISPH_OK) {
+        if (render_series_frame(&r->rs, &m->s, m->t, r->comm, &r->e) != ISPH_OK) rc = ISPH_ERR;
+        while (r->next_frame <= m->t) r->next_frame += sc->render_dt;
+    }
+    return rc;
+}
+
+/* Phase 6 e: the rebalance line and the progress line (rank 0, unless quiet). */
+static void run_step_report(struct run *r)
+{
+    const struct scene *sc = r->sc;
+    const struct sim *m = r->m;
+    if (m->dec.repartitions != r->repartitions) { /* the same on every rank */
+        r->repartitions = m->dec.repartitions;
+        sim_describe_decomp(m, r->decomp, sizeof r->decomp);
+        if (!r->o->quiet && r->rank == 0) printf("step %7ld  rebalanced: %s\n", m->step, r->decomp);
+    }
+    const double now = wall_seconds();
+    if (!r->o->quiet && r->rank == 0 && now >= r->next_progress) {
+        char eta[32];
+        fmt_time((now - r->t0) / m->t * (sc->t_end - m->t), eta, sizeof eta);
+        printf("step %7ld  t = %.4f / %g s  dt = %.3g s  particles %zu  left ~%s\n", m->step,
+               m->t, sc->t_end, m->dt, m->s.n, eta);
+        fflush(stdout);
+        r->next_progress = now + sc->progress_dt;
+    }
+}
+
+/* Phase 6: step to t_end. RUN_EXIT_OK (at t_end, or stopped by a signal: r->signalled),
+ * RUN_EXIT_UNSTABLE, or RUN_EXIT_INPUT (an output failed; message on rank 0). */
+static int run_loop(struct run *r)
+{
+    const struct scene *sc = r->sc;
+    struct sim *m = r->m;
+    run_loop_start(r);
+    while (m->t < sc->t_end) {
+        r->psteps += (double)m->s.n;
         /* land exactly on the next output time and on t_end */
-        m.t_stop = fmin(fmin(fmin(fmin(next_csv, next_snap), next_ckpt), next_frame), sc->t_end);
-        if (sim_step(&m) != ISPH_OK) {
-            status = RUN_EXIT_UNSTABLE;
-            break;
-        }
-        const int last = m.t >= sc->t_end;
-        if (m.t >= next_csv || last) {
-            sim_diag(&m, &d);
-            if (write_row(&se, &m, &d, &e) != ISPH_OK) status = RUN_EXIT_INPUT;
-            while (next_csv <= m.t) next_csv += sc->csv_dt;
-            /* only the root writes the CSV: agree before the collective snapshot */
-            if (!all_ok(status == RUN_EXIT_OK ? ISPH_OK : ISPH_ERR, comm)) status = RUN_EXIT_INPUT;
-        }
-        if ((m.t >= next_snap || last) && status == RUN_EXIT_OK) {
-            snprintf(name, sizeof name, "snap_%09ld.h5", m.step);
-            if (write_snapshot(&se, &m, dir, name, &e) != ISPH_OK) status = RUN_EXIT_INPUT;
-            while (next_snap <= m.t) next_snap += sc->snapshot_dt;
-        }
-        if (rendering && (m.t >= next_frame || last) && status == RUN_EXIT_OK) {
-            if (render_series_frame(&rs, &m.s, m.t, comm, &e) != ISPH_OK) status = RUN_EXIT_INPUT;
-            while (next_frame <= m.t) next_frame += sc->render_dt;
-        }
-        if (!all_ok(status == RUN_EXIT_OK ? ISPH_OK : ISPH_ERR, comm)) {
-            if (rank == 0) fprintf(stderr, "inletsph: %s\n", e.text);
-            status = RUN_EXIT_INPUT;
-            break;
-        }
+        m->t_stop = fmin(fmin(fmin(fmin(r->next_csv, r->next_snap), r->next_ckpt), r->next_frame), sc->t_end);
+        if (sim_step(m) != ISPH_OK) return RUN_EXIT_UNSTABLE;
+        const int last = m->t >= sc->t_end;
+        if (!all_ok(run_step_outputs(r, last), r->comm)) return run_fail(r);
         /* a signal on any rank stops all at the end of this step */
         int sig = stop_signal, anysig = 0;
-        MPI_Allreduce(&sig, &anysig, 1, MPI_INT, MPI_MAX, comm);
-        if (m.t >= next_ckpt || last || anysig) {
-            if (sim_checkpoint(&m, ckpt, &e) != ISPH_OK) {
-                if (rank == 0) fprintf(stderr, "inletsph: %s\n", e.text);
-                status = RUN_EXIT_INPUT;
-                break;
-            }
-            while (next_ckpt <= m.t) next_ckpt += sc->checkpoint_dt;
+        MPI_Allreduce(&sig, &anysig, 1, MPI_INT, MPI_MAX, r->comm);
+        if (m->t >= r->next_ckpt || last || anysig) {
+            if (sim_checkpoint(m, r->ckpt, &r->e) != ISPH_OK) return run_fail(r);
+            while (r->next_ckpt <= m->t) r->next_ckpt += sc->checkpoint_dt;
         }
         if (anysig) {
-            if (rank == 0)
+            if (r->rank == 0)
                 printf("inletsph: stopped by signal %d at step %ld, t = %.9g s; checkpoint %s "
-                       "(continue with --restart %s)\n", anysig, m.step, m.t, ckpt, ckpt);
-            signalled = 1;
-            break;
+                       "(continue with --restart %s)\n", anysig, m->step, m->t, r->ckpt, r->ckpt);
+            r->signalled = 1;
+            return RUN_EXIT_OK;
         }
-        if (m.dec.repartitions != repartitions) { /* the same on every rank */
-            repartitions = m.dec.repartitions;
-            sim_describe_decomp(&m, decomp, sizeof decomp);
-            if (!o->quiet && rank == 0) printf("step %7ld  rebalanced: %s\n", m.step, decomp);
-        }
-        const double now = wall_seconds();
-        if (!o->quiet && rank == 0 && now >= next_progress) {
-            char eta[32];
-            fmt_time((now - t0) / m.t * (sc->t_end - m.t), eta, sizeof eta);
-            printf("step %7ld  t = %.4f / %g s  dt = %.3g s  particles %zu  left ~%s\n", m.step,
-                   m.t, sc->t_end, m.dt, m.s.n, eta);
-            fflush(stdout);
-            next_progress = now + sc->progress_dt;
-        }
+        run_step_report(r);
     }
-    if (status == RUN_EXIT_UNSTABLE) {
-        if (rank == 0) fprintf(stderr, "inletsph: %s\n", m.why);
-        sim_diag(&m, &d);
-        write_row(&se, &m, &d, &e);
-        if (write_snapshot(&se, &m, dir, "snap_unstable.h5", &e) != ISPH_OK && rank == 0)
-            fprintf(stderr, "inletsph: %s\n", e.text);
-        else if (rank == 0)
-            fprintf(stderr, "inletsph: final state written to %s/snap_unstable.h5\n", dir);
-    }
-    const double wall = wall_seconds() - t0;
+    return RUN_EXIT_OK;
+}
+
+/* Phase 7, after an unstable step: the last state, as a row and snap_unstable.h5. */
+static void run_write_unstable(struct run *r)
+{
+    const struct sim *m = r->m;
+    if (r->rank == 0) fprintf(stderr, "inletsph: %s\n", m->why);
+    sim_diag(m, &r->d);
+    write_row(&r->se, m, &r->d, &r->e);
+    if (write_snapshot(&r->se, m, r->dir, "snap_unstable.h5", &r->e) != ISPH_OK && r->rank == 0)
+        fprintf(stderr, "inletsph: %s\n", r->e.text);
+    else if (r->rank == 0)
+        fprintf(stderr, "inletsph: final state written to %s/snap_unstable.h5\n", r->dir);
+}
+
+/* Phase 7: after the loop ended with status (collective). */
+static void run_finish(struct run *r, int status)
+{
+    const struct sim *m = r->m;
+    if (status == RUN_EXIT_UNSTABLE) run_write_unstable(r);
+    const double wall = wall_seconds() - r->t0;
     double ps_all = 0.0;
-    MPI_Reduce(&psteps, &ps_all, 1, MPI_DOUBLE, MPI_SUM, 0, comm);
-    sim_diag(&m, &d); /* collective: every rank */
-    double cost[2] = {m.halo.t_halo, m.halo.t_migrate}, cmax[2];
-    MPI_Reduce(cost, cmax, 2, MPI_DOUBLE, MPI_MAX, 0, comm);
-    if (rank == 0 && m.nranks > 1 && wall > 0)
+    MPI_Reduce(&r->psteps, &ps_all, 1, MPI_DOUBLE, MPI_SUM, 0, r->comm);
+    sim_diag(m, &r->d); /* collective: every rank */
+    double cost[2] = {m->halo.t_halo, m->halo.t_migrate}, cmax[2];
+    MPI_Reduce(cost, cmax, 2, MPI_DOUBLE, MPI_MAX, 0, r->comm);
+    if (r->rank == 0 && m->nranks > 1 && wall > 0)
         printf("inletsph: parallel costs (slowest rank): halo exchange %.2f s (%.1f %%), migration %.2f s "
                "(%.1f %%), %ld repartitions\n",
-               cmax[0], 100 * cmax[0] / wall, cmax[1], 100 * cmax[1] / wall, m.dec.repartitions);
-    if (rank == 0 && status == RUN_EXIT_OK && !signalled) {
-        printf("inletsph: done, %ld steps to t = %g s in %.1f s wall; %.3g particle-steps/s per core;"
-               " mass balance %lld particles; output in %s\n",
-               m.step, m.t, wall, wall > 0 ? ps_all / wall / m.nranks : 0.0, (long long)d.balance, dir);
-    }
-    if (status == RUN_EXIT_OK && !signalled) {
+               cmax[0], 100 * cmax[0] / wall, cmax[1], 100 * cmax[1] / wall, m->dec.repartitions);
+    if (status == RUN_EXIT_OK && !r->signalled) {
+        if (r->rank == 0)
+            printf("inletsph: done, %ld steps to t = %g s in %.1f s wall; %.3g particle-steps/s per core;"
+                   " mass balance %lld particles; output in %s\n",
+                   m->step, m->t, wall, wall > 0 ? ps_all / wall / m->nranks : 0.0, (long long)r->d.balance,
+                   r->dir);
         char p[RUN_FILE];
-        snprintf(p, sizeof p, "%s/inlet_summary.csv", dir);
-        inlet_stats_write_summary(&se.inl, &m, p);
+        snprintf(p, sizeof p, "%s/inlet_summary.csv", r->dir);
+        inlet_stats_write_summary(&r->se.inl, m, p);
     }
-    if (rendering) {
-        render_series_report(&rs, rank);
-        render_series_close(&rs);
+    if (r->have_frames) render_series_report(&r->rs, r->rank);
+}
+
+/* Phase 8: release what was opened, in reverse order, whichever phase the run ended in. */
+static void run_close(struct run *r)
+{
+    if (r->have_frames) render_series_close(&r->rs);
+    if (r->have_solids) bnd_free(&r->rbp);
+    if (r->have_series) close_series(&r->se);
+    if (r->have_sim) sim_free(r->m);
+}
+
+int run_scene(const struct scene *sc, const struct run_opts *o, MPI_Comm comm)
+{
+    static struct sim m;
+    struct run r;
+    memset(&r, 0, sizeof r);
+    r.sc = sc, r.o = o, r.comm = comm, r.m = &m;
+    MPI_Comm_rank(comm, &r.rank);
+    if (o->outdir) snprintf(r.dir, sizeof r.dir, "%s", o->outdir);
+    else snprintf(r.dir, sizeof r.dir, "out/%s", sc->name);
+    int status = run_open(&r);
+    if (status == RUN_EXIT_OK && !o->check) {
+        status = run_loop(&r);
+        run_finish(&r, status);
     }
-    bnd_free(&rbp);
-    close_series(&se);
-    sim_free(&m);
+    run_close(&r);
     return status;
 }

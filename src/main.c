@@ -1,5 +1,6 @@
 /* main.c - the inletsph command line. */
 #include <mpi.h>
+#include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -35,104 +36,161 @@ static void usage(FILE *f)
             "The scene keys are documented in README.md (Scene reference).\n");
 }
 
+/* What the command line asks for. */
+enum cli_action {
+    CLI_RUN,       /* run the scene (or, with --check, build it), or --render its snapshots */
+    CLI_HELP,      /* -h, --help */
+    CLI_VERSION,   /* -V, --version */
+    CLI_REFERENCE, /* --write-reference FILE */
+    CLI_BAD        /* a bad command line, reported on rank 0 */
+};
+
+struct cli {
+    enum cli_action action;
+    struct run_opts run;
+    const char *file;      /* the scene */
+    const char *overrides[MAX_OVERRIDES];
+    int nover;
+    const char *snaps[MAX_OVERRIDES]; /* --render snapshots, in order */
+    int nsnap;
+    const char *reference; /* --write-reference FILE */
+};
+
+/* A bad command line: fmt (the whole line) on rank 0's stderr; returns 1 (parsing stops). */
+static int cli_bad(struct cli *c, int rank, const char *fmt, ...) __attribute__((format(printf, 3, 4)));
+static int cli_bad(struct cli *c, int rank, const char *fmt, ...)
+{
+    if (rank == 0) {
+        va_list ap;
+        va_start(ap, fmt);
+        vfprintf(stderr, fmt, ap);
+        va_end(ap);
+    }
+    c->action = CLI_BAD;
+    return 1;
+}
+
+/* The options with a value (--restart, --render, -o, -P): argv[*i] and its value, *i
+ * advanced past it. Returns 1 if parsing stops (a bad command line), 0 otherwise. */
+static int cli_value(struct cli *c, int argc, char **argv, int *i, int rank)
+{
+    const char *a = argv[*i];
+    const int has_value = *i + 1 < argc;
+    if (!strcmp(a, "--restart")) {
+        if (!has_value) return cli_bad(c, rank, "inletsph: --restart needs a checkpoint file\n");
+        c->run.restart = argv[++*i];
+    } else if (!strcmp(a, "--render")) {
+        if (!has_value) return cli_bad(c, rank, "inletsph: --render needs a snapshot file\n");
+        if (c->nsnap >= MAX_OVERRIDES)
+            return cli_bad(c, rank, "inletsph: more than %d --render snapshots\n", MAX_OVERRIDES);
+        c->snaps[c->nsnap++] = argv[++*i];
+    } else if (!has_value) {
+        return cli_bad(c, rank, "inletsph: %s needs an argument (see --help)\n", a);
+    } else if (a[1] == 'o') {
+        c->run.outdir = argv[++*i];
+    } else {
+        if (c->nover >= MAX_OVERRIDES)
+            return cli_bad(c, rank, "inletsph: more than %d -P overrides\n", MAX_OVERRIDES);
+        c->overrides[c->nover++] = argv[++*i];
+    }
+    return 0;
+}
+
+static int is_value_option(const char *a)
+{
+    return !strcmp(a, "--restart") || !strcmp(a, "--render") || !strcmp(a, "-o") || !strcmp(a, "-P");
+}
+
+/* One word of the command line, argv[*i] (with its value: *i advanced past it). Returns 1
+ * if parsing stops there (-h, -V, --write-reference or a bad command line), 0 otherwise. */
+static int cli_word(struct cli *c, int argc, char **argv, int *i, int rank)
+{
+    const char *a = argv[*i];
+    if (!strcmp(a, "-h") || !strcmp(a, "--help")) {
+        c->action = CLI_HELP;
+        return 1;
+    }
+    if (!strcmp(a, "-V") || !strcmp(a, "--version")) {
+        c->action = CLI_VERSION;
+        return 1;
+    }
+    if (!strcmp(a, "--write-reference") && *i + 1 < argc) {
+        c->reference = argv[++*i];
+        c->action = CLI_REFERENCE;
+        return 1;
+    }
+    if (!strcmp(a, "--check")) c->run.check = 1;
+    else if (!strcmp(a, "-q") || !strcmp(a, "--quiet")) c->run.quiet = 1;
+    else if (is_value_option(a)) return cli_value(c, argc, argv, i, rank);
+    else if (a[0] == '-' && a[1] != '\0') return cli_bad(c, rank, "inletsph: unknown option '%s' (see --help)\n", a);
+    else if (c->file) return cli_bad(c, rank, "inletsph: one scene file only ('%s' and '%s')\n", c->file, a);
+    else c->file = a;
+    return 0;
+}
+
+/* The command line into c, word by word until a word that ends it; a run needs a scene. */
+static void cli_parse(struct cli *c, int argc, char **argv, int rank)
+{
+    memset(c, 0, sizeof *c);
+    c->action = CLI_RUN;
+    for (int i = 1; i < argc; i++)
+        if (cli_word(c, argc, argv, &i, rank)) return;
+    if (!c->file) {
+        if (rank == 0) {
+            fprintf(stderr, "inletsph: no scene file given\n");
+            usage(stderr);
+        }
+        c->action = CLI_BAD;
+    }
+}
+
+/* Load the scene with its -P overrides, then draw its --render snapshots or run it. */
+static int cli_run(const struct cli *c, int rank)
+{
+    static struct scene sc;
+    struct err_msg e = {{0}};
+    if (scene_load(&sc, c->file, c->overrides, c->nover, &e) != ISPH_OK) {
+        if (rank == 0) fprintf(stderr, "inletsph: %s\n", e.text);
+        return RUN_EXIT_INPUT;
+    }
+    if (c->nsnap) return run_render_snapshots(&sc, c->snaps, c->nsnap, &c->run, MPI_COMM_WORLD);
+    return run_scene(&sc, &c->run, MPI_COMM_WORLD);
+}
+
+/* Do what c asks; returns the exit status (RUN_EXIT_*). */
+static int cli_dispatch(const struct cli *c, int rank)
+{
+    switch (c->action) {
+    case CLI_HELP:
+        if (rank == 0) usage(stdout);
+        return RUN_EXIT_OK;
+    case CLI_VERSION:
+        if (rank == 0) printf("inletsph %s (%s)\n", ISPH_VERSION, ISPH_BUILD);
+        return RUN_EXIT_OK;
+    case CLI_REFERENCE: { /* maintainers: regenerate docs/scene_reference.md from the key table */
+        struct err_msg e = {{0}};
+        if (rank == 0 && scene_write_reference(c->reference, &e) != ISPH_OK) {
+            fprintf(stderr, "inletsph: %s\n", e.text);
+            return RUN_EXIT_INPUT;
+        }
+        return RUN_EXIT_OK;
+    }
+    case CLI_BAD:
+        return RUN_EXIT_INPUT;
+    case CLI_RUN:
+        break;
+    }
+    return cli_run(c, rank);
+}
+
 int main(int argc, char **argv)
 {
     MPI_Init(&argc, &argv);
     int rank = 0;
     MPI_Comm_rank(MPI_COMM_WORLD, &rank);
-    struct run_opts o = {0};
-    const char *overrides[MAX_OVERRIDES];
-    int nover = 0;
-    const char *file = NULL;
-    const char *snaps[MAX_OVERRIDES];
-    int nsnap = 0;
-    int rc = RUN_EXIT_OK, done = 0;
-    for (int i = 1; i < argc && !done; i++) {
-        const char *a = argv[i];
-        if (!strcmp(a, "-h") || !strcmp(a, "--help")) {
-            if (rank == 0) usage(stdout);
-            done = 1;
-        } else if (!strcmp(a, "-V") || !strcmp(a, "--version")) {
-            if (rank == 0) printf("inletsph %s (%s)\n", ISPH_VERSION, ISPH_BUILD);
-            done = 1;
-        } else if (!strcmp(a, "--write-reference") && i + 1 < argc) {
-            /* maintainers: regenerate docs/scene_reference.md from the key table */
-            struct err_msg e = {{0}};
-            if (rank == 0 && scene_write_reference(argv[++i], &e) != ISPH_OK) {
-                fprintf(stderr, "inletsph: %s\n", e.text);
-                rc = RUN_EXIT_INPUT;
-            }
-            done = 1;
-        } else if (!strcmp(a, "--check")) {
-            o.check = 1;
-        } else if (!strcmp(a, "-q") || !strcmp(a, "--quiet")) {
-            o.quiet = 1;
-        } else if (!strcmp(a, "--restart")) {
-            if (i + 1 >= argc) {
-                if (rank == 0) fprintf(stderr, "inletsph: --restart needs a checkpoint file\n");
-                rc = RUN_EXIT_INPUT;
-                done = 1;
-            } else {
-                o.restart = argv[++i];
-            }
-        } else if (!strcmp(a, "--render")) {
-            if (i + 1 >= argc) {
-                if (rank == 0) fprintf(stderr, "inletsph: --render needs a snapshot file\n");
-                rc = RUN_EXIT_INPUT;
-                done = 1;
-            } else if (nsnap >= MAX_OVERRIDES) {
-                if (rank == 0) fprintf(stderr, "inletsph: more than %d --render snapshots\n", MAX_OVERRIDES);
-                rc = RUN_EXIT_INPUT;
-                done = 1;
-            } else {
-                snaps[nsnap++] = argv[++i];
-            }
-        } else if (!strcmp(a, "-o") || !strcmp(a, "-P")) {
-            if (i + 1 >= argc) {
-                if (rank == 0) fprintf(stderr, "inletsph: %s needs an argument (see --help)\n", a);
-                rc = RUN_EXIT_INPUT;
-                done = 1;
-            } else if (a[1] == 'o') {
-                o.outdir = argv[++i];
-            } else if (nover >= MAX_OVERRIDES) {
-                if (rank == 0) fprintf(stderr, "inletsph: more than %d -P overrides\n", MAX_OVERRIDES);
-                rc = RUN_EXIT_INPUT;
-                done = 1;
-            } else {
-                overrides[nover++] = argv[++i];
-            }
-        } else if (a[0] == '-' && a[1] != '\0') {
-            if (rank == 0) fprintf(stderr, "inletsph: unknown option '%s' (see --help)\n", a);
-            rc = RUN_EXIT_INPUT;
-            done = 1;
-        } else if (file) {
-            if (rank == 0) fprintf(stderr, "inletsph: one scene file only ('%s' and '%s')\n", file, a);
-            rc = RUN_EXIT_INPUT;
-            done = 1;
-        } else {
-            file = a;
-        }
-    }
-    if (!done) {
-        if (!file) {
-            if (rank == 0) {
-                fprintf(stderr, "inletsph: no scene file given\n");
-                usage(stderr);
-            }
-            rc = RUN_EXIT_INPUT;
-        } else {
-            static struct scene sc;
-            struct err_msg e = {{0}};
-            if (scene_load(&sc, file, overrides, nover, &e) != ISPH_OK) {
-                if (rank == 0) fprintf(stderr, "inletsph: %s\n", e.text);
-                rc = RUN_EXIT_INPUT;
-            } else if (nsnap) {
-                rc = run_render_snapshots(&sc, snaps, nsnap, &o, MPI_COMM_WORLD);
-            } else {
-                rc = run_scene(&sc, &o, MPI_COMM_WORLD);
-            }
-        }
-    }
+    struct cli c;
+    cli_parse(&c, argc, argv, rank);
+    const int rc = cli_dispatch(&c, rank);
     MPI_Finalize();
     return rc;
 }

@@ -29,8 +29,9 @@ int inlet_stats_columns(const struct scene *sc, const char **cols, const char **
 void inlet_stats_init(struct inlet_stats *st, const struct sim *m);
 
 /* A restart: read the capture history before the checkpoint back from the series at path
- * (its V_<gauge> columns); gv: the checkpoint's gauge volumes (m^3). Rank 0 only. ISPH_OK,
- * or ISPH_ERR with "PATH:LINE: what is wrong" in e. No-op without grates. */
+ * (its V_<gauge> columns); gv: the checkpoint's gauge volumes (m^3). Rank 0 only (it alone
+ * writes the series and the summary). ISPH_OK, or ISPH_ERR with "PATH:LINE: what is wrong"
+ * in e. No-op without grates. */
 int inlet_stats_reload(struct inlet_stats *st, const struct sim *m, const char *path, const double *gv,
                        struct err_msg *e);
 

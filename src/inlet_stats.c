@@ -107,8 +107,8 @@ static int reload_row(const struct scene *sc, const char *line, const int *col, 
 /* A restart appends to the series of the run it continues, and the steady window of
  * inlet_stats_write_summary may begin before the checkpoint: the capture history before it
  * is read back from the series' cumulative V_<gauge> columns (without it, a window that
- * begins before the restart counts nothing there: a case restarted at 3 s gives E 0.61 over
- * 2..6 s where the series gives 0.74). Rows later than the checkpoint (a run killed after
+ * begins before the restart counts nothing there: a case restarted at 3 s would give E 0.61
+ * over 2..6 s where the series gives 0.74). Rows later than the checkpoint (a run killed after
  * its last checkpoint) have been moved out by csv_open_append; the span from the last row
  * to the checkpoint comes from the checkpoint's gauge totals gv. */
 int inlet_stats_reload(struct inlet_stats *st, const struct sim *m, const char *path, const double *gv,

@@ -1,5 +1,42 @@
 /* run.c - a whole run around the time loop: output folder, resolved parameters, CSV
- * time series, HDF5 snapshots and XDMF, progress line, stop on instability. */
+ * time series, HDF5 snapshots and XDMF, frames, checkpoints, progress line, stop on
+ * instability.
+ *
+ * run_scene takes a run through these phases, each a function over one struct run. Every
+ * rank makes the same collective calls in the same order; a failure on any rank is agreed
+ * on (all_ok) before the next collective call, and its message is printed by rank 0.
+ *
+ * run_open
+ *   1. run_open_sim: the simulation from the scene (sim_setup) or, with --restart, from a
+ *      checkpoint (sim_restore).
+ *   2. run_print_setup: rank 0 prints the scene, the particle and boundary-point counts,
+ *      the memory estimate, the decomposition and the streets and grates. --check ends
+ *      the run here.
+ *   3. run_write_setup: rank 0 creates the output folder and writes params.ini and, with
+ *      grates, inlet_geometry.csv.
+ *   4. run_open_series: series.csv (created, or appended to on a restart) and the XDMF
+ *      index (snapshots.xmf; a restart's: snapshots_from_STEP.xmf). A new run writes its
+ *      first row and snap_STEP.h5.
+ *   5. run_open_frames: with render.dt > 0, the frame series in frames/; a new run draws
+ *      its first frame.
+ * run_loop
+ *   6. Each step (sim_step, shortened to land on the next output time and on t_end), then
+ *      in this order:
+ *      a. a row of series.csv (every output.csv_dt, and at t_end);
+ *      b. snap_STEP.h5 and its XDMF index (every output.snapshot_dt, and at t_end);
+ *      c. the frames (every render.dt, and at t_end);
+ *      d. checkpoint.h5 (every output.checkpoint_dt, at t_end, and after a SIGTERM or
+ *         SIGUSR1 on any rank, which then ends the loop);
+ *      e. the rebalance line and the progress line (unless -q).
+ *      An unstable step ends the loop at once; a failed output, after its step.
+ * run_finish
+ *   7. After an unstable step: its message, a last row and snap_unstable.h5. Then the
+ *      parallel costs (more than one rank); after a run that reached t_end, the "done" line
+ *      and (with grates) inlet_summary.csv; the frames' cost line.
+ * run_close
+ *   8. Releases what phases 1-5 opened, in reverse order (frames, solids, series,
+ *      simulation), whichever phase the run ended in.
+ */
 #include "run.h"
 
 #include <errno.h>
@@ -15,6 +52,7 @@
 #include "geometry.h"
 #include "render.h"
 #include "inlet.h"
+#include "inlet_stats.h"
 #include "sim.h"
 #include "snapshot.h"
 
@@ -71,6 +109,7 @@ static int all_ok(int rc, MPI_Comm comm)
     return !any;
 }
 
+/* The outputs over time: series.csv, the snapshots and their XDMF index. */
 struct series {
     struct csv_log csv;
     int ncol;
@@ -81,20 +120,8 @@ struct series {
     long *counts;
     int nsnap, capsnap;
     char xmf[64];       /* XDMF index file name in the output folder */
-    /* inlet measurements (issue 4): the previous row's totals, and the steady window */
-    double vin_prev, vrain_prev; /* inflow and rain volume at the last row (m^3) */
-    int nwin, capwin;
-    double *win_t, *win_cap; /* per row: its time and the volume each grate captured since the row before (m^3) */
+    struct inlet_stats inl; /* the inlet columns and the capture history (runs with grates) */
 };
-
-/* Columns of the inlet measurements: per sink and the open faces (exact counts), then
- * per grate captured flow, capture efficiency and ponding depth (Q_captured, E, pond_mean,
- * pond_max, pond_around). */
-#define INLET_COLS_PER_GRATE 5
-static int inlet_cols(const struct scene *sc)
-{
-    return sc->ngrate ? 3 + sc->nsink + INLET_COLS_PER_GRATE * sc->ngrate : 0;
-}
 
 /* Net volume through every gauge since t = 0 (m^3; 2-D: m^2), summed over ranks
  * (collective); a new array of ngauge + 1 values. */
@@ -109,97 +136,6 @@ static double *gauge_volumes(const struct sim *m)
     return gv;
 }
 
-/* One row of the capture history write_inlet_summary averages: its time (s) and the volume
- * each of the ngrate grates captured since the row before (m^3). */
-static void win_push(struct series *se, int ngrate, double t, const double *cap)
-{
-    if (se->nwin == se->capwin) {
-        se->capwin = se->capwin ? 2 * se->capwin : 256;
-        se->win_t = err_realloc(se->win_t, (size_t)se->capwin * sizeof *se->win_t);
-        se->win_cap = err_realloc(se->win_cap, (size_t)se->capwin * ngrate * sizeof *se->win_cap);
-    }
-    se->win_t[se->nwin] = t;
-    memcpy(se->win_cap + (size_t)se->nwin * ngrate, cap, (size_t)ngrate * sizeof *cap);
-    se->nwin++;
-}
-
-/* A restart appends to the series of the run it continues, and the steady window of
- * write_inlet_summary may begin before the checkpoint: the capture history before it is
- * read back from the series' cumulative V_<gauge> columns (without it a window that begins
- * before the restart counted nothing there: a case run restarted at 3 s reported E 0.61
- * over 2..6 s where the series gives 0.74). Rows later than the checkpoint (a run killed
- * after its last checkpoint) have been moved out by csv_open_append; the span from the last
- * row to the checkpoint comes from the checkpoint's gauge totals gv.
- * Rank 0 only (it alone writes the series and the summary). */
-static int win_reload(struct series *se, const struct sim *m, const char *path, const double *gv,
-                      struct err_msg *e)
-{
-    const struct scene *sc = m->sc;
-    FILE *f = fopen(path, "r");
-    if (!f) return err_set(e, "%s: cannot read the series to continue: %s", path, strerror(errno));
-    int *col = err_calloc((size_t)sc->ngrate, sizeof *col);
-    double *prev = err_calloc((size_t)sc->ngrate, sizeof *prev), *cur = err_calloc((size_t)sc->ngrate, sizeof *cur),
-           *cap = err_calloc((size_t)sc->ngrate, sizeof *cap);
-    char *line = NULL;
-    size_t cap_line = 0;
-    int header = 0, have_prev = 0, rc = ISPH_OK;
-    long lineno = 0;
-    while (rc == ISPH_OK && getline(&line, &cap_line, f) > 0) {
-        lineno++;
-        if (line[0] == '#') continue;
-        if (!header) { /* column names: where each grate's captured-volume gauge is */
-            for (int g = 0; g < sc->ngrate; g++) col[g] = -1;
-            int k = 0;
-            for (char *tok = strtok(line, ",\n"); tok; tok = strtok(NULL, ",\n"), k++)
-                for (int g = 0; g < sc->ngrate; g++)
-                    if (!strncmp(tok, "V_", 2) && !strcmp(tok + 2, sc->gauge[sc->grate[g].gauge_cap].name)) col[g] = k;
-            for (int g = 0; g < sc->ngrate && rc == ISPH_OK; g++)
-                if (col[g] < 0)
-                    rc = err_set(e, "%s:%ld: no column V_%s (allowed: the series this scene wrote)", path, lineno,
-                                 sc->gauge[sc->grate[g].gauge_cap].name);
-            header = 1;
-            continue;
-        }
-        char *c = line, *end;
-        const double t = strtod(c, &end);
-        if (end == c) {
-            rc = err_set(e, "%s:%ld: time: not a number", path, lineno);
-            break;
-        }
-        int k = 0, got = 0;
-        for (; *c && got < sc->ngrate; k++) {
-            const double v = strtod(c, &end);
-            for (int g = 0; g < sc->ngrate; g++)
-                if (col[g] == k) cur[g] = v, got++;
-            c = strchr(end, ',');
-            if (!c) break;
-            c++;
-        }
-        if (got < sc->ngrate) {
-            rc = err_set(e, "%s:%ld: a row with fewer columns than its header", path, lineno);
-            break;
-        }
-        if (have_prev) {
-            for (int g = 0; g < sc->ngrate; g++) cap[g] = -(cur[g] - prev[g]);
-            win_push(se, sc->ngrate, t, cap);
-        }
-        memcpy(prev, cur, (size_t)sc->ngrate * sizeof *cur);
-        have_prev = 1;
-        se->t_prev = t;
-    }
-    if (rc == ISPH_OK && have_prev && m->t > se->t_prev + 1e-12) {
-        for (int g = 0; g < sc->ngrate; g++) cap[g] = -(gv[sc->grate[g].gauge_cap] - prev[g]);
-        win_push(se, sc->ngrate, m->t, cap);
-    }
-    free(line);
-    free(col);
-    free(prev);
-    free(cur);
-    free(cap);
-    fclose(f);
-    return rc;
-}
-
 static int open_series(struct series *se, const struct sim *m, const char *dir, int root,
                        int append, struct err_msg *e)
 {
@@ -211,40 +147,23 @@ static int open_series(struct series *se, const struct sim *m, const char *dir, 
                                   "1", "1", "1", "kg", "kg", "kg", "1"};
     const int nb = (int)(sizeof base / sizeof base[0]);
     const struct scene *sc = m->sc;
-    int ncol = nb + 2 * sc->ngauge + inlet_cols(sc);
+    int ncol = nb + 2 * sc->ngauge + inlet_stats_ncols(sc);
     const char **cols = err_calloc((size_t)ncol, sizeof *cols);
     const char **units = err_calloc((size_t)ncol, sizeof *units);
-    char (*names)[96] = err_calloc((size_t)(2 * sc->ngauge + inlet_cols(sc) + 1), sizeof *names);
+    char (*names)[INLET_STATS_NAME] = err_calloc((size_t)(2 * sc->ngauge + inlet_stats_ncols(sc) + 1), sizeof *names);
     for (int i = 0; i < nb; i++) {
         cols[i] = base[i];
         units[i] = bunit[i];
     }
     for (int q = 0; q < sc->ngauge; q++) {
-        snprintf(names[2 * q], 96, "Q_%s", sc->gauge[q].name);
-        snprintf(names[2 * q + 1], 96, "V_%s", sc->gauge[q].name);
+        snprintf(names[2 * q], sizeof names[2 * q], "Q_%s", sc->gauge[q].name);
+        snprintf(names[2 * q + 1], sizeof names[2 * q + 1], "V_%s", sc->gauge[q].name);
         cols[nb + 2 * q] = names[2 * q];
         units[nb + 2 * q] = "m3/s";
         cols[nb + 2 * q + 1] = names[2 * q + 1];
         units[nb + 2 * q + 1] = "m3";
     }
-    if (sc->ngrate) {
-        int c = nb + 2 * sc->ngauge, nm = 2 * sc->ngauge;
-        cols[c] = "Q_inflow", units[c++] = "m3/s";
-        cols[c] = "Q_rain", units[c++] = "m3/s";
-        cols[c] = "mass_left", units[c++] = "kg";
-        for (int q = 0; q < sc->nsink; q++) {
-            snprintf(names[nm], 96, "mass_sink_%s", sc->sink[q].name);
-            cols[c] = names[nm++], units[c++] = "kg";
-        }
-        static const char *what[INLET_COLS_PER_GRATE] = {"Q_captured_", "E_", "pond_mean_", "pond_max_",
-                                                         "pond_around_"};
-        static const char *wu[INLET_COLS_PER_GRATE] = {"m3/s", "1", "m", "m", "m"};
-        for (int g = 0; g < sc->ngrate; g++)
-            for (int w = 0; w < INLET_COLS_PER_GRATE; w++) {
-                snprintf(names[nm], 96, "%s%s", what[w], sc->grate[g].name);
-                cols[c] = names[nm++], units[c++] = wu[w];
-            }
-    }
+    inlet_stats_columns(sc, cols + nb + 2 * sc->ngauge, units + nb + 2 * sc->ngauge, names + 2 * sc->ngauge);
     char path[RUN_FILE];
     snprintf(path, sizeof path, "%s/series.csv", dir);
     /* a restart appends to the series it continues: nothing written is lost; rows the
@@ -265,14 +184,9 @@ static int open_series(struct series *se, const struct sim *m, const char *dir, 
     /* from the state the run starts at: a restart's first row then holds the flow since
      * the checkpoint, not everything since t = 0 */
     se->gauge_prev = gauge_volumes(m);
-    if (rc == ISPH_OK && append && root && sc->ngrate) rc = win_reload(se, m, path, se->gauge_prev, e);
+    if (rc == ISPH_OK && append && root) rc = inlet_stats_reload(&se->inl, m, path, se->gauge_prev, e);
     se->t_prev = m->t;
-    {
-        struct sim_diag d0;
-        sim_diag(m, &d0);
-        se->vin_prev = (double)d0.n_inflow * m->src.vol;
-        se->vrain_prev = (double)d0.n_rain * m->src.vol;
-    }
+    inlet_stats_init(&se->inl, m);
     return rc;
 }
 
@@ -308,37 +222,7 @@ static int write_row(struct series *se, const struct sim *m, const struct sim_di
         v[i++] = gv[q];
         se->gauge_prev[q] = gv[q];
     }
-    if (sc->ngrate) {
-        /* every count is summed over ranks; captured = downward volume through the grate plane */
-        const double vol = m->src.vol;
-        const double vin = (double)d->n_inflow * vol, vrain = (double)d->n_rain * vol;
-        const double dapp = (vin - se->vin_prev) + (vrain - se->vrain_prev);
-        v[i++] = span > 0.0 ? (vin - se->vin_prev) / span : 0.0;
-        v[i++] = span > 0.0 ? (vrain - se->vrain_prev) / span : 0.0;
-        se->vin_prev = vin, se->vrain_prev = vrain;
-        int64_t nl = m->src.n_left, nla = 0;
-        MPI_Allreduce(&nl, &nla, 1, MPI_INT64_T, MPI_SUM, m->comm);
-        v[i++] = (double)nla * m->mass;
-        int64_t *ns = err_calloc((size_t)sc->nsink + 1, sizeof *ns);
-        MPI_Allreduce(m->src.n_sink, ns, sc->nsink, MPI_INT64_T, MPI_SUM, m->comm);
-        for (int q = 0; q < sc->nsink; q++) v[i++] = (double)ns[q] * m->mass;
-        free(ns);
-        double *cap = err_calloc((size_t)sc->ngrate, sizeof *cap);
-        for (int g = 0; g < sc->ngrate; g++) {
-            const double dcap = -dgv[sc->grate[g].gauge_cap];
-            struct inlet_pond pd;
-            inlet_pond_map(sc, g, &m->s, vol, m->comm, &pd);
-            v[i++] = span > 0.0 ? dcap / span : 0.0;
-            v[i++] = dapp > 0.0 ? dcap / dapp : 0.0;
-            v[i++] = pd.mean;
-            v[i++] = pd.max;
-            v[i++] = pd.around;
-            inlet_pond_free(&pd);
-            cap[g] = dcap;
-        }
-        if (span > 0.0) win_push(se, sc->ngrate, d->time, cap);
-        free(cap);
-    }
+    i += inlet_stats_row(&se->inl, m, d, dgv, span, v + i);
     free(dgv);
     se->t_prev = d->time;
     int rc = csv_row(&se->csv, v, e);
@@ -400,89 +284,9 @@ static int write_snapshot(struct series *se, const struct sim *m, const char *di
     return all_ok(rc, m->comm) ? ISPH_OK : (rc == ISPH_OK ? err_set(e, "XDMF write failed on rank 0") : rc);
 }
 
-/* Steady capture efficiency of every grate over [steady_from, t_end] (default: the second
- * half): E = captured volume / approach volume (inflow + rain at their prescribed rates)
- * over the window; its uncertainty from 4 batch means (rows are correlated, batches less
- * so): std / sqrt(4).
- * Written to inlet_summary.csv and printed. */
-/* Volume the scene's inflows and rain deliver over [t0, t1] at their prescribed rates (m^3). */
-static double prescribed_volume(const struct scene *sc, double t0, double t1)
-{
-    double v = 0;
-    for (int i = 0; i < sc->ninflow; i++) {
-        const struct scene_inflow *f = &sc->inflow[i];
-        double q = f->flow_rate;
-        if (!(q > 0)) { /* from the speed and the face area */
-            q = f->velocity;
-            for (int k = 0; k < sc->dim; k++)
-                if (k != f->axis) q *= f->hi[k] - f->lo[k];
-        }
-        const double a = fmax(t0, f->t_start), b = fmin(t1, f->t_end);
-        if (b > a) v += q * (b - a);
-    }
-    for (int i = 0; i < sc->nrain; i++) {
-        const struct scene_rain *r = &sc->rain[i];
-        double area = 1;
-        for (int k = 0; k < sc->dim - 1; k++) area *= r->hi[k] - r->lo[k];
-        const double a = fmax(t0, r->t_start), b = fmin(t1, r->t_end);
-        if (b > a) v += r->intensity * area * (b - a);
-    }
-    return v;
-}
-
-static void write_inlet_summary(const struct series *se, const struct sim *m, const char *dir)
-{
-    const struct scene *sc = m->sc;
-    if (!sc->ngrate || m->rank != 0) return;
-    char path[RUN_FILE];
-    snprintf(path, sizeof path, "%s/inlet_summary.csv", dir);
-    FILE *f = fopen(path, "w");
-    if (!f) {
-        fprintf(stderr, "inletsph: %s: cannot write: %s\n", path, strerror(errno));
-        return;
-    }
-    fprintf(f, "# steady capture efficiency E = captured / (inflow + rain at their prescribed rates) over the window; "
-               "err = std of 4 batch means / 2\n");
-    fprintf(f, "grate,t_from_s,t_to_s,E,E_err,Q_captured_m3s,Q_approach_m3s,open_area_m2,open_ratio,blocked_fraction\n");
-    for (int g = 0; g < sc->ngrate; g++) {
-        const struct scene_grate *gr = &sc->grate[g];
-        const double t1 = m->t, t0 = gr->steady_from > 0 && gr->steady_from < t1 ? gr->steady_from : 0.5 * t1;
-        double cap = 0, bc[4] = {0}, ba[4];
-        for (int r = 0; r < se->nwin; r++) {
-            if (se->win_t[r] <= t0 + 1e-12) continue;
-            int b = (int)(4 * (se->win_t[r] - t0) / (t1 - t0) - 1e-9);
-            if (b < 0) b = 0;
-            if (b > 3) b = 3;
-            cap += se->win_cap[(size_t)r * sc->ngrate + g];
-            bc[b] += se->win_cap[(size_t)r * sc->ngrate + g];
-        }
-        /* the approach volume from the prescribed rates, not the counts: the inflow enters
-         * whole lattice layers at a time, which makes counted batches lumpy (the counts
-         * deliver the rate exactly on average) */
-        for (int k = 0; k < 4; k++) ba[k] = prescribed_volume(sc, t0 + k * (t1 - t0) / 4, t0 + (k + 1) * (t1 - t0) / 4);
-        const double app = ba[0] + ba[1] + ba[2] + ba[3];
-        double E = app > 0 ? cap / app : 0, mean = 0, var = 0;
-        int nb = 0;
-        double eb[4];
-        for (int b = 0; b < 4; b++)
-            if (ba[b] > 0) eb[nb++] = bc[b] / ba[b];
-        for (int b = 0; b < nb; b++) mean += eb[b] / nb;
-        for (int b = 0; b < nb; b++) var += (eb[b] - mean) * (eb[b] - mean) / (nb > 1 ? nb - 1 : 1);
-        double err = nb > 1 ? sqrt(var / nb) : 0;
-        const double span = t1 > t0 ? t1 - t0 : 1;
-        fprintf(f, "%s,%.9g,%.9g,%.6g,%.3g,%.6g,%.6g,%.6g,%.6g,%.6g\n", gr->name, t0, t1, E, err, cap / span,
-                app / span, gr->open_area, gr->open_area / (gr->length * gr->width),
-                gr->open_area > 0 ? gr->blocked_area / gr->open_area : 0);
-        printf("inletsph: grate %s: steady capture efficiency E = %.4f +- %.4f over t = %g..%g s "
-               "(captured %.4g m3/s of %.4g m3/s approaching)\n", gr->name, E, err, t0, t1, cap / span, app / span);
-    }
-    fclose(f);
-}
-
 static void close_series(struct series *se)
 {
-    free(se->win_t);
-    free(se->win_cap);
+    inlet_stats_free(&se->inl);
     csv_close(&se->csv, NULL);
     for (int i = 0; i < se->nsnap; i++) free(se->h5[i]);
     free(se->h5);
@@ -546,216 +350,318 @@ int run_render_snapshots(const struct scene *sc, const char *const *snaps, int n
     return rc == ISPH_OK ? RUN_EXIT_OK : RUN_EXIT_INPUT;
 }
 
-int run_scene(const struct scene *sc, const struct run_opts *o, MPI_Comm comm)
-{
+/* The state of one run, from run_open to run_close. */
+struct run {
+    const struct scene *sc;
+    const struct run_opts *o;
+    MPI_Comm comm;
     int rank;
-    MPI_Comm_rank(comm, &rank);
-    struct err_msg e = {{0}};
-    char dir[RUN_PATH];
-    if (o->outdir) snprintf(dir, sizeof dir, "%s", o->outdir);
-    else snprintf(dir, sizeof dir, "out/%s", sc->name);
+    struct err_msg e;
+    char dir[RUN_PATH];      /* output folder */
+    struct sim *m;
+    struct sim_diag d;       /* the last diagnostics taken */
+    char decomp[1024];       /* the decomposition, as last described */
+    long repartitions;       /* repartitions described so far */
+    /* what run_close releases (each flag set when its part is opened) */
+    int have_sim, have_series, have_solids, have_frames;
+    struct series se;
+    struct bnd_points rbp;   /* the solids of the whole scene, for the frames */
+    struct render_series rs; /* frames: only with render.dt > 0 */
+    /* the loop */
+    double t0;               /* wall clock at its start (s) */
+    double next_csv, next_snap, next_ckpt, next_frame; /* next output times (s) */
+    double next_progress;    /* wall clock of the next progress line (s) */
+    double psteps;           /* particle-steps on this rank */
+    char ckpt[RUN_FILE];     /* checkpoint file */
+    int signalled;           /* 1: stopped by SIGTERM / SIGUSR1 after a checkpoint */
+};
 
-    static struct sim m;
-    int rc = sim_setup(&m, sc, comm, &e);
-    if (all_ok(rc, comm) && o->restart) rc = sim_restore(&m, o->restart, &e);
-    if (!all_ok(rc, comm)) {
-        if (rank == 0) fprintf(stderr, "inletsph: %s\n", e.text);
-        sim_free(&m);
-        return RUN_EXIT_INPUT;
-    }
-    if (o->restart && rank == 0)
-        printf("inletsph: restarted from %s at t = %.9g s, step %ld\n", o->restart, m.t, m.step);
-    struct sim_diag d;
-    sim_diag(&m, &d);
-    long nbp = m.n_bp_scene;
-    unsigned long mem = (unsigned long)sim_memory(&m), memsum = 0;
-    MPI_Reduce(&mem, &memsum, 1, MPI_UNSIGNED_LONG, MPI_SUM, 0, comm);
-    char decomp[1024];
-    sim_describe_decomp(&m, decomp, sizeof decomp);
-    long repartitions = m.dec.repartitions;
-    if (rank == 0) {
+/* The message of a failed phase (rank 0); returns RUN_EXIT_INPUT. */
+static int run_fail(const struct run *r)
+{
+    if (r->rank == 0) fprintf(stderr, "inletsph: %s\n", r->e.text);
+    return RUN_EXIT_INPUT;
+}
+
+/* The first multiple of every (s) after time t (a restart continues the cadence);
+ * INFINITY when every <= 0 (never). */
+static double next_output(double t, double every)
+{
+    return every > 0 ? every * (floor(t / every + 1e-9) + 1) : INFINITY;
+}
+
+/* Phase 1: the simulation from the scene or, with --restart, from a checkpoint. */
+static int run_open_sim(struct run *r)
+{
+    r->have_sim = 1; /* sim_free also releases what a failed set-up leaves */
+    int rc = sim_setup(r->m, r->sc, r->comm, &r->e);
+    if (all_ok(rc, r->comm) && r->o->restart) rc = sim_restore(r->m, r->o->restart, &r->e);
+    return all_ok(rc, r->comm) ? ISPH_OK : ISPH_ERR;
+}
+
+/* Phase 2: what is about to run, on stdout (rank 0; collective). */
+static void run_print_setup(struct run *r)
+{
+    const struct scene *sc = r->sc;
+    const struct sim *m = r->m;
+    if (r->o->restart && r->rank == 0)
+        printf("inletsph: restarted from %s at t = %.9g s, step %ld\n", r->o->restart, m->t, m->step);
+    sim_diag(m, &r->d);
+    long nbp = m->n_bp_scene;
+    unsigned long mem = (unsigned long)sim_memory(m), memsum = 0;
+    MPI_Reduce(&mem, &memsum, 1, MPI_UNSIGNED_LONG, MPI_SUM, 0, r->comm);
+    sim_describe_decomp(m, r->decomp, sizeof r->decomp);
+    r->repartitions = m->dec.repartitions;
+    if (r->rank == 0) {
         printf("inletsph: scene '%s' (%s), %d-D, dx = %g m, h = %g m, c0 = %g m/s\n", sc->name,
-               sc->file, sc->dim, m.dx, m.h, m.sp.c0);
+               sc->file, sc->dim, m->dx, m->h, m->sp.c0);
         printf("  fluid particles %ld, inflow buffer %ld, boundary points %ld, neighbours/particle %.1f\n",
-               d.n_fluid, d.n_buffer, nbp, nlist_mean(&m.nl));
+               r->d.n_fluid, r->d.n_buffer, nbp, nlist_mean(&m->nl));
         printf("  memory estimate %.1f MiB (%zu bytes per particle in the field list), %d rank(s)\n",
-               memsum / 1048576.0, part_bytes_per_particle(), m.nranks);
-        printf("  decomposition: %s\n", decomp);
+               memsum / 1048576.0, part_bytes_per_particle(), m->nranks);
+        printf("  decomposition: %s\n", r->decomp);
         if (sc->nstreet || sc->ngrate) inlet_report(sc, stdout);
         fflush(stdout);
     }
-    if (o->check) {
-        sim_free(&m);
-        return RUN_EXIT_OK;
+}
+
+/* Phase 3: the output folder, params.ini and (with grates) inlet_geometry.csv; rank 0
+ * writes, the others return ISPH_OK. */
+static int run_write_setup(struct run *r)
+{
+    if (r->rank != 0) return ISPH_OK;
+    int rc = make_dirs(r->dir, &r->e);
+    if (rc != ISPH_OK) return rc;
+    char p[RUN_FILE];
+    snprintf(p, sizeof p, "%s/params.ini", r->dir);
+    rc = scene_write_resolved(r->sc, p, &r->e);
+    if (rc == ISPH_OK && r->sc->ngrate) {
+        snprintf(p, sizeof p, "%s/inlet_geometry.csv", r->dir);
+        rc = inlet_write_geometry(r->sc, p, &r->e);
     }
-    rc = ISPH_OK;
-    if (rank == 0) {
-        rc = make_dirs(dir, &e);
-        if (rc == ISPH_OK) {
-            char p[RUN_FILE];
-            snprintf(p, sizeof p, "%s/params.ini", dir);
-            rc = scene_write_resolved(sc, p, &e);
-            if (rc == ISPH_OK && sc->ngrate) {
-                snprintf(p, sizeof p, "%s/inlet_geometry.csv", dir);
-                rc = inlet_write_geometry(sc, p, &e);
-            }
-        }
-    }
-    if (!all_ok(rc, comm)) {
-        if (rank == 0) fprintf(stderr, "inletsph: %s\n", e.text);
-        sim_free(&m);
-        return RUN_EXIT_INPUT;
-    }
-    struct series se;
-    memset(&se, 0, sizeof se);
-    rc = open_series(&se, &m, dir, rank == 0, o->restart != NULL, &e);
-    if (all_ok(rc, comm) && !o->restart) rc = write_row(&se, &m, &d, &e);
+    return rc;
+}
+
+/* Phase 4: series.csv and the XDMF index; a new run (not a restart) writes its first row
+ * and its first snapshot. */
+static int run_open_series(struct run *r)
+{
+    const struct sim *m = r->m;
+    const int restart = r->o->restart != NULL;
+    r->have_series = 1; /* close_series also releases a series opened in part */
+    int rc = open_series(&r->se, m, r->dir, r->rank == 0, restart, &r->e);
+    if (all_ok(rc, r->comm) && !restart) rc = write_row(&r->se, m, &r->d, &r->e);
     /* snapshots are numbered by step, so a restart adds files and overwrites none; its
      * XDMF index lists the snapshots of this run (snapshots_from_STEP.xmf) */
     char name[64];
-    snprintf(name, sizeof name, "snap_%09ld.h5", m.step);
-    if (o->restart) snprintf(se.xmf, sizeof se.xmf, "snapshots_from_%ld.xmf", m.step);
-    else snprintf(se.xmf, sizeof se.xmf, "snapshots.xmf");
-    if (all_ok(rc, comm) && !o->restart) rc = write_snapshot(&se, &m, dir, name, &e);
-    if (!all_ok(rc, comm)) {
-        if (rank == 0) fprintf(stderr, "inletsph: %s\n", e.text);
-        close_series(&se);
-        sim_free(&m);
-        return RUN_EXIT_INPUT;
-    }
-    /* frames: only when asked (render.dt > 0), so a run without them pays nothing */
-    struct render_series rs;
-    memset(&rs, 0, sizeof rs);
-    const int rendering = sc->render_dt > 0;
+    snprintf(name, sizeof name, "snap_%09ld.h5", m->step);
+    if (restart) snprintf(r->se.xmf, sizeof r->se.xmf, "snapshots_from_%ld.xmf", m->step);
+    else snprintf(r->se.xmf, sizeof r->se.xmf, "snapshots.xmf");
+    if (all_ok(rc, r->comm) && !restart) rc = write_snapshot(&r->se, m, r->dir, name, &r->e);
+    return all_ok(rc, r->comm) ? ISPH_OK : ISPH_ERR;
+}
+
+/* Phase 5: frames, only when asked (render.dt > 0), so a run without them pays nothing;
+ * a new run draws its first frame. */
+static int run_open_frames(struct run *r)
+{
+    const struct scene *sc = r->sc;
+    const struct sim *m = r->m;
     /* the solids of the whole scene: a rank's own boundary points are only those near its
      * slabs (sampled again on rank 0, which draws) */
-    struct bnd_points rbp;
-    bnd_init(&rbp, sc->dim);
-    double next_frame = INFINITY;
-    if (rendering) {
-        char fdir[RUN_FILE];
-        snprintf(fdir, sizeof fdir, "%s/frames", dir);
-        /* frame files are numbered by frame time, so a restart continues the numbering */
-        long first = o->restart ? (long)floor(m.t / sc->render_dt + 1e-9) + 1 : 0;
-        rc = rank == 0 ? geom_sample_scene(sc, scene_bp_spacing(sc), &rbp, &e) : ISPH_OK;
-        if (all_ok(rc, comm)) rc = render_series_open(&rs, sc, m.dx, rank == 0 ? &rbp : NULL, fdir, first, comm, &e);
-        if (rc == ISPH_OK && !o->restart) rc = render_series_frame(&rs, &m.s, m.t, comm, &e);
-        if (rc != ISPH_OK) {
-            if (rank == 0) fprintf(stderr, "inletsph: %s\n", e.text);
-            render_series_close(&rs);
-            bnd_free(&rbp);
-            close_series(&se);
-            sim_free(&m);
-            return RUN_EXIT_INPUT;
-        }
-        next_frame = sc->render_dt * (floor(m.t / sc->render_dt + 1e-9) + 1);
-    }
-    const double t0 = wall_seconds();
+    bnd_init(&r->rbp, sc->dim);
+    r->have_solids = 1;
+    r->next_frame = INFINITY;
+    if (!(sc->render_dt > 0)) return ISPH_OK;
+    r->have_frames = 1;
+    char fdir[RUN_FILE];
+    snprintf(fdir, sizeof fdir, "%s/frames", r->dir);
+    /* frame files are numbered by frame time, so a restart continues the numbering */
+    long first = r->o->restart ? (long)floor(m->t / sc->render_dt + 1e-9) + 1 : 0;
+    int rc = r->rank == 0 ? geom_sample_scene(sc, scene_bp_spacing(sc), &r->rbp, &r->e) : ISPH_OK;
+    if (all_ok(rc, r->comm))
+        rc = render_series_open(&r->rs, sc, m->dx, r->rank == 0 ? &r->rbp : NULL, fdir, first, r->comm, &r->e);
+    if (rc == ISPH_OK && !r->o->restart) rc = render_series_frame(&r->rs, &m->s, m->t, r->comm, &r->e);
+    if (rc != ISPH_OK) return rc;
+    r->next_frame = next_output(m->t, sc->render_dt);
+    return ISPH_OK;
+}
+
+/* Phases 1-5. RUN_EXIT_OK or RUN_EXIT_INPUT (message on rank 0); --check stops after
+ * phase 2. */
+static int run_open(struct run *r)
+{
+    if (run_open_sim(r) != ISPH_OK) return run_fail(r);
+    run_print_setup(r);
+    if (r->o->check) return RUN_EXIT_OK;
+    if (!all_ok(run_write_setup(r), r->comm)) return run_fail(r);
+    if (run_open_series(r) != ISPH_OK) return run_fail(r);
+    if (run_open_frames(r) != ISPH_OK) return run_fail(r);
+    return RUN_EXIT_OK;
+}
+
+/* The clock, the output cadence and the signal handlers of the loop. */
+static void run_loop_start(struct run *r)
+{
+    const struct scene *sc = r->sc;
+    const double t = r->m->t;
+    r->t0 = wall_seconds();
     /* next output times after the current time (a restart continues the cadence) */
-    double next_csv = sc->csv_dt > 0 ? sc->csv_dt * (floor(m.t / sc->csv_dt + 1e-9) + 1) : INFINITY;
-    double next_snap = sc->snapshot_dt > 0 ? sc->snapshot_dt * (floor(m.t / sc->snapshot_dt + 1e-9) + 1) : INFINITY;
-    double next_ckpt = sc->checkpoint_dt > 0 ? sc->checkpoint_dt * (floor(m.t / sc->checkpoint_dt + 1e-9) + 1) : INFINITY;
-    char ckpt[RUN_FILE];
-    snprintf(ckpt, sizeof ckpt, "%s/checkpoint.h5", dir);
+    r->next_csv = next_output(t, sc->csv_dt);
+    r->next_snap = next_output(t, sc->snapshot_dt);
+    r->next_ckpt = next_output(t, sc->checkpoint_dt);
+    snprintf(r->ckpt, sizeof r->ckpt, "%s/checkpoint.h5", r->dir);
     install_signals();
-    int signalled = 0;
-    double next_progress = t0 + sc->progress_dt;
-    double psteps = 0.0; /* particle-steps on this rank */
-    int status = RUN_EXIT_OK;
-    while (m.t < sc->t_end) {
-        psteps += (double)m.s.n;
+    r->signalled = 0;
+    r->next_progress = r->t0 + sc->progress_dt;
+    r->psteps = 0.0;
+}
+
+/* Phase 6 a-c: the row, the snapshot and the frame due after this step, in that order.
+ * ISPH_OK, or ISPH_ERR on the ranks that saw a failure (message in r->e). */
+static int run_step_outputs(struct run *r, int last)
+{
+    const struct scene *sc = r->sc;
+    const struct sim *m = r->m;
+    int rc = ISPH_OK;
+    if (m->t >= r->next_csv || last) {
+        sim_diag(m, &r->d);
+        if (write_row(&r->se, m, &r->d, &r->e) != ISPH_OK) rc = ISPH_ERR;
+        while (r->next_csv <= m->t) r->next_csv += sc->csv_dt;
+        /* only the root writes the CSV: agree before the collective snapshot */
+        if (!all_ok(rc, r->comm)) rc = ISPH_ERR;
+    }
+    if ((m->t >= r->next_snap || last) && rc == ISPH_OK) {
+        char name[64];
+        snprintf(name, sizeof name, "snap_%09ld.h5", m->step);
+        if (write_snapshot(&r->se, m, r->dir, name, &r->e) != ISPH_OK) rc = ISPH_ERR;
+        while (r->next_snap <= m->t) r->next_snap += sc->snapshot_dt;
+    }
+    if (r->have_frames && (m->t >= r->next_frame || last) && rc == ISPH_OK) {
+        if (render_series_frame(&r->rs, &m->s, m->t, r->comm, &r->e) != ISPH_OK) rc = ISPH_ERR;
+        while (r->next_frame <= m->t) r->next_frame += sc->render_dt;
+    }
+    return rc;
+}
+
+/* Phase 6 e: the rebalance line and the progress line (rank 0, unless quiet). */
+static void run_step_report(struct run *r)
+{
+    const struct scene *sc = r->sc;
+    const struct sim *m = r->m;
+    if (m->dec.repartitions != r->repartitions) { /* the same on every rank */
+        r->repartitions = m->dec.repartitions;
+        sim_describe_decomp(m, r->decomp, sizeof r->decomp);
+        if (!r->o->quiet && r->rank == 0) printf("step %7ld  rebalanced: %s\n", m->step, r->decomp);
+    }
+    const double now = wall_seconds();
+    if (!r->o->quiet && r->rank == 0 && now >= r->next_progress) {
+        char eta[32];
+        fmt_time((now - r->t0) / m->t * (sc->t_end - m->t), eta, sizeof eta);
+        printf("step %7ld  t = %.4f / %g s  dt = %.3g s  particles %zu  left ~%s\n", m->step,
+               m->t, sc->t_end, m->dt, m->s.n, eta);
+        fflush(stdout);
+        r->next_progress = now + sc->progress_dt;
+    }
+}
+
+/* Phase 6: step to t_end. RUN_EXIT_OK (at t_end, or stopped by a signal: r->signalled),
+ * RUN_EXIT_UNSTABLE, or RUN_EXIT_INPUT (an output failed; message on rank 0). */
+static int run_loop(struct run *r)
+{
+    const struct scene *sc = r->sc;
+    struct sim *m = r->m;
+    run_loop_start(r);
+    while (m->t < sc->t_end) {
+        r->psteps += (double)m->s.n;
         /* land exactly on the next output time and on t_end */
-        m.t_stop = fmin(fmin(fmin(fmin(next_csv, next_snap), next_ckpt), next_frame), sc->t_end);
-        if (sim_step(&m) != ISPH_OK) {
-            status = RUN_EXIT_UNSTABLE;
-            break;
-        }
-        const int last = m.t >= sc->t_end;
-        if (m.t >= next_csv || last) {
-            sim_diag(&m, &d);
-            if (write_row(&se, &m, &d, &e) != ISPH_OK) status = RUN_EXIT_INPUT;
-            while (next_csv <= m.t) next_csv += sc->csv_dt;
-            /* only the root writes the CSV: agree before the collective snapshot */
-            if (!all_ok(status == RUN_EXIT_OK ? ISPH_OK : ISPH_ERR, comm)) status = RUN_EXIT_INPUT;
-        }
-        if ((m.t >= next_snap || last) && status == RUN_EXIT_OK) {
-            snprintf(name, sizeof name, "snap_%09ld.h5", m.step);
-            if (write_snapshot(&se, &m, dir, name, &e) != ISPH_OK) status = RUN_EXIT_INPUT;
-            while (next_snap <= m.t) next_snap += sc->snapshot_dt;
-        }
-        if (rendering && (m.t >= next_frame || last) && status == RUN_EXIT_OK) {
-            if (render_series_frame(&rs, &m.s, m.t, comm, &e) != ISPH_OK) status = RUN_EXIT_INPUT;
-            while (next_frame <= m.t) next_frame += sc->render_dt;
-        }
-        if (!all_ok(status == RUN_EXIT_OK ? ISPH_OK : ISPH_ERR, comm)) {
-            if (rank == 0) fprintf(stderr, "inletsph: %s\n", e.text);
-            status = RUN_EXIT_INPUT;
-            break;
-        }
+        m->t_stop = fmin(fmin(fmin(fmin(r->next_csv, r->next_snap), r->next_ckpt), r->next_frame), sc->t_end);
+        if (sim_step(m) != ISPH_OK) return RUN_EXIT_UNSTABLE;
+        const int last = m->t >= sc->t_end;
+        if (!all_ok(run_step_outputs(r, last), r->comm)) return run_fail(r);
         /* a signal on any rank stops all at the end of this step */
         int sig = stop_signal, anysig = 0;
-        MPI_Allreduce(&sig, &anysig, 1, MPI_INT, MPI_MAX, comm);
-        if (m.t >= next_ckpt || last || anysig) {
-            if (sim_checkpoint(&m, ckpt, &e) != ISPH_OK) {
-                if (rank == 0) fprintf(stderr, "inletsph: %s\n", e.text);
-                status = RUN_EXIT_INPUT;
-                break;
-            }
-            while (next_ckpt <= m.t) next_ckpt += sc->checkpoint_dt;
+        MPI_Allreduce(&sig, &anysig, 1, MPI_INT, MPI_MAX, r->comm);
+        if (m->t >= r->next_ckpt || last || anysig) {
+            if (sim_checkpoint(m, r->ckpt, &r->e) != ISPH_OK) return run_fail(r);
+            while (r->next_ckpt <= m->t) r->next_ckpt += sc->checkpoint_dt;
         }
         if (anysig) {
-            if (rank == 0)
+            if (r->rank == 0)
                 printf("inletsph: stopped by signal %d at step %ld, t = %.9g s; checkpoint %s "
-                       "(continue with --restart %s)\n", anysig, m.step, m.t, ckpt, ckpt);
-            signalled = 1;
-            break;
+                       "(continue with --restart %s)\n", anysig, m->step, m->t, r->ckpt, r->ckpt);
+            r->signalled = 1;
+            return RUN_EXIT_OK;
         }
-        if (m.dec.repartitions != repartitions) { /* the same on every rank */
-            repartitions = m.dec.repartitions;
-            sim_describe_decomp(&m, decomp, sizeof decomp);
-            if (!o->quiet && rank == 0) printf("step %7ld  rebalanced: %s\n", m.step, decomp);
-        }
-        const double now = wall_seconds();
-        if (!o->quiet && rank == 0 && now >= next_progress) {
-            char eta[32];
-            fmt_time((now - t0) / m.t * (sc->t_end - m.t), eta, sizeof eta);
-            printf("step %7ld  t = %.4f / %g s  dt = %.3g s  particles %zu  left ~%s\n", m.step,
-                   m.t, sc->t_end, m.dt, m.s.n, eta);
-            fflush(stdout);
-            next_progress = now + sc->progress_dt;
-        }
+        run_step_report(r);
     }
-    if (status == RUN_EXIT_UNSTABLE) {
-        if (rank == 0) fprintf(stderr, "inletsph: %s\n", m.why);
-        sim_diag(&m, &d);
-        write_row(&se, &m, &d, &e);
-        if (write_snapshot(&se, &m, dir, "snap_unstable.h5", &e) != ISPH_OK && rank == 0)
-            fprintf(stderr, "inletsph: %s\n", e.text);
-        else if (rank == 0)
-            fprintf(stderr, "inletsph: final state written to %s/snap_unstable.h5\n", dir);
-    }
-    const double wall = wall_seconds() - t0;
+    return RUN_EXIT_OK;
+}
+
+/* Phase 7, after an unstable step: the last state, as a row and snap_unstable.h5. */
+static void run_write_unstable(struct run *r)
+{
+    const struct sim *m = r->m;
+    if (r->rank == 0) fprintf(stderr, "inletsph: %s\n", m->why);
+    sim_diag(m, &r->d);
+    write_row(&r->se, m, &r->d, &r->e);
+    if (write_snapshot(&r->se, m, r->dir, "snap_unstable.h5", &r->e) != ISPH_OK && r->rank == 0)
+        fprintf(stderr, "inletsph: %s\n", r->e.text);
+    else if (r->rank == 0)
+        fprintf(stderr, "inletsph: final state written to %s/snap_unstable.h5\n", r->dir);
+}
+
+/* Phase 7: after the loop ended with status (collective). */
+static void run_finish(struct run *r, int status)
+{
+    const struct sim *m = r->m;
+    if (status == RUN_EXIT_UNSTABLE) run_write_unstable(r);
+    const double wall = wall_seconds() - r->t0;
     double ps_all = 0.0;
-    MPI_Reduce(&psteps, &ps_all, 1, MPI_DOUBLE, MPI_SUM, 0, comm);
-    sim_diag(&m, &d); /* collective: every rank */
-    double cost[2] = {m.halo.t_halo, m.halo.t_migrate}, cmax[2];
-    MPI_Reduce(cost, cmax, 2, MPI_DOUBLE, MPI_MAX, 0, comm);
-    if (rank == 0 && m.nranks > 1 && wall > 0)
+    MPI_Reduce(&r->psteps, &ps_all, 1, MPI_DOUBLE, MPI_SUM, 0, r->comm);
+    sim_diag(m, &r->d); /* collective: every rank */
+    double cost[2] = {m->halo.t_halo, m->halo.t_migrate}, cmax[2];
+    MPI_Reduce(cost, cmax, 2, MPI_DOUBLE, MPI_MAX, 0, r->comm);
+    if (r->rank == 0 && m->nranks > 1 && wall > 0)
         printf("inletsph: parallel costs (slowest rank): halo exchange %.2f s (%.1f %%), migration %.2f s "
                "(%.1f %%), %ld repartitions\n",
-               cmax[0], 100 * cmax[0] / wall, cmax[1], 100 * cmax[1] / wall, m.dec.repartitions);
-    if (rank == 0 && status == RUN_EXIT_OK && !signalled) {
-        printf("inletsph: done, %ld steps to t = %g s in %.1f s wall; %.3g particle-steps/s per core;"
-               " mass balance %lld particles; output in %s\n",
-               m.step, m.t, wall, wall > 0 ? ps_all / wall / m.nranks : 0.0, (long long)d.balance, dir);
+               cmax[0], 100 * cmax[0] / wall, cmax[1], 100 * cmax[1] / wall, m->dec.repartitions);
+    if (status == RUN_EXIT_OK && !r->signalled) {
+        if (r->rank == 0)
+            printf("inletsph: done, %ld steps to t = %g s in %.1f s wall; %.3g particle-steps/s per core;"
+                   " mass balance %lld particles; output in %s\n",
+                   m->step, m->t, wall, wall > 0 ? ps_all / wall / m->nranks : 0.0, (long long)r->d.balance,
+                   r->dir);
+        char p[RUN_FILE];
+        snprintf(p, sizeof p, "%s/inlet_summary.csv", r->dir);
+        inlet_stats_write_summary(&r->se.inl, m, p);
     }
-    if (status == RUN_EXIT_OK && !signalled) write_inlet_summary(&se, &m, dir);
-    if (rendering) {
-        render_series_report(&rs, rank);
-        render_series_close(&rs);
+    if (r->have_frames) render_series_report(&r->rs, r->rank);
+}
+
+/* Phase 8: release what was opened, in reverse order, whichever phase the run ended in. */
+static void run_close(struct run *r)
+{
+    if (r->have_frames) render_series_close(&r->rs);
+    if (r->have_solids) bnd_free(&r->rbp);
+    if (r->have_series) close_series(&r->se);
+    if (r->have_sim) sim_free(r->m);
+}
+
+int run_scene(const struct scene *sc, const struct run_opts *o, MPI_Comm comm)
+{
+    static struct sim m;
+    struct run r;
+    memset(&r, 0, sizeof r);
+    r.sc = sc, r.o = o, r.comm = comm, r.m = &m;
+    MPI_Comm_rank(comm, &r.rank);
+    if (o->outdir) snprintf(r.dir, sizeof r.dir, "%s", o->outdir);
+    else snprintf(r.dir, sizeof r.dir, "out/%s", sc->name);
+    int status = run_open(&r);
+    if (status == RUN_EXIT_OK && !o->check) {
+        status = run_loop(&r);
+        run_finish(&r, status);
     }
-    bnd_free(&rbp);
-    close_series(&se);
-    sim_free(&m);
+    run_close(&r);
     return status;
 }

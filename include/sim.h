@@ -1,9 +1,11 @@
 #ifndef ISPH_SIM_H
 #define ISPH_SIM_H
 /* The time loop that every rank runs (one rank is the serial case): set-up from a
- * scene, one step, diagnostics. Output and the terminal live in run.h. */
+ * scene, one step (its phases: src/sim.c), diagnostics. Load balancing lives in balance.h,
+ * the checkpoint's contents in checkpoint.h, output and the terminal in run.h. */
 #include <mpi.h>
 
+#include "balance.h"
 #include "boundary.h"
 #include "cells.h"
 #include "decomp.h"
@@ -60,11 +62,7 @@ struct sim {
     struct src_state src;
     struct decomp dec;     /* which rank owns which slabs */
     struct halo halo;      /* migration and halo exchange */
-    long balance_step;     /* step of the last repartition */
-    long balance_wait;     /* steps before the next may be tried (grows while it cannot help) */
-    double cost;           /* measured work per particle-step of this rank (s); 0 = not yet */
-    double cost_work0, cost_psteps; /* work (s) at the window's start, particle-steps in it */
-    int cost_steps;        /* steps into the measuring window */
+    struct balance bal;    /* measured costs and when to repartition (balance.h) */
     double h, dx, mass;    /* smoothing length (m), spacing (m), particle mass (kg) */
     double t, dt;          /* time and last step (s) */
     long step;

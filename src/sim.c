@@ -1,14 +1,39 @@
 /* sim.c - set-up and the time step (every rank runs this loop).
  *
- * One step (symplectic Euler), with the ghosts and neighbour lists of x^n:
- *  1. forces (eq. 1) from x^n, v^n, p^n; dt from the acoustic CFL, force and viscous
- *     limits;
- *  2. kick: v^{n+1} (eq. 1, or eq. 8-10 within h_b of a wall);
- *  3. ghost velocities refreshed; density pass with v^{n+1}: rho^{n+1} (eq. 5), eddy
- *     viscosity (eq. 4), tangential divergence (eq. 10); equation of state;
- *  4. drift x^{n+1} = x^n + dt v^{n+1}; gauges count crossings; periodic wrap; guard;
- *  5. inflow buffers advance and convert, rain arrives, sinks and open faces remove;
- *  6. stability check; sort by cell, wall images, periodic ghosts, neighbour lists. */
+ * One step (sim_step, symplectic Euler) starts from the ghosts and neighbour lists of x^n
+ * and ends with those of x^{n+1}. Its phases, in the order every rank calls them; [C]
+ * marks the collective calls, (SIM_T_*) the timer of sim.h each phase is charged to:
+ *  1. force pass (eq. 1) from x^n, v^n, p^n and the eddy viscosity of the last density
+ *     pass; the wall law's sample velocity (eq. 9) and the near-wall layer thickness,
+ *     before the reduction of 2 so that a rank with more walls catches up (SIM_T_FORCE);
+ *  2. time step from the acoustic CFL, force and viscous limits: the global minimum
+ *     [C: MPI_Allreduce], shortened to land on t_stop; below dt_min the run stops
+ *     (SIM_T_DT);
+ *  3. kick: v^{n+1} (eq. 1, or eq. 8-10 within h_b of a wall) (SIM_T_WALL);
+ *  4. ghost velocities: wall images through their map, periodic copies, then the halo's
+ *     first exchange of the step [C: halo_refresh_velocity], the new velocities of the
+ *     entries that 9e sent;
+ *  5. density pass with v^{n+1}: rho^{n+1} (eq. 5), eddy viscosity (eq. 4), tangential
+ *     divergence (eq. 10); spray drops at rho0, films not below it; equation of state
+ *     (4-5: SIM_T_DENSITY);
+ *  6. drift x^{n+1} = x^n + dt v^{n+1} (ghosts dropped first); gauges count crossings;
+ *     periodic wrap; wall guard (wall distances at x^{n+1}, a particle too close to a wall
+ *     pushed back);
+ *  7. sources and sinks: inflow buffers advance and convert, rain arrives, new fluid
+ *     particles find their wall, sinks and open faces remove; t and step advance;
+ *  8. stability check [C: MPI_Allreduce; the lowest failing rank's message MPI_Bcast]
+ *     (6-8: SIM_T_MOVE);
+ *  9. neighbours at x^{n+1} (SIM_T_NEIGHBOURS; b-f are build_neighbours):
+ *     a. mixing length from the nearest wall (mixing_length model);
+ *     b. migration to the owners, the halo's second exchange [C: halo_migrate];
+ *     c. balance check [C: balance.c]; after a new partition, this rank's boundary points
+ *        are reloaded and the particles migrate again;
+ *     d. owned particles sorted by cell; wall images; periodic ghosts;
+ *     e. the halo's third exchange [C: halo_build]: entries within reach of another
+ *        rank's columns are copied there;
+ *     f. cells and neighbour lists over the owned particles and every ghost.
+ * sim_setup ends with 9 and a density pass (the eddy viscosity of the first force pass);
+ * sim_restore ends with a new partition and 9. */
 #include "sim.h"
 
 #include <math.h>
@@ -16,10 +41,10 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "checkpoint.h"
 #include "geometry.h"
 #include "raindrop.h"
 #include "rsum.h"
-#include "snapshot.h"
 #include "stl.h"
 
 /* The run stops as unstable if a density leaves rho0 (1 +- this): the Tait equation
@@ -72,7 +97,7 @@ static int inside_one(const struct scene *sc, const struct scene_solid *so, cons
         for (int k = 0; k < dim; k++) s += (x[k] - so->p0[k]) * so->normal[k];
         return s < 0.0;
     }
-    case SOLID_MESH: /* STL or generated mesh (issue 4): parity of ray crossings */
+    case SOLID_MESH: /* STL or generated mesh: parity of ray crossings */
         return so->hollow ? !stl_inside(stl_get(so->mesh), x) : stl_inside(stl_get(so->mesh), x);
     case SOLID_POLYGON:
     default:
@@ -138,32 +163,6 @@ static double auto_c0(const struct scene *sc)
     return 10.0 * v;
 }
 
-/* Cost of a particle within one support of a wall relative to one in the interior: the
- * per-surface nearest-point queries, the images and the wall law. Measured on the 3-D
- * dam-break benchmark from the work of two ranks with different shares of near-wall
- * particles (work = a N + b N_wall gave b/a = 1.5). */
-#define SIM_COST_NEAR_WALL 1.5
-
-/* Static cost weight of a particle at wall distance d (m): 1, or 1 + SIM_COST_NEAR_WALL
- * within one support of a wall; 1 for everything in count mode. */
-static double cost_weight(const struct sim *m, double d)
-{
-    if (m->sc->balance_mode == BALANCE_COUNT) return 1.0;
-    return d > 0.0 && d < m->kern.support ? 1.0 + SIM_COST_NEAR_WALL : 1.0;
-}
-
-/* Sum of the cost weights of the owned particles, and (if w != NULL) each one into w. */
-static double cost_weights(const struct sim *m, double *w)
-{
-    double sum = 0.0;
-    for (size_t a = 0; a < m->s.n; a++) {
-        const double c = cost_weight(m, m->s.wdist[a]);
-        if (w) w[a] = c;
-        sum += c;
-    }
-    return sum;
-}
-
 static int sim_owns(const void *ctx, const double x[3])
 {
     const struct sim *m = ctx;
@@ -201,7 +200,7 @@ static void fill_fluid(struct sim *m, double *count)
                         const struct decomp *d = &m->dec;
                         const int j = d->axis2 < 0 ? 0 : decomp_column(d, x[d->axis2]);
                         count[(size_t)decomp_slab(d, x[d->axis]) * (size_t)d->nc_max + (size_t)j] +=
-                            cost_weight(m, hit.idx >= 0 ? hit.dist : 1e30);
+                            balance_weight(m, hit.idx >= 0 ? hit.dist : 1e30);
                         continue;
                     }
                     double p = f->pressure == PRESS_HYDROSTATIC
@@ -219,9 +218,9 @@ static void fill_fluid(struct sim *m, double *count)
 }
 
 /* The slab axis: the scene's, or the longest horizontal extent of the domain. Not of the
- * fluid at t = 0 (the issue's first idea): a dam break's column is wider than long, and
- * its water then runs along the domain; the domain is where water can go, and along a
- * street it is the street's axis. */
+ * fluid at t = 0: a dam break's column is wider than long, and its water then runs along
+ * the domain; the domain is where water can go, and along a street it is the street's
+ * axis. */
 static int split_axis(const struct scene *sc)
 {
     if (sc->split_axis > 0) return sc->split_axis - 1;
@@ -308,22 +307,6 @@ static void reload_boundary(struct sim *m)
     bnd_free(&full);
 }
 
-/* Repartition from the particles present now (collective); returns the imbalance the
- * new map predicts. */
-static double rebalance(struct sim *m)
-{
-    const size_t nf = (size_t)m->dec.ns * (size_t)m->dec.nc_max;
-    double *load = err_malloc(nf * sizeof *load), *w = err_malloc((m->s.n + 1) * sizeof *w);
-    cost_weights(m, w);
-    decomp_load(&m->dec, &m->s, w, m->cost > 0.0 ? m->cost : 1.0, load);
-    free(w);
-    const double imb = decomp_partition(&m->dec, load);
-    free(load);
-    reload_boundary(m);
-    m->balance_step = m->step;
-    return imb;
-}
-
 /* Mixing length kappa min(d_wall, d_max) of every owned particle (mixing_length model). */
 static void update_mixing_length(struct sim *m)
 {
@@ -337,68 +320,19 @@ static void update_mixing_length(struct sim *m)
     }
 }
 
-/* Steps over which a rank's cost per particle is measured. */
-#define SIM_COST_WINDOW 20
-
-/* Measured-cost balancing (domain.balance = time): every SIM_COST_WINDOW steps each rank
- * takes its work (the step's wall-clock time without the wait for the global dt and
- * without the exchanges) per particle-step over the window; a particle then weighs its
- * rank's cost. Near-wall particles cost more (images, wall queries), and a core slowed by
- * another job makes its particles dearer, so both are balanced. A rank without particles
- * takes the mean of the others. Collective. */
-static void measure_cost(struct sim *m)
-{
-    if (m->sc->balance_mode != BALANCE_TIME) return;
-    m->cost_psteps += cost_weights(m, NULL);
-    if (++m->cost_steps < SIM_COST_WINDOW) return;
-    double work = -m->halo.t_halo - m->halo.t_migrate;
-    for (int k = 0; k < SIM_NPHASE; k++)
-        if (k != SIM_T_DT) work += m->t_phase[k];
-    const double c = m->cost_psteps > 0.0 ? (work - m->cost_work0) / m->cost_psteps : 0.0;
-    double in[2] = {c, c > 0.0 ? 1.0 : 0.0}, sum[2];
-    MPI_Allreduce(in, sum, 2, MPI_DOUBLE, MPI_SUM, m->comm);
-    if (sum[1] > 0.0) m->cost = c > 0.0 ? c : sum[0] / sum[1];
-    m->cost_work0 = work;
-    m->cost_psteps = 0.0;
-    m->cost_steps = 0;
-}
-
-/* Repartition when the load has drifted past the threshold (after migration, so that the
- * imbalance left after a step is the one a new partition achieves); returns 1 if it did.
- * The load is particles x measured cost (or particles). A partition that cannot get under
- * the threshold (too few slabs for the load) is not recomputed every step: the wait
- * doubles. With measured costs the wait is at least one measuring window, so that the
- * costs of the new map are known before it is judged. */
-static int check_balance(struct sim *m)
-{
-    if (m->nranks == 1) return 0;
-    measure_cost(m);
-    const double imb = decomp_imbalance(&m->dec, (m->cost > 0.0 ? m->cost : 1.0) * cost_weights(m, NULL));
-    if (imb <= m->dec.threshold || m->step - m->balance_step < m->balance_wait) return 0;
-    const double pred = rebalance(m);
-    const long base = m->sc->balance_mode == BALANCE_TIME ? 2 * SIM_COST_WINDOW : 10;
-    m->balance_wait = pred <= m->dec.threshold ? base : m->balance_wait < base ? 2 * base : 2 * m->balance_wait;
-    if (m->balance_wait > 1000) m->balance_wait = 1000;
-    /* the next window measures the new map */
-    m->cost_steps = 0;
-    m->cost_psteps = 0.0;
-    m->cost_work0 = -m->halo.t_halo - m->halo.t_migrate;
-    for (int k = 0; k < SIM_NPHASE; k++)
-        if (k != SIM_T_DT) m->cost_work0 += m->t_phase[k];
-    return 1;
-}
-
-/* Migration, ghosts and neighbour lists at the current positions (step 6 of the file
- * comment): own ghosts first (wall images of owned particles, periodic copies), then the
- * halo of the other ranks' entries, then cells and lists over all of them. */
+/* Migration, ghosts and neighbour lists at the current positions (phases 9b-f of the
+ * file comment): own ghosts first (wall images of owned particles, periodic copies), then
+ * the halo of the other ranks' entries, then cells and lists over all of them. */
 static void build_neighbours(struct sim *m)
 {
     struct part_store *s = &m->s;
     part_clear_ghosts(s);
     halo_migrate(&m->halo, &m->dec, s);
-    if (check_balance(m)) {
+    if (balance_check(m)) {
+        /* a new map: the boundary points this rank keeps, then the particles, follow it */
+        reload_boundary(m);
         halo_migrate(&m->halo, &m->dec, s);
-        decomp_imbalance(&m->dec, (m->cost > 0.0 ? m->cost : 1.0) * cost_weights(m, NULL));
+        balance_imbalance(m);
     }
     cells_sort_owned(&m->cells, s, m->kern.support);
     if (s->n) memcpy(s->vvis, s->vel, 3 * s->n * sizeof *s->vel);
@@ -646,6 +580,7 @@ int sim_step(struct sim *m)
     wall_sample_velocity(&m->wp, &m->kern, &m->cells, s);
     wall_layer_thickness(&m->wp, &m->kern, s, &m->nl);
     t0 = lap(m, t0, SIM_T_FORCE);
+    /* 2. time step (global minimum) */
     const double dt = time_step(m);
     t0 = lap(m, t0, SIM_T_DT);
     m->dt = dt;
@@ -658,11 +593,11 @@ int sim_step(struct sim *m)
         return ISPH_ERR;
     }
     memset(&m->ws, 0, sizeof m->ws);
-    /* 2. kick: v^{n+1} (eq. 1, or eq. 8-10 near walls) */
+    /* 3. kick: v^{n+1} (eq. 1, or eq. 8-10 near walls) */
     for (size_t a = 0; a < s->n; a++)
         if (s->type[a] == PT_FLUID) m->ws.near_wall += wall_update_velocity(&m->wp, &m->law, s, a, dt);
     t0 = lap(m, t0, SIM_T_WALL);
-    /* 3. density with the new velocities (eq. 5): updating v with rho^n and rho with
+    /* 4-5. density with the new velocities (eq. 5): updating v with rho^n and rho with
      * v^{n+1} is the symplectic Euler pair, stable for the acoustic oscillation where
      * updating both from the old state (forward Euler) grows without bound */
     refresh_ghost_velocities(m);
@@ -685,7 +620,7 @@ int sim_step(struct sim *m)
             s->pres[a] = sph_pressure(&m->sp, s->rho[a]);
         }
     t0 = lap(m, t0, SIM_T_DENSITY);
-    /* 4. drift with v^{n+1}; gauges see the crossings; periodic wrap; wall guard */
+    /* 6. drift with v^{n+1}; gauges see the crossings; periodic wrap; wall guard */
     part_clear_ghosts(s);
     if (m->old_cap < s->n) {
         m->old_cap = s->n + s->n / 2 + 16;
@@ -698,7 +633,7 @@ int sim_step(struct sim *m)
     src_gauges(&m->src, m->sc, s, m->old_pos);
     periodic_wrap(&m->per, s);
     wall_guard(&m->wp, &m->bp, s, &m->ws);
-    /* 5. sources and sinks */
+    /* 7. sources and sinks */
     const size_t n_before = s->n;
     src_inflow_step(&m->src, m->sc, s, m->t, dt, m->sp.rho0, m->sp.gravity, eos_rho_cb, &m->sp);
     src_rain_step(&m->src, s, m->t, dt, m->sp.rho0);
@@ -710,7 +645,7 @@ int sim_step(struct sim *m)
     src_remove(&m->src, m->sc, s);
     m->t = truncated ? m->t_stop : m->t + dt;
     m->step++;
-    /* 6. stability, then ghosts and neighbours at x^{n+1} for the next step */
+    /* 8. stability, then 9. ghosts and neighbours at x^{n+1} for the next step */
     if (check_state(m) != ISPH_OK) return ISPH_ERR;
     t0 = lap(m, t0, SIM_T_MOVE);
     update_mixing_length(m);
@@ -792,111 +727,20 @@ size_t sim_memory(const struct sim *m)
     return b;
 }
 
-/* ---- checkpoints: everything a step reads that is not rebuilt from positions ---- */
-
-/* Run state as checkpoint attributes: the counters summed over ranks (collective). */
-static int state_attrs(const struct sim *m, struct snap_attrs *a, struct err_msg *e)
-{
-    const struct src_state *st = &m->src;
-    const int nsk = st->nsink, ng = st->ngauge;
-    int64_t *ci = err_malloc((size_t)(4 + nsk) * 2 * sizeof *ci), *gi = ci + 4 + nsk;
-    double *cd = err_malloc((size_t)(ng + 1) * 2 * sizeof *cd), *gd = cd + ng + 1;
-    ci[0] = m->n_initial, ci[1] = st->n_inflow, ci[2] = st->n_left, ci[3] = 0;
-    for (int q = 0; q < nsk; q++) ci[4 + q] = st->n_sink[q];
-    for (int q = 0; q < ng; q++) cd[q] = (double)st->gauge_n[q];
-    cd[ng] = 0.0;
-    MPI_Allreduce(ci, gi, 4 + nsk, MPI_INT64_T, MPI_SUM, m->comm);
-    MPI_Allreduce(cd, gd, ng + 1, MPI_DOUBLE, MPI_SUM, m->comm);
-    snap_attrs_init(a);
-    char name[SNAP_NAME_LEN];
-    int rc = snap_attrs_set(a, "time", m->t, "s", e);
-    rc |= snap_attrs_set(a, "step", (double)m->step, "1", e);
-    rc |= snap_attrs_set(a, "n_initial", (double)gi[0], "1", e);
-    rc |= snap_attrs_set(a, "n_inflow", (double)gi[1], "1", e);
-    rc |= snap_attrs_set(a, "n_rain", (double)st->n_rain, "1", e);
-    rc |= snap_attrs_set(a, "n_left", (double)gi[2], "1", e);
-    for (int q = 0; q < nsk && rc == ISPH_OK; q++) {
-        snprintf(name, sizeof name, "n_sink%d", q);
-        rc |= snap_attrs_set(a, name, (double)gi[4 + q], "1", e);
-    }
-    for (int q = 0; q < ng && rc == ISPH_OK; q++) {
-        snprintf(name, sizeof name, "gauge_n%d", q);
-        rc |= snap_attrs_set(a, name, gd[q], "1", e);
-    }
-    for (int q = 0; q < st->nrain && rc == ISPH_OK; q++) {
-        snprintf(name, sizeof name, "rain_acc%d", q);
-        rc |= snap_attrs_set(a, name, st->rain[q].acc, "m3", e);
-        snprintf(name, sizeof name, "rain_count%d", q);
-        rc |= snap_attrs_set(a, name, (double)st->rain[q].count, "1", e);
-    }
-    free(ci);
-    free(cd);
-    return rc == ISPH_OK ? ISPH_OK : ISPH_ERR;
-}
+/* ---- checkpoints (checkpoint.c) ---- */
 
 int sim_checkpoint(const struct sim *m, const char *path, struct err_msg *e)
 {
-    struct snap_attrs a;
-    if (state_attrs(m, &a, e) != ISPH_OK) return ISPH_ERR; /* same on every rank */
-    return snap_checkpoint_write(path, &m->s, &a, m->comm, e);
-}
-
-static int get_attr(const struct snap_attrs *a, const char *name, double *v, struct err_msg *e)
-{
-    return snap_attrs_get(a, name, v, NULL, e);
+    return ckpt_write(m, path, e);
 }
 
 int sim_restore(struct sim *m, const char *path, struct err_msg *e)
 {
-    struct snap_attrs a;
-    struct part_store in;
-    part_init(&in, m->s.dim);
-    /* every rank reads a slice; the particles then migrate to their owners */
-    int rc = snap_checkpoint_read(path, &in, &a, m->comm, e);
-    if (rc == ISPH_OK && in.dim != m->s.dim)
-        rc = err_set(e, "%s: checkpoint is %d-D, the scene %d-D", path, in.dim, m->s.dim);
-    int bad = rc != ISPH_OK, any;
-    MPI_Allreduce(&bad, &any, 1, MPI_INT, MPI_MAX, m->comm);
-    if (any) {
-        if (!bad) err_set(e, "%s: checkpoint could not be read on another rank", path);
-        part_free(&in);
-        return ISPH_ERR;
-    }
-    struct src_state *st = &m->src;
-    double v;
-    char name[SNAP_NAME_LEN];
-    rc = get_attr(&a, "time", &m->t, e);
-    if (rc == ISPH_OK) rc = get_attr(&a, "step", &v, e), m->step = (long)v;
-    if (rc == ISPH_OK) rc = get_attr(&a, "n_initial", &v, e), m->n_initial = m->rank == 0 ? (int64_t)v : 0;
-    if (rc == ISPH_OK) rc = get_attr(&a, "n_inflow", &v, e), st->n_inflow = m->rank == 0 ? (int64_t)v : 0;
-    if (rc == ISPH_OK) rc = get_attr(&a, "n_rain", &v, e), st->n_rain = (int64_t)v;
-    if (rc == ISPH_OK) rc = get_attr(&a, "n_left", &v, e), st->n_left = m->rank == 0 ? (int64_t)v : 0;
-    for (int q = 0; q < st->nsink && rc == ISPH_OK; q++) {
-        snprintf(name, sizeof name, "n_sink%d", q);
-        rc = get_attr(&a, name, &v, e);
-        st->n_sink[q] = m->rank == 0 ? (int64_t)v : 0;
-    }
-    for (int q = 0; q < st->ngauge && rc == ISPH_OK; q++) {
-        snprintf(name, sizeof name, "gauge_n%d", q);
-        rc = get_attr(&a, name, &v, e);
-        st->gauge_n[q] = m->rank == 0 ? (int64_t)v : 0;
-    }
-    for (int q = 0; q < st->nrain && rc == ISPH_OK; q++) {
-        snprintf(name, sizeof name, "rain_acc%d", q);
-        rc = get_attr(&a, name, &st->rain[q].acc, e);
-        snprintf(name, sizeof name, "rain_count%d", q);
-        if (rc == ISPH_OK) rc = get_attr(&a, name, &v, e);
-        /* replay the drops drawn so far, so the generator continues where it was */
-        st->rain[q].count = (int64_t)v;
-        for (int64_t c = 0; c < st->rain[q].count * st->dim; c++) gsl_rng_uniform(st->rain[q].rng);
-    }
-    if (rc != ISPH_OK) {
-        part_free(&in);
-        return err_set(e, "%s: not a checkpoint of this scene (%s)", path, e->text);
-    }
-    part_free(&m->s);
-    m->s = in;
-    rebalance(m);
+    if (ckpt_read(m, path, e) != ISPH_OK) return ISPH_ERR;
+    /* a map for the particles read (each rank holds a slice of the file), its boundary
+     * points, then migration, ghosts and neighbours as after a step */
+    balance_repartition(m);
+    reload_boundary(m);
     build_neighbours(m);
     return ISPH_OK;
 }

@@ -1,7 +1,8 @@
 #ifndef ISPH_SNAPSHOT_H
 #define ISPH_SNAPSHOT_H
-/* HDF5 output: snapshots (fields flagged F_OUT), checkpoints (F_CKPT, the state needed to
- * restart) and the XDMF index through which ParaView/VisIt open a whole run.
+/* HDF5 output: snapshots (fields flagged F_OUT) and checkpoints (F_CKPT, the state needed
+ * to restart; its layout in src/checkpoint.c). The XDMF index through which ParaView/VisIt
+ * open a whole run is snapshot_xdmf.h, included here for the writers of snapshots.
  * Files are written collectively with MPI-IO to PATH.tmp and renamed into place, so a crash
  * never leaves a half-written file under PATH. All failures are tier 1 (ISPH_ERR + message
  * naming file and dataset), returned identically on every rank of comm. */
@@ -9,6 +10,7 @@
 
 #include "errors.h"
 #include "particles.h"
+#include "snapshot_xdmf.h"
 
 #define SNAP_MAX_ATTRS 32 /* key/value pairs per file */
 #define SNAP_NAME_LEN 64  /* bytes of a key, with the NUL */
@@ -83,15 +85,6 @@ int snap_checkpoint_write(const char *path, const struct part_store *s,
  * inletsph checkpoint or a F_CKPT field is missing. */
 int snap_checkpoint_read(const char *path, struct part_store *s, struct snap_attrs *state,
                          MPI_Comm comm, struct err_msg *e);
-
-/* XDMF temporal collection of Polyvertex grids over nfiles snapshots (call on one rank):
- * geometry from /particles/pos, one attribute per other F_OUT field; times in s; counts =
- * global particles per file; h5_files as paths usable from the current directory, written
- * relative to the folder of xmf_path. Rewritten whole through xmf_path.tmp + rename, so a
- * partial run always opens. Files with 0 particles are left out (ParaView rejects empty
- * arrays). dim (2 or 3) is recorded as Information. */
-int snap_xdmf_write(const char *xmf_path, const char *const *h5_files, const double *times,
-                    const long *counts, int nfiles, int dim, struct err_msg *e);
 
 /* Test hook: when on, writers stop after closing PATH.tmp and before the rename, as a crash
  * there would, and return ISPH_ERR ("simulated crash"). */

@@ -1,4 +1,4 @@
-/* snapshot.c - HDF5 snapshots, checkpoints and the XDMF index (see snapshot.h).
+/* snapshot.c - HDF5 snapshots and checkpoints (see snapshot.h).
  *
  * Collective write of one file (snap_write, snap_checkpoint_write):
  *  1. counts: MPI_Allreduce gives the global N, MPI_Exscan this rank's first row;
@@ -15,18 +15,18 @@
  * return the same ISPH_ERR instead of hanging in the next collective call.
  * Reading is the same in reverse, each rank taking an even contiguous slice, which is
  * what lets a checkpoint written on P ranks be read on Q ranks.
+ * The layout of a checkpoint and the run state it carries: src/checkpoint.c. The XDMF
+ * index over the snapshots: snapshot_xdmf.c; temporary names and the rename: path.c.
  */
 #include "snapshot.h"
 
-#include <errno.h>
-#include <fcntl.h>
 #include <hdf5.h>
-#include <limits.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <unistd.h>
+
+#include "path.h"
 
 #define SNAP_FORMAT "inletsph snapshot"
 #define CKPT_FORMAT "inletsph checkpoint"
@@ -252,23 +252,25 @@ static herr_t attr_str(hid_t obj, const char *name, const char *v)
     return st;
 }
 
-/* Numeric scalar attribute converted to double (also reads integers). */
-static herr_t attr_read_double(hid_t obj, const char *name, double *v)
+/* Numeric scalar attribute converted by HDF5 to the memory type mtype. */
+static herr_t attr_read(hid_t obj, const char *name, hid_t mtype, void *v)
 {
     hid_t a = H5Aopen(obj, name, H5P_DEFAULT);
     if (!h5ok(a)) return -1;
-    herr_t st = h5ok(H5Aread(a, H5T_NATIVE_DOUBLE, v)) ? 0 : -1;
+    herr_t st = h5ok(H5Aread(a, mtype, v)) ? 0 : -1;
     if (!h5ok(H5Aclose(a))) st = -1;
     return st;
 }
 
+/* As a double (also reads integers). */
+static herr_t attr_read_double(hid_t obj, const char *name, double *v)
+{
+    return attr_read(obj, name, H5T_NATIVE_DOUBLE, v);
+}
+
 static herr_t attr_read_i64(hid_t obj, const char *name, int64_t *v)
 {
-    hid_t a = H5Aopen(obj, name, H5P_DEFAULT);
-    if (!h5ok(a)) return -1;
-    herr_t st = h5ok(H5Aread(a, H5T_NATIVE_INT64, v)) ? 0 : -1;
-    if (!h5ok(H5Aclose(a))) st = -1;
-    return st;
+    return attr_read(obj, name, H5T_NATIVE_INT64, v);
 }
 
 /* String attribute, fixed or variable length, truncated to cap - 1 bytes. */
@@ -305,36 +307,6 @@ done:
     if (t >= 0 && !h5ok(H5Tclose(t))) st = -1;
     if (!h5ok(H5Aclose(a))) st = -1;
     return st;
-}
-
-/* "PATH.tmp" (malloc'ed): unique per output file, so outputs never share a temporary. */
-static char *tmp_name(const char *path)
-{
-    size_t len = strlen(path) + 5;
-    char *t = err_malloc(len);
-    snprintf(t, len, "%s.tmp", path);
-    return t;
-}
-
-/* Push file contents to disk (checkpoints); the directory sync is best effort because
- * some file systems refuse fsync on directories, and the rename is atomic regardless. */
-static int sync_file_and_dir(const char *path)
-{
-    int fd = open(path, O_RDONLY);
-    if (fd < 0) return -1;
-    int r = fsync(fd);
-    if (close(fd) != 0) r = -1;
-    if (r != 0) return -1;
-    char dir[PATH_MAX];
-    const char *slash = strrchr(path, '/');
-    if (!slash) snprintf(dir, sizeof dir, ".");
-    else snprintf(dir, sizeof dir, "%.*s", (int)(slash - path) + (slash == path), path);
-    int dfd = open(dir, O_RDONLY);
-    if (dfd >= 0) {
-        (void)fsync(dfd);
-        (void)close(dfd);
-    }
-    return 0;
 }
 
 /* MPI-IO file access with collective metadata (one rank reads, the others receive). */
@@ -507,7 +479,7 @@ static int write_file(const char *path, const struct part_store *s, enum snap_ki
 
     /* 2. file and root metadata */
     h5_quiet_begin(&q);
-    char *tmp = tmp_name(path);
+    char *tmp = path_tmp_name(path);
     const char *obj = "file";
     hid_t fapl = H5I_INVALID_HID, fid = H5I_INVALID_HID, grp = H5I_INVALID_HID;
     hid_t dxpl = H5I_INVALID_HID;
@@ -555,10 +527,8 @@ static int write_file(const char *path, const struct part_store *s, enum snap_ki
             (void)remove(tmp); /* best effort: the failure is already reported */
         } else if (crash_before_rename) {
             rc = err_set(e, "%s: simulated crash before rename (test hook)", path);
-        } else if (kind == SK_CKPT && sync_file_and_dir(tmp) != 0) {
-            rc = err_set(e, "%s: cannot sync %s to disk: %s", path, tmp, strerror(errno));
-        } else if (rename(tmp, path) != 0) {
-            rc = err_set(e, "%s: cannot rename %s into place: %s", path, tmp, strerror(errno));
+        } else {
+            rc = path_replace(tmp, path, kind == SK_CKPT, e);
         }
     }
     rc = agree(rc, comm, e);
@@ -822,156 +792,5 @@ done:
     obj = "file";
     CLOSE(fid, H5Fclose, "close");
     h5_quiet_end(&q);
-    return rc;
-}
-
-/* ---------------------------------------------------------------- XDMF */
-
-#define PATH_MAX_PARTS 256
-
-/* Split an absolute, lexically normalised form of p ("." and ".." resolved, no symlinks
- * followed) into components stored in buf; returns their count or -1. */
-static int path_split_abs(const char *p, char *buf, size_t cap, char **part)
-{
-    size_t len;
-    if (p[0] == '/') {
-        len = (size_t)snprintf(buf, cap, "%s", p);
-    } else {
-        char cwd[PATH_MAX];
-        if (!getcwd(cwd, sizeof cwd)) return -1;
-        len = (size_t)snprintf(buf, cap, "%s/%s", cwd, p);
-    }
-    if (len >= cap) return -1;
-    int n = 0;
-    char *save = NULL;
-    for (char *tok = strtok_r(buf, "/", &save); tok; tok = strtok_r(NULL, "/", &save)) {
-        if (strcmp(tok, ".") == 0) continue;
-        if (strcmp(tok, "..") == 0) {
-            if (n > 0) n--;
-            continue;
-        }
-        if (n == PATH_MAX_PARTS) return -1;
-        part[n++] = tok;
-    }
-    return n;
-}
-
-/* Path of file relative to the folder holding xmf (both as given, relative to the cwd). */
-static int path_relative(const char *xmf, const char *file, char *out, size_t cap)
-{
-    char bx[2 * PATH_MAX], bf[2 * PATH_MAX];
-    char *px[PATH_MAX_PARTS], *pf[PATH_MAX_PARTS];
-    int nx = path_split_abs(xmf, bx, sizeof bx, px);
-    int nf = path_split_abs(file, bf, sizeof bf, pf);
-    if (nx < 1 || nf < 1) return -1;
-    nx--; /* the folder of the xmf */
-    int k = 0;
-    while (k < nx && k < nf - 1 && strcmp(px[k], pf[k]) == 0) k++;
-    size_t len = 0;
-    out[0] = '\0';
-    for (int i = k; i < nx; i++) {
-        if (len + 3 >= cap) return -1;
-        memcpy(out + len, "../", 4);
-        len += 3;
-    }
-    for (int i = k; i < nf; i++) {
-        int w = snprintf(out + len, cap - len, "%s%s", pf[i], i + 1 < nf ? "/" : "");
-        if (w < 0 || (size_t)w >= cap - len) return -1;
-        len += (size_t)w;
-    }
-    return 0;
-}
-
-/* Write s with the XML special characters escaped. */
-static void xml_put(FILE *f, const char *s)
-{
-    for (; *s; s++) {
-        switch (*s) {
-        case '&': fputs("&amp;", f); break;
-        case '<': fputs("&lt;", f); break;
-        case '>': fputs("&gt;", f); break;
-        case '"': fputs("&quot;", f); break;
-        default: fputc(*s, f);
-        }
-    }
-}
-
-static void xdmf_data_item(FILE *f, const struct part_field_desc *d, long n, const char *rel)
-{
-    if (d->ncomp == 1) fprintf(f, "          <DataItem Dimensions=\"%ld\"", n);
-    else fprintf(f, "          <DataItem Dimensions=\"%ld %d\"", n, d->ncomp);
-    fprintf(f, " NumberType=\"%s\" Precision=\"%zu\" Format=\"HDF\">", d->is_int ? "Int" : "Float",
-            d->elem_size);
-    xml_put(f, rel);
-    fprintf(f, ":/particles/%s</DataItem>\n", d->name);
-}
-
-int snap_xdmf_write(const char *xmf_path, const char *const *h5_files, const double *times,
-                    const long *counts, int nfiles, int dim, struct err_msg *e)
-{
-    if (dim != 2 && dim != 3)
-        return err_set(e, "%s: dim = %d (allowed: 2 or 3)", xmf_path, dim);
-    if (nfiles < 0) return err_set(e, "%s: nfiles = %d (must be >= 0)", xmf_path, nfiles);
-    int fpos = -1;
-    for (int f = 0; f < part_nfields; f++)
-        if (strcmp(part_fields[f].name, "pos") == 0 && (part_fields[f].flags & F_OUT)) fpos = f;
-    if (fpos < 0 || part_fields[fpos].ncomp != 3)
-        return err_set(e, "%s: field pos (3 components, F_OUT) needed for the geometry",
-                       xmf_path);
-
-    char *tmp = tmp_name(xmf_path);
-    char rel[2 * PATH_MAX];
-    int rc = ISPH_OK;
-    FILE *f = fopen(tmp, "w");
-    if (!f) {
-        rc = err_set(e, "%s: cannot create %s: %s", xmf_path, tmp, strerror(errno));
-        free(tmp);
-        return rc;
-    }
-    fputs("<?xml version=\"1.0\" ?>\n<!DOCTYPE Xdmf SYSTEM \"Xdmf.dtd\" []>\n"
-          "<Xdmf xmlns:xi=\"http://www.w3.org/2001/XInclude\" Version=\"2.0\">\n"
-          "  <Domain>\n",
-          f);
-    fprintf(f, "    <Information Name=\"dim\" Value=\"%d\"/>\n", dim);
-    fputs("    <Grid Name=\"particles\" GridType=\"Collection\" CollectionType=\"Temporal\">\n", f);
-    for (int i = 0; i < nfiles && rc == ISPH_OK; i++) {
-        if (path_relative(xmf_path, h5_files[i], rel, sizeof rel) != 0) {
-            rc = err_set(e, "%s: cannot express %s relative to its folder", xmf_path, h5_files[i]);
-            break;
-        }
-        if (counts[i] <= 0) {
-            /* the file is still referenced as a comment (no "--" allowed inside) */
-            fputs("      <!-- no particles: ", f);
-            for (const char *c = rel; *c; c++) fputc(*c == '-' && c[1] == '-' ? '_' : *c, f);
-            fprintf(f, " at t = %.17g s -->\n", times[i]);
-            continue;
-        }
-        fprintf(f, "      <Grid Name=\"t%06d\" GridType=\"Uniform\">\n", i);
-        fprintf(f, "        <Time Value=\"%.17g\"/>\n", times[i]);
-        fprintf(f, "        <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"%ld\"/>\n",
-                counts[i]);
-        fputs("        <Geometry GeometryType=\"XYZ\">\n", f);
-        xdmf_data_item(f, &part_fields[fpos], counts[i], rel);
-        fputs("        </Geometry>\n", f);
-        for (int k = 0; k < part_nfields; k++) {
-            const struct part_field_desc *d = &part_fields[k];
-            if (!(d->flags & F_OUT) || k == fpos) continue;
-            const char *type = d->ncomp == 1 ? "Scalar" : d->ncomp == 3 ? "Vector" : "Matrix";
-            fprintf(f, "        <Attribute Name=\"%s\" AttributeType=\"%s\" Center=\"Node\">\n",
-                    d->name, type);
-            xdmf_data_item(f, d, counts[i], rel);
-            fputs("        </Attribute>\n", f);
-        }
-        fputs("      </Grid>\n", f);
-    }
-    fputs("    </Grid>\n  </Domain>\n</Xdmf>\n", f);
-    if (rc == ISPH_OK && ferror(f))
-        rc = err_set(e, "%s: writing %s failed: %s", xmf_path, tmp, strerror(errno));
-    if (fclose(f) != 0 && rc == ISPH_OK)
-        rc = err_set(e, "%s: closing %s failed: %s", xmf_path, tmp, strerror(errno));
-    if (rc == ISPH_OK && rename(tmp, xmf_path) != 0)
-        rc = err_set(e, "%s: cannot rename %s into place: %s", xmf_path, tmp, strerror(errno));
-    if (rc != ISPH_OK) (void)remove(tmp);
-    free(tmp);
     return rc;
 }

@@ -87,7 +87,8 @@ void sim_free(struct sim *m);
 int sim_step(struct sim *m);
 /* Global diagnostics of the current state. Collective. */
 void sim_diag(const struct sim *m, struct sim_diag *d);
-/* Write the full state (particles and counters) to a checkpoint (collective). */
+/* Write the full state (particles and counters) to a checkpoint (collective; the file's
+ * layout: src/checkpoint.c). */
 int sim_checkpoint(const struct sim *m, const char *path, struct err_msg *e);
 /* Replace the state set up from the scene by a checkpoint's (collective); the run then
  * continues exactly as the one that wrote it. */

@@ -12,7 +12,7 @@
 #include <stddef.h>
 
 /* Sum over all ranks of comm of v[0..n) on each rank, at stride `stride` doubles
- * (collective). */
+ * (collective). A NaN or an infinity among the terms of any rank gives NaN on every rank. */
 double rsum(const double *v, size_t n, size_t stride, MPI_Comm comm);
 
 #endif

@@ -6,11 +6,17 @@
 
 double rsum(const double *v, size_t n, size_t stride, MPI_Comm comm)
 {
+    /* largest |term|; a NaN or an infinity makes it +Inf (fmax alone would skip a NaN, which
+     * would then reach the conversion to an integer below, undefined behaviour) */
     double mx = 0.0, gmx;
-    for (size_t i = 0; i < n; i++) mx = fmax(mx, fabs(v[i * stride]));
+    for (size_t i = 0; i < n; i++) {
+        const double a = fabs(v[i * stride]);
+        mx = isfinite(a) ? fmax(mx, a) : INFINITY;
+    }
     MPI_Allreduce(&mx, &gmx, 1, MPI_DOUBLE, MPI_MAX, comm);
-    if (!(gmx > 0.0) || !isfinite(gmx)) {
-        /* all zero, or a NaN/Inf to pass on: no order question worth the effort */
+    if (!isfinite(gmx)) return NAN; /* a non-finite term on some rank: the same NaN on every rank */
+    if (!(gmx > 0.0)) {
+        /* all zero: no order question */
         double loc = 0.0, g;
         for (size_t i = 0; i < n; i++) loc += v[i * stride];
         MPI_Allreduce(&loc, &g, 1, MPI_DOUBLE, MPI_SUM, comm);

@@ -54,3 +54,36 @@ clean:
 
 .PHONY: all unit validate mpitest test bench study clean
 -include $(OBJ:.o=.d) build/main.d
+
+# ---- sanitizers: make asan builds the library and the unit tests with AddressSanitizer and
+# UBSan (-O1, frame pointers) into build-asan/ and tests/bin-asan/, apart from the normal
+# build, and runs the unit tests; UBSan stops a test at its first report, LeakSanitizer
+# skips Open MPI's own allocations (tests/lsan.supp). ./inletsph itself (run by test_cli)
+# stays the normal build.
+ASAN_FLAGS  = -O1 -g -fno-omit-frame-pointer -fsanitize=address,undefined
+ASAN_CFLAGS = $(filter-out -O%,$(CFLAGS)) $(ASAN_FLAGS)
+ASAN_OBJ    = $(SRC:src/%.c=build-asan/%.o)
+ASAN_LIB    = build-asan/libinletsph.a
+ASAN_UNIT   = $(UNIT:tests/bin/%=tests/bin-asan/%)
+ASAN_ENV    = ASAN_OPTIONS=detect_leaks=1 \
+              LSAN_OPTIONS=suppressions=$(CURDIR)/tests/lsan.supp:print_suppressions=0 \
+              UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1
+build-asan/%.o: src/%.c | build-asan
+	$(CC) $(ASAN_CFLAGS) -MMD -MP -c $< -o $@
+build-asan:
+	mkdir -p build-asan
+$(ASAN_LIB): $(ASAN_OBJ)
+	ar rcs $@ $^
+build-asan/keep_dso.o: tests/asan_keep_dso.c | build-asan
+	$(CC) $(ASAN_CFLAGS) -c $< -o $@
+tests/bin-asan/%: tests/%.c tests/testutil.h tests/mpiutil.h $(ASAN_LIB) build-asan/keep_dso.o
+	@mkdir -p tests/bin-asan
+	$(CC) $(ASAN_CFLAGS) -Itests -Wl,--export-dynamic-symbol=dlclose -o $@ $< build-asan/keep_dso.o \
+	    $(ASAN_LIB) $(LDLIBS) $(TEST_LDLIBS)
+asan: $(ASAN_UNIT) inletsph
+	@$(ASAN_ENV) scripts/run_tests.sh asan $(ASAN_UNIT)
+clean-asan:
+	rm -rf build-asan tests/bin-asan
+clean: clean-asan
+.PHONY: asan clean-asan
+-include $(ASAN_OBJ:.o=.d)

@@ -39,12 +39,15 @@ struct part_store {
  * order their entries by it, which fixes the summation order of every particle's sums.
  * Owned: id << 8. A ghost adds to its source's key a sub-code in the low 8 bits: bits 0-2
  * the wall-image reflection mask (1-7), bits 3-7 the periodic shifts (sum over axes k of
- * 3^k times 1 for +L, 2 for -L). Ids must stay below 2^55. */
+ * 3^k times 1 for +L, 2 for -L). Ids must stay in [0, PART_ID_MAX] (the snapshot and
+ * checkpoint readers refuse others); the shift is done unsigned, so that the key of any id
+ * is defined (a signed left shift of a negative id is undefined behaviour). */
 #define PART_KEY_SHIFT 8
 #define PART_KEY_IMAGE 7
+#define PART_ID_MAX ((INT64_C(1) << 55) - 1) /* largest id whose keys stay below 2^63 */
 static inline int64_t part_key(const struct part_store *s, size_t i)
 {
-    return i < s->n ? s->id[i] << PART_KEY_SHIFT : s->ghost_key[i - s->n];
+    return i < s->n ? (int64_t)((uint64_t)s->id[i] << PART_KEY_SHIFT) : s->ghost_key[i - s->n];
 }
 /* 1 if entry i is a wall image (or a periodic or halo copy of one): not real fluid. */
 static inline int part_is_image(const struct part_store *s, size_t i)
@@ -85,6 +88,12 @@ size_t part_add_ghost_raw(struct part_store *s, int kind, int64_t key);
 void part_compact(struct part_store *s, const unsigned char *keep);
 /* Reorder owned particles: new index k holds old index perm[k]; ghosts must be cleared. */
 void part_permute(struct part_store *s, const size_t *perm);
+/* Check that the owned ids lie in [0, PART_ID_MAX] (a file read back may hold anything).
+ * Returns ISPH_OK, or ISPH_ERR with "WHAT: particle id I in row R (allowed: ...)" in e,
+ * R counted from `first_row` for entry 0. */
+struct err_msg;
+int part_check_ids(const struct part_store *s, const char *what, int64_t first_row,
+                   struct err_msg *e);
 /* Bytes used per allocated entry, over all fields. */
 size_t part_bytes_per_particle(void);
 

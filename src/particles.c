@@ -157,6 +157,17 @@ void part_permute(struct part_store *s, const size_t *perm)
     free(tmp);
 }
 
+int part_check_ids(const struct part_store *s, const char *what, int64_t first_row,
+                   struct err_msg *e)
+{
+    for (size_t i = 0; i < s->n; i++)
+        if (s->id[i] < 0 || s->id[i] > PART_ID_MAX)
+            return err_set(e, "%s: particle id %lld in row %lld (allowed: 0 to %lld)", what,
+                           (long long)s->id[i], (long long)(first_row + (int64_t)i),
+                           (long long)PART_ID_MAX);
+    return ISPH_OK;
+}
+
 size_t part_bytes_per_particle(void)
 {
     size_t b = 0;

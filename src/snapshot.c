@@ -777,6 +777,8 @@ static int read_file(const char *path, struct part_store *s, enum snap_kind kind
             rc = read_field(grp, dxpl, s, f, (hsize_t)ntot, (hsize_t)off, path, e);
             rc = agree(rc, comm, e);
         }
+        /* ids become sort keys (part_key): a damaged file's negative id is refused here */
+        if (rc == ISPH_OK) rc = agree(part_check_ids(s, path, off, e), comm, e);
         if (rc != ISPH_OK) s->n = 0; /* no half-read store */
     }
 

@@ -347,6 +347,37 @@ static void test_stl_box_equals_box_primitive(void **state)
     bnd_free(&a), bnd_free(&b), bnd_free(&c), bnd_free(&d), bnd_free(&f);
 }
 
+/* Mesh solids of sc that are closed and outward (stl_check with outward); fails on others. */
+static int outward_meshes(const struct scene *sc)
+{
+    int n = 0;
+    for (int i = 0; i < sc->nsolid; i++) {
+        const struct scene_solid *so = &sc->solid[i];
+        if (so->kind != SOLID_MESH) continue;
+        struct err_msg e = {{0}};
+        const struct stl_mesh *me = stl_get(so->mesh);
+        assert_non_null(me);
+        if (stl_check(me, 1, so->name, &e) != ISPH_OK) fail_msg("%s", e.text);
+        n++;
+    }
+    return n;
+}
+
+/* The taper's wedge is built in memory, not read from a file, and is held to more than a
+ * file: closed, each edge run once each way, positive volume (the vertex order gives the
+ * outward normal); in the small scene and in runs/case3_tapered.ini. */
+static void test_generated_wedge_is_closed_and_outward(void **state)
+{
+    (void)state;
+    load_inlet(&the_scene, "taper_length = 8 cm\ntaper_drop = 2 cm\n", NULL, 0);
+    assert_int_equal(outward_meshes(&the_scene), 1);
+    struct err_msg e = {{0}};
+    if (scene_load(&other_scene, "runs/case3_tapered.ini", NULL, 0, &e) != ISPH_OK) fail_msg("%s", e.text);
+    const int n = outward_meshes(&other_scene);
+    report("runs/case3_tapered.ini: %d generated mesh(es), closed and outward", n);
+    assert_true(n >= 1);
+}
+
 static void expect_error(const char *text, const char *const *parts, int nparts)
 {
     struct err_msg e = {{0}};
@@ -590,6 +621,7 @@ int main(void)
         cmocka_unit_test(test_inlet_normals_point_into_fluid),
         cmocka_unit_test(test_stl_box_equals_box_primitive),
         cmocka_unit_test(test_inlet_and_stl_errors_name_file_line_key),
+        cmocka_unit_test(test_generated_wedge_is_closed_and_outward),
         cmocka_unit_test(test_street_gravity_and_resolved_round_trip),
         cmocka_unit_test(test_ponding_depth_counts_water_above_the_grate),
         cmocka_unit_test(test_curb_overflow_gauge_plane),

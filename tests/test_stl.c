@@ -37,19 +37,33 @@ static void unit_box(struct stl_mesh *m, int outward)
     box(m, (double[3]){0.25, 0.125, 0.0625}, (double[3]){0.5, 0.4375, 0.3125}, outward);
 }
 
-static void write_ascii(const char *path, const struct stl_mesh *m)
+/* One triangle as an ASCII STL. */
+static const char *ONE_ASCII = "solid t\nfacet normal 0 0 1\n outer loop\n  vertex 0.25 0 0\n"
+                               "  vertex 1 0 0\n  vertex 0 1 0\n endloop\nendfacet\nendsolid t\n";
+
+static void write_text(const char *path, const char *text)
 {
     FILE *f = fopen(path, "w");
     assert_non_null(f);
-    fprintf(f, "solid s\n");
-    for (size_t t = 0; t < m->ntri; t++) {
-        fprintf(f, "facet normal 0 0 0\n outer loop\n");
-        for (int i = 0; i < 3; i++)
-            fprintf(f, "  vertex %.17g %.17g %.17g\n", m->tri[t][i][0], m->tri[t][i][1], m->tri[t][i][2]);
-        fprintf(f, " endloop\nendfacet\n");
-    }
-    fprintf(f, "endsolid s\n");
+    fputs(text, f);
     fclose(f);
+}
+
+/* Run ./inletsph --check on a scene in the scratch folder (ini_name) with one [stl.part] of
+ * file = `file` (line 14); its output in out. Returns the exit status. */
+static int check_stl_scene(const char *ini_name, const char *file, char *out, size_t n)
+{
+    char scene[1024], cmd[1200];
+    snprintf(scene, sizeof scene,
+             "[scene]\ndim = 3\n[domain]\nlo = 0, 0, 0\nhi = 1, 1, 1\n[particles]\ndx = 0.05\n"
+             "[time]\nt_end = 1\n[fluid.w]\nlo = 0.6, 0.6, 0.6\nhi = 0.7, 0.7, 0.7\n"
+             "[stl.part]\nfile = %s\n", file);
+    write_text(tu_tmp(ini_name), scene);
+    snprintf(cmd, sizeof cmd, "./inletsph --check %s", tu_tmp(ini_name));
+    int st = tu_run(cmd, out, n);
+    out[strcspn(out, "\n")] = '\0'; /* the first line: the message */
+    report("exit %d: %s", st, out);
+    return st;
 }
 
 /* stl_read must refuse path with a message holding every one of parts. */
@@ -66,7 +80,8 @@ static void expect_refused(const char *path, const char *const *parts, int npart
     assert_null(m.tri);
 }
 
-/* The outward box reads back from binary and ASCII: the same 12 triangles and box. */
+/* The outward box reads back: the same 12 triangles and box (the ASCII reader against the
+ * box primitive: test_inlet.c). */
 static void test_stl_closed_box_reads_back(void **state)
 {
     (void)state;
@@ -74,16 +89,12 @@ static void test_stl_closed_box_reads_back(void **state)
     struct err_msg e = {{0}};
     unit_box(&m, 1);
     assert_int_equal(stl_write_binary(tu_tmp("box.stl"), &m, &e), ISPH_OK);
-    write_ascii(tu_tmp("box_ascii.stl"), &m);
-    const char *files[2] = {tu_tmp("box.stl"), tu_tmp("box_ascii.stl")};
-    for (int f = 0; f < 2; f++) {
-        if (stl_read(files[f], 1.0, ZERO, &r, &e) != ISPH_OK) fail_msg("%s", e.text);
-        assert_int_equal((int)r.ntri, 12);
-        assert_memory_equal(r.tri, m.tri, 12 * sizeof *m.tri); /* corners exact in float32 */
-        assert_memory_equal(r.lo, m.lo, sizeof m.lo);
-        assert_memory_equal(r.hi, m.hi, sizeof m.hi);
-        stl_free(&r);
-    }
+    if (stl_read(tu_tmp("box.stl"), 1.0, ZERO, &r, &e) != ISPH_OK) fail_msg("%s", e.text);
+    assert_int_equal((int)r.ntri, 12);
+    assert_memory_equal(r.tri, m.tri, 12 * sizeof *m.tri); /* corners exact in float32 */
+    assert_memory_equal(r.lo, m.lo, sizeof m.lo);
+    assert_memory_equal(r.hi, m.hi, sizeof m.hi);
+    stl_free(&r);
     stl_free(&m);
 }
 
@@ -93,19 +104,8 @@ static void test_stl_closed_box_reads_back(void **state)
 static void test_stl_directory_is_refused(void **state)
 {
     (void)state;
-    char scene[1024], cmd[1200], out[4096];
-    snprintf(scene, sizeof scene,
-             "[scene]\ndim = 3\n[domain]\nlo = 0, 0, 0\nhi = 1, 1, 1\n[particles]\ndx = 0.05\n"
-             "[time]\nt_end = 1\n[fluid.w]\nlo = 0.6, 0.6, 0.6\nhi = 0.7, 0.7, 0.7\n"
-             "[stl.part]\nfile = %s\n", tu_tmpdir());
-    FILE *f = fopen(tu_tmp("dir_stl.ini"), "w");
-    assert_non_null(f);
-    fputs(scene, f);
-    fclose(f);
-    snprintf(cmd, sizeof cmd, "./inletsph --check %s", tu_tmp("dir_stl.ini"));
-    int st = tu_run(cmd, out, sizeof out);
-    report("exit %d: %s", st, out);
-    assert_int_equal(st, 1);
+    char out[4096];
+    assert_int_equal(check_stl_scene("dir_stl.ini", tu_tmpdir(), out, sizeof out), 1);
     char want[600];
     snprintf(want, sizeof want, "dir_stl.ini:14: stl.part.file: %s: is a directory", tu_tmpdir());
     if (!strstr(out, want)) fail_msg("output lacks '%s'", want);
@@ -134,7 +134,7 @@ static void test_stl_binary_non_finite_vertex_is_refused(void **state)
     /* finite in the file, infinite after scale and offset: 0.25e308 + 1.7e308 */
     const double far[3] = {1.7e308, 0, 0};
     struct stl_mesh r;
-    write_ascii(tu_tmp("big_ascii.stl"), &m);
+    write_text(tu_tmp("big_ascii.stl"), ONE_ASCII);
     assert_int_equal(stl_write_binary(tu_tmp("big.stl"), &m, &e), ISPH_OK);
     const char *files[2] = {tu_tmp("big_ascii.stl"), tu_tmp("big.stl")};
     for (int k = 0; k < 2; k++) {
@@ -154,9 +154,9 @@ static void test_stl_open_meshes_are_refused(void **state)
     struct stl_mesh m;
     struct err_msg e = {{0}};
     memset(&m, 0, sizeof m);
-    stl_add_tri(&m, (double[3]){0, 0, 0}, (double[3]){1, 0, 0}, (double[3]){0, 1, 0});
+    stl_add_tri(&m, (double[3]){0.25, 0, 0}, (double[3]){1, 0, 0}, (double[3]){0, 1, 0});
     assert_int_equal(stl_write_binary(tu_tmp("one.stl"), &m, &e), ISPH_OK);
-    write_ascii(tu_tmp("one_ascii.stl"), &m);
+    write_text(tu_tmp("one_ascii.stl"), ONE_ASCII);
     const char *open1[] = {"not closed", "belongs to 1 triangle", "triangle 1", "exactly two"};
     expect_refused(tu_tmp("one.stl"), open1, 4);
     expect_refused(tu_tmp("one_ascii.stl"), open1, 4);
@@ -229,19 +229,8 @@ static void test_stl_huge_binary_is_refused_before_allocating(void **state)
     fclose(f);
     assert_int_equal(truncate(p, (off_t)(84 + 50 * (uint64_t)UINT32_MAX)), 0);
     expect_refused(p, (const char *[]){"huge.stl", "4294967295 triangles", "GB"}, 3);
-    char scene[1024], cmd[1200], out[4096];
-    snprintf(scene, sizeof scene,
-             "[scene]\ndim = 3\n[domain]\nlo = 0, 0, 0\nhi = 1, 1, 1\n[particles]\ndx = 0.05\n"
-             "[time]\nt_end = 1\n[fluid.w]\nlo = 0.6, 0.6, 0.6\nhi = 0.7, 0.7, 0.7\n"
-             "[stl.part]\nfile = huge.stl\n");
-    f = fopen(tu_tmp("huge_stl.ini"), "w");
-    assert_non_null(f);
-    fputs(scene, f);
-    fclose(f);
-    snprintf(cmd, sizeof cmd, "./inletsph --check %s", tu_tmp("huge_stl.ini"));
-    int st = tu_run(cmd, out, sizeof out);
-    report("exit %d: %s", st, out);
-    assert_int_equal(st, 1);
+    char out[4096];
+    assert_int_equal(check_stl_scene("huge_stl.ini", "huge.stl", out, sizeof out), 1);
     assert_non_null(strstr(out, "huge_stl.ini:14: stl.part.file:"));
     assert_int_equal(unlink(p), 0);
 }

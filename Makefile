@@ -56,11 +56,12 @@ clean:
 -include $(OBJ:.o=.d) build/main.d
 
 # ---- sanitizers: make asan builds the library and the unit tests with AddressSanitizer and
-# UBSan (-O1, frame pointers) into build-asan/ and tests/bin-asan/, apart from the normal
-# build, and runs the unit tests; UBSan stops a test at its first report, LeakSanitizer
-# skips Open MPI's own allocations (tests/lsan.supp). ./inletsph itself (run by test_cli)
-# stays the normal build.
-ASAN_FLAGS  = -O1 -g -fno-omit-frame-pointer -fsanitize=address,undefined
+# UBSan (-O1, frame pointers; float-cast-overflow too, which GCC leaves out of "undefined")
+# into build-asan/ and tests/bin-asan/, apart from the normal build, and runs the unit
+# tests; UBSan stops a test at its first report, LeakSanitizer skips Open MPI's and
+# OSMesa's own allocations (tests/lsan.supp). ./inletsph itself (run by test_cli) stays
+# the normal build.
+ASAN_FLAGS  = -O1 -g -fno-omit-frame-pointer -fsanitize=address,undefined,float-cast-overflow
 ASAN_CFLAGS = $(filter-out -O%,$(CFLAGS)) $(ASAN_FLAGS)
 ASAN_OBJ    = $(SRC:src/%.c=build-asan/%.o)
 ASAN_LIB    = build-asan/libinletsph.a

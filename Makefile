@@ -1,7 +1,11 @@
 # inletsph - top-level Makefile (GNU make). Targets:
 #   make            build ./inletsph
-#   make test       unit tests, then physics validation, then MPI tests
-#   make unit       unit tests only (seconds)
+#   make test       every test, in this order: unit tests, the HEC-22 formula check and the
+#                   history-word check (the unit phase), MPI tests on 1, 2 and 3 ranks, then the
+#                   physics validations
+#   make unit       the unit phase only (seconds)
+#   make validate   the physics validations only
+#   make mpitest    the MPI tests only
 #   make bench      benchmark (not a test): particle-steps per second per core
 #   make clean
 CC      = mpicc
@@ -16,7 +20,9 @@ SRC   = $(filter-out src/main.c,$(wildcard src/*.c))
 OBJ   = $(SRC:src/%.c=build/%.o)
 LIB   = build/libinletsph.a
 UNIT  = $(patsubst tests/%.c,tests/bin/%,$(wildcard tests/test_*.c))
-VALID = $(patsubst tests/%.c,tests/bin/%,$(wildcard tests/validate_*.c))
+VALID = $(patsubst tests/%.c,tests/bin/%,$(filter-out tests/validate_util.c,$(wildcard tests/validate_*.c)))
+VUTIL = build/validate_util.o
+CHECKS = tests/hec22_check.sh tests/history_words.sh
 MPIT  = $(patsubst tests/%.c,tests/bin/%,$(wildcard tests/mpi_*.c))
 
 all: inletsph
@@ -32,15 +38,20 @@ inletsph: build/main.o $(LIB)
 tests/bin/%: tests/%.c tests/testutil.h tests/mpiutil.h $(LIB)
 	@mkdir -p tests/bin
 	$(CC) $(CFLAGS) -Itests -o $@ $< $(LIB) $(LDLIBS) $(TEST_LDLIBS)
+$(VUTIL): tests/validate_util.c tests/validate_util.h tests/testutil.h | build
+	$(CC) $(CFLAGS) -Itests -c $< -o $@
+tests/bin/validate_%: tests/validate_%.c tests/validate_util.h tests/testutil.h $(VUTIL) $(LIB)
+	@mkdir -p tests/bin
+	$(CC) $(CFLAGS) -Itests -o $@ $< $(VUTIL) $(LIB) $(LDLIBS) $(TEST_LDLIBS)
 
 unit: $(UNIT) inletsph
-	@scripts/run_tests.sh unit $(UNIT) tests/hec22_check.sh
+	@scripts/run_tests.sh unit $(UNIT) $(CHECKS)
 validate: $(VALID) inletsph
 	@scripts/run_tests.sh validate $(VALID)
 mpitest: $(MPIT) inletsph
 	@scripts/run_tests.sh mpi $(MPIT)
 test: $(UNIT) $(VALID) $(MPIT) inletsph
-	@scripts/run_tests.sh all $(UNIT) tests/hec22_check.sh $(MPIT) $(VALID)
+	@scripts/run_tests.sh all $(UNIT) $(CHECKS) $(MPIT) $(VALID)
 build/bench: bench/bench.c $(LIB)
 	$(CC) $(CFLAGS) -o $@ $< $(LIB) $(LDLIBS)
 build/study_%: studies/%.c $(LIB)

@@ -53,12 +53,9 @@ static void test_hydrostatic_tank_3d(void **st) { check_tank("tests/scenes/hydro
 
 int main(int argc, char **argv)
 {
-    vu_main_init(&argc, &argv);
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_hydrostatic_tank_2d),
         cmocka_unit_test(test_hydrostatic_tank_3d),
     };
-    int rc = cmocka_run_group_tests(tests, NULL, NULL);
-    MPI_Finalize();
-    return rc;
+    return vu_main(argc, argv, tests, sizeof tests / sizeof tests[0]);
 }

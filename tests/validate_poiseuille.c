@@ -78,13 +78,10 @@ static void test_couette_startup_matches_series(void **st)
 
 int main(int argc, char **argv)
 {
-    vu_main_init(&argc, &argv);
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_poiseuille_startup_matches_series_morris),
         cmocka_unit_test(test_poiseuille_startup_matches_series_km),
         cmocka_unit_test(test_couette_startup_matches_series),
     };
-    int rc = cmocka_run_group_tests(tests, NULL, NULL);
-    MPI_Finalize();
-    return rc;
+    return vu_main(argc, argv, tests, sizeof tests / sizeof tests[0]);
 }

@@ -67,12 +67,9 @@ static void test_rain_collects_intensity_times_area(void **st)
 
 int main(int argc, char **argv)
 {
-    vu_main_init(&argc, &argv);
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_inflow_reaches_gauge_at_the_prescribed_rate),
         cmocka_unit_test(test_rain_collects_intensity_times_area),
     };
-    int rc = cmocka_run_group_tests(tests, NULL, NULL);
-    MPI_Finalize();
-    return rc;
+    return vu_main(argc, argv, tests, sizeof tests / sizeof tests[0]);
 }

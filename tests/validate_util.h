@@ -1,6 +1,7 @@
 #ifndef ISPH_VALIDATE_UTIL_H
 #define ISPH_VALIDATE_UTIL_H
-/* Helpers shared by the physics validations: load a scene, run it, read reference CSVs. */
+/* Shared by the physics validations (tests/validate_util.c, linked into each): their main,
+ * loading and running a scene, reading reference CSVs, and the machine-readable results. */
 #include <math.h>
 #include <mpi.h>
 
@@ -8,94 +9,39 @@
 #include "sim.h"
 #include "testutil.h"
 
-/* Load tests/scenes/NAME.ini with overrides; fails the test with the parser's message. */
-static inline void vu_load(struct scene *sc, const char *path, const char *const *ov, int nov)
-{
-    struct err_msg e = {{0}};
-    /* studies: INLETSPH_P="section.key=value;..." adds overrides after the test's own */
-    static char buf[2048];
-    const char *all[64];
-    int n = 0;
-    for (int i = 0; i < nov && n < 64; i++) all[n++] = ov[i];
-    const char *env = getenv("INLETSPH_P");
-    if (env) {
-        snprintf(buf, sizeof buf, "%s", env);
-        for (char *t = strtok(buf, ";"); t && n < 64; t = strtok(NULL, ";")) all[n++] = t;
-    }
-    int rc = scene_load(sc, path, all, n, &e);
-    if (rc != ISPH_OK) fprintf(stderr, "%s\n", e.text);
-    assert_int_equal(rc, ISPH_OK);
-}
+/* The whole main of a validation: MPI_Init; the overrides of INLETSPH_P="section.key=value;..."
+ * (studies run another resolution or rule through it; vu_load adds them after the test's
+ * own); the program's name for the RESULT lines (argv[0] without its folder); the CMocka
+ * group, which prints the pass/fail summary; MPI_Finalize. Returns the exit code: the number
+ * of failed tests. */
+int vu_main(int argc, char **argv, const struct CMUnitTest *tests, size_t ntests);
 
-static inline void vu_setup(struct sim *m, const struct scene *sc)
-{
-    struct err_msg e = {{0}};
-    int rc = sim_setup(m, sc, MPI_COMM_WORLD, &e);
-    if (rc != ISPH_OK) fprintf(stderr, "%s\n", e.text);
-    assert_int_equal(rc, ISPH_OK);
-}
+/* Load a scene file with overrides (then INLETSPH_P's); fails the test with the parser's
+ * message. */
+void vu_load(struct scene *sc, const char *path, const char *const *ov, int nov);
+
+/* sim_setup on MPI_COMM_WORLD; fails the test with its message. */
+void vu_setup(struct sim *m, const struct scene *sc);
 
 /* Step until time t (s); fails the test if the run goes unstable. Returns penetrations seen. */
-static inline long vu_run_to(struct sim *m, double t)
-{
-    long pen = 0;
-    m->t_stop = t;
-    while (m->t < t) {
-        int rc = sim_step(m);
-        if (rc != ISPH_OK) fprintf(stderr, "%s\n", m->why);
-        assert_int_equal(rc, ISPH_OK);
-        pen += m->ws.penetrations;
-    }
-    return pen;
-}
+long vu_run_to(struct sim *m, double t);
 
 /* Read numeric CSV columns (lines starting with '#' skipped, header skipped). Selects
  * rows whose first field equals `key` when key != NULL (then columns count after it).
- * Returns rows read into out[row * ncol + c]. */
-static inline int vu_read_csv(const char *path, const char *key, int ncol, double *out, int maxrow)
-{
-    FILE *f = fopen(path, "r");
-    if (!f) {
-        fprintf(stderr, "cannot open %s\n", path);
-        fail();
-    }
-    char line[1024];
-    int rows = 0, header = 1;
-    while (fgets(line, sizeof line, f) && rows < maxrow) {
-        if (line[0] == '#') continue;
-        if (header) {
-            header = 0;
-            continue;
-        }
-        char *p = line;
-        if (key) {
-            char *comma = strchr(p, ',');
-            if (!comma) continue;
-            *comma = '\0';
-            char *k = p;
-            if (*k == '"') k++;
-            if (strncmp(k, key, strlen(key)) != 0 || (k[strlen(key)] != '\0' && k[strlen(key)] != '"')) continue;
-            p = comma + 1;
-        }
-        for (int c = 0; c < ncol; c++) {
-            char *end;
-            double v = strtod(p, &end);
-            if (end == p) v = strncmp(p, "inf", 3) == 0 ? INFINITY : NAN;
-            out[rows * ncol + c] = v;
-            p = strchr(p, ',');
-            if (!p) break;
-            p++;
-        }
-        rows++;
-    }
-    fclose(f);
-    return rows;
-}
+ * Returns rows read into out[row * ncol + c]; fails the test if the file cannot be opened. */
+int vu_read_csv(const char *path, const char *key, int ncol, double *out, int maxrow);
 
-static inline int vu_main_init(int *argc, char ***argv)
-{
-    MPI_Init(argc, argv);
-    return 0;
-}
+/* Machine-readable results. Each call prints, on rank 0, one line
+ *     RESULT <validation> <quantity> <value> band=<band> unit=<unit> pass=<0|1>
+ * (scripts/validation_report.py collects them into docs/validation.md). quantity and unit
+ * carry no spaces; unit "-" for a ratio or a count. The vu_check_* compare value with limit
+ * exactly as the test asserts it (band "<limit", "<=limit", ">limit", "=limit") and return
+ * the outcome, for assert_true; vu_reported prints a quantity the test only reports
+ * (band=report, pass=1). */
+int vu_check_lt(const char *quantity, double value, double limit, const char *unit);
+int vu_check_le(const char *quantity, double value, double limit, const char *unit);
+int vu_check_gt(const char *quantity, double value, double limit, const char *unit);
+int vu_check_eq(const char *quantity, double value, double expect, const char *unit);
+void vu_reported(const char *quantity, double value, const char *unit);
 
 #endif

@@ -9,7 +9,9 @@
 
 #include "wall_law.h"
 
-static double run_channel(const char *const *ov, int nov, double t, double *Ulog, double *drift)
+/* One run to t (s) with overrides ov; label names its RESULT lines. Returns the mean speed at t. */
+static double run_channel(const char *label, const char *const *ov, int nov, double t, double *Ulog,
+                          double *drift)
 {
     static struct scene sc;
     static struct sim m;
@@ -21,15 +23,16 @@ static double run_channel(const char *const *ov, int nov, double t, double *Ulog
     *Ulog = wall_law_channel_mean_speed(&m.law, H, sqrt(g * H * S));
     double U[2] = {0, 0};
     for (int k = 0; k < 2; k++) {
-        long pen = vu_run_to(&m, t - 0.5 + 0.5 * k);
-        assert_int_equal(pen, 0);
+        const double tk = t - 0.5 + 0.5 * k;
+        long pen = vu_run_to(&m, tk);
+        assert_true(vu_check(pen, VU_EQ, 0, "-", "%s_penetrations_to_t%g", label, tk));
         for (size_t a = 0; a < m.s.n; a++) U[k] += m.s.vel[3 * a];
         U[k] /= (double)m.s.n;
     }
     *drift = (U[1] - U[0]) / 0.5 / U[1]; /* relative rate (1/s) */
     struct sim_diag d;
     sim_diag(&m, &d);
-    assert_int_equal(d.balance, 0);
+    assert_true(vu_check(d.balance, VU_EQ, 0, "-", "%s_balance", label));
     sim_free(&m);
     return U[1];
 }
@@ -37,16 +40,21 @@ static double run_channel(const char *const *ov, int nov, double t, double *Ulog
 static void test_open_channel_mean_velocity_follows_the_log_law(void **st)
 {
     double Ulog, drift, drift_off, dummy;
-    const double U = run_channel(NULL, 0, 8.0, &Ulog, &drift);
+    const double U = run_channel("wall_law", NULL, 0, 8.0, &Ulog, &drift);
     const char *off[] = {"wall.mode=no_slip"};
-    const double Uoff = run_channel(off, 1, 8.0, &dummy, &drift_off);
+    const double Uoff = run_channel("no_slip", off, 1, 8.0, &dummy, &drift_off);
     report("log law U = %.4f m/s; wall law on: %.4f m/s at t = 8 s (%+.1f %%, drifting %+.2f %%/s; "
            "tolerance 15 %%, 0.5 %%/s)",
            Ulog, U, 100 * (U - Ulog) / Ulog, 100 * drift);
     report("wall law off (no-slip): %.4f m/s (%+.1f %%, drifting %+.2f %%/s)", Uoff,
            100 * (Uoff - Ulog) / Ulog, 100 * drift_off);
-    assert_true(fabs(U - Ulog) < 0.15 * Ulog);
-    assert_true(fabs(drift) < 0.005); /* equilibrium: below 0.5 %/s */
+    vu_reported(Ulog, "m/s", "log_law_U");
+    vu_reported(U, "m/s", "wall_law_U");
+    vu_reported(Uoff, "m/s", "no_slip_U");
+    vu_reported(drift_off, "1/s", "no_slip_drift");
+    assert_true(vu_check(fabs(U - Ulog), VU_LT, 0.15 * Ulog, "m/s", "wall_law_U_error"));
+    /* equilibrium: below 0.5 %/s */
+    assert_true(vu_check(fabs(drift), VU_LT, 0.005, "1/s", "wall_law_drift"));
 }
 
 int main(int argc, char **argv)

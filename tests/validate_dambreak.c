@@ -100,17 +100,20 @@ static void test_dambreak_front_and_column_match_martin_moyce(void **st)
     }
     report("column height at the back wall, %d readings: worst |H error| %.3f unshifted, %.3f with the front's "
            "delay (tolerance 1/36 = %.3f, unshifted)", nh, hworst, hworst_d, 1.0 / 36.0);
-    assert_true(nh >= 10);
-    assert_true(hworst < 1.0 / 36.0);
+    vu_reported(hworst_d, "-", "column_delayed_max");
+    assert_true(vu_check(nh, VU_GE, 10, "-", "column_readings"));
+    assert_true(vu_check(hworst, VU_LT, 1.0 / 36.0, "-", "column_unshifted_max"));
     struct sim_diag d;
     sim_diag(&m, &d);
     report("dx = a/%.0f, %ld particles, %ld steps: worst error %.1f %% unshifted; fitted delay dT = %.2f "
            "(%.1f ms at this a), worst error then %.1f %% (tolerance 10 %%); penetrations %ld",
            a / m.dx, d.n_fluid, m.step, 100 * err0, best_dt, 1e3 * best_dt / tscale, 100 * best, pen);
-    assert_true(best < 0.10);
-    assert_true(best_dt < 0.5);
-    assert_int_equal(pen, 0);
-    assert_int_equal(d.balance, 0);
+    vu_reported(a / m.dx, "-", "a_over_dx");
+    vu_reported(err0, "-", "front_unshifted_max");
+    assert_true(vu_check(best, VU_LT, 0.10, "-", "front_delayed_max"));
+    assert_true(vu_check(best_dt, VU_LT, 0.5, "-", "front_delay"));
+    assert_true(vu_check(pen, VU_EQ, 0, "-", "penetrations"));
+    assert_true(vu_check(d.balance, VU_EQ, 0, "-", "balance"));
     sim_free(&m);
 }
 

@@ -55,10 +55,12 @@ static void test_film_over_grate_edge_density_in_eos_range(void **st)
            "%s%.4g s; penetrations %ld; steps with a nonzero balance %ld; %.0f cm^3 down through the grate plane",
            steps, m.t, rho_worst, 100.0 * worst, t_worst, 100.0 * RHO_TOL, t_out < 0.0 ? "never " : "t = ",
            t_out < 0.0 ? 0.0 : t_out, pen, bad_balance, down * 1e6);
-    assert_true(worst <= RHO_TOL);
-    assert_int_equal(pen, 0);
-    assert_int_equal(bad_balance, 0);
-    assert_true(down > 0.0);
+    vu_reported(rho_worst, "kg/m3", "density_worst");
+    vu_reported(t_worst, "s", "density_worst_time");
+    assert_true(vu_check(worst, VU_LE, RHO_TOL, "-", "density_deviation_max"));
+    assert_true(vu_check(pen, VU_EQ, 0, "-", "penetrations"));
+    assert_true(vu_check(bad_balance, VU_EQ, 0, "-", "steps_with_balance_error"));
+    assert_true(vu_check(down, VU_GT, 0.0, "m3", "volume_down_through_grate"));
     sim_free(&m);
 }
 

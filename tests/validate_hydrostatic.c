@@ -36,15 +36,17 @@ static void check_tank(const char *path, double H)
     report("%s: max speed %.3g m/s = %.3f %% of sqrt(gH) (tolerance 1 %%); penetrations %ld; "
            "mass %.17g -> %.17g kg; %ld steps", sc.name, d1.vmax, 100 * d1.vmax / vscale, pen,
            d0.mass, d1.mass, m.step);
-    assert_true(n > 0);
-    /* 5 %: the band; WCSPH with c0 = 10 v_max carries ~1 % density noise */
-    assert_true(err_max < 0.05);
-    assert_true(d1.vmax < 0.01 * vscale);
-    assert_int_equal(pen, 0);
-    assert_int_equal(d1.penetrations, 0);
-    assert_int_equal(d1.n_fluid, d0.n_fluid);
-    assert_true(d1.mass == d0.mass);
-    assert_int_equal(d1.balance, 0);
+    const char *q = sc.name;
+    vu_reported(sqrt(err2 / (n ? n : 1)), "-", "%s_pressure_error_rms", q);
+    assert_true(vu_check(n, VU_GT, 0, "-", "%s_interior_particles", q));
+    /* 5 %: five times the ~1 % density noise WCSPH with c0 = 10 v_max carries */
+    assert_true(vu_check(err_max, VU_LT, 0.05, "-", "%s_pressure_error_max", q));
+    assert_true(vu_check(d1.vmax, VU_LT, 0.01 * vscale, "m/s", "%s_speed_max", q));
+    assert_true(vu_check(pen, VU_EQ, 0, "-", "%s_penetrations", q));
+    assert_true(vu_check(d1.penetrations, VU_EQ, 0, "-", "%s_penetrations_at_end", q));
+    assert_true(vu_check(d1.n_fluid, VU_EQ, d0.n_fluid, "-", "%s_fluid_particles", q));
+    assert_true(vu_check(d1.mass, VU_EQ, d0.mass, sc.dim == 2 ? "kg/m" : "kg", "%s_mass", q));
+    assert_true(vu_check(d1.balance, VU_EQ, 0, "-", "%s_balance", q));
     sim_free(&m);
 }
 

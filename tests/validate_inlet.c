@@ -50,17 +50,19 @@ static void test_coarse_inlet_balance_gauges_no_penetration(void **st)
     report("grate gauge %.0f particles down; counted below the grate %ld + sunk %lld - below at t = 0 %ld = %lld; "
            "front + back %.0f", cap / vol, below, (long long)n_sink, below0, (long long)(below + n_sink - below0), fb / vol);
     report("penetrations %ld, particles inside a solid at the end %ld", pen, inside);
-    assert_int_equal(bad_balance, 0);
-    assert_int_equal(d.n_initial + d.n_inflow + d.n_rain, d.n_fluid + n_sink + n_left);
-    assert_int_equal(pen, 0);
-    assert_int_equal(inside, 0);
+    assert_true(vu_check(bad_balance, VU_EQ, 0, "-", "steps_with_balance_error"));
+    assert_true(vu_check(d.n_initial + d.n_inflow + d.n_rain, VU_EQ, d.n_fluid + n_sink + n_left, "-",
+                         "particles_in_by_routes"));
+    assert_true(vu_check(pen, VU_EQ, 0, "-", "penetrations"));
+    assert_true(vu_check(inside, VU_EQ, 0, "-", "inside_a_solid_at_end"));
     /* gauges count particle crossings: compare in particles */
-    assert_int_equal(llround(cap / vol), below + n_sink - below0);
-    assert_true(cap > 0);
-    assert_int_equal(llround(fb / vol), llround(cap / vol));
-    assert_true(n_sink > 0);
-    assert_true(n_left > 0);
-    assert_true(d.n_rain > 0 && d.n_inflow > 0);
+    assert_true(vu_check(llround(cap / vol), VU_EQ, below + n_sink - below0, "-", "grate_gauge_particles"));
+    assert_true(vu_check(cap, VU_GT, 0, "m3", "captured_volume"));
+    assert_true(vu_check(llround(fb / vol), VU_EQ, llround(cap / vol), "-", "front_plus_back_particles"));
+    assert_true(vu_check(n_sink, VU_GT, 0, "-", "shaft_sink_particles"));
+    assert_true(vu_check(n_left, VU_GT, 0, "-", "open_face_particles"));
+    assert_true(vu_check(d.n_rain, VU_GT, 0, "-", "rain_particles"));
+    assert_true(vu_check(d.n_inflow, VU_GT, 0, "-", "inflow_particles"));
     sim_free(&m);
 }
 

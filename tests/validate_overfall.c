@@ -107,12 +107,13 @@ static void test_overfall_keeps_energy_density_and_a_ballistic_jet(void **st)
     report("balance: initial %lld + inflow %lld = present %ld + removed %lld (error %lld); penetrations %ld",
            (long long)dg.n_initial, (long long)dg.n_inflow, dg.n_fluid, (long long)dg.n_removed,
            (long long)dg.balance, pen);
-    assert_true(e_worst < 1.0 + E_TOL);
-    assert_true(rho_lo > sc.rho0 * (1 - RHO_TOL) && rho_hi < sc.rho0 * (1 + RHO_TOL));
-    assert_true(y_worst < sc.dx);
-    assert_int_equal(pen, 0);
-    assert_int_equal(dg.balance, 0);
-    assert_true(dg.n_removed > 0);
+    assert_true(vu_check(e_worst, VU_LT, 1.0 + E_TOL, "-", "speed_over_bernoulli_max"));
+    assert_true(vu_check(rho_lo, VU_GT, sc.rho0 * (1 - RHO_TOL), "kg/m3", "density_min"));
+    assert_true(vu_check(rho_hi, VU_LT, sc.rho0 * (1 + RHO_TOL), "kg/m3", "density_max"));
+    assert_true(vu_check(y_worst, VU_LT, sc.dx, "m", "jet_height_error_max"));
+    assert_true(vu_check(pen, VU_EQ, 0, "-", "penetrations"));
+    assert_true(vu_check(dg.balance, VU_EQ, 0, "-", "balance"));
+    assert_true(vu_check(dg.n_removed, VU_GT, 0, "-", "removed_particles"));
     sim_free(&m);
 }
 

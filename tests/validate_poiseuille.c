@@ -40,6 +40,7 @@ static void check_case(const char *path, const char *key, const char *const *ov,
     vu_load(&sc, path, ov, nov);
     vu_setup(&m, &sc);
     const double times[] = {0.0225, 0.045, 0.1125, 0.225, INFINITY};
+    const char *vis = sc.visc_form == VISC_MORRIS ? "morris" : "km";
     for (int k = 0; k < 5; k++) {
         vu_run_to(&m, isinf(times[k]) ? 1.0 : times[k]);
         double e2 = 0.0, peak = 0.0;
@@ -51,12 +52,14 @@ static void check_case(const char *path, const char *key, const char *const *ov,
         const double l2 = sqrt(e2 / (double)m.s.n) / peak;
         report("%s (%s viscosity) t = %-6g s: L2 error %.2f %% of the peak %.3g m/s (tolerance 5 %%)",
                key, sc.visc_form == VISC_MORRIS ? "Morris" : "Kajtar-Monaghan", times[k], 100 * l2, peak);
-        assert_true(l2 < 0.05);
+        char when[16] = "steady";
+        if (!isinf(times[k])) snprintf(when, sizeof when, "t%g", times[k]);
+        assert_true(vu_check(l2, VU_LT, 0.05, "-", "%s_%s_l2_error_%s", key, vis, when));
     }
     struct sim_diag d;
     sim_diag(&m, &d);
-    assert_int_equal(d.penetrations, 0);
-    assert_int_equal(d.balance, 0);
+    assert_true(vu_check(d.penetrations, VU_EQ, 0, "-", "%s_%s_penetrations", key, vis));
+    assert_true(vu_check(d.balance, VU_EQ, 0, "-", "%s_%s_balance", key, vis));
     sim_free(&m);
 }
 

@@ -25,10 +25,12 @@ static void test_inflow_reaches_gauge_at_the_prescribed_rate(void **st)
     report("balance: initial %lld + inflow %lld + rain %lld = present %ld + removed %lld (error %lld)",
            (long long)d.n_initial, (long long)d.n_inflow, (long long)d.n_rain, d.n_fluid,
            (long long)d.n_removed, (long long)d.balance);
-    assert_true(fabs(q - Q) < 0.02 * Q);
-    assert_true(d.n_inflow > 0 && d.n_removed > 0);
-    assert_int_equal(d.balance, 0);
-    assert_int_equal(pen, 0);
+    vu_reported(q, "m2/s", "inflow_gauge_mean");
+    assert_true(vu_check(fabs(q - Q), VU_LT, 0.02 * Q, "m2/s", "inflow_gauge_error"));
+    assert_true(vu_check(d.n_inflow, VU_GT, 0, "-", "inflow_particles"));
+    assert_true(vu_check(d.n_removed, VU_GT, 0, "-", "inflow_removed_particles"));
+    assert_true(vu_check(d.balance, VU_EQ, 0, "-", "inflow_balance"));
+    assert_true(vu_check(pen, VU_EQ, 0, "-", "inflow_penetrations"));
     sim_free(&m);
 }
 
@@ -58,10 +60,10 @@ static void test_rain_collects_intensity_times_area(void **st)
     report("landed %.6g m2, expected I A (t - t_fall) = %.6g m2 (%+.2f %%, tolerance 1 %%)", got,
            expect, 100 * (got - expect) / expect);
     /* the release is exact to one particle */
-    assert_true(fabs(released - expect_rel) <= vol * (1 + 1e-9));
-    assert_true(fabs(got - expect) < 0.01 * expect);
-    assert_int_equal(d.balance, 0);
-    assert_int_equal(pen, 0);
+    assert_true(vu_check(fabs(released - expect_rel), VU_LE, vol * (1 + 1e-9), "m2", "rain_release_error"));
+    assert_true(vu_check(fabs(got - expect), VU_LT, 0.01 * expect, "m2", "rain_landed_error"));
+    assert_true(vu_check(d.balance, VU_EQ, 0, "-", "rain_balance"));
+    assert_true(vu_check(pen, VU_EQ, 0, "-", "rain_penetrations"));
     sim_free(&m);
 }
 

@@ -113,42 +113,26 @@ static void vu_format(char *buf, size_t n, double v)
         snprintf(buf, n, "%.6g", v);
 }
 
-/* One RESULT line; band "report" or an operator followed by the limit. Returns pass. */
-static int vu_result(const char *quantity, double value, const char *op, double limit, const char *unit,
-                     int pass)
+int vu_check(double value, enum vu_op op, double limit, const char *unit, const char *fmt, ...)
 {
+    static const char *const band[] = {"<", "<=", ">", ">=", "=", "report"};
+    const int pass = op == VU_LT   ? value < limit
+                     : op == VU_LE ? value <= limit
+                     : op == VU_GT ? value > limit
+                     : op == VU_GE ? value >= limit
+                     : op == VU_EQ ? value == limit
+                                   : 1;
     int rank = 0;
     MPI_Comm_rank(MPI_COMM_WORLD, &rank);
     if (rank != 0) return pass;
-    char v[32], l[32] = "";
+    char q[160], v[32], l[32] = "";
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(q, sizeof q, fmt, ap);
+    va_end(ap);
     vu_format(v, sizeof v, value);
-    if (strcmp(op, "report") != 0) vu_format(l, sizeof l, limit);
-    printf("RESULT %s %s %s band=%s%s unit=%s pass=%d\n", vu_name, quantity, v, op, l, unit, pass);
+    if (op != VU_REPORT) vu_format(l, sizeof l, limit);
+    printf("RESULT %s %s %s band=%s%s unit=%s pass=%d\n", vu_name, q, v, band[op], l, unit, pass);
     fflush(stdout);
     return pass;
-}
-
-int vu_check_lt(const char *quantity, double value, double limit, const char *unit)
-{
-    return vu_result(quantity, value, "<", limit, unit, value < limit);
-}
-
-int vu_check_le(const char *quantity, double value, double limit, const char *unit)
-{
-    return vu_result(quantity, value, "<=", limit, unit, value <= limit);
-}
-
-int vu_check_gt(const char *quantity, double value, double limit, const char *unit)
-{
-    return vu_result(quantity, value, ">", limit, unit, value > limit);
-}
-
-int vu_check_eq(const char *quantity, double value, double expect, const char *unit)
-{
-    return vu_result(quantity, value, "=", expect, unit, value == expect);
-}
-
-void vu_reported(const char *quantity, double value, const char *unit)
-{
-    vu_result(quantity, value, "report", 0.0, unit, 1);
 }

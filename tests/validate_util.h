@@ -31,17 +31,17 @@ long vu_run_to(struct sim *m, double t);
  * Returns rows read into out[row * ncol + c]; fails the test if the file cannot be opened. */
 int vu_read_csv(const char *path, const char *key, int ncol, double *out, int maxrow);
 
-/* Machine-readable results. Each call prints, on rank 0, one line
+/* Machine-readable results. vu_check prints, on rank 0, one line
  *     RESULT <validation> <quantity> <value> band=<band> unit=<unit> pass=<0|1>
- * (scripts/validation_report.py collects them into docs/validation.md). quantity and unit
- * carry no spaces; unit "-" for a ratio or a count. The vu_check_* compare value with limit
- * exactly as the test asserts it (band "<limit", "<=limit", ">limit", "=limit") and return
- * the outcome, for assert_true; vu_reported prints a quantity the test only reports
- * (band=report, pass=1). */
-int vu_check_lt(const char *quantity, double value, double limit, const char *unit);
-int vu_check_le(const char *quantity, double value, double limit, const char *unit);
-int vu_check_gt(const char *quantity, double value, double limit, const char *unit);
-int vu_check_eq(const char *quantity, double value, double expect, const char *unit);
-void vu_reported(const char *quantity, double value, const char *unit);
+ * (scripts/validation_report.py collects them into docs/validation.md) and returns pass, for
+ * assert_true. It compares value with limit exactly as the test asserts it: VU_LT is
+ * value < limit (band "<limit"), VU_LE <=, VU_GT >, VU_GE >=, VU_EQ == (band "=limit");
+ * VU_REPORT is a quantity the test only reports (band=report, pass=1; vu_reported). The
+ * quantity's name is printf's fmt with its arguments; it and unit carry no spaces (unit "-":
+ * a ratio or a count). */
+enum vu_op { VU_LT, VU_LE, VU_GT, VU_GE, VU_EQ, VU_REPORT };
+int vu_check(double value, enum vu_op op, double limit, const char *unit, const char *fmt, ...)
+    __attribute__((format(printf, 5, 6)));
+#define vu_reported(value, unit, ...) ((void)vu_check(value, VU_REPORT, 0.0, unit, __VA_ARGS__))
 
 #endif

@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """HEC-22 (FHWA HEC-22, 3rd ed.) gutter and grate-inlet equations in SI units, as functions
-another script can import (issue 4). Source of every equation and constant:
-../shared/data/HEC22.md (sections 1.1-1.7), which names the primary sources.
+another script can import. Source of every equation and constant:
+tests/data/hec22_equations.md (sections 1.1-1.7), which names the primary sources.
 
     import hec22
     Q = hec22.gutter_flow(n, Sx, SL, T)                  # eq. 4-2, m3/s
@@ -9,7 +9,8 @@ another script can import (issue 4). Source of every equation and constant:
 
 Command line:
     scripts/hec22.py --check          verify the functions against the numbers worked by hand
-                                      in HEC22.md (and runs/street.ini); exit 1 on a failure
+                                      in tests/data/hec22_worked_examples.csv (and
+                                      runs/street.ini); exit 1 on a failure
     scripts/hec22.py --scene SL [n Sx T]   print the approach of runs/hec22_on_grade.ini at a
                                       slope SL (velocity for the -P overrides) and HEC-22's E
 
@@ -36,6 +37,7 @@ CO_SAG = 0.67
 
 _HERE = os.path.dirname(os.path.abspath(__file__))
 SPLASH_CSV = os.path.join(_HERE, "..", "tests", "data", "hec22_splashover_coefficients.csv")
+WORKED_CSV = os.path.join(_HERE, "..", "tests", "data", "hec22_worked_examples.csv")
 
 
 # ----------------------------------------------------------------------------------- gutter
@@ -79,13 +81,17 @@ def frontal_ratio_composite(W, T, Sw, Sx):
     return 1.0 / (1.0 + a / ((1.0 + a / (T / W - 1.0)) ** 2.67 - 1.0))
 
 
+def _read_csv(path):
+    """The rows of a CSV of tests/data ('#' lines skipped) as dicts of strings."""
+    with open(path) as f:
+        return list(csv.DictReader([ln for ln in f if not ln.startswith("#")]))
+
+
 def splash_table(path=SPLASH_CSV):
-    """The cubic-fit coefficients of Chart 5B (SWMM 5.2.4 via HEC22.md 1.4): a dict
+    """The cubic-fit coefficients of Chart 5B (SWMM 5.2.4 via hec22_equations.md 1.4): a dict
     grate name -> row (floats where numeric). Names are the CSV's, e.g. 'P-50 (P-1-7/8)'."""
     rows = {}
-    with open(path) as f:
-        lines = [ln for ln in f if not ln.startswith("#")]
-    for r in csv.DictReader(lines):
+    for r in _read_csv(path):
         rows[r["grate"]] = {k: (v if k == "grate" else float(v)) for k, v in r.items()}
     return rows
 
@@ -190,8 +196,9 @@ def scene_approach(SL, n=0.013, Sx=0.05, T=1.2, L=0.6, W=0.6, grate="P-50"):
 
 # -------------------------------------------------------------------------------- checks
 def _check():
-    """Each line: what, computed, expected, tolerance. Expected values are the numbers in
-    HEC22.md worked by hand, with the tolerance their printed rounding allows:
+    """Each line: what, computed, expected, tolerance. Expected values are the numbers of
+    tests/data/hec22_worked_examples.csv (hec22_equations.md worked by hand), with the
+    tolerance their printed rounding allows:
     - its Vo table (2 decimals): +-0.0055 m/s. The table is the CSV's 3-decimal column
       rounded again (Tilt bar 30 at 1.2 m: fit 2.2046, CSV 2.205, table 2.21), so half a
       unit of each rounding;
@@ -204,25 +211,25 @@ def _check():
     fails = 0
     rows = []
     tab = splash_table()
-    # HEC22.md 1.4 table: Vo at L = 0.6 / 0.9 / 1.2 m, 2 decimals
-    md = {"P-50": (2.47, 3.05, 3.56), "P-50x100": (1.42, 1.86, 2.25), "P-30": (1.95, 2.38, 2.71),
-          "Curved": (1.80, 2.15, 2.51), "Tilt bar 45": (1.53, 1.96, 2.33),
-          "Tilt bar 30": (1.35, 1.81, 2.21), "Reticuline": (1.26, 1.74, 2.16)}
-    for key, exp in md.items():
-        name = [k for k in tab if k.startswith(key + " ") or k.startswith(key)][0]
-        for L, e in zip((0.6, 0.9, 1.2), exp):
-            rows.append(("Vo %s L=%.1f m (HEC22.md table)" % (name, L),
-                         float(splash_over_velocity(name, L, tab)), e, 0.0055 + 1e-9))
-            rows.append(("Vo %s L=%.1f m (CSV 3 decimals)" % (name, L),
-                         float(splash_over_velocity(name, L, tab)), tab[name]["Vo_SI_L%.1fm" % L],
-                         0.0005 + 1e-9))
-            # the SI coefficients are the exact conversion of the US fit (CSV gives 5 decimals)
-            us = float(splash_over_velocity_us(name, L / 0.3048, tab)) * 0.3048
-            rows.append(("Vo %s L=%.1f m SI fit = US fit converted" % (name, L),
-                         float(splash_over_velocity(name, L, tab)), us, 2e-5))
-    # sag transition constant 1.79 (HEC22.md 1.7), and weir = orifice there
+    worked = _read_csv(WORKED_CSV)
+    # hec22_equations.md 1.4 table: Vo at L = 0.6 / 0.9 / 1.2 m, 2 decimals
+    for w in worked:
+        if w["quantity"] != "splash_over_velocity":
+            continue
+        name, L, e = w["grate"], float(w["L_m"]), float(w["value"])
+        rows.append(("Vo %s L=%.1f m (worked table)" % (name, L),
+                     float(splash_over_velocity(name, L, tab)), e, 0.0055 + 1e-9))
+        rows.append(("Vo %s L=%.1f m (CSV 3 decimals)" % (name, L),
+                     float(splash_over_velocity(name, L, tab)), tab[name]["Vo_SI_L%.1fm" % L],
+                     0.0005 + 1e-9))
+        # the SI coefficients are the exact conversion of the US fit (CSV gives 5 decimals)
+        us = float(splash_over_velocity_us(name, L / 0.3048, tab)) * 0.3048
+        rows.append(("Vo %s L=%.1f m SI fit = US fit converted" % (name, L),
+                     float(splash_over_velocity(name, L, tab)), us, 2e-5))
+    # sag transition constant 1.79 (hec22_equations.md 1.7), and weir = orifice there
+    c = [float(w["value"]) for w in worked if w["quantity"] == "sag_transition_constant"][0]
     A, P = 0.252, sag_perimeter(0.6, 0.6)
-    rows.append(("sag transition / (A/P) = 1.79", sag_transition_depth(A, P) / (A / P), 1.79, 0.005))
+    rows.append(("sag transition / (A/P) = %.2f" % c, sag_transition_depth(A, P) / (A / P), c, 0.005))
     dt = sag_transition_depth(A, P)
     rows.append(("weir = orifice at the transition", float(sag_weir(dt, P)), float(sag_orifice(dt, A)), 1e-12))
     rows.append(("P = L + 2W at a curb (0.6 x 0.6)", P, 1.8, 1e-12))

@@ -631,7 +631,7 @@ static void test_bnd_ties_go_to_the_lowest_index(void **state)
  * more half-extent (s/2): within it a rim patch of the far piece ties with the patch under x
  * (both at the height of x), and the hit must be the point under x on every grid, not the far
  * piece's lowest index; beyond it the far piece's patches are farther than the floor (they
- * do not reach on under the water: the thin plate of case 2, session 12). */
+ * do not reach on under the water: the thin plate of case 2, runs/case2_blocked.ini). */
 static void test_bnd_coplanar_contact_ties_go_to_the_point_under_x(void **state)
 {
     struct bnd_points b;

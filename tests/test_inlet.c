@@ -1,4 +1,4 @@
-/* test_inlet.c - drain-inlet building blocks (issue 4): grate bars and open area, blockage,
+/* test_inlet.c - drain-inlet building blocks: grate bars and open area, blockage,
  * taper, normals, STL import against the box primitive, errors, scene files in runs/. */
 #include <glob.h>
 #include <math.h>

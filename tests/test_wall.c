@@ -35,8 +35,8 @@ static void corner_2d(struct bnd_points *b, double s)
 /* Particles that end a drift within dmin of both walls of a corner (some inside a solid)
  * leave the guard outside dmin from both, with no velocity into a wall they were pushed
  * off, and still apart: the guard reflects each intrusion about the plane at dmin
- * (2 dmin - d). Setting them to dmin instead (the guard before session 10) put all of them
- * on the one point (dmin, dmin), and coincident particles stay coincident. (The on-grade
+ * (2 dmin - d). Setting them to dmin instead would put all of them on the one point
+ * (dmin, dmin), and coincident particles stay coincident. (The on-grade
  * runs' clumps in such corners needed more than this: the images' pull, wall.tension.) */
 static void test_guard_keeps_particles_in_a_concave_corner_apart(void **state)
 {
@@ -130,7 +130,7 @@ static size_t images_of(const struct bnd_points *b, double x, double y)
  * single images land in the fluid (over the opening, over the pavement) and are dropped, and
  * so must the double one: inside the slab's corner, under the water still on the pavement,
  * with the particle's velocity reversed in both components, it met the oncoming sheet head
- * on and shot it over the brink at up to 12 m/s (on-grade flow 2, session 14). */
+ * on and shot it over the brink at up to 12 m/s (on-grade flow 2, runs/hec22_on_grade.ini). */
 static void test_no_corner_image_past_a_convex_edge(void **state)
 {
     struct bnd_points b;
@@ -182,8 +182,9 @@ static int curb_solid(const void *ctx, const double x[3])
  * pavement has three images (the pavement's, the curb's and the corner's). Its curb image
  * lies 2 dx inside the curb, nearer to the rim of the pavement's last patch (1.8 dx, on its
  * fluid side: the slab's points under the curb are removed) than to the curb's face, so the
- * boundary points alone drop it, and with it the corner's: until session 14 the curb had no
- * images of the gutter flow beside it (856 particles of runs/street.ini). */
+ * boundary points alone drop it, and with it the corner's; the solids' inside test keeps both
+ * (without it the curb has no images of the gutter flow beside it: 856 particles of
+ * runs/street.ini). */
 static void test_curb_images_stand_inside_the_curb(void **state)
 {
     struct bnd_points b;
@@ -284,8 +285,8 @@ static int wall_flags(double height, double lateral, double up, int layer_floor,
 /* A film one particle thick keeps the film rules unless fluid is stacked over it: a
  * neighbour 0.8 dx higher but 1.5 dx to the side (a bump in the sheet, a drop beside it)
  * leaves it a film; one 1 dx higher within dx of its normal (a second layer) does not.
- * Before session 13 any fluid neighbour dx/2 higher took the rules away, and Case 2's sheet
- * imploded and was launched off the pavement by eq. 10 (wall.c). */
+ * Taking the rules away for any fluid neighbour dx/2 higher lets Case 2's sheet implode and
+ * eq. 10 launch it off the pavement (wall.c). */
 static int film_flag(double lateral, double up)
 {
     return wall_flags(0.5, lateral, up, 0, NULL);

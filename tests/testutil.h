@@ -37,7 +37,7 @@ static inline double tu_urand(uint64_t *st)
 /* A scratch folder of this test process (TMPDIR or /tmp, isph_test_XXXXXX), made on first
  * use and removed at exit (kept if ISPH_KEEP_TMP is set). Shell commands run by tu_run see
  * it as $ISPH_TMP. Why: fixed names in /tmp let a test pass on a stale file of an earlier
- * run (test_cli did, session 10) and let two suites run at once overwrite each other. */
+ * run and let two suites run at once overwrite each other. */
 static char tu_tmp_dir[256];
 static void tu_tmp_cleanup(void)
 {

@@ -12,7 +12,7 @@
  * 27 ms for a = 2.25 in, the gate time scale) that minimises the worst front error, reports
  * it and the unshifted errors, and asserts the shifted ones. The column height is compared
  * unshifted: it is where a release delay would show as well (H falls 0.3 per unit of tau,
- * so the front's delay would put it 4-9 % high), and it does not (session 16): what lags
+ * so the front's delay would put it 4-9 % high), and it does not: what lags
  * in the experiment is the front alone, not the whole release (README, dam break).
  * INLETSPH_P="particles.dx=0.002" runs another resolution (the note reports a/50). */
 #include "validate_util.h"

@@ -1,4 +1,4 @@
-/* Coarse drain-inlet run (issue 4, tests/scenes/inlet_coarse.ini, 3-D at dx = 2 cm):
+/* Coarse drain-inlet run (tests/scenes/inlet_coarse.ini, 3-D at dx = 2 cm):
  *  - the mass balance is exact at every step, and by routes: initial + inflow + rain =
  *    present + shaft sink + open faces (bypass), in particles;
  *  - no particle is ever inside a solid (wall guard count 0 each step, and the inside test

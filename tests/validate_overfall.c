@@ -1,21 +1,22 @@
 /* A free overfall above the splash-over velocity (tests/scenes/overfall_2d.ini: a sheet
  * 1.5 cm deep at 3 m/s runs off the brink of a slab into a pit, 2-D, dx = 5 mm, the wall
  * settings of the on-grade scenes). Where the water leaves the wall at a convex edge the
- * wall treatment is the most fragile: on-grade flow 2 (runs/hec22_on_grade.ini) went
- * unstable at its brink (sessions 9 to 13). Criteria, checked at every step up to 0.3 s:
+ * wall treatment is the most fragile, as at the brink of on-grade flow 2
+ * (runs/hec22_on_grade.ini). Criteria, checked at every step up to 0.3 s:
  *  - energy: no particle faster than Bernoulli allows, |v| <= (1 + E_TOL) sqrt(2 g (H - y))
  *    with H = U^2 / (2 g) + d the approach's head over the pavement (y = 0). The SPH flow
  *    loses head (viscosity, wall shear), so the slack is for the weak compressibility's
- *    pressure noise only. Measured (session 14): worst 1.045; with the double image past
- *    the edge (before session 14, src/wall.c: wall_images) 2.66, the sheet shot off the
- *    brink at up to 8 m/s;
+ *    pressure noise only. Measured: worst 1.045; with a double image past the edge (which
+ *    src/wall.c, wall_images, drops) 2.66: the sheet shoots off the brink at up to 8 m/s;
  *  - the density within RHO_TOL of rho0 (c0 = 10 x the fastest speed, so the Tait equation
- *    keeps variations near 1 %, Monaghan 1994). Measured: -0.4 % / +0.4 %; before -19 % / +15 %;
+ *    keeps variations near 1 %, Monaghan 1994). Measured: -0.4 % / +0.4 %; with the double image
+ *    -19 % / +15 %;
  *  - the jet is ballistic: at 0.2 and 0.3 s the mean height of the particles in each 5-cm
  *    window 5-30 cm past the brink is within Y_TOL of y_b - g X^2 / (2 u_b^2), from the mean
  *    height y_b and speed u_b of the water in the last 1 cm before the brink (X from the
  *    brink to the window's mean x). Y_TOL = dx: a window's mean over a jet 3 particles thick
- *    resolves its height to about dx / 2. Measured: within 2.3 mm; before 32 mm;
+ *    resolves its height to about dx / 2. Measured: within 2.3 mm; with the double image
+ *    32 mm;
  *  - no particle inside a solid, the mass balance exact, water leaving through the domain's
  *    faces (so the criteria do not hold vacuously). */
 #include "validate_util.h"

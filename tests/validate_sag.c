@@ -1,18 +1,18 @@
-/* Grate in a sag against HEC-22 (issue 4): runs/hec22_sag.ini coarsened for CI (dx = 5 cm,
+/* Grate in a sag against HEC-22: runs/hec22_sag.ini coarsened for CI (dx = 5 cm,
  * 0.62 s): a pond 0.45 m deep released over the 600 x 450 mm opening drains into the shaft.
  *  - head d(t): the pond's mean level, (initial volume - captured volume) / street area; the
  *    grate plane is the pond's only way out and its gauge counts every crossing, so this
  *    is exact;
  *  - captured flow Q(t): centred difference of the gauge's volume over +-0.1 s;
- *  - HEC-22 (HEC22.md 1.7): Q = min(Cw P d^1.5, Co A sqrt(2 g d)), Cw = 1.66, Co = 0.67,
- *    P = L + 2 W, A = L W (an open frame). Over t = 0.25 - 0.5 s the head falls from about
- *    0.39 to 0.30 m, through the orifice regime into the transition (d_t = 0.32 m).
- * Tolerance: +-15 %, the issue's band. The count noise of Q is ~4 % (about 700 particles of
- * 1.25e-4 m3 cross in 0.2 s), the head's error under 1 %, the quasi-steady approximation
+ *  - HEC-22 (tests/data/hec22_equations.md 1.7): Q = min(Cw P d^1.5, Co A sqrt(2 g d)),
+ *    Cw = 1.66, Co = 0.67, P = L + 2 W, A = L W (an open frame). Over t = 0.25 - 0.5 s the
+ *    head falls from about 0.39 to 0.30 m, through the orifice regime into the transition
+ *    (d_t = 0.32 m).
+ * Tolerance: +-15 %. The count noise of Q is ~4 % (about 700 particles of 1.25e-4 m3 cross
+ * in 0.2 s), the head's error under 1 %, the quasi-steady approximation
  * (opening / pond area = 0.19) ~4 %: 15 % is wide enough not to fail by chance and narrow
  * enough to catch a choked opening (Q / HEC-22 = 0.1 - 0.2 when the clear gaps are 2 dx
- * wide, runs/studies/grate_orifice_2d.ini). Measured at this resolution: 0.96 - 1.05; since
- * session 14 (no double image past the opening's rim, src/wall.c) 0.940 - 1.005.
+ * wide, runs/studies/grate_orifice_2d.ini). Measured at this resolution: 0.940 - 1.005.
  * Also: exact mass balance, no penetration, no particle inside a solid at the end. */
 #include "validate_util.h"
 

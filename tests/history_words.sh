@@ -24,6 +24,7 @@ PEOPLE='\b(engineers?|co-tenants?)\b'
 BRANCH='\bgit branch|\bon (the|a|another|this|that|its|my|our|their) branch\b|\bbranch [`"'"'"'][A-Za-z0-9_./-]+[`"'"'"']'
 
 files=$(for p in $PATHS; do [ -e "$p" ] && echo "$p"; done)
+[ -n "$files" ] || { echo "history_words.sh: none of $PATHS exists" >&2; exit 2; }
 found=$(find $files -path tests/bin -prune -o -type f ! -path "$self" -print |
     LC_ALL=C sort | tr '\n' '\0' |
     xargs -0 grep -nIiE -e "$WORK" -e "$SINCE" -e "$TRACKER" -e "$PEOPLE" -e "$BRANCH" --)

@@ -8,16 +8,12 @@
  *  - the density stays within RHO_TOL of rho0: c0 is 10 x the fastest speed the scene can
  *    make, so the Tait equation keeps density variations near 1 % (Monaghan 1994); the
  *    sheet itself moves at < 0.5 m/s. Measured on the slot: with the film rules and the
- *    spray rule counting fluid neighbours only (the default) the worst is 1003.2 kg/m^3
- *    (+0.50 %) at 0.359 s; with wall.edges = edge +0.28 %; with wall.film = eq10 (the
- *    paper's rules: INLETSPH_P="wall.film=eq10" tests/bin/validate_film) the density leaves
- *    the band at 0.529 s and reaches 970.7 kg/m^3 (-2.8 %), and only 4 cm^3 pass the grate
- *    plane (34 with the default). The spray rule counts fluid neighbours only: counting
- *    images, a particle left alone on a bar's top goes into tension with its images (the
- *    default then reaches -1.6 %).
- *    The strip is walled, not periodic across: periodic, the default reaches -1.2 % at
- *    0.547 s, edge +1.5 %, eq10 +0.6 % but no water through the grate (it holds the sheet on
- *    the frame), so every rule fails a criterion and the strip cannot tell them apart;
+ *    spray rule counting fluid neighbours only (the default) the worst is 1001.15 kg/m^3
+ *    (+0.30 %) at 0.383 s and 36 cm^3 pass the grate plane; with wall.edges = edge -0.56 %
+ *    at 0.497 s, 38 cm^3; with wall.film = eq10 (the paper's rules:
+ *    INLETSPH_P="wall.film=eq10" tests/bin/validate_film) -0.38 % at 0.742 s, but only
+ *    2 cm^3 pass the grate plane. The spray rule counts fluid neighbours only: counting
+ *    images, a particle left alone on a bar's top goes into tension with its images;
  *  - no particle inside a solid, mass balance exact;
  *  - water goes down through the grate plane (so the criteria do not hold vacuously). */
 #include "validate_util.h"

@@ -12,7 +12,7 @@
  * in 0.2 s), the head's error under 1 %, the quasi-steady approximation
  * (opening / pond area = 0.19) ~4 %: 15 % is wide enough not to fail by chance and narrow
  * enough to catch a choked opening (Q / HEC-22 = 0.1 - 0.2 when the clear gaps are 2 dx
- * wide, runs/studies/grate_orifice_2d.ini). Measured at this resolution: 0.940 - 1.005.
+ * wide, runs/studies/grate_orifice_2d.ini). Measured at this resolution: 0.942 - 0.976.
  * Also: exact mass balance, no penetration, no particle inside a solid at the end. */
 #include "validate_util.h"
 

@@ -7,17 +7,13 @@
  * Criteria, checked at every step up to t = 0.8 s:
  *  - the density stays within RHO_TOL of rho0: c0 is 10 x the fastest speed the scene can
  *    make, so the Tait equation keeps density variations near 1 % (Monaghan 1994); the
- *    sheet itself moves at < 0.5 m/s. Measured (session 9, the slot): with the film rules
- *    and the spray rule counting fluid neighbours only (the default) the worst is
- *    1003.2 kg/m^3 (+0.50 %) at 0.359 s; with wall.edges = edge +0.28 %; with wall.film =
- *    eq10 (the paper's rules: INLETSPH_P="wall.film=eq10" tests/bin/validate_film) the
- *    density leaves the band at 0.529 s and reaches 970.7 kg/m^3 (-2.8 %), and only 4 cm^3
- *    pass the grate plane (34 with the default). With the spray rule counting images as
- *    neighbours (before session 9) the default reached -1.6 %: a particle left alone on a
- *    bar's top went into tension with its images.
- *    The same strip periodic across, as it was meant before (the seam wall removed):
- *    default -1.2 % at 0.547 s, edge +1.5 %, eq10 +0.6 % but no water through the grate
- *    (it holds the sheet on the frame); not the test, since it cannot tell the rules apart;
+ *    sheet itself moves at < 0.5 m/s. Measured on the slot: with the film rules and the
+ *    spray rule counting fluid neighbours only (the default) the worst is 1001.15 kg/m^3
+ *    (+0.30 %) at 0.383 s and 36 cm^3 pass the grate plane; with wall.edges = edge -0.56 %
+ *    at 0.497 s, 38 cm^3; with wall.film = eq10 (the paper's rules:
+ *    INLETSPH_P="wall.film=eq10" tests/bin/validate_film) -0.38 % at 0.742 s, but only
+ *    2 cm^3 pass the grate plane. The spray rule counts fluid neighbours only: counting
+ *    images, a particle left alone on a bar's top goes into tension with its images;
  *  - no particle inside a solid, mass balance exact;
  *  - water goes down through the grate plane (so the criteria do not hold vacuously). */
 #include "validate_util.h"
@@ -55,20 +51,19 @@ static void test_film_over_grate_edge_density_in_eos_range(void **st)
            "%s%.4g s; penetrations %ld; steps with a nonzero balance %ld; %.0f cm^3 down through the grate plane",
            steps, m.t, rho_worst, 100.0 * worst, t_worst, 100.0 * RHO_TOL, t_out < 0.0 ? "never " : "t = ",
            t_out < 0.0 ? 0.0 : t_out, pen, bad_balance, down * 1e6);
-    assert_true(worst <= RHO_TOL);
-    assert_int_equal(pen, 0);
-    assert_int_equal(bad_balance, 0);
-    assert_true(down > 0.0);
+    vu_reported(rho_worst, "kg/m3", "density_worst");
+    vu_reported(t_worst, "s", "density_worst_time");
+    assert_true(vu_check(worst, VU_LE, RHO_TOL, "-", "density_deviation_max"));
+    assert_true(vu_check(pen, VU_EQ, 0, "-", "penetrations"));
+    assert_true(vu_check(bad_balance, VU_EQ, 0, "-", "steps_with_balance_error"));
+    assert_true(vu_check(down, VU_GT, 0.0, "m3", "volume_down_through_grate"));
     sim_free(&m);
 }
 
 int main(int argc, char **argv)
 {
-    vu_main_init(&argc, &argv);
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_film_over_grate_edge_density_in_eos_range),
     };
-    int rc = cmocka_run_group_tests(tests, NULL, NULL);
-    MPI_Finalize();
-    return rc;
+    return vu_main(argc, argv, tests, sizeof tests / sizeof tests[0]);
 }

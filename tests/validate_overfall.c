@@ -1,21 +1,22 @@
 /* A free overfall above the splash-over velocity (tests/scenes/overfall_2d.ini: a sheet
  * 1.5 cm deep at 3 m/s runs off the brink of a slab into a pit, 2-D, dx = 5 mm, the wall
  * settings of the on-grade scenes). Where the water leaves the wall at a convex edge the
- * wall treatment is the most fragile: on-grade flow 2 (runs/hec22_on_grade.ini) went
- * unstable at its brink (sessions 9 to 13). Criteria, checked at every step up to 0.3 s:
+ * wall treatment is the most fragile, as at the brink of on-grade flow 2
+ * (runs/hec22_on_grade.ini). Criteria, checked at every step up to 0.3 s:
  *  - energy: no particle faster than Bernoulli allows, |v| <= (1 + E_TOL) sqrt(2 g (H - y))
  *    with H = U^2 / (2 g) + d the approach's head over the pavement (y = 0). The SPH flow
  *    loses head (viscosity, wall shear), so the slack is for the weak compressibility's
- *    pressure noise only. Measured (session 14): worst 1.045; with the double image past
- *    the edge (before session 14, src/wall.c: wall_images) 2.66, the sheet shot off the
- *    brink at up to 8 m/s;
+ *    pressure noise only. Measured: worst 1.045; with a double image past the edge (which
+ *    src/wall.c, wall_images, drops) 2.66: the sheet shoots off the brink at up to 8 m/s;
  *  - the density within RHO_TOL of rho0 (c0 = 10 x the fastest speed, so the Tait equation
- *    keeps variations near 1 %, Monaghan 1994). Measured: -0.4 % / +0.4 %; before -19 % / +15 %;
+ *    keeps variations near 1 %, Monaghan 1994). Measured: -0.4 % / +0.4 %; with the double image
+ *    -19 % / +15 %;
  *  - the jet is ballistic: at 0.2 and 0.3 s the mean height of the particles in each 5-cm
  *    window 5-30 cm past the brink is within Y_TOL of y_b - g X^2 / (2 u_b^2), from the mean
  *    height y_b and speed u_b of the water in the last 1 cm before the brink (X from the
  *    brink to the window's mean x). Y_TOL = dx: a window's mean over a jet 3 particles thick
- *    resolves its height to about dx / 2. Measured: within 2.3 mm; before 32 mm;
+ *    resolves its height to about dx / 2. Measured: within 2.3 mm; with the double image
+ *    32 mm;
  *  - no particle inside a solid, the mass balance exact, water leaving through the domain's
  *    faces (so the criteria do not hold vacuously). */
 #include "validate_util.h"
@@ -107,22 +108,20 @@ static void test_overfall_keeps_energy_density_and_a_ballistic_jet(void **st)
     report("balance: initial %lld + inflow %lld = present %ld + removed %lld (error %lld); penetrations %ld",
            (long long)dg.n_initial, (long long)dg.n_inflow, dg.n_fluid, (long long)dg.n_removed,
            (long long)dg.balance, pen);
-    assert_true(e_worst < 1.0 + E_TOL);
-    assert_true(rho_lo > sc.rho0 * (1 - RHO_TOL) && rho_hi < sc.rho0 * (1 + RHO_TOL));
-    assert_true(y_worst < sc.dx);
-    assert_int_equal(pen, 0);
-    assert_int_equal(dg.balance, 0);
-    assert_true(dg.n_removed > 0);
+    assert_true(vu_check(e_worst, VU_LT, 1.0 + E_TOL, "-", "speed_over_bernoulli_max"));
+    assert_true(vu_check(rho_lo, VU_GT, sc.rho0 * (1 - RHO_TOL), "kg/m3", "density_min"));
+    assert_true(vu_check(rho_hi, VU_LT, sc.rho0 * (1 + RHO_TOL), "kg/m3", "density_max"));
+    assert_true(vu_check(y_worst, VU_LT, sc.dx, "m", "jet_height_error_max"));
+    assert_true(vu_check(pen, VU_EQ, 0, "-", "penetrations"));
+    assert_true(vu_check(dg.balance, VU_EQ, 0, "-", "balance"));
+    assert_true(vu_check(dg.n_removed, VU_GT, 0, "-", "removed_particles"));
     sim_free(&m);
 }
 
 int main(int argc, char **argv)
 {
-    vu_main_init(&argc, &argv);
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_overfall_keeps_energy_density_and_a_ballistic_jet),
     };
-    int rc = cmocka_run_group_tests(tests, NULL, NULL);
-    MPI_Finalize();
-    return rc;
+    return vu_main(argc, argv, tests, sizeof tests / sizeof tests[0]);
 }

@@ -1,18 +1,18 @@
-/* Grate in a sag against HEC-22 (issue 4): runs/hec22_sag.ini coarsened for CI (dx = 5 cm,
+/* Grate in a sag against HEC-22: runs/hec22_sag.ini coarsened for CI (dx = 5 cm,
  * 0.62 s): a pond 0.45 m deep released over the 600 x 450 mm opening drains into the shaft.
  *  - head d(t): the pond's mean level, (initial volume - captured volume) / street area; the
  *    grate plane is the pond's only way out and its gauge counts every crossing, so this
  *    is exact;
  *  - captured flow Q(t): centred difference of the gauge's volume over +-0.1 s;
- *  - HEC-22 (HEC22.md 1.7): Q = min(Cw P d^1.5, Co A sqrt(2 g d)), Cw = 1.66, Co = 0.67,
- *    P = L + 2 W, A = L W (an open frame). Over t = 0.25 - 0.5 s the head falls from about
- *    0.39 to 0.30 m, through the orifice regime into the transition (d_t = 0.32 m).
- * Tolerance: +-15 %, the issue's band. The count noise of Q is ~4 % (about 700 particles of
- * 1.25e-4 m3 cross in 0.2 s), the head's error under 1 %, the quasi-steady approximation
+ *  - HEC-22 (tests/data/hec22_equations.md 1.7): Q = min(Cw P d^1.5, Co A sqrt(2 g d)),
+ *    Cw = 1.66, Co = 0.67, P = L + 2 W, A = L W (an open frame). Over t = 0.25 - 0.5 s the
+ *    head falls from about 0.39 to 0.30 m, through the orifice regime into the transition
+ *    (d_t = 0.32 m).
+ * Tolerance: +-15 %. The count noise of Q is ~4 % (about 700 particles of 1.25e-4 m3 cross
+ * in 0.2 s), the head's error under 1 %, the quasi-steady approximation
  * (opening / pond area = 0.19) ~4 %: 15 % is wide enough not to fail by chance and narrow
  * enough to catch a choked opening (Q / HEC-22 = 0.1 - 0.2 when the clear gaps are 2 dx
- * wide, runs/studies/grate_orifice_2d.ini). Measured at this resolution: 0.96 - 1.05; since
- * session 14 (no double image past the opening's rim, src/wall.c) 0.940 - 1.005.
+ * wide, runs/studies/grate_orifice_2d.ini). Measured at this resolution: 0.942 - 0.976.
  * Also: exact mass balance, no penetration, no particle inside a solid at the end. */
 #include "validate_util.h"
 
@@ -61,6 +61,7 @@ static void test_sag_grate_follows_hec22_orifice_law(void **st)
         const double r = Q / fmin(qw, qo);
         report("t = %.2f s: head %.3f m, Q = %.4f m3/s; HEC-22 weir %.4f, orifice %.4f: Q / min = %.3f (%s)", t0, h,
                Q, qw, qo, r, qo < qw ? "orifice" : "weir");
+        vu_reported(r, "-", "Q_over_hec22_t%.2f", t0);
         if (fabs(r - 1) > worst) worst = fabs(r - 1);
     }
     long inside = 0;
@@ -68,20 +69,17 @@ static void test_sag_grate_follows_hec22_orifice_law(void **st)
         if (m.s.type[a] == PT_FLUID && sim_inside_solid(&sc, m.s.pos + 3 * a)) inside++;
     report("worst |Q / HEC-22 - 1| = %.3f (tolerance 0.15); %ld steps, balance errors %ld, penetrations %ld, "
            "inside a solid %ld", worst, n - 1, bad_balance, pen, inside);
-    assert_true(worst < 0.15);
-    assert_int_equal(bad_balance, 0);
-    assert_int_equal(pen, 0);
-    assert_int_equal(inside, 0);
+    assert_true(vu_check(worst, VU_LT, 0.15, "-", "Q_over_hec22_error_max"));
+    assert_true(vu_check(bad_balance, VU_EQ, 0, "-", "steps_with_balance_error"));
+    assert_true(vu_check(pen, VU_EQ, 0, "-", "penetrations"));
+    assert_true(vu_check(inside, VU_EQ, 0, "-", "inside_a_solid_at_end"));
     sim_free(&m);
 }
 
 int main(int argc, char **argv)
 {
-    vu_main_init(&argc, &argv);
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_sag_grate_follows_hec22_orifice_law),
     };
-    int rc = cmocka_run_group_tests(tests, NULL, NULL);
-    MPI_Finalize();
-    return rc;
+    return vu_main(argc, argv, tests, sizeof tests / sizeof tests[0]);
 }

@@ -54,9 +54,9 @@ test: $(UNIT) $(VALID) $(MPIT) inletsph
 	@scripts/run_tests.sh all $(UNIT) $(CHECKS) $(MPIT) $(VALID)
 build/bench: bench/bench.c $(LIB)
 	$(CC) $(CFLAGS) -o $@ $< $(LIB) $(LDLIBS)
-build/study_%: studies/%.c $(LIB)
-	$(CC) $(CFLAGS) -o $@ $< $(LIB) $(LDLIBS)
-study: $(patsubst studies/%.c,build/study_%,$(wildcard studies/*.c))
+build/study_%: studies/%/*.c $(LIB)
+	$(CC) $(CFLAGS) -o $@ $(filter %.c,$^) $(LIB) $(LDLIBS)
+study: $(patsubst studies/%/,build/study_%,$(dir $(wildcard studies/*/*.c)))
 bench: inletsph build/bench
 	@scripts/bench.sh
 

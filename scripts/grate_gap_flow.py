@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """How the water goes through a grate's gaps: weir-like (a nappe falling along one side of
 each gap, the gap mostly air) or orifice-like (the gaps running full under the ponded
-water). Issue 4: the paper's Case 2 (20 % blocked) is said to pond deeper and to pass its
+water). The paper's Case 2 (20 % blocked) is said to pond deeper and to pass its
 flow "orifice-like" through the open gaps.
 
 Usage: /usr/bin/python3 scripts/grate_gap_flow.py RUNDIR [RUNDIR ...] [--t0 T0] [--t1 T1]

@@ -11,7 +11,7 @@ Command line:
     scripts/hec22.py --check          verify the functions against the numbers worked by hand
                                       in tests/data/hec22_worked_examples.csv (and
                                       runs/street.ini); exit 1 on a failure
-    scripts/hec22.py --scene SL [n Sx T]   print the approach of runs/hec22_on_grade.ini at a
+    scripts/hec22.py --scene SL [n Sx T]   print the approach of studies/hec22_on_grade/hec22_on_grade.ini at a
                                       slope SL (velocity for the -P overrides) and HEC-22's E
 
 numpy only (matplotlib is not needed here).
@@ -190,7 +190,7 @@ def sag_flow(d, P, A, rule="swmm"):
 
 # ------------------------------------------------------------------------------ the scene
 def scene_approach(SL, n=0.013, Sx=0.05, T=1.2, L=0.6, W=0.6, grate="P-50"):
-    """runs/hec22_on_grade.ini's nominal approach at slope SL and HEC-22's E for it."""
+    """studies/hec22_on_grade/hec22_on_grade.ini's nominal approach at slope SL and HEC-22's E for it."""
     return on_grade(n, Sx, SL, T, L, W, grate)
 
 

@@ -9,7 +9,8 @@
 #  - references to work sessions, issues, tasks and stops by number, "#N" tracker references
 #    (not #include or #define, not colours like #1f77b4 or '#000000', not Markdown headings),
 #    "since/until" a session or stop;
-#  - the people and machines who did the work (the words listed in PEOPLE below);
+#  - the people who did the work (PEOPLE below: "three engineers", "engineers sharing the
+#    machine", "co-tenants"; the users, "hydraulic engineers", are not flagged);
 #  - branches in git's sense ("git branch", "on the branch", a branch named in quotes);
 #  - file names with a _sN tag (e.g. a figure named after the run that drew it).
 # This file names the words it looks for, so it is the one file not searched.
@@ -20,7 +21,7 @@ PATHS=${*:-README.md docs src include tests scripts runs studies bench Makefile}
 WORK='\bsessions? [0-9]|\b(issues?|task) #?[0-9]|\bstop [0-9]'
 SINCE='\b(since|until) (session|stop)'
 TRACKER='(^|[[:space:](,;[])#[0-9]+([^0-9A-Za-z_]|$)'
-PEOPLE='\b(engineers?|co-tenants?)\b'
+PEOPLE='\b(two|three|four|several|other) engineers\b|\bengineers? (sharing|who (did|ran|worked)|working on)|\bco-tenants?\b'
 BRANCH='\bgit branch|\bon (the|a|another|this|that|its|my|our|their) branch\b|\bbranch [`"'"'"'][A-Za-z0-9_./-]+[`"'"'"']'
 
 files=$(for p in $PATHS; do [ -e "$p" ] && echo "$p"; done)

@@ -130,7 +130,7 @@ static size_t images_of(const struct bnd_points *b, double x, double y)
  * single images land in the fluid (over the opening, over the pavement) and are dropped, and
  * so must the double one: inside the slab's corner, under the water still on the pavement,
  * with the particle's velocity reversed in both components, it met the oncoming sheet head
- * on and shot it over the brink at up to 12 m/s (on-grade flow 2, runs/hec22_on_grade.ini). */
+ * on and shot it over the brink at up to 12 m/s (on-grade flow 2, studies/hec22_on_grade/hec22_on_grade.ini). */
 static void test_no_corner_image_past_a_convex_edge(void **state)
 {
     struct bnd_points b;
@@ -304,7 +304,7 @@ static void test_film_is_lost_only_under_stacked_fluid(void **state)
 /* What may go into tension (wall_no_tension): a film always not (its density is floored
  * at rho0); water stacked two layers deep near a wall only with wall.layer_tension = on;
  * with off, not within h_b (1.3 dx here) of the wall, but beyond it as anywhere. The
- * clumps of 5 mm runs on bar tops were 2-3 particles deep (docs/inlet_status.md). */
+ * clumps of 5 mm runs on bar tops were 2-3 particles deep (studies/case1_entrance/). */
 static void test_near_wall_layer_tension_switch(void **state)
 {
     int nt;

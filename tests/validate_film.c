@@ -1,9 +1,9 @@
 /* A water sheet one particle thick flowing over a grate's front frame into the gaps
  * between its bars (tests/scenes/film_edge.ini: Case 1's front edge as a slot two bar
- * periods wide, dx = 1 cm, wall law). The paper's Case 1 went unstable here
- * (docs/inlet_status.md): eq. 10 set the film particles' normal velocity, the film went
- * into tension, its particles paired up and eq. 10 launched the pairs off the wall (wall.c,
- * wall_update_velocity; the film rules: wall.c and sim.c, wall.film).
+ * periods wide, dx = 1 cm, wall law). With the paper's rules eq. 10 sets the film
+ * particles' normal velocity: the film goes into tension, its particles pair up and eq. 10
+ * launches the pairs off the wall, or holds the sheet on the frame (wall.c,
+ * wall_update_velocity; the film rules: wall.c and sim.c, wall.film; docs/method.md).
  * Criteria, checked at every step up to t = 0.8 s:
  *  - the density stays within RHO_TOL of rho0: c0 is 10 x the fastest speed the scene can
  *    make, so the Tait equation keeps density variations near 1 % (Monaghan 1994); the
@@ -15,10 +15,14 @@
  *    2 cm^3 pass the grate plane. The spray rule counts fluid neighbours only: counting
  *    images, a particle left alone on a bar's top goes into tension with its images;
  *  - no particle inside a solid, mass balance exact;
- *  - water goes down through the grate plane (so the criteria do not hold vacuously). */
+ *  - the sheet drains into the gaps: more than DRAIN_MIN goes down through the grate plane
+ *    by 0.8 s. 10 cm^3 is five times what the paper's rules pass (2 cm^3, the sheet held on
+ *    the frame) and under a third of what the film rules pass (36-38 cm^3), so the test
+ *    tells the two apart; it also keeps the criteria above from holding vacuously. */
 #include "validate_util.h"
 
-#define RHO_TOL 0.01 /* |rho/rho0 - 1| */
+#define RHO_TOL 0.01     /* |rho/rho0 - 1| */
+#define DRAIN_MIN 10e-6 /* m^3 down through the grate plane by t_end */
 
 static void test_film_over_grate_edge_density_in_eos_range(void **st)
 {
@@ -56,7 +60,7 @@ static void test_film_over_grate_edge_density_in_eos_range(void **st)
     assert_true(vu_check(worst, VU_LE, RHO_TOL, "-", "density_deviation_max"));
     assert_true(vu_check(pen, VU_EQ, 0, "-", "penetrations"));
     assert_true(vu_check(bad_balance, VU_EQ, 0, "-", "steps_with_balance_error"));
-    assert_true(vu_check(down, VU_GT, 0.0, "m3", "volume_down_through_grate"));
+    assert_true(vu_check(down, VU_GT, DRAIN_MIN, "m3", "volume_down_through_grate"));
     sim_free(&m);
 }
 

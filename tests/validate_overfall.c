@@ -2,7 +2,7 @@
  * 1.5 cm deep at 3 m/s runs off the brink of a slab into a pit, 2-D, dx = 5 mm, the wall
  * settings of the on-grade scenes). Where the water leaves the wall at a convex edge the
  * wall treatment is the most fragile, as at the brink of on-grade flow 2
- * (runs/hec22_on_grade.ini). Criteria, checked at every step up to 0.3 s:
+ * (studies/hec22_on_grade/hec22_on_grade.ini). Criteria, checked at every step up to 0.3 s:
  *  - energy: no particle faster than Bernoulli allows, |v| <= (1 + E_TOL) sqrt(2 g (H - y))
  *    with H = U^2 / (2 g) + d the approach's head over the pavement (y = 0). The SPH flow
  *    loses head (viscosity, wall shear), so the slack is for the weak compressibility's

@@ -1,4 +1,4 @@
-/* Grate in a sag against HEC-22: runs/hec22_sag.ini coarsened for CI (dx = 5 cm,
+/* Grate in a sag against HEC-22: studies/hec22_sag/hec22_sag.ini coarsened for CI (dx = 5 cm,
  * 0.62 s): a pond 0.45 m deep released over the 600 x 450 mm opening drains into the shaft.
  *  - head d(t): the pond's mean level, (initial volume - captured volume) / street area; the
  *    grate plane is the pond's only way out and its gauge counts every crossing, so this
@@ -12,7 +12,7 @@
  * in 0.2 s), the head's error under 1 %, the quasi-steady approximation
  * (opening / pond area = 0.19) ~4 %: 15 % is wide enough not to fail by chance and narrow
  * enough to catch a choked opening (Q / HEC-22 = 0.1 - 0.2 when the clear gaps are 2 dx
- * wide, runs/studies/grate_orifice_2d.ini). Measured at this resolution: 0.942 - 0.976.
+ * wide, studies/grate_orifice/grate_orifice_2d.ini). Measured at this resolution: 0.942 - 0.976.
  * Also: exact mass balance, no penetration, no particle inside a solid at the end. */
 #include "validate_util.h"
 

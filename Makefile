@@ -1,8 +1,8 @@
 # inletsph - top-level Makefile (GNU make). Targets:
 #   make            build ./inletsph
-#   make test       every test, in this order: unit tests, the HEC-22 formula check and the
-#                   history-word check (the unit phase), MPI tests on 1, 2 and 3 ranks, then the
-#                   physics validations
+#   make test       every test, in this order: unit tests, the HEC-22 formula check, the
+#                   history-word check and the documents' link check (the unit phase), MPI
+#                   tests on 1, 2 and 3 ranks (case 1 also on 4), then the physics validations
 #   make unit       the unit phase only (seconds)
 #   make validate   the physics validations only
 #   make mpitest    the MPI tests only
@@ -22,7 +22,7 @@ LIB   = build/libinletsph.a
 UNIT  = $(patsubst tests/%.c,tests/bin/%,$(wildcard tests/test_*.c))
 VALID = $(patsubst tests/%.c,tests/bin/%,$(filter-out tests/validate_util.c,$(wildcard tests/validate_*.c)))
 VUTIL = build/validate_util.o
-CHECKS = tests/hec22_check.sh tests/history_words.sh
+CHECKS = tests/hec22_check.sh tests/history_words.sh tests/doc_links.sh
 MPIT  = $(patsubst tests/%.c,tests/bin/%,$(wildcard tests/mpi_*.c))
 
 all: inletsph

@@ -213,19 +213,6 @@ static void test_restart_from_garbage_is_clean_error(void **st)
     assert_non_null(strstr(out, "tests/scenes/rain_box.ini"));
 }
 
-/* The README carries the complete scene reference: the generated file, headings one
- * level down, from its example on. */
-static void test_readme_has_the_scene_reference(void **st)
-{
-    char cmd[512];
-    snprintf(cmd, sizeof cmd,
-             "sed '1,/^## Example/{/^## Example/!d}' docs/scene_reference.md | sed 's/^## /### /' > $ISPH_TMP/isph_ref.md"
-             " && grep -c '' $ISPH_TMP/isph_ref.md >/dev/null && awk 'NR==FNR{ref=ref $0 \"\\n\"; next} {all=all $0 \"\\n\"}"
-             " END{exit index(all, ref) ? 0 : 1}' $ISPH_TMP/isph_ref.md README.md");
-    char out[256];
-    assert_int_equal(tu_run(cmd, out, sizeof out), 0);
-}
-
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -241,7 +228,6 @@ int main(void)
         cmocka_unit_test(test_bad_render_camera_and_colour_keys_rejected),
         cmocka_unit_test(test_check_prints_counts_and_memory),
         cmocka_unit_test(test_unwritable_output_folder_is_clean_error),
-        cmocka_unit_test(test_readme_has_the_scene_reference),
         cmocka_unit_test(test_two_ranks_give_the_serial_result),
         cmocka_unit_test(test_restart_continues_bit_for_bit),
         cmocka_unit_test(test_restart_moves_rows_past_the_checkpoint_aside),

@@ -48,7 +48,7 @@ enum solid_kind {
 #define SCENE_PATH_LEN 256 /* file paths in a scene (STL) */
 #define SCENE_MAX_INLET 16 /* streets and grates of each kind */
 enum init_pressure { PRESS_HYDROSTATIC = 0, PRESS_ZERO = 1 };
-/* [render] choices (names in src/scene.c's key table, same order) */
+/* [render] choices (names in src/scene_keys.c's key table, same order) */
 enum render_camera_kind { RCAM_SIDE = 0, RCAM_TOP = 1, RCAM_ISO = 2, RCAM_CUSTOM = 3, RCAM_N = 4 };
 enum render_field {
     RFIELD_SPEED = 0,    /* |v| (m/s) */

@@ -61,7 +61,8 @@ enum render_colormap { RCMAP_VIRIDIS = 0, RCMAP_JET = 1, RCMAP_GRAY = 2 };
 
 struct scene_solid {
     char name[SCENE_NAME_LEN];
-    int line;            /* line of the section header in the scene file (for messages) */
+    int line;            /* line of the section header in the scene file (for messages); an
+                          * object only a base scene has: the line of the file's base key */
     int kind;            /* enum solid_kind */
     double lo[3], hi[3]; /* box corners (m) */
     int hollow;          /* box/cylinder: 1 = fluid inside (tank, pipe), 0 = fluid outside */
@@ -253,13 +254,19 @@ struct scene {
 /* Set every default. */
 void scene_defaults(struct scene *sc);
 /* Parse file `path` with `noverride` "section.key=value" overrides applied after the file.
- * Returns ISPH_OK, or ISPH_ERR with "file:line: key: what is wrong (what is allowed)" in e. */
+ * A file whose [scene] has `base = OTHER.ini` (relative to its folder) is read after OTHER
+ * (and OTHER's own base): its keys replace OTHER's, its objects are added, the overrides
+ * apply last; scene.name is not taken from a base. Returns ISPH_OK, or ISPH_ERR with
+ * "file:line: key: what is wrong (what is allowed)" in e, naming the file (a base or the
+ * scene file) and line where the wrong value or header is. */
 int scene_load(struct scene *sc, const char *path, const char *const *overrides, int noverride,
                struct err_msg *e);
-/* Same from a string (tests); `name` stands for the file in messages. */
+/* Same from a string (tests); `name` stands for the file in messages and its folder is
+ * where a base is read from. */
 int scene_load_string(struct scene *sc, const char *name, const char *text,
                       const char *const *overrides, int noverride, struct err_msg *e);
-/* Write the fully resolved parameters, defaults included, as a loadable INI file. */
+/* Write the fully resolved parameters, defaults included, as a loadable INI file (a scene
+ * built on a base is written whole, without base). */
 int scene_write_resolved(const struct scene *sc, const char *path, struct err_msg *e);
 
 /* Write the scene-key reference (Markdown) generated from the key table. */

@@ -1,13 +1,18 @@
-/* scene.c - scene loader: a scene file, -P overrides, conversion, public API.
+/* scene.c - scene loader: a scene file and its bases, -P overrides, conversion, public API.
  *
  * Loading a scene, in order:
  *   1. the file's text is parsed into a layer: its sections and objects as raw text, with
  *      the file and line of every header and value (scene_parse.c);
- *   2. the layer is merged into the scene: its objects are made in struct scene, with
- *      their defaults, in the order of their first headers;
- *   3. the -P overrides replace values of the merged scene;
- *   4. dim is converted first (vectors need it), then every value, then the checks across
- *      keys run (scene_check.c) and streets and grates are built (inlet.c). */
+ *   2. if its [scene] names a base, the base is loaded the same way first (with its own
+ *      base before it), each file's errors naming that file and its lines;
+ *   3. the layers are merged, bases first: a value replaces the same key of the same section
+ *      or object, an object new to the scene is added after the ones before it;
+ *   4. the -P overrides replace values of the merged scene;
+ *   5. dim is converted first (vectors need it), then every value, then the checks across
+ *      keys run (scene_check.c) and streets and grates are built (inlet.c).
+ * A scene's name is its own: scene.name is not taken from a base, so a scene built on a
+ * base without a name of its own is named after its file. */
+#define _XOPEN_SOURCE 700 /* realpath */
 #include "scene.h"
 
 #include <ctype.h>
@@ -90,12 +95,18 @@ static int read_text(const char *path, char **text, struct err_msg *e)
     return ISPH_OK;
 }
 
-/* Add `name` to the loader's files. */
+/* Add `name` to the loader's files (its identity: the real path where there is one). */
 static int add_file(struct scene_loader *ld, const char *name)
 {
-    char *nm = strdup(name);
-    if (!nm) return -1;
+    char real[4096];
+    char *nm = strdup(name), *id = strdup(realpath(name, real) ? real : name);
+    if (!nm || !id) {
+        free(nm);
+        free(id);
+        return -1;
+    }
     ld->file[ld->nfile] = nm;
+    ld->id[ld->nfile] = id;
     return ld->nfile++;
 }
 
@@ -196,8 +207,20 @@ static int new_object(struct scene_loader *ld, const struct scene_slot *from)
 
 /* ---------------------------------------------------------------- merging layers */
 
-/* Merge layer ly into the scene: its values replace the scene's, its new objects are added. */
-static void merge_layer(struct scene_loader *ld, struct scene_layer *ly)
+/* Whether the value of key j of section kind s in a layer enters the scene: base is read by
+ * the loader, and a scene's name is its own (not a base's). */
+static int merged_key(int s, int j, int own)
+{
+    int f, n;
+    scene_sec_keys(s, &f, &n);
+    const struct scene_key *k = &scene_keys[f + j];
+    if (k->type == T_BASE) return 0;
+    return own || s != S_SCENE || strcmp(k->name, "name") != 0;
+}
+
+/* Merge layer ly into the scene: its values replace the scene's, its new objects are added.
+ * `own`: the layer of the scene file itself (file 0). */
+static void merge_layer(struct scene_loader *ld, struct scene_layer *ly, int own)
 {
     for (int i = 0; i < ly->nslot && !ld->failed; i++) {
         struct scene_slot *from = &ly->slot[i];
@@ -205,8 +228,9 @@ static void merge_layer(struct scene_loader *ld, struct scene_layer *ly)
         if (t < 0 && (t = new_object(ld, from)) < 0) return;
         struct scene_slot *to = &ld->scene.slot[t];
         if (!to->at.line && from->at.line) to->at = from->at; /* a global section's first header */
+        if (own) to->own_line = from->at.line;
         for (int j = 0; j < MAXK; j++) {
-            if (!from->val[j]) continue;
+            if (!from->val[j] || !merged_key(from->kind, j, own)) continue;
             free(to->val[j]);
             to->val[j] = from->val[j];
             to->vat[j] = from->vat[j];
@@ -215,7 +239,71 @@ static void merge_layer(struct scene_loader *ld, struct scene_layer *ly)
     }
 }
 
-/* Load file `file` (its text): its layer, merged into the scene. */
+/* The objects' line fields are lines of the scene file (inlet.c and geometry.c report with
+ * sc->file): an object only a base has gets the line of the file's base key. */
+static void set_object_lines(struct scene_loader *ld, int base_line)
+{
+    for (int i = NGLOBAL; i < ld->scene.nslot; i++) {
+        const struct scene_slot *sl = &ld->scene.slot[i];
+        *object_at(ld->sc, sl->kind, sl->idx).line = sl->own_line ? sl->own_line : base_line;
+    }
+}
+
+/* ---------------------------------------------------------------- files and their bases */
+
+static void load_file(struct scene_loader *ld, int file, const char *text);
+
+/* "a.ini -> b.ini -> a.ini": the chain from file `from` on, closed by `path`. */
+static void chain_text(const struct scene_loader *ld, int from, const char *path, char *buf, size_t n)
+{
+    size_t l = 0;
+    buf[0] = '\0';
+    for (int i = from; i < ld->nfile && l < n; i++) l += (size_t)snprintf(buf + l, n - l, "%s -> ", ld->file[i]);
+    if (l < n) snprintf(buf + l, n - l, "%s", path);
+}
+
+/* If layer ly (of file `file`) names a base, load it and its own bases into the scene.
+ * Returns the line of the base key, 0 if there is none. */
+static int load_base(struct scene_loader *ld, const struct scene_layer *ly, int file)
+{
+    int f, n, j = scene_find_key(S_SCENE, "base");
+    scene_sec_keys(S_SCENE, &f, &n);
+    const struct scene_slot *ss = &ly->slot[S_SCENE];
+    if (!ss->val[j]) return 0;
+    const struct scene_pos at = ss->vat[j];
+    char rel[SCENE_PATH_LEN], path[2 * SCENE_PATH_LEN + 600], why[WHY_LEN];
+    if (scene_parse_value(&scene_keys[f + j], ss->val[j], 3, 1, rel, why, sizeof why)) {
+        scene_fail(ld, at, "scene.base: %s", why);
+        return 0;
+    }
+    scene_path_beside(ld->file[file], rel, path, sizeof path);
+    struct err_msg e2 = {{0}};
+    char *text = NULL, real[4096];
+    if (read_text(path, &text, &e2) != ISPH_OK) {
+        scene_fail(ld, at, "scene.base: %s (allowed: a scene file; a relative path is read from the folder of the "
+                   "file that names it)", e2.text);
+        return 0;
+    }
+    const char *id = realpath(path, real) ? real : path;
+    for (int i = 0; i < ld->nfile; i++)
+        if (strcmp(ld->id[i], id) == 0) {
+            char chain[4 * ERR_MSG_LEN];
+            chain_text(ld, i, path, chain, sizeof chain);
+            scene_fail(ld, at, "scene.base: a cycle of bases: %s (allowed: a chain of bases that ends)", chain);
+            free(text);
+            return 0;
+        }
+    int nf = ld->nfile < SCENE_MAX_FILES ? add_file(ld, path) : -1;
+    if (nf < 0)
+        scene_fail(ld, at, "scene.base: %s (allowed: at most %d files in a chain of bases)",
+                   ld->nfile < SCENE_MAX_FILES ? "out of memory" : "too many bases", SCENE_MAX_FILES);
+    else
+        load_file(ld, nf, text);
+    free(text);
+    return at.line;
+}
+
+/* Load file `file` (its text): its bases first, then its own layer, merged into the scene. */
 static void load_file(struct scene_loader *ld, int file, const char *text)
 {
     struct scene_layer ly;
@@ -226,7 +314,9 @@ static void load_file(struct scene_loader *ld, int file, const char *text)
     ld->phase1 = 1; /* the error with the smallest line of the file */
     scene_parse_text(ld, &ly, file, text);
     ld->phase1 = 0;
-    if (!ld->failed) merge_layer(ld, &ly);
+    int base_line = ld->failed ? 0 : load_base(ld, &ly, file);
+    if (!ld->failed) merge_layer(ld, &ly, file == 0);
+    if (!ld->failed && file == 0 && base_line) set_object_lines(ld, base_line);
     scene_layer_free(&ly);
 }
 
@@ -258,6 +348,9 @@ static void apply_overrides(struct scene_loader *ld, const char *const *ov, int 
         if (si < 0)
             scene_fail(ld, at, "%s.%s: unknown section or object '%s' (allowed: a global section or an object "
                        "of the scene file)", lhs, key, lhs);
+        else if (si == S_SCENE && strcmp(key, "base") == 0)
+            scene_fail(ld, at, "scene.base: not an override (allowed: base in a scene file; -P applies to the "
+                       "merged scene)");
         else
             scene_store_value(ld, &ld->scene.slot[si], key, val, at, 1);
         free(buf);
@@ -340,7 +433,10 @@ static void computed_defaults(struct scene_loader *ld)
 static void loader_free(struct scene_loader *ld)
 {
     scene_layer_free(&ld->scene);
-    for (int i = 0; i < ld->nfile; i++) free(ld->file[i]);
+    for (int i = 0; i < ld->nfile; i++) {
+        free(ld->file[i]);
+        free(ld->id[i]);
+    }
 }
 
 /* Core of scene_load / scene_load_string. */

@@ -3,7 +3,8 @@
  *
  * A check that finds a value wrong names where that value was given; a cross check (lo
  * against hi, an object against the domain) names the object's header, unless the value
- * came from a -P override, which is then named instead. */
+ * came from elsewhere (a -P override, or a scene file built on the object's base), which is
+ * then named instead. */
 #define _XOPEN_SOURCE 700 /* realpath */
 #include <float.h>
 #include <math.h>
@@ -25,11 +26,13 @@ struct scene_pos scene_key_pos(const struct scene_slot *sl, const char *key)
     return (j >= 0 && sl->val[j]) ? sl->vat[j] : sl->at;
 }
 
-/* Position for a cross check: the object's header, or -P:N if the value came from an override. */
+/* Position for a cross check: the object's header, or where the value was given if not in
+ * the header's file (-P:N, or the file built on the object's base). */
 static struct scene_pos obj_pos(const struct scene_slot *sl, const char *key)
 {
     int j = scene_find_key(sl->kind, key);
-    return (j >= 0 && sl->val[j] && sl->vat[j].line < 0) ? sl->vat[j] : sl->at;
+    int elsewhere = j >= 0 && sl->val[j] && (sl->vat[j].line < 0 || sl->vat[j].file != sl->at.file);
+    return elsewhere ? sl->vat[j] : sl->at;
 }
 
 /* lo < hi on every axis except `skip`. */
@@ -121,8 +124,8 @@ static void check_stl(struct scene_loader *ld, const struct scene_slot *sl)
 {
     struct scene_solid *o = &ld->sc->solid[sl->idx];
     if (need_3d(ld, sl, "STL solids")) return;
-    /* a relative path is read from the scene file's folder; stored absolute so that the
-     * resolved params.ini loads from anywhere */
+    /* a relative path is read from the folder of the scene file that gives it; stored
+     * absolute so that the resolved params.ini loads from anywhere */
     char full[2 * SCENE_PATH_LEN + 600], real[4096];
     scene_path_beside(ld->file[scene_key_pos(sl, "file").file], o->path, full, sizeof full);
     struct err_msg e2 = {{0}};

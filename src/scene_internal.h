@@ -7,7 +7,7 @@
  *   scene_keys.c   sections, units and the key table (KEYS), key and enum lookups
  *   scene_value.c  text -> field, one parser per value type
  *   scene_parse.c  one file's text -> its sections and objects as raw text (a layer)
- *   scene.c        the loader: merging layers, -P overrides, conversion, public API
+ *   scene.c        the loader: base scenes, merging, -P overrides, conversion, public API
  *   scene_check.c  checks across keys, one per object kind, and of the global sections
  *   scene_write.c  params.ini (scene_write_resolved) and docs/scene_reference.md */
 #include <stddef.h>
@@ -45,8 +45,9 @@ void scene_unit_list(int u, char *buf, size_t n);     /* "m, cm, mm" or "no unit
 
 /* ---------------------------------------------------------------- key table */
 
+/* T_BASE is a file path that is not a field of struct scene: the loader reads it (base scene). */
 enum ktype { T_DBL, T_INT, T_U64, T_BOOL, T_ENUM, T_VEC, T_AXES, T_FACES, T_DIR, T_POINTS, T_STR,
-             T_VEC3, T_ENUMSET, T_PATH, NTYPE };
+             T_VEC3, T_ENUMSET, T_PATH, T_BASE, NTYPE };
 extern const char *const scene_type_name[NTYPE];
 enum req { OPT = 0, REQ = 1, REQ3D = 2, ONEOF = 3 }; /* ONEOF: inflow velocity | flow_rate */
 enum rflag { GE = 1, GT = 2, LE = 4, LT = 8 };
@@ -96,7 +97,7 @@ int scene_parse_value(const struct scene_key *k, const char *txt, int dim, int r
 
 /* Where a value or a section header was written. */
 struct scene_pos {
-    int file; /* index in the loader's list of files: 0 = the scene file loaded */
+    int file; /* index in the loader's list of files: 0 = the scene file loaded, then its bases */
     int line; /* > 0: line of that file; < 0: the -line'th -P override; 0: no line (the file) */
 };
 
@@ -105,6 +106,7 @@ struct scene_slot {
     int kind;                        /* enum sec */
     int idx;                         /* merged objects: index in the scene's array of its kind; else -1 */
     struct scene_pos at;             /* first header; line 0 = no header seen */
+    int own_line;                    /* merged objects: header line in file 0, 0 = only in a base */
     char label[SCENE_NAME_LEN + 16]; /* "particles" or "fluid.column" */
     char *val[MAXK];                 /* raw value text per key of the kind, NULL = not given */
     struct scene_pos vat[MAXK];      /* where each value was given */
@@ -117,14 +119,15 @@ struct scene_layer {
     int nslot, cap;
 };
 
-#define SCENE_MAX_FILES 16 /* files a scene is read from */
+#define SCENE_MAX_FILES 16 /* a scene file and its chain of bases */
 
 struct scene_loader {
     struct scene *sc;
     struct err_msg *e;
     char *file[SCENE_MAX_FILES]; /* file names for messages; [0] is sc->file */
+    char *id[SCENE_MAX_FILES];   /* the same, as real paths where they exist (cycle check) */
     int nfile;
-    struct scene_layer scene;    /* the file, then -P, merged */
+    struct scene_layer scene;    /* bases, then the file, then -P, merged */
     int phase1;                  /* keep the error with the smallest line of a file, else the first */
     int failed;
     struct scene_pos errat;

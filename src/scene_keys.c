@@ -69,7 +69,7 @@ void scene_unit_list(int u, char *buf, size_t n)
 
 const char *const scene_type_name[NTYPE] = {
     "number", "integer", "integer", "bool", "enum", "vector", "axis list", "face list",
-    "direction", "point list", "string", "3 numbers", "enum list", "file path",
+    "direction", "point list", "string", "3 numbers", "enum list", "file path", "file path",
 };
 
 #define SC(f) offsetof(struct scene, f)
@@ -90,6 +90,12 @@ const struct scene_key scene_keys[] = {
      "spatial dimension: 2 (x, y; y up) or 3 (x, y, z; z up)"},
     {S_SCENE, "seed", T_U64, U_NONE, OPT, "1", GE, 0, 0, NULL, SC(seed), 0,
      "random seed (rain drops and other random choices)"},
+    {S_SCENE, "base", T_BASE, U_NONE, OPT, NULL, 0, 0, 0, NULL, 0, 0,
+     "base scene file (default: none), relative to the folder of the file that names it: it is read "
+     "first, then this file's keys replace its keys (same section or object, same key) and this "
+     "file's objects are added; -P overrides apply last. A base may have its own base (not in a "
+     "cycle); errors in it name it and its lines. scene.name is not taken from the base: the scene "
+     "is named by its own name key or file. params.ini holds the merged scene, without base"},
 
     {S_DOMAIN, "lo", T_VEC, U_LEN, REQ, NULL, 0, 0, 0, NULL, SC(lo), 0,
      "lower corner of the domain; particles leaving the domain are removed"},

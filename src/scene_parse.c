@@ -4,7 +4,7 @@
  * here with the same line rules as inih (comments, [section], key = value) to learn the
  * line of every header and every handler call, in order. The raw value strings are
  * collected per section/object (unknown and repeated keys are found here); they are
- * converted later, once dim is known (scene.c). */
+ * converted later, once the scene's bases are merged and dim is known (scene.c). */
 #include <ctype.h>
 #include <ini.h>
 #include <stdbool.h>

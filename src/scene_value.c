@@ -338,7 +338,7 @@ static int parse_dir(const struct scene_key *k, char *s, int dim, int rc, char *
     return 0;
 }
 
-/* A path of SCENE_PATH_LEN bytes. */
+/* A path of SCENE_PATH_LEN bytes (T_PATH, and T_BASE into the loader's buffer). */
 static int parse_path(const struct scene_key *k, char *s, int dim, int rc, char *base, char *why, size_t wn)
 {
     if (!*s || strlen(s) >= SCENE_PATH_LEN) {
@@ -367,7 +367,7 @@ static const parse_fn PARSE[NTYPE] = {
     [T_DBL] = parse_dbl,     [T_INT] = parse_int,         [T_U64] = parse_u64,   [T_BOOL] = parse_bool,
     [T_ENUM] = parse_enum,   [T_VEC] = parse_vec,         [T_AXES] = parse_axes, [T_FACES] = parse_faces,
     [T_DIR] = parse_dir,     [T_POINTS] = parse_points,   [T_STR] = parse_str,   [T_VEC3] = parse_vec3,
-    [T_ENUMSET] = parse_enumset, [T_PATH] = parse_path,
+    [T_ENUMSET] = parse_enumset, [T_PATH] = parse_path,   [T_BASE] = parse_path,
 };
 
 int scene_parse_value(const struct scene_key *k, const char *txt, int dim, int rc, char *base, char *why,

@@ -134,6 +134,7 @@ static void fmt_dir(const struct scene_key *k, const char *base, int dim, const 
     snprintf(buf, n, "%c%s", sg < 0 ? '-' : '+', scene_axis_name(ax));
 }
 
+/* T_BASE is not written: the resolved scene is whole. */
 static const fmt_fn FMT[NTYPE] = {
     [T_DBL] = fmt_dbl,     [T_INT] = fmt_int,         [T_U64] = fmt_u64,    [T_BOOL] = fmt_bool,
     [T_ENUM] = fmt_enum,   [T_VEC] = fmt_vec_dim,     [T_AXES] = fmt_axes,  [T_FACES] = fmt_faces,
@@ -150,6 +151,7 @@ static void write_section(FILE *f, int s, const char *label, const char *base, c
     fprintf(f, "\n[%s]\n", label);
     for (int j = 0; j < n; j++) {
         const struct scene_key *k = &scene_keys[first + j];
+        if (k->type == T_BASE) continue; /* the resolved scene loads alone */
         if (s == K_INFLOW && k->req == ONEOF) {
             /* exactly one of velocity / flow_rate may be written */
             const struct scene_inflow *o = (const struct scene_inflow *)base;
@@ -253,7 +255,16 @@ static void write_reference_intro(FILE *f)
             "  (a `;` after a space starts a comment), e.g. `vertices = 0,0;1,0;1,0.5`.\n"
             "- Overrides on the command line: `-P section.key=value` or `-P kind.NAME.key=value`,\n"
             "  applied after the file with the same checks; errors are reported as `-P:N:`.\n"
-            "- Errors read `FILE:LINE: section.key: what is wrong (what is allowed)`.\n\n"
+            "- Errors read `FILE:LINE: section.key: what is wrong (what is allowed)`.\n"
+            "- `[scene] base = OTHER.ini` builds the scene on another scene file (a relative path is\n"
+            "  read from the folder of the file that names it). The base is read first; then the\n"
+            "  file's own keys replace the base's (same section or object, same key), its objects\n"
+            "  are added after the base's (an object of the same kind and name as one of the base\n"
+            "  changes only the keys it gives), and `-P` overrides apply last. A base may have its\n"
+            "  own base; a cycle is an error at the `base` key that closes it. Errors in a base name\n"
+            "  the base file and its lines. `scene.name` is not taken from a base: the scene is named\n"
+            "  by its own `name` key or its own file. The resolved `params.ini` holds the merged\n"
+            "  scene, without `base`, and loads alone.\n\n"
             "Checks after parsing: lo < hi on every axis of every box (except the inflow face axis);\n"
             "fluid blocks, rain regions, sinks, inflow faces and gauge planes inside the domain\n"
             "(tolerance 1e-9 m); at least one fluid, inflow or rain object; dx smaller than the\n"

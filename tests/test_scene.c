@@ -1,8 +1,11 @@
 /* test_scene.c - scene parser: values, defaults, units, every rejection with its
- * file:line and section.key, overrides, resolved-file round trip, garbage input. */
+ * file:line and section.key, overrides, resolved-file round trip, garbage input, scenes
+ * built on a base scene. */
 #include "testutil.h"
 
+#include <errno.h>
 #include <math.h>
+#include <sys/stat.h>
 
 #include "scene.h"
 
@@ -638,6 +641,164 @@ static void test_reference_doc_matches_key_table(void **state)
     assert_int_equal(SC.ninflow, 1);
 }
 
+/* ---------------------------------------------------------------- base scenes */
+
+/* Write `text` to `name` in the scratch folder; its path. */
+static const char *write_scene(const char *name, const char *text)
+{
+    const char *path = tu_tmp(name);
+    FILE *f = fopen(path, "w");
+    assert_non_null(f);
+    fputs(text, f);
+    fclose(f);
+    return path;
+}
+
+/* A base of BASE2D's 12 lines, then a tank (lines 13-16) and a sink (lines 17-19). */
+#define BASE_OF_DERIVED BASE2D "[box.tank]\nlo = 0, 0\nhi = 1, 0.5\nmode = hollow\n[sink.drain]\nlo = 0.9, 0\nhi = 1, 0.05\n"
+/* Built on it: a scalar, a vector, keys of two objects of the base, and a new object. */
+#define DERIVED                                                                                    \
+    "[scene]\n"                                                                                    \
+    "base = b.ini\n"                                                                               \
+    "[particles]\n"                                                                                \
+    "dx = 0.02\n"                                                                                  \
+    "[domain]\n"                                                                                   \
+    "hi = 1.2, 0.6\n"                                                                              \
+    "[fluid.water]\n"                                                                              \
+    "hi = 0.6, 0.3\n"                                                                              \
+    "[sink.drain]\n"                                                                               \
+    "hi = 1, 0.02\n"                                                                               \
+    "[gauge.g]\n"                                                                                  \
+    "axis = x\n"                                                                                   \
+    "position = 0.5\n"
+
+static const char *write_derived(void)
+{
+    write_scene("b.ini", BASE_OF_DERIVED);
+    return write_scene("d.ini", DERIVED);
+}
+
+static void test_base_keys_are_overridden_and_objects_added(void **state)
+{
+    (void)state;
+    expect_ok(scene_load(&SC, write_derived(), NULL, 0, &E));
+    assert_near(SC.dx, 0.02, 0);                /* scalar of the file */
+    assert_near(SC.hi[0], 1.2, 0);              /* vector of the file */
+    assert_near(SC.hi[1], 0.6, 0);
+    assert_near(SC.lo[0], 0, 0);                /* the base's */
+    assert_near(SC.t_end, 1, 0);
+    assert_int_equal(SC.dim, 2);
+    assert_int_equal(SC.nfluid, 1);             /* an object of the base, one key replaced */
+    assert_near(SC.fluid[0].hi[0], 0.6, 0);
+    assert_near(SC.fluid[0].hi[1], 0.3, 0);
+    assert_near(SC.fluid[0].lo[1], 0, 0);
+    assert_int_equal(SC.nsink, 1);
+    assert_near(SC.sink[0].lo[0], 0.9, 0);
+    assert_near(SC.sink[0].hi[1], 0.02, 0);
+    assert_int_equal(SC.nsolid, 1);             /* the base's alone */
+    assert_int_equal(SC.solid[0].hollow, 1);
+    assert_int_equal(SC.ngauge, 1);             /* added by the file */
+    assert_near(SC.gauge[0].position, 0.5, 0);
+    assert_string_equal(SC.name, "d");          /* its own file's name */
+    /* objects' lines are lines of the file: its header, else its base key */
+    assert_int_equal(SC.fluid[0].line, 7);
+    assert_int_equal(SC.sink[0].line, 9);
+    assert_int_equal(SC.gauge[0].line, 11);
+    assert_int_equal(SC.solid[0].line, 2);
+}
+
+static void test_base_chain_reads_paths_beside_each_file(void **state)
+{
+    (void)state;
+    char sub[600];
+    snprintf(sub, sizeof sub, "%s", tu_tmp("sub"));
+    assert_true(mkdir(sub, 0700) == 0 || errno == EEXIST);
+    write_scene("sub/c.ini", BASE2D "[scene]\nname = from_base\n[time]\ncfl = 0.1\ndt_max = 2e-4\n");
+    write_scene("sub/b.ini", "[scene]\nbase = c.ini\n[time]\nt_end = 2\ncfl = 0.3\n");
+    const char *a = write_scene("a.ini", "[scene]\nbase = sub/b.ini\n[time]\nt_end = 3\n");
+    expect_ok(scene_load(&SC, a, NULL, 0, &E));
+    assert_near(SC.t_end, 3, 0);      /* a */
+    assert_near(SC.cfl, 0.3, 0);      /* b over c */
+    assert_near(SC.dt_max, 2e-4, 0);  /* c */
+    assert_near(SC.dx, 0.01, 0);      /* c */
+    assert_string_equal(SC.name, "a"); /* a base's name is not inherited */
+    expect_ok(scene_load(&SC, tu_tmp("sub/c.ini"), NULL, 0, &E));
+    assert_string_equal(SC.name, "from_base");
+    expect_ok(scene_load(&SC, write_scene("named.ini", "[scene]\nbase = sub/b.ini\nname = own\n"), NULL, 0, &E));
+    assert_string_equal(SC.name, "own");
+}
+
+static void test_base_cycle_refused_with_file_line(void **state)
+{
+    (void)state;
+    expect_err(scene_load(&SC, "tests/bad/base_cycle_a.ini", NULL, 0, &E),
+               "tests/bad/base_cycle_b.ini:3: scene.base: a cycle of bases: tests/bad/base_cycle_a.ini -> "
+               "tests/bad/base_cycle_b.ini -> tests/bad/base_cycle_a.ini");
+    const char *self = write_scene("self.ini", BASE2D "[scene]\nbase = self.ini\n");
+    char msg[1200];
+    snprintf(msg, sizeof msg, "%s:14: scene.base: a cycle of bases: %s -> %s", self, self, self);
+    expect_err(scene_load(&SC, self, NULL, 0, &E), msg);
+}
+
+static void test_missing_base_refused_at_base_key(void **state)
+{
+    (void)state;
+    expect_err(scene_load(&SC, "tests/bad/base_missing.ini", NULL, 0, &E),
+               "tests/bad/base_missing.ini:3: scene.base: tests/bad/no_such_base.ini: cannot open: No such file");
+    expect_err(load(BASE2D "[scene]\nbase =\n"), "t.ini:14: scene.base: empty");
+    expect_err(load(BASE2D "[scene]\nbase = a.ini\nbase = b.ini\n"), "t.ini:15: scene.base: key given twice");
+}
+
+static void test_error_in_base_names_base_file_and_line(void **state)
+{
+    (void)state;
+    expect_err(scene_load(&SC, "tests/bad/base_bad_value.ini", NULL, 0, &E),
+               "tests/bad/negative_dx.ini:7: particles.dx: must be > 0");
+    expect_err(scene_load(&SC, "tests/bad/base_unknown_key.ini", NULL, 0, &E),
+               "tests/bad/unknown_key.ini:8: particles.spacing: unknown key");
+    /* the file's own value over a base object: the file's line */
+    write_scene("b.ini", BASE_OF_DERIVED);
+    char path[600];
+    snprintf(path, sizeof path, "%s", write_scene("d2.ini", "[scene]\nbase = b.ini\n[fluid.water]\nhi = 0.5, 2.5\n"));
+    char msg[700];
+    snprintf(msg, sizeof msg, "%s:4: fluid.water.hi: outside the domain (y = 2.5 > domain.hi 0.5)", path);
+    expect_err(scene_load(&SC, path, NULL, 0, &E), msg);
+    /* the base's own cross check: the base's header line */
+    write_scene("b3.ini", BASE2D "[box.b]\nlo = 0, 0.5\nhi = 1, 0.5\n");
+    snprintf(msg, sizeof msg, "%s:13: box.b.hi: must be > lo along y", tu_tmp("b3.ini"));
+    expect_err(scene_load(&SC, write_scene("d3.ini", "[scene]\nbase = b3.ini\n"), NULL, 0, &E), msg);
+}
+
+static void test_overrides_apply_after_base(void **state)
+{
+    (void)state;
+    const char *ov[] = {"particles.dx=0.005", "sink.drain.hi=1, 0.03", "fluid.water.velocity=1, 0"};
+    expect_ok(scene_load(&SC, write_derived(), ov, 3, &E));
+    assert_near(SC.dx, 0.005, 0);
+    assert_near(SC.sink[0].hi[1], 0.03, 0);
+    assert_near(SC.fluid[0].velocity[0], 1, 0);
+    assert_near(SC.fluid[0].hi[0], 0.6, 0);
+    const char *bad[] = {"scene.base=other.ini"};
+    expect_err(scene_load(&SC, write_derived(), bad, 1, &E), "-P:1: scene.base: not an override");
+}
+
+static void test_resolved_derived_scene_loads_alone_and_equal(void **state)
+{
+    (void)state;
+    expect_ok(scene_load(&SC, write_derived(), NULL, 0, &E));
+    const char *out = tu_tmp("params_d.ini");
+    expect_ok(scene_write_resolved(&SC, out, &E));
+    FILE *f = fopen(out, "rb");
+    assert_non_null(f);
+    static char txt[65536];
+    txt[fread(txt, 1, sizeof txt - 1, f)] = '\0';
+    fclose(f);
+    assert_null(strstr(txt, "\nbase"));
+    if (scene_load(&SC2, out, NULL, 0, &E) != ISPH_OK) fail_msg("reload of %s: %s", out, E.text);
+    assert_string_equal(SC2.name, "d");
+    assert_true(same_scene(&SC, &SC2));
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -677,6 +838,13 @@ int main(void)
         cmocka_unit_test(test_indented_keys_comments_and_crlf),
         cmocka_unit_test(test_garbage_input_is_rejected_without_crash),
         cmocka_unit_test(test_reference_doc_matches_key_table),
+        cmocka_unit_test(test_base_keys_are_overridden_and_objects_added),
+        cmocka_unit_test(test_base_chain_reads_paths_beside_each_file),
+        cmocka_unit_test(test_base_cycle_refused_with_file_line),
+        cmocka_unit_test(test_missing_base_refused_at_base_key),
+        cmocka_unit_test(test_error_in_base_names_base_file_and_line),
+        cmocka_unit_test(test_overrides_apply_after_base),
+        cmocka_unit_test(test_resolved_derived_scene_loads_alone_and_equal),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -85,7 +85,7 @@ struct scene_solid {
     int generated;       /* 1 = made by inlet_expand (not written to params.ini) */
 };
 
-/* A street (issue 4; 3-D, z up, x along the street, curb on the +y side). The pavement is
+/* A street (3-D, z up, x along the street, curb on the +y side). The pavement is
  * built flat in the street's own frame and gravity is tilted by the slopes (inlet.c). */
 struct scene_street {
     char name[SCENE_NAME_LEN];

@@ -272,7 +272,7 @@ static void write_reference_intro(FILE *f)
             "t_end > t_start for inflows and rain; open faces only on hollow boxes.\n\n"
             "Limits: %d objects of each kind (solids: box, polygon, plane, cylinder and stl together),\n"
             "%d polygon vertices, %d streets and %d grates.\n\n"
-            "Streets and grates (issue 4) are built from the other objects when the scene is loaded\n"
+            "Streets and grates are built from the other objects when the scene is loaded\n"
             "(`src/inlet.c`): the pavement slab, curb, frame, bars, strips and plates become boxes,\n"
             "the tapered entrance a closed mesh, the drop shaft four walls and a floor (one-sided\n"
             "polygons facing in) with a sink on its floor (no floor and no sink with `shaft_outlet =\n"

@@ -30,7 +30,7 @@ enum film_normal {
 enum wall_edges {
     EDGES_PLANE = 0, /* the nearest point's plane carried on past the edge (default) */
     EDGES_EDGE = 1,  /* the edge: Euclidean distance to the points' grid cells, no wall law
-                      * past the edge (experimental: docs/inlet_status.md) */
+                      * past the edge (experimental: docs/method.md) */
 };
 
 enum wall_mode {

@@ -17,10 +17,12 @@
 
 #include <ctype.h>
 #include <errno.h>
+#include <inttypes.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 
 #include "inlet.h"
 #include "scene_internal.h"
@@ -61,19 +63,44 @@ void scene_path_beside(const char *file, const char *path, char *out, size_t n)
         snprintf(out, n, "%.*s/%s", (int)(slash - file), file, path);
 }
 
-/* The whole of file `path` in *text (NUL-terminated); ISPH_ERR with "PATH: cannot ..." in e. */
+/* A scene file larger than this is refused before it is read: the largest scene of the
+ * project is 8 kB, and a file that never ends (/dev/zero, a pipe) must not fill memory. */
+#define SCENE_MAX_BYTES (16u << 20)
+
+/* Line of byte `at` of text (1 = first). */
+static int line_of(const char *text, size_t at)
+{
+    int line = 1;
+    for (size_t i = 0; i < at; i++) line += text[i] == '\n';
+    return line;
+}
+
+/* The whole of file `path` in *text (NUL-terminated); ISPH_ERR with "PATH: cannot ..." or
+ * "PATH:LINE: ..." in e. Refused: what is not a regular file (a directory, a device such as
+ * /dev/zero, a pipe), a file over SCENE_MAX_BYTES, and a NUL byte, which would end the text
+ * for the parser and silently drop the rest of the file. */
 static int read_text(const char *path, char **text, struct err_msg *e)
 {
     FILE *f = fopen(path, "rb");
     if (!f) return err_set(e, "%s: cannot open: %s", path, strerror(errno));
+    struct stat st;
+    if (fstat(fileno(f), &st) != 0 || !S_ISREG(st.st_mode)) {
+        fclose(f);
+        return err_set(e, "%s: not a regular file (allowed: a scene file)", path);
+    }
+    if ((uintmax_t)st.st_size > SCENE_MAX_BYTES) {
+        fclose(f);
+        return err_set(e, "%s: %jd bytes (allowed: a scene file of at most %u MiB)", path, (intmax_t)st.st_size,
+                       SCENE_MAX_BYTES >> 20);
+    }
     size_t cap = 4096, n = 0;
     char *buf = malloc(cap);
     int rerr = 0;
-    while (buf) {
+    while (buf && n <= SCENE_MAX_BYTES) {
         errno = 0;
         size_t r = fread(buf + n, 1, cap - n - 1, f);
         n += r;
-        if (ferror(f)) rerr = errno ? errno : EIO; /* e.g. EISDIR for a directory */
+        if (ferror(f)) rerr = errno ? errno : EIO;
         if (n + 1 < cap || rerr) break;
         char *nb = realloc(buf, cap * 2);
         if (!nb) {
@@ -86,9 +113,16 @@ static int read_text(const char *path, char **text, struct err_msg *e)
     }
     fclose(f);
     if (!buf) return err_set(e, "%s: out of memory", path);
-    if (rerr) {
+    const char *nul = memchr(buf, '\0', n);
+    if (rerr || n > SCENE_MAX_BYTES || nul) {
+        if (rerr) err_set(e, "%s: cannot read: %s", path, strerror(rerr));
+        else if (nul)
+            err_set(e, "%s:%d: a NUL byte (allowed: a text file without NUL bytes)", path, line_of(buf, (size_t)(nul - buf)));
+        else /* the file grew past the limit while it was read */
+            err_set(e, "%s: more than %u MiB (allowed: a scene file of at most %u MiB)", path, SCENE_MAX_BYTES >> 20,
+                    SCENE_MAX_BYTES >> 20);
         free(buf);
-        return err_set(e, "%s: cannot read: %s", path, strerror(rerr));
+        return ISPH_ERR;
     }
     buf[n] = '\0';
     *text = buf;
@@ -359,6 +393,16 @@ static void apply_overrides(struct scene_loader *ld, const char *const *ov, int 
 
 /* ---------------------------------------------------------------- conversion */
 
+/* What a "missing required key" message adds for a global section the scene never opens
+ * (the message then names the file without a line). */
+static const char *no_header(const struct scene_slot *sl)
+{
+    static char buf[SCENE_NAME_LEN + 48];
+    if (sl->kind >= NGLOBAL || sl->at.line) return "";
+    snprintf(buf, sizeof buf, ": the scene has no [%s] section", sl->label);
+    return buf;
+}
+
 /* Convert every given value of slot sl; report missing required keys. */
 static void convert_slot(struct scene_loader *ld, const struct scene_slot *sl, char *base)
 {
@@ -379,7 +423,8 @@ static void convert_slot(struct scene_loader *ld, const struct scene_slot *sl, c
                     snprintf(ex, sizeof ex, "+x, -x, +y, -y, +z, -z");
                 else
                     scene_range_text(k, ex, sizeof ex);
-                scene_fail(ld, sl->at, "%s.%s: missing required key (allowed: %s)", sl->label, k->name, ex);
+                scene_fail(ld, sl->at, "%s.%s: missing required key%s (allowed: %s)", sl->label, k->name,
+                           no_header(sl), ex);
             }
             continue;
         }
@@ -398,7 +443,7 @@ static void convert_all(struct scene_loader *ld)
     scene_sec_keys(S_SCENE, &f, &n);
     char why[WHY_LEN];
     if (!ss->val[j])
-        scene_fail(ld, ss->at, "scene.dim: missing required key (allowed: 2, 3)");
+        scene_fail(ld, ss->at, "scene.dim: missing required key%s (allowed: 2, 3)", no_header(ss));
     else if (scene_parse_value(&scene_keys[f + j], ss->val[j], 3, 1, (char *)sc, why, sizeof why))
         scene_fail(ld, ss->vat[j], "scene.dim: %s", why);
     for (int s = 0; s < NGLOBAL && !ld->failed; s++) convert_slot(ld, &ld->scene.slot[s], (char *)sc);

@@ -61,6 +61,58 @@ static void check_inside(struct scene_loader *ld, const struct scene_slot *sl, c
     }
 }
 
+/* ---------------------------------------------------------------- reach of the solids */
+
+/* Solids may reach past the domain (a floor wider than the tank, a wall through its side),
+ * but not far: sampling a polygon or a cylinder walks its whole extent, so a vertex at
+ * 1e6 m sampled for a minute. The reach: SCENE_NEAR domain extents past each side. */
+static void near_box(const struct scene *sc, double nlo[3], double nhi[3])
+{
+    for (int a = 0; a < 3; a++) {
+        const double L = sc->hi[a] - sc->lo[a];
+        nlo[a] = sc->lo[a] - SCENE_NEAR * L;
+        nhi[a] = sc->hi[a] + SCENE_NEAR * L;
+    }
+}
+
+/* The box lo..hi (of a solid's first copy) within reach, then all repeat copies; a failure
+ * names key[0] below the domain, key[1] above it (the copies: repeat). */
+static void check_reach(struct scene_loader *ld, const struct scene_slot *sl, const char *const key[2],
+                        const double *lo, const double *hi, int repeat, const double *step)
+{
+    const struct scene *sc = ld->sc;
+    double nlo[3], nhi[3];
+    near_box(sc, nlo, nhi);
+    for (int copies = 0; copies < 2 && !ld->failed; copies++)
+        for (int a = 0; a < sc->dim && !ld->failed; a++) {
+            const double sh = copies ? (repeat - 1) * step[a] : 0.0;
+            const double l = lo[a] + fmin(sh, 0.0), h = hi[a] + fmax(sh, 0.0);
+            if (l >= nlo[a] && h <= nhi[a]) continue;
+            const int low = !(l >= nlo[a]);
+            const char *k = copies ? "repeat" : key[!low];
+            scene_fail(ld, obj_pos(sl, k),
+                       "%s.%s: %sreaches %s = %g m, too far %s the domain (allowed: %s from %g to %g m, "
+                       "the domain and %g times its extent each side)", sl->label, k,
+                       copies ? "the last copy " : "", scene_axis_name(a), low ? l : h,
+                       low ? "below" : "above", scene_axis_name(a), nlo[a], nhi[a], SCENE_NEAR);
+        }
+}
+
+/* Copies of a solid: with repeat > 1, a step of at least the boundary-point spacing (closer
+ * copies sample the same points again), and every copy within reach. */
+static void check_solid_reach(struct scene_loader *ld, const struct scene_slot *sl, const char *const key[2],
+                              const double *lo, const double *hi)
+{
+    const struct scene *sc = ld->sc;
+    const struct scene_solid *o = &sc->solid[sl->idx];
+    const double st = sqrt(o->step[0] * o->step[0] + o->step[1] * o->step[1] + o->step[2] * o->step[2]);
+    if (o->repeat > 1 && !(st >= scene_bp_spacing(sc)))
+        scene_fail(ld, scene_key_pos(sl, "step"), "%s.step: copies %g m apart (allowed: with repeat > 1, a step of "
+                   "at least the boundary-point spacing %g m)", sl->label, st, scene_bp_spacing(sc));
+    else
+        check_reach(ld, sl, key, lo, hi, o->repeat, o->step);
+}
+
 /* A box of an object: lo < hi and inside the domain. */
 static void check_region(struct scene_loader *ld, const struct scene_slot *sl, const double *lo, const double *hi)
 {
@@ -100,7 +152,8 @@ static void check_box_object(struct scene_loader *ld, const struct scene_slot *s
 {
     struct scene_solid *o = &ld->sc->solid[sl->idx];
     check_box(ld, sl, o->lo, o->hi, -1);
-    if (!o->hollow && o->open_faces)
+    if (!ld->failed) check_solid_reach(ld, sl, (const char *const[2]){"lo", "hi"}, o->lo, o->hi);
+    if (!ld->failed && !o->hollow && o->open_faces)
         scene_fail(ld, scene_key_pos(sl, "open"),
                    "%s.open: open faces need mode = hollow (allowed: none with mode = solid)", sl->label);
 }
@@ -112,11 +165,33 @@ static void check_normal(struct scene_loader *ld, const struct scene_slot *sl)
         scene_fail(ld, scene_key_pos(sl, "normal"), "%s.normal: zero vector (allowed: a nonzero vector)", sl->label);
 }
 
+/* A polygon: its normal, and its vertices (every copy) within reach. */
+static void check_polygon(struct scene_loader *ld, const struct scene_slot *sl)
+{
+    const struct scene_solid *o = &ld->sc->solid[sl->idx];
+    check_normal(ld, sl);
+    double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+    for (int i = 0; i < o->nvert; i++)
+        for (int a = 0; a < 3; a++) {
+            lo[a] = fmin(lo[a], o->vert[i][a]);
+            hi[a] = fmax(hi[a], o->vert[i][a]);
+        }
+    if (!ld->failed) check_solid_reach(ld, sl, (const char *const[2]){"vertices", "vertices"}, lo, hi);
+}
+
 static void check_cylinder(struct scene_loader *ld, const struct scene_slot *sl)
 {
     const struct scene_solid *o = &ld->sc->solid[sl->idx];
     if (ld->sc->dim == 3 && o->p0[0] == o->p1[0] && o->p0[1] == o->p1[1] && o->p0[2] == o->p1[2])
         scene_fail(ld, scene_key_pos(sl, "p1"), "%s.p1: equal to p0 (allowed: a point distinct from p0)", sl->label);
+    double lo[3], hi[3];
+    for (int a = 0; a < 3; a++) {
+        const double q = ld->sc->dim == 3 ? o->p1[a] : o->p0[a];
+        lo[a] = fmin(o->p0[a], q) - o->radius;
+        hi[a] = fmax(o->p0[a], q) + o->radius;
+    }
+    const char *k = ld->sc->dim == 3 ? "p1" : "p0";
+    if (!ld->failed) check_solid_reach(ld, sl, (const char *const[2]){k, k}, lo, hi);
 }
 
 /* Read the mesh now (errors name the key) and register it. */
@@ -138,19 +213,38 @@ static void check_stl(struct scene_loader *ld, const struct scene_slot *sl)
         memset(o->path, 0, sizeof o->path);
         memcpy(o->path, real, strlen(real));
     }
+    double lo[3], hi[3];
+    memcpy(lo, mesh.lo, sizeof lo);
+    memcpy(hi, mesh.hi, sizeof hi);
     o->mesh = stl_register(&mesh);
+    check_solid_reach(ld, sl, (const char *const[2]){"offset", "offset"}, lo, hi);
 }
 
+/* A street: lo < hi, and the slab with its curb within reach of the domain (inlet.c then
+ * places it; its own rules are there). */
 static void check_street(struct scene_loader *ld, const struct scene_slot *sl)
 {
-    if (!need_3d(ld, sl, "streets and grates"))
-        check_box(ld, sl, ld->sc->street[sl->idx].lo, ld->sc->street[sl->idx].hi, -1);
+    const struct scene_street *o = &ld->sc->street[sl->idx];
+    if (need_3d(ld, sl, "streets and grates")) return;
+    check_box(ld, sl, o->lo, o->hi, -1);
+    const double lo[3] = {o->lo[0], o->lo[1], o->lo[2]};
+    const double hi[3] = {o->hi[0], o->hi[1] + o->curb_width, o->hi[2] + o->curb_height};
+    const double none[3] = {0, 0, 0};
+    if (!ld->failed) check_reach(ld, sl, (const char *const[2]){"lo", "hi"}, lo, hi, 1, none);
 }
 
-/* The grate's own rules need its street: inlet_expand (inlet.c). */
+/* The grate's own rules need its street: inlet_expand (inlet.c). Here what bounds the
+ * solids it makes: at most SCENE_MAX_REPEAT bars across the opening. */
 static void check_grate(struct scene_loader *ld, const struct scene_slot *sl)
 {
-    need_3d(ld, sl, "streets and grates");
+    const struct scene_grate *o = &ld->sc->grate[sl->idx];
+    if (need_3d(ld, sl, "streets and grates")) return;
+    const double span = fmax(o->length, o->width), pitch = o->bar_width + o->bar_spacing;
+    if (o->bar_width > 0 && !(pitch * SCENE_MAX_REPEAT >= span))
+        scene_fail(ld, scene_key_pos(sl, scene_given(sl, "bar_spacing") ? "bar_spacing" : "bar_width"),
+                   "%s.%s: bar_width + bar_spacing = %g m makes more than %d bars across %g m (allowed: "
+                   "bar_width + bar_spacing >= %g m)", sl->label, scene_given(sl, "bar_spacing") ? "bar_spacing" : "bar_width",
+                   pitch, SCENE_MAX_REPEAT, span, span / SCENE_MAX_REPEAT);
 }
 
 static void check_fluid(struct scene_loader *ld, const struct scene_slot *sl)
@@ -195,6 +289,14 @@ static void check_inflow(struct scene_loader *ld, const struct scene_slot *sl)
     check_box(ld, sl, o->lo, o->hi, zero);
     check_inside(ld, sl, o->lo, o->hi, -1);
     check_interval(ld, sl, o->t_start, o->t_end);
+    /* a flow rate through a face the size of a particle would enter at any speed */
+    double area = 1.0;
+    for (int a = 0; a < sc->dim; a++)
+        if (a != zero) area *= fmax(o->hi[a] - o->lo[a], sc->dx);
+    if (!ld->failed && hf && !(o->flow_rate <= SCENE_SPEED_MAX * area))
+        scene_fail(ld, scene_key_pos(sl, "flow_rate"), "%s.flow_rate: %g m3/s through a face of %g m%s enters at "
+                   "%g m/s (allowed: at most %g m/s, %g l/min)", sl->label, o->flow_rate, area, sc->dim == 3 ? "2" : "",
+                   o->flow_rate / area, SCENE_SPEED_MAX, SCENE_SPEED_MAX * area * 6e4);
 }
 
 static void check_rain(struct scene_loader *ld, const struct scene_slot *sl)
@@ -235,7 +337,7 @@ static void check_gauge(struct scene_loader *ld, const struct scene_slot *sl)
 
 typedef void (*check_fn)(struct scene_loader *ld, const struct scene_slot *sl);
 static const check_fn CHECK[NSEC] = {
-    [K_BOX] = check_box_object, [K_POLYGON] = check_normal, [K_PLANE] = check_normal,
+    [K_BOX] = check_box_object, [K_POLYGON] = check_polygon, [K_PLANE] = check_normal,
     [K_CYLINDER] = check_cylinder, [K_STL] = check_stl,     [K_FLUID] = check_fluid,
     [K_INFLOW] = check_inflow,  [K_RAIN] = check_rain,      [K_SINK] = check_sink,
     [K_GAUGE] = check_gauge,    [K_STREET] = check_street,  [K_GRATE] = check_grate,
@@ -313,6 +415,26 @@ static void check_render(struct scene_loader *ld)
     if (sc->render_cameras & (1u << RCAM_CUSTOM)) check_render_camera(ld, r);
 }
 
+/* Lengths that size a search or a grid, against dx and the domain: the mixing length's
+ * reach (its wall-distance cells are a fraction of it), the wall law's sample height (the
+ * halo reaches that far), the boundary-point spacing (points per area). */
+static void check_lengths(struct scene_loader *ld)
+{
+    const struct scene *sc = ld->sc;
+    const struct scene_slot *phy = &ld->scene.slot[S_PHYSICS], *wal = &ld->scene.slot[S_WALL];
+    double ext = 0;
+    for (int a = 0; a < sc->dim; a++) ext = fmax(ext, sc->hi[a] - sc->lo[a]);
+    if (sc->eddy_viscosity && sc->eddy_model == EDDY_MIXING_LENGTH && !(sc->mixing_length_max >= sc->dx))
+        scene_fail(ld, scene_key_pos(phy, "mixing_length_max"), "physics.mixing_length_max: %g m is less than dx "
+                   "(allowed: dx = %g m to 1000 m with eddy_model = mixing_length)", sc->mixing_length_max, sc->dx);
+    else if (!(fabs(sc->wall_sample) <= ext))
+        scene_fail(ld, scene_key_pos(wal, "sample_height"), "wall.sample_height: %g m is more than the domain's "
+                   "largest extent (allowed: -%g to %g m)", sc->wall_sample, ext, ext);
+    else if (sc->bp_spacing != 0 && !(sc->bp_spacing >= 0.01 * sc->dx && sc->bp_spacing <= 2 * sc->dx))
+        scene_fail(ld, scene_key_pos(wal, "bp_spacing"), "wall.bp_spacing: %g m (allowed: 0 for dx/2, or %g to %g m, "
+                   "dx/100 to 2 dx)", sc->bp_spacing, 0.01 * sc->dx, 2 * sc->dx);
+}
+
 void scene_check_globals(struct scene_loader *ld)
 {
     const struct scene *sc = ld->sc;
@@ -332,6 +454,16 @@ void scene_check_globals(struct scene_loader *ld)
                    "allowed: < %g m, the extent along %s)", sc->dx, ext, scene_axis_name(ea));
         return;
     }
+    if (!(sc->dx >= SCENE_MIN_DX))
+        scene_fail(ld, scene_key_pos(par, "dx"), "particles.dx: must be >= %g m (got %g m; allowed: %g m to the "
+                   "smallest domain extent)", SCENE_MIN_DX, sc->dx, SCENE_MIN_DX);
+    for (int a = 0; a < sc->dim && !ld->failed; a++)
+        if (!((sc->hi[a] - sc->lo[a]) / sc->dx <= SCENE_MAX_DOMAIN_DX))
+            scene_fail(ld, scene_key_pos(par, "dx"), "particles.dx: the domain is %.3g dx across along %s (allowed: "
+                       "at most %g dx per axis, dx >= %g m)", (sc->hi[a] - sc->lo[a]) / sc->dx, scene_axis_name(a),
+                       SCENE_MAX_DOMAIN_DX, (sc->hi[a] - sc->lo[a]) / SCENE_MAX_DOMAIN_DX);
+    if (!ld->failed) check_lengths(ld);
+    if (ld->failed) return;
     if (sc->split_axis > sc->dim)
         scene_fail(ld, scene_key_pos(dom, "split_axis"), "domain.split_axis: axis %s in a %d-D scene (allowed: auto, %s)",
                    scene_axis_name(sc->split_axis - 1), sc->dim, sc->dim == 2 ? "x, y" : "x, y, z");

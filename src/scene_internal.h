@@ -15,6 +15,16 @@
 #include "scene.h"
 
 #define DOMAIN_TOL 1e-9 /* m: tolerance of the "inside the domain" checks */
+
+/* Limits of the values (key table ranges and scene_check.c's relative checks). Why: a value
+ * far outside any scene (a coordinate of 1e308 m, a million copies of a box) reached the
+ * solver's own invariants or its memory instead of a message naming the key. */
+#define SCENE_COORD_MAX 1e6       /* m: |coordinate| of the domain and of every point */
+#define SCENE_SPEED_MAX 1e3       /* m/s: |velocity| of walls, fluid and inflow */
+#define SCENE_MAX_REPEAT 10000    /* copies of one solid (every test for "inside a solid" reads them all) */
+#define SCENE_MAX_DOMAIN_DX 1e6   /* the domain's extent along each axis, in dx */
+#define SCENE_MIN_DX 1e-6         /* m: particles.dx (the kernel's 1/h^dim stays finite) */
+#define SCENE_NEAR 10.0           /* solids reach at most this many domain extents past the domain */
 #define MAXK 24         /* keys of one section kind at most */
 #define WHY_LEN 512
 

@@ -87,6 +87,20 @@ static int check_range(const struct scene_key *k, double v, const char *txt, cha
     return -1;
 }
 
+/* Check the n components v[i] * f (SI) of a vector against the key's range, each in the
+ * default unit; `what` prefixes the component's name in the message ("point 2: "). */
+static int check_components(const struct scene_key *k, const double *v, int n, double f, const char *what, char *why,
+                            size_t wn)
+{
+    const double du = k->unit ? scene_units[k->unit][0].f : 1.0;
+    for (int i = 0; i < n; i++) {
+        char txt[96];
+        snprintf(txt, sizeof txt, "%s%s = %g", what, scene_axis_name(i), v[i] * f / du);
+        if (check_range(k, v[i] * f / du, txt, why, wn)) return -1;
+    }
+    return 0;
+}
+
 /* Split s in place at separator c; returns the number of parts (<= maxp; more -> maxp+1). */
 static int split(char *s, char c, char **parts, int maxp)
 {
@@ -206,6 +220,7 @@ static int parse_vec(const struct scene_key *k, char *s, int dim, int rc, char *
 {
     double v[3] = {0, 0, 0}, f;
     if (parse_numbers(s, k->unit, dim, 1, v, &f, why, wn)) return -1;
+    if (rc && check_components(k, v, dim, f, "", why, wn)) return -1;
     double *d = (double *)(base + k->off);
     for (int i = 0; i < 3; i++) d[i] = i < dim ? v[i] * f : 0.0;
     return 0;
@@ -221,6 +236,7 @@ static int parse_vec3(const struct scene_key *k, char *s, int dim, int rc, char 
             snprintf(why, wn, "expected 3 comma-separated numbers (x, y, z; also in 2-D)");
         return -1;
     }
+    if (rc && check_components(k, v, 3, f, "", why, wn)) return -1;
     double *d = (double *)(base + k->off);
     for (int i = 0; i < 3; i++) d[i] = v[i] * f;
     return 0;
@@ -267,6 +283,11 @@ static int parse_points(const struct scene_key *k, char *s, int dim, int rc, cha
             snprintf(why, wn, "point %d: %.*s", i + 1, (int)sizeof w2, w2);
             return -1;
         }
+    }
+    for (int i = 0; i < n && rc; i++) {
+        char pt[24];
+        snprintf(pt, sizeof pt, "point %d: ", i + 1);
+        if (check_components(k, v[i], dim, f, pt, why, wn)) return -1;
     }
     double (*d)[3] = (double (*)[3])(base + k->off);
     for (int i = 0; i < SCENE_MAX_POLY; i++)

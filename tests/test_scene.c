@@ -520,7 +520,7 @@ static void test_write_resolved_round_trip_3d_and_unwritable_path(void **state)
     expect_err(load(BASE2D "[gauge.g]\naxis = x\nposition = 1/3\n"), "not a number '1/3'");
     char t[4096];
     size_t l = (size_t)snprintf(t, sizeof t, "%s[polygon.p]\nnormal = 0.1, 0.2, 0.3\nvertices = 0,0,0", BASE3D);
-    for (int i = 1; i < SCENE_MAX_POLY; i++) l += (size_t)snprintf(t + l, sizeof t - l, ";%.15g,0.%d,%d", 1.0 / 7 * i, i, i);
+    for (int i = 1; i < SCENE_MAX_POLY; i++) l += (size_t)snprintf(t + l, sizeof t - l, ";%.15g,0.%d,0.%d", 1.0 / 7 * i, i, i);
     snprintf(t + l, sizeof t - l, "\n[cylinder.c]\np0 = 0, 0, 0\np1 = 0.1, 0.2, 0.3\nradius = 0.01\n"
                                  "[inflow.i]\nlo = 0, 0, 0\nhi = 0, 0.1, 0.1\ndirection = +x\nvelocity = 1\n");
     round_trip(t, tu_tmp("test_scene_rt3.ini"));

@@ -5,6 +5,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "estimate.h"
 #include "run.h"
 #include "scene.h"
 #include "version.h"
@@ -23,6 +24,8 @@ static void usage(FILE *f)
             "  -V, --version           version and build\n"
             "  --check                 parse and build the scene, print particle and\n"
             "                          boundary-point counts and the memory estimate, run nothing\n"
+            "  --max-memory BYTES      refuse a scene whose estimate exceeds BYTES per node\n"
+            "                          (suffixes k, M, G, T; default: the node's physical memory)\n"
             "  -o DIR                  output folder (default out/<scene name>)\n"
             "  -P section.key=value    override a scene key (objects: kind.NAME.key=value);\n"
             "                          may be repeated\n"
@@ -54,6 +57,7 @@ struct cli {
     const char *snaps[MAX_OVERRIDES]; /* --render snapshots, in order */
     int nsnap;
     const char *reference; /* --write-reference FILE */
+    double max_memory;     /* --max-memory (bytes per node), 0 = the node's physical memory */
 };
 
 /* A bad command line: fmt (the whole line) on rank 0's stderr; returns 1 (parsing stops). */
@@ -86,6 +90,10 @@ static int cli_value(struct cli *c, int argc, char **argv, int *i, int rank)
         c->snaps[c->nsnap++] = argv[++*i];
     } else if (!has_value) {
         return cli_bad(c, rank, "inletsph: %s needs an argument (see --help)\n", a);
+    } else if (!strcmp(a, "--max-memory")) {
+        if (est_parse_bytes(argv[++*i], &c->max_memory))
+            return cli_bad(c, rank, "inletsph: --max-memory '%s': not a size (allowed: bytes > 0, with an optional "
+                           "suffix k, M, G or T, e.g. 8G)\n", argv[*i]);
     } else if (a[1] == 'o') {
         c->run.outdir = argv[++*i];
     } else {
@@ -98,7 +106,8 @@ static int cli_value(struct cli *c, int argc, char **argv, int *i, int rank)
 
 static int is_value_option(const char *a)
 {
-    return !strcmp(a, "--restart") || !strcmp(a, "--render") || !strcmp(a, "-o") || !strcmp(a, "-P");
+    return !strcmp(a, "--restart") || !strcmp(a, "--render") || !strcmp(a, "-o") || !strcmp(a, "-P") ||
+           !strcmp(a, "--max-memory");
 }
 
 /* One word of the command line, argv[*i] (with its value: *i advanced past it). Returns 1
@@ -144,16 +153,33 @@ static void cli_parse(struct cli *c, int argc, char **argv, int rank)
     }
 }
 
-/* Load the scene with its -P overrides, then draw its --render snapshots or run it. */
+/* Load the scene with its -P overrides (its memory estimate checked for the ranks of
+ * this run), then draw its --render snapshots or run it; --check prints the estimate
+ * first. A scene refused on any rank (the nodes' memories may differ) is refused on all,
+ * with the message of the lowest such rank. */
 static int cli_run(const struct cli *c, int rank)
 {
     static struct scene sc;
     struct err_msg e = {{0}};
-    if (scene_load(&sc, c->file, c->overrides, c->nover, &e) != ISPH_OK) {
-        if (rank == 0) fprintf(stderr, "inletsph: %s\n", e.text);
+    int nranks = 1;
+    MPI_Comm_size(MPI_COMM_WORLD, &nranks);
+    const int on_node = est_ranks_on_node(MPI_COMM_WORLD);
+    est_set_ranks(nranks, on_node);
+    est_set_limit(c->max_memory);
+    const int bad = scene_load(&sc, c->file, c->overrides, c->nover, &e) != ISPH_OK ? rank : nranks;
+    int first = nranks;
+    MPI_Allreduce(&bad, &first, 1, MPI_INT, MPI_MIN, MPI_COMM_WORLD);
+    if (first < nranks) {
+        if (rank == first) fprintf(stderr, "inletsph: %s\n", e.text);
         return RUN_EXIT_INPUT;
     }
     if (c->nsnap) return run_render_snapshots(&sc, c->snaps, c->nsnap, &c->run, MPI_COMM_WORLD);
+    if (c->run.check && rank == 0) {
+        struct est es;
+        est_scene(&sc, &es);
+        est_print(stdout, &es, nranks, on_node);
+        fflush(stdout);
+    }
     return run_scene(&sc, &c->run, MPI_COMM_WORLD);
 }
 

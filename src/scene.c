@@ -511,6 +511,7 @@ static int load_text(struct scene *sc, const char *fname, const char *text, cons
     if (!ld.failed && sc->nfluid + sc->ninflow + sc->nrain == 0)
         scene_fail(&ld, (struct scene_pos){0, 0},
                    "no fluid: the scene needs at least one [fluid.NAME], [inflow.NAME] or [rain.NAME] section");
+    if (!ld.failed) scene_check_estimate(&ld);
     loader_free(&ld);
     return ld.failed ? ISPH_ERR : ISPH_OK;
 }

@@ -11,6 +11,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "estimate.h"
 #include "scene_internal.h"
 #include "stl.h"
 
@@ -471,4 +472,59 @@ void scene_check_globals(struct scene_loader *ld)
         scene_fail(ld, scene_key_pos(tim, "dt_min"), "time.dt_min: must be <= dt_max (got %g s > %g s)", sc->dt_min,
                    sc->dt_max);
     if (!ld->failed) check_render(ld);
+}
+
+/* ---------------------------------------------------------------- memory */
+
+/* The slot of object idx of section kind `kind` (solids: any solid kind), or NULL. */
+static const struct scene_slot *object_slot(const struct scene_loader *ld, int kind, int idx)
+{
+    for (int i = NGLOBAL; i < ld->scene.nslot; i++) {
+        const struct scene_slot *sl = &ld->scene.slot[i];
+        const int same = kind == K_BOX ? scene_is_solid(sl->kind) : sl->kind == kind;
+        if (same && sl->idx == idx) return sl;
+    }
+    return NULL;
+}
+
+/* Where the key that drives estimate es was given, and its name. */
+static struct scene_pos driver_pos(const struct scene_loader *ld, const struct est *es, char *key, size_t n)
+{
+    const struct scene *sc = ld->sc;
+    est_driver_key(sc, es, key, n);
+    const struct scene_slot *sl = NULL;
+    switch (es->driver) {
+    case EST_DRIVER_INFLOW:
+        if ((sl = object_slot(ld, K_INFLOW, es->obj))) return scene_key_pos(sl, strrchr(key, '.') + 1);
+        break;
+    case EST_DRIVER_RAIN:
+        if ((sl = object_slot(ld, K_RAIN, es->obj))) return scene_key_pos(sl, "intensity");
+        break;
+    case EST_DRIVER_SOLID:
+        /* copies of one solid of the scene file: its repeat */
+        if (es->obj >= 0 && sc->solid[es->obj].repeat > 1 && (sl = object_slot(ld, K_BOX, es->obj))) {
+            snprintf(key, n, "%s.repeat", sl->label);
+            return scene_key_pos(sl, "repeat");
+        }
+        if (sc->bp_spacing > 0) return scene_key_pos(&ld->scene.slot[S_WALL], "bp_spacing");
+        break;
+    case EST_DRIVER_MIXING: return scene_key_pos(&ld->scene.slot[S_PHYSICS], "mixing_length_max");
+    default: break;
+    }
+    return scene_key_pos(&ld->scene.slot[S_PARTICLES], "dx");
+}
+
+void scene_check_estimate(struct scene_loader *ld)
+{
+    struct est es;
+    est_scene(ld->sc, &es);
+    int nranks, on_node;
+    est_ranks(&nranks, &on_node);
+    char key[SCENE_NAME_LEN + 48], why[ERR_MSG_LEN];
+    const struct scene_pos at = driver_pos(ld, &es, key, sizeof key);
+    if (est_node_bytes(&es, nranks, on_node) > est_limit(NULL)) {
+        est_excess_text(&es, nranks, on_node, why, sizeof why);
+        scene_fail(ld, at, "%s: %s", key, why);
+    } else if (est_hard_limit(ld->sc, &es, why, sizeof why))
+        scene_fail(ld, scene_key_pos(&ld->scene.slot[S_PARTICLES], "dx"), "particles.dx: %s", why);
 }

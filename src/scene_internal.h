@@ -175,5 +175,8 @@ int scene_given(const struct scene_slot *sl, const char *key);
 struct scene_pos scene_key_pos(const struct scene_slot *sl, const char *key); /* value, else header */
 void scene_check_globals(struct scene_loader *ld);
 void scene_check_objects(struct scene_loader *ld);
+/* Last: the memory the scene needs (estimate.c) against the limit for the ranks of
+ * est_ranks, before anything is allocated; the message names the key that drives it. */
+void scene_check_estimate(struct scene_loader *ld);
 
 #endif

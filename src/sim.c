@@ -42,6 +42,7 @@
 #include <string.h>
 
 #include "checkpoint.h"
+#include "estimate.h"
 #include "geometry.h"
 #include "raindrop.h"
 #include "rsum.h"
@@ -423,6 +424,9 @@ int sim_setup(struct sim *m, const struct scene *sc, MPI_Comm comm, struct err_m
         m->per.hi[k] = sc->hi[k];
     }
 
+    /* what the scene will allocate, before anything large is (the loader checked it for
+     * the command line's ranks; this is for every caller, on this communicator) */
+    if (est_check(sc, comm, e) != ISPH_OK) return ISPH_ERR;
     /* all boundary points first: the first partition needs the whole fluid fill */
     {
         struct bnd_points full;

@@ -385,11 +385,12 @@ int est_parse_bytes(const char *s, double *bytes)
     return isfinite(*bytes) ? 0 : -1;
 }
 
-/* Bytes as "12.3 MiB" or "4.5 GiB". */
+/* Bytes as "3.0 KiB", "12.3 MiB" or "4.5 GiB". */
 static const char *size_text(double b, char *buf, size_t n)
 {
     if (b >= 1024.0 * 1048576.0) snprintf(buf, n, "%.1f GiB", b / (1024.0 * 1048576.0));
-    else snprintf(buf, n, "%.1f MiB", b / 1048576.0);
+    else if (b >= 1048576.0) snprintf(buf, n, "%.1f MiB", b / 1048576.0);
+    else snprintf(buf, n, "%.1f KiB", b / 1024.0);
     return buf;
 }
 

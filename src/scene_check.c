@@ -417,17 +417,20 @@ static void check_render(struct scene_loader *ld)
 }
 
 /* Lengths that size a search or a grid, against dx and the domain: the mixing length's
- * reach (its wall-distance cells are a fraction of it), the wall law's sample height (the
- * halo reaches that far), the boundary-point spacing (points per area). */
+ * reach (its wall-distance cells are a fraction of it, and a rank keeps the boundary points
+ * that far around its slabs), the wall law's sample height (the halo reaches that far), the
+ * boundary-point spacing (points per area). */
 static void check_lengths(struct scene_loader *ld)
 {
     const struct scene *sc = ld->sc;
     const struct scene_slot *phy = &ld->scene.slot[S_PHYSICS], *wal = &ld->scene.slot[S_WALL];
     double ext = 0;
     for (int a = 0; a < sc->dim; a++) ext = fmax(ext, sc->hi[a] - sc->lo[a]);
-    if (sc->eddy_viscosity && sc->eddy_model == EDDY_MIXING_LENGTH && !(sc->mixing_length_max >= sc->dx))
-        scene_fail(ld, scene_key_pos(phy, "mixing_length_max"), "physics.mixing_length_max: %g m is less than dx "
-                   "(allowed: dx = %g m to 1000 m with eddy_model = mixing_length)", sc->mixing_length_max, sc->dx);
+    if (sc->eddy_viscosity && sc->eddy_model == EDDY_MIXING_LENGTH &&
+        !(sc->mixing_length_max >= sc->dx && sc->mixing_length_max <= ext))
+        scene_fail(ld, scene_key_pos(phy, "mixing_length_max"), "physics.mixing_length_max: %g m (allowed: with "
+                   "eddy_model = mixing_length, dx = %g m to the domain's largest extent %g m)", sc->mixing_length_max,
+                   sc->dx, ext);
     else if (!(fabs(sc->wall_sample) <= ext))
         scene_fail(ld, scene_key_pos(wal, "sample_height"), "wall.sample_height: %g m is more than the domain's "
                    "largest extent (allowed: -%g to %g m)", sc->wall_sample, ext, ext);

@@ -55,7 +55,8 @@ static void test_repeat_bounded(void **st)
 
 static void test_tiny_lengths_that_size_grids_refused(void **st)
 {
-    REFUSED("tests/bad/mixing_tiny.ini", "tests/bad/mixing_tiny.ini:12: physics.mixing_length_max: 1e-300 m is less than dx");
+    REFUSED("tests/bad/mixing_tiny.ini", "tests/bad/mixing_tiny.ini:12: physics.mixing_length_max: 1e-300 m",
+            "allowed: with eddy_model = mixing_length, dx = 0.004 m to the domain's largest extent 0.6 m");
     REFUSED("-P particles.dx=1e-9 tests/scenes/dambreak_2d.ini", "-P:1: particles.dx: must be >= 1e-06 m");
     REFUSED("-P wall.bp_spacing=1e-9 tests/scenes/dambreak_2d.ini", "-P:1: wall.bp_spacing: 1e-09 m");
     REFUSED("-P wall.sample_height=1e300 tests/scenes/dambreak_2d.ini", "-P:1: wall.sample_height: must be <= 1000");

@@ -124,7 +124,8 @@ clean: clean-asan
 -include $(ASAN_OBJ:.o=.d) build-asan/main.d
 
 # ---- fuzzing: make fuzz builds the libFuzzer harnesses of tests/fuzz/ (the scene loader
-# with -P overrides, the STL reader, the snapshot and checkpoint readers) with clang, ASan
+# with -P overrides, the STL reader, the snapshot and checkpoint readers) with clang (Debian's
+# clang package; scripts/install_deps.sh leaves it out, CI does not fuzz), ASan
 # and UBSan into build-fuzz/, and runs each for FUZZ_TIME seconds (default 60) on a work
 # corpus build-fuzz/corpus_NAME/ seeded from tests/fuzz/corpus/NAME/ and, for the scene
 # loader, every scene of runs/, studies/, tests/scenes/ and tests/bad/. A crash is written

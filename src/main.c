@@ -1,4 +1,5 @@
 /* main.c - the inletsph command line. */
+#include <math.h>
 #include <mpi.h>
 #include <stdarg.h>
 #include <stdio.h>
@@ -154,8 +155,8 @@ static void cli_parse(struct cli *c, int argc, char **argv, int rank)
 }
 
 /* Load the scene with its -P overrides (its memory estimate checked for the ranks of
- * this run), then draw its --render snapshots or run it; --check prints the estimate
- * first. A scene refused on any rank (the nodes' memories may differ) is refused on all,
+ * this run, unless it only draws snapshots), then draw its --render snapshots or run it;
+ * --check prints the estimate first. A scene refused on any rank (the nodes' memories may differ) is refused on all,
  * with the message of the lowest such rank. */
 static int cli_run(const struct cli *c, int rank)
 {
@@ -165,7 +166,7 @@ static int cli_run(const struct cli *c, int rank)
     MPI_Comm_size(MPI_COMM_WORLD, &nranks);
     const int on_node = est_ranks_on_node(MPI_COMM_WORLD);
     est_set_ranks(nranks, on_node);
-    est_set_limit(c->max_memory);
+    est_set_limit(c->nsnap ? INFINITY : c->max_memory); /* --render builds no simulation */
     const int bad = scene_load(&sc, c->file, c->overrides, c->nover, &e) != ISPH_OK ? rank : nranks;
     int first = nranks;
     MPI_Allreduce(&bad, &first, 1, MPI_INT, MPI_MIN, MPI_COMM_WORLD);

@@ -19,6 +19,11 @@ struct err_msg {
 /* Format a tier-1 message into e (e may be NULL); returns ISPH_ERR for `return err_set(...)`. */
 int err_set(struct err_msg *e, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
 
+/* The same with the input's place in front: "FILE:LINE: KIND.NAME: message", or
+ * "FILE:LINE: KIND: message" when name is NULL (KIND: "grate", "box", ...). Returns ISPH_ERR. */
+int err_set_at(struct err_msg *e, const char *file, int line, const char *kind, const char *name,
+               const char *fmt, ...) __attribute__((format(printf, 6, 7)));
+
 /* Tier 2: print "[rank R] file:line: func(): message" and abort every rank. */
 void err_fatal_at(const char *file, int line, const char *func, const char *fmt, ...)
     __attribute__((format(printf, 4, 5), noreturn));

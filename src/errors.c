@@ -16,6 +16,18 @@ int err_set(struct err_msg *e, const char *fmt, ...)
     return ISPH_ERR;
 }
 
+int err_set_at(struct err_msg *e, const char *file, int line, const char *kind, const char *name,
+               const char *fmt, ...)
+{
+    char what[ERR_MSG_LEN];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(what, sizeof what, fmt, ap);
+    va_end(ap);
+    if (name) return err_set(e, "%s:%d: %s.%s: %s", file, line, kind, name, what);
+    return err_set(e, "%s:%d: %s: %s", file, line, kind, what);
+}
+
 int err_rank(void)
 {
     int init = 0, fin = 0, r = 0;

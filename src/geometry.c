@@ -28,7 +28,6 @@
 #include "stl.h"
 
 #include <math.h>
-#include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -64,21 +63,7 @@ static const char *kind_name(int kind)
 }
 
 #define GEOM_ERR(m, so, ...)                                                                  \
-    geom_err((m)->sc, (so), e, __VA_ARGS__)
-
-static int geom_err(const struct scene *sc, const struct scene_solid *so, struct err_msg *e,
-                    const char *fmt, ...) __attribute__((format(printf, 4, 5)));
-static int geom_err(const struct scene *sc, const struct scene_solid *so, struct err_msg *e,
-                    const char *fmt, ...)
-{
-    char what[ERR_MSG_LEN];
-    va_list ap;
-    va_start(ap, fmt);
-    vsnprintf(what, sizeof what, fmt, ap);
-    va_end(ap);
-    return err_set(e, "%s:%d: %s.%s: %s", sc->file, so->line, kind_name(so->kind), so->name,
-                   what);
-}
+    err_set_at(e, (m)->sc->file, (so)->line, kind_name((so)->kind), (so)->name, __VA_ARGS__)
 
 static double dot3(const double a[3], const double b[3])
 {
@@ -851,7 +836,7 @@ int geom_sample_scene(const struct scene *sc, double spacing, struct bnd_points 
     for (int i = 0; i < sc->nsolid && rc == ISPH_OK; i++) {
         const struct scene_solid *so = &sc->solid[i];
         if (so->repeat < 1) {
-            rc = geom_err(sc, so, e, "repeat %d (must be >= 1)", so->repeat);
+            rc = GEOM_ERR(&m, so, "repeat %d (must be >= 1)", so->repeat);
             break;
         }
         m.solid = i;
@@ -867,11 +852,11 @@ int geom_sample_scene(const struct scene *sc, double spacing, struct bnd_points 
             case SOLID_CYLINDER: rc = sample_cylinder(&m, so, sh, e); break;
             case SOLID_PLANE: rc = sample_plane(&m, so, sh, e); break;
             case SOLID_MESH: rc = sample_mesh(&m, so, sh, e); break;
-            default: rc = geom_err(sc, so, e, "unknown solid kind %d", so->kind);
+            default: rc = GEOM_ERR(&m, so, "unknown solid kind %d", so->kind);
             }
         }
         if (rc == ISPH_OK && bp->n == n0)
-            rc = geom_err(sc, so, e, "no boundary point lies inside the domain");
+            rc = GEOM_ERR(&m, so, "no boundary point lies inside the domain");
     }
     if (rc != ISPH_OK) {
         bp->n = first;

@@ -1,8 +1,9 @@
 #ifndef ISPH_INLET_H
 #define ISPH_INLET_H
-/* Drain-inlet scenes (issue 4): a street (slab, slopes, curb) and grate inlets (frame, bars,
- * drop shaft with a sink, blockage plates, tapered entrance, raised strips) built from the
- * existing primitives, and the measurements every inlet run writes (ponding depth). */
+/* Drain-inlet scenes: a street (slab, slopes, curb) and grate inlets (frame, bars, drop
+ * shaft with a sink, blockage plates, tapered entrance, raised strips) built from the
+ * scene's primitives (boxes, polygons, a mesh, sinks, gauges), and the measurements every
+ * inlet run writes (ponding depth). */
 #include <mpi.h>
 #include <stdio.h>
 

@@ -1,4 +1,5 @@
-/* inlet.c - drain-inlet scenes (issue 4) built from the existing primitives.
+/* inlet.c - drain-inlet scenes built from the scene's primitives (boxes, polygons, a mesh,
+ * sinks and gauges).
  *
  * Frame: the street's own (x along the street, y across toward the curb at y = hi.y, z
  * normal to the pavement, the pavement surface at z = hi.z). The slopes SL and Sx tilt
@@ -8,37 +9,38 @@
  * Sx = 0.02), and rain falls along the street frame's -z (its intensity per pavement area
  * differs from per horizontal area by 1 - cos, 2e-4 at 2 %).
  *
- * What each grate becomes (a, b: opening x-range; yf = curb face - width; zg: grate top):
+ * What a street and its grates become, in the order inlet_expand adds them (a, b: opening
+ * x-range; yf = curb face - width; zg: grate top). The street, with its grates in x order:
  *  1. the pavement slab split along x into boxes with a hole over each opening (its and the
  *     curb's bottom faces not sampled where no water can reach them: street_underside_dry);
- *  2. frame: four boxes of width `frame` and depth `bar_depth` at the hole's rim;
- *  3. bars: one box repeated n times across the clear span (n = nearest count for the
+ *  2. tapered entrance (the paper's Case 3, whose dimensions are not in the text), after
+ *     its grate's slab piece: the slab in front of the opening is lowered by taper_drop over
+ *     taper_length and a wedge (a closed triangle mesh) fills it up to an inclined surface
+ *     from the pavement down to the grate, which sits taper_drop low (a depressed grate);
+ *  3. the curb: a box behind y = curb face from the slab bottom to curb_height above the
+ *     pavement (its face is also the hole's back wall);
+ *  4. the street's gauge STREET_curb_overflow: the plane y = middle of the curb top, above
+ *     the curb (positive: water going over the curb, away from the street).
+ * Then each grate, in the order of the scene file:
+ *  5. frame: four boxes of width `frame` and depth `bar_depth` at the hole's rim;
+ *  6. bars: one box repeated n times across the clear span (n = nearest count for the
  *     nominal spacing; gaps made equal: HEC-22's "opening ratio" is clear area / L W);
- *  4. drop shaft: four walls and a bottom (one-sided polygons facing in) under the hole,
+ *  7. drop shaft: four walls and a bottom (one-sided polygons facing in) under the hole,
  *     down to zg - shaft_depth, with a sink 3 dx thick on its bottom (the paper's free
  *     outfall, section 3); with shaft_outlet = open, no bottom and no sink: the shaft ends
  *     into what the scene builds below it (a downstream channel);
- *  5. tapered entrance (the paper's Case 3, whose dimensions are not in the text): the slab
- *     in front of the opening is lowered by taper_drop over taper_length and a wedge (a
- *     closed triangle mesh) fills it up to an inclined surface from the pavement down to
- *     the grate, which sits taper_drop low (a depressed grate);
- *  6. raised strips (the paper's +5 cm beside the inlet): two boxes along the curb;
- *  7. blockage (Case 2): square plates 2 mm thick lying on the grate, placed at random
+ *  8. raised strips (the paper's +5 cm beside the inlet): two boxes along the curb;
+ *  9. blockage (Case 2): square plates 2 mm thick lying on the grate, placed at random
  *     (scene.seed) without overlap inside the frame until they cover the requested fraction
  *     of the clear area; the last plate is shortened along the bars to make it exact;
- *  8. the curb: a box behind y = curb face from the slab bottom to curb_height above the
- *     pavement (its face is also the hole's back wall);
- *  9. gauges NAME_captured (grate plane), NAME_front and NAME_back (the halves of the
- *     opening away from and next to the curb) and NAME_carryover (x = b, above the grate);
- * 10. the street's gauge STREET_curb_overflow: the plane y = middle of the curb top, above
- *     the curb (positive: water going over the curb, away from the street).
+ * 10. gauges NAME_captured (grate plane), NAME_front and NAME_back (the halves of the
+ *     opening away from and next to the curb) and NAME_carryover (x = b, above the grate).
  * Contacts between these boxes are resolved by geometry.c (points facing into another
  * solid are dropped), which is why the pieces may simply touch. */
 #include "inlet.h"
 
 #include <errno.h>
 #include <math.h>
-#include <stdarg.h>
 #include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
@@ -49,18 +51,9 @@
 #define INLET_SINK_LAYERS 3     /* sink thickness in dx: several steps of free fall */
 #define INLET_G0 9.81           /* m/s^2, the parser's default gravity */
 
-static int ierr(struct err_msg *e, const struct scene *sc, int line, const char *label,
-                const char *fmt, ...) __attribute__((format(printf, 5, 6)));
-static int ierr(struct err_msg *e, const struct scene *sc, int line, const char *label,
-                const char *fmt, ...)
-{
-    char what[ERR_MSG_LEN];
-    va_list ap;
-    va_start(ap, fmt);
-    vsnprintf(what, sizeof what, fmt, ap);
-    va_end(ap);
-    return err_set(e, "%s:%d: %s: %s", sc->file, line, label, what);
-}
+/* "FILE:LINE: grate.NAME: ..." and "FILE:LINE: street.NAME: ..." (e and sc of the caller) */
+#define GRATE_ERR(gr, ...) err_set_at(e, sc->file, (gr)->line, "grate", (gr)->name, __VA_ARGS__)
+#define STREET_ERR(S, ...) err_set_at(e, sc->file, (S)->line, "street", (S)->name, __VA_ARGS__)
 
 void inlet_tilted_gravity(double sl, double sx, double g0, double g[3])
 {
@@ -178,16 +171,39 @@ static double overlap(double a0, double a1, double b0, double b1)
     return l > 0 ? l : 0;
 }
 
-/* Blockage plates of grate g (step 7 of the file comment). Coordinates: "across" is the
- * axis the bars are spaced along, "along" the bars' axis. */
-static int place_plates(struct scene *sc, struct scene_grate *gr, int gi, double c_lo, double c_hi,
-                        double a_lo, double a_hi, double bw, struct err_msg *e, const char *label)
+/* A grate's opening in the street frame: x from a to b, y from the front edge yf to the curb
+ * face yc, the grate top zt and the bars' underside zb; inside the frame, the clear span
+ * c_lo..c_hi across which the bars are spaced and the span a_lo..a_hi along which they run
+ * (perp: bars perpendicular to the curb, spaced along x). */
+struct opening {
+    double a, b, yf, yc, zt, zb;
+    int perp;
+    double c_lo, c_hi, a_lo, a_hi;
+};
+
+static struct opening grate_opening(const struct scene_grate *gr, double Yc)
 {
+    struct opening o;
+    const double f = gr->frame;
+    o.a = gr->position, o.b = o.a + gr->length, o.yf = Yc - gr->width, o.yc = Yc;
+    o.zt = gr->z_top, o.zb = o.zt - gr->bar_depth;
+    o.perp = gr->bars == 0;
+    o.c_lo = o.perp ? o.a + f : o.yf + f, o.c_hi = o.perp ? o.b - f : Yc - f;
+    o.a_lo = o.perp ? o.yf + f : o.a + f, o.a_hi = o.perp ? Yc - f : o.b - f;
+    return o;
+}
+
+/* Step 9: the blockage plates of grate gr, the gi-th of the scene's list. Coordinates:
+ * "across" is the axis the bars are spaced along, "along" the bars' axis. */
+static int place_plates(struct scene *sc, struct scene_grate *gr, int gi, const struct opening *o,
+                        struct err_msg *e)
+{
+    const double c_lo = o->c_lo, c_hi = o->c_hi, a_lo = o->a_lo, a_hi = o->a_hi, bw = gr->bar_width;
     const double sz = gr->plate_size, target = gr->blockage * gr->open_area;
     const int across = gr->bars == 0 ? 0 : 1; /* perpendicular bars are spaced along x */
     if (!(sz < c_hi - c_lo && sz < a_hi - a_lo))
-        return ierr(e, sc, gr->line, label, "plate_size %g m does not fit inside the frame "
-                    "(clear %g x %g m; allowed: smaller)", sz, c_hi - c_lo, a_hi - a_lo);
+        return GRATE_ERR(gr, "plate_size %g m does not fit inside the frame "
+                         "(clear %g x %g m; allowed: smaller)", sz, c_hi - c_lo, a_hi - a_lo);
     double (*pl)[4] = err_calloc(SCENE_MAX_OBJ, sizeof *pl); /* across0, across1, along0, along1 */
     int np = 0;
     double acc = 0;
@@ -217,9 +233,9 @@ static int place_plates(struct scene *sc, struct scene_grate *gr, int gi, double
     }
     if (acc < target * (1 - 1e-9)) {
         free(pl);
-        return ierr(e, sc, gr->line, label, "cannot place plates covering %g of the open area with "
-                    "plate_size %g m (covered %g after %ld tries; allowed: a smaller plate_size or blockage)",
-                    gr->blockage, sz, gr->open_area > 0 ? acc / gr->open_area : 0, tries);
+        return GRATE_ERR(gr, "cannot place plates covering %g of the open area with "
+                         "plate_size %g m (covered %g after %ld tries; allowed: a smaller plate_size or blockage)",
+                         gr->blockage, sz, gr->open_area > 0 ? acc / gr->open_area : 0, tries);
     }
     for (int k = 0; k < np; k++) {
         char what[32];
@@ -228,7 +244,7 @@ static int place_plates(struct scene *sc, struct scene_grate *gr, int gi, double
         double y0 = across == 0 ? pl[k][2] : pl[k][0], y1 = across == 0 ? pl[k][3] : pl[k][1];
         if (add_box(sc, gr->name, what, gr->line, x0, x1, y0, y1, gr->z_top, gr->z_top + INLET_PLATE_THICK)) {
             free(pl);
-            return ierr(e, sc, gr->line, label, "too many solids (allowed: %d)", SCENE_MAX_OBJ);
+            return GRATE_ERR(gr, "too many solids (allowed: %d)", SCENE_MAX_OBJ);
         }
     }
     gr->nplates = np;
@@ -244,225 +260,304 @@ static int by_position(const void *pa, const void *pb)
     return (a->position > b->position) - (a->position < b->position);
 }
 
-int inlet_expand(struct scene *sc, int gravity_given, struct err_msg *e)
-{
-    char label[SCENE_NAME_LEN + 16];
-    if (sc->ngrate && !sc->nstreet)
-        return ierr(e, sc, sc->grate[0].line, "grate", "a grate needs a [street.NAME] (allowed: one street)");
-    if (sc->nstreet > 1)
-        return ierr(e, sc, sc->street[1].line, "street", "more than one street (allowed: one per scene)");
-    const struct scene_street *S = &sc->street[0];
-    snprintf(label, sizeof label, "street.%s", S->name);
-    const double X0 = S->lo[0], Y0 = S->lo[1], Z0 = S->lo[2], X1 = S->hi[0], Yc = S->hi[1], Zs = S->hi[2];
-    const double dx = sc->dx;
+/* ---- the pieces of a street and its grates, in the order inlet_expand adds them ---- */
 
-    /* gravity from the slopes */
+/* Gravity tilted by the street's slopes, or the given physics.gravity checked against it. */
+static int street_gravity(struct scene *sc, const struct scene_street *S, int gravity_given,
+                          struct err_msg *e)
+{
     double g[3];
     inlet_tilted_gravity(S->sl, S->sx, INLET_G0, g);
-    if (gravity_given) {
-        double d = 0, gl = 0;
-        for (int k = 0; k < 3; k++) d += (sc->gravity[k] - g[k]) * (sc->gravity[k] - g[k]), gl += g[k] * g[k];
-        if ((S->sl != 0 || S->sx != 0) && sqrt(d) > 1e-9 * sqrt(gl))
-            return ierr(e, sc, S->line, label, "sl and sx tilt gravity, but physics.gravity is given "
-                        "(%g, %g, %g) (allowed: remove physics.gravity, or give exactly %.17g, %.17g, %.17g)",
-                        sc->gravity[0], sc->gravity[1], sc->gravity[2], g[0], g[1], g[2]);
-    } else {
+    if (!gravity_given) {
         memcpy(sc->gravity, g, sizeof g);
+        return ISPH_OK;
     }
+    double d = 0, gl = 0;
+    for (int k = 0; k < 3; k++) d += (sc->gravity[k] - g[k]) * (sc->gravity[k] - g[k]), gl += g[k] * g[k];
+    if ((S->sl != 0 || S->sx != 0) && sqrt(d) > 1e-9 * sqrt(gl))
+        return STREET_ERR(S, "sl and sx tilt gravity, but physics.gravity is given "
+                          "(%g, %g, %g) (allowed: remove physics.gravity, or give exactly %.17g, %.17g, %.17g)",
+                          sc->gravity[0], sc->gravity[1], sc->gravity[2], g[0], g[1], g[2]);
+    return ISPH_OK;
+}
+
+/* Check grate gr against the street and the grate before it (which ends, strips included, at
+ * *xprev; updated), and set its grate top z_top. */
+static int check_grate(const struct scene *sc, const struct scene_street *S, struct scene_grate *gr,
+                       double *xprev, struct err_msg *e)
+{
+    const double Y0 = S->lo[1], Z0 = S->lo[2], X1 = S->hi[0], Yc = S->hi[1], Zs = S->hi[2];
+    const double dx = sc->dx;
+    const double a = gr->position, b = a + gr->length, yf = Yc - gr->width;
+    const double ls = gr->strip_height > 0 ? gr->strip_length : 0;
+    if (!(a - ls > *xprev + 1e-12 && b + ls < X1 - 1e-12))
+        return GRATE_ERR(gr, "opening x = %g to %g m (with strips %g m) not inside the "
+                         "street clear of its ends and of other grates (allowed: %g < x, x + length < %g)",
+                         a, b, ls, *xprev, X1);
+    if (!(yf - gr->taper_length > Y0 + 1e-12))
+        return GRATE_ERR(gr, "width + taper_length = %g m reaches the street's far edge "
+                         "(allowed: < %g m)", gr->width + gr->taper_length, Yc - Y0);
+    if ((gr->taper_length > 0) != (gr->taper_drop > 0))
+        return GRATE_ERR(gr, "taper_length and taper_drop must both be > 0 or both 0 "
+                         "(got %g m, %g m)", gr->taper_length, gr->taper_drop);
+    gr->z_top = Zs - gr->taper_drop;
+    if (gr->z_top - gr->bar_depth < Z0 - 1e-12)
+        return GRATE_ERR(gr, "bar_depth + taper_drop = %g m exceeds the slab thickness "
+                         "%g m (allowed: <=)", gr->bar_depth + gr->taper_drop, Zs - Z0);
+    if (!(2 * gr->frame < gr->length && 2 * gr->frame < gr->width))
+        return GRATE_ERR(gr, "frame %g m leaves no opening (allowed: < %g m)", gr->frame,
+                         0.5 * fmin(gr->length, gr->width));
+    const double zbot = gr->z_top - gr->shaft_depth;
+    if (gr->shaft_outlet == 0 && !(zbot + INLET_SINK_LAYERS * dx < Z0))
+        return GRATE_ERR(gr, "shaft_depth %g m: the shaft bottom and its sink (%d dx) must "
+                         "lie below the slab bottom (allowed: > %g m)", gr->shaft_depth, INLET_SINK_LAYERS,
+                         gr->z_top - Z0 + INLET_SINK_LAYERS * dx);
+    if (gr->shaft_outlet == 1 && !(zbot < Z0 - 1e-12))
+        return GRATE_ERR(gr, "shaft_depth %g m: an open shaft must end below the slab "
+                         "bottom (allowed: > %g m)", gr->shaft_depth, gr->z_top - Z0);
+    if (zbot < sc->lo[2] - 1e-9)
+        return GRATE_ERR(gr, "shaft bottom z = %g m is below domain.lo %g m (allowed: "
+                         "a deeper domain or a shorter shaft)", zbot, sc->lo[2]);
+    *xprev = b + ls;
+    return ISPH_OK;
+}
+
+/* Step 2: the slab piece lowered by taper_drop in front of the opening and the wedge on it. */
+static int add_taper(struct scene *sc, const struct scene_street *S, const struct scene_grate *gr,
+                     const struct opening *o)
+{
+    const double Z0 = S->lo[2], Zs = S->hi[2], yt = o->yf - gr->taper_length;
+    int rc = add_box(sc, gr->name, "slab_taper", gr->line, o->a, o->b, yt, o->yf, Z0, Zs - gr->taper_drop);
+    struct scene_solid *so = new_solid(sc, gr->name, "taper", gr->line);
+    if (!so) return -1;
+    const double p[3][2] = {{yt, Zs}, {yt, Zs - gr->taper_drop}, {o->yf, Zs - gr->taper_drop}};
+    struct stl_mesh m = {0};
+    wedge_mesh(&m, o->a, o->b, p);
+    so->kind = SOLID_MESH;
+    so->mesh = stl_register(&m);
+    snprintf(so->path, sizeof so->path, "(generated wedge)");
+    return rc;
+}
+
+/* Step 1 (with step 2 after each grate's front piece): the slab around the openings of the
+ * grates ord[0..ngrate) (in x order). Returns nonzero if a solid did not fit. */
+static int add_slab(struct scene *sc, const struct scene_street *S, struct scene_grate *const *ord)
+{
+    const double Y0 = S->lo[1], Z0 = S->lo[2], Yc = S->hi[1], Zs = S->hi[2];
+    int rc = 0;
+    double xprev = S->lo[0];
+    for (int i = 0; i < sc->ngrate; i++) {
+        const struct scene_grate *gr = ord[i];
+        const struct opening o = grate_opening(gr, Yc);
+        char what[48];
+        snprintf(what, sizeof what, "slab%d", i + 1);
+        rc |= add_box(sc, S->name, what, S->line, xprev, o.a, Y0, Yc, Z0, Zs);
+        rc |= add_box(sc, gr->name, "slab_front", gr->line, o.a, o.b, Y0, o.yf - gr->taper_length, Z0, Zs);
+        if (gr->taper_length > 0) rc |= add_taper(sc, S, gr, &o);
+        xprev = o.b;
+    }
+    rc |= add_box(sc, S->name, "slab_end", S->line, xprev, S->hi[0], Y0, Yc, Z0, Zs);
+    return rc;
+}
+
+/* Step 3: the curb. */
+static int add_curb(struct scene *sc, const struct scene_street *S)
+{
+    return add_box(sc, S->name, "curb", S->line, S->lo[0], S->hi[0], S->hi[1], S->hi[1] + S->curb_width,
+                   S->lo[2], S->hi[2] + S->curb_height);
+}
+
+/* Step 4: the flow over the curb: the plane across the middle of the curb top, above it. */
+static int add_curb_gauge(struct scene *sc, const struct scene_street *S, struct err_msg *e)
+{
+    const double Zs = S->hi[2];
+    if (!(S->curb_height > 0 && Zs + S->curb_height < sc->hi[2])) return ISPH_OK;
+    const double clo[3] = {S->lo[0], 0, Zs + S->curb_height}, chi[3] = {S->hi[0], 0, sc->hi[2]};
+    if (add_gauge(sc, S->name, "curb_overflow", S->line, 1, S->hi[1] + 0.5 * S->curb_width, clo, chi) < 0)
+        return err_set_at(e, sc->file, S->line, "street", NULL, "too many gauges (allowed: %d)", SCENE_MAX_OBJ);
+    return ISPH_OK;
+}
+
+/* Step 5: the frame. */
+static int add_frame(struct scene *sc, const struct scene_grate *gr, const struct opening *o)
+{
+    const double f = gr->frame, a = o->a, b = o->b, yf = o->yf, Yc = o->yc, zb = o->zb, zt = o->zt;
+    if (!(f > 0)) return 0;
+    int rc = add_box(sc, gr->name, "frame_front", gr->line, a, b, yf, yf + f, zb, zt);
+    rc |= add_box(sc, gr->name, "frame_back", gr->line, a, b, Yc - f, Yc, zb, zt);
+    rc |= add_box(sc, gr->name, "frame_up", gr->line, a, a + f, yf + f, Yc - f, zb, zt);
+    rc |= add_box(sc, gr->name, "frame_down", gr->line, b - f, b, yf + f, Yc - f, zb, zt);
+    return rc;
+}
+
+/* Step 6, the layout: bar count, clear gap and open area of grate gr. */
+static int lay_out_bars(const struct scene *sc, struct scene_grate *gr, const struct opening *o,
+                        struct err_msg *e)
+{
+    const double span = o->c_hi - o->c_lo, bw = gr->bar_width, s = gr->bar_spacing;
+    long n = bw > 0 ? lround((span - s) / (bw + s)) : 0;
+    if (n < 0) n = 0;
+    gr->nbars = (int)n;
+    gr->gap = (span - n * bw) / (n + 1);
+    if (!(gr->gap > 0)) return GRATE_ERR(gr, "bars do not fit: %ld bars of %g m in %g m", n, bw, span);
+    gr->open_area = (span - n * bw) * (o->a_hi - o->a_lo);
+    return ISPH_OK;
+}
+
+/* Step 6: the bars, one box repeated nbars times across c_lo..c_hi, running along a_lo..a_hi. */
+static int add_bars(struct scene *sc, const struct scene_grate *gr, const struct opening *o)
+{
+    if (gr->nbars <= 0) return 0;
+    struct scene_solid *so = new_solid(sc, gr->name, "bars", gr->line);
+    if (!so) return -1;
+    const int perp = o->perp;
+    const double bw = gr->bar_width, c0 = o->c_lo + gr->gap;
+    so->kind = SOLID_BOX;
+    double lo[3] = {perp ? c0 : o->a_lo, perp ? o->a_lo : c0, o->zb};
+    double hi[3] = {perp ? c0 + bw : o->a_hi, perp ? o->a_hi : c0 + bw, o->zt};
+    memcpy(so->lo, lo, sizeof lo);
+    memcpy(so->hi, hi, sizeof hi);
+    so->repeat = gr->nbars;
+    so->step[perp ? 0 : 1] = bw + gr->gap;
+    return 0;
+}
+
+/* Step 7: the drop shaft, open at the top, from the slab bottom down to zbot. */
+static int add_shaft(struct scene *sc, const struct scene_street *S, const struct scene_grate *gr,
+                     const struct opening *o)
+{
+    const double a = o->a, b = o->b, yf = o->yf, Yc = o->yc, Z0 = S->lo[2];
+    const double zbot = o->zt - gr->shaft_depth;
+    /* five one-sided polygons facing in, not a hollow box: the fill treats all of a
+     * tank's outside as solid, and the street's water lies outside the shaft */
+    static const char *wn[5] = {"shaft_up", "shaft_down", "shaft_front", "shaft_back", "shaft_bottom"};
+    const double q[5][4][3] = {
+        {{a, yf, zbot}, {a, Yc, zbot}, {a, Yc, Z0}, {a, yf, Z0}},
+        {{b, yf, zbot}, {b, Yc, zbot}, {b, Yc, Z0}, {b, yf, Z0}},
+        {{a, yf, zbot}, {b, yf, zbot}, {b, yf, Z0}, {a, yf, Z0}},
+        {{a, Yc, zbot}, {b, Yc, zbot}, {b, Yc, Z0}, {a, Yc, Z0}},
+        {{a, yf, zbot}, {b, yf, zbot}, {b, Yc, zbot}, {a, Yc, zbot}}};
+    const double nq[5][3] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}};
+    /* an open outlet has no floor: the shaft ends into the scene's own solids */
+    for (int w = 0; w < (gr->shaft_outlet ? 4 : 5); w++) {
+        struct scene_solid *so = new_solid(sc, gr->name, wn[w], gr->line);
+        if (!so) return -1;
+        so->kind = SOLID_POLYGON;
+        so->nvert = 4;
+        memcpy(so->vert, q[w], sizeof q[w]);
+        memcpy(so->normal, nq[w], sizeof nq[w]);
+    }
+    return 0;
+}
+
+/* Step 7: the sink on the shaft's floor (none for an open outlet: what the shaft delivers
+ * stays in the scene). */
+static int add_shaft_sink(struct scene *sc, struct scene_grate *gr, const struct opening *o)
+{
+    gr->sink = -1;
+    if (gr->shaft_outlet) return 0;
+    if (sc->nsink >= SCENE_MAX_OBJ) return -1;
+    const double zbot = o->zt - gr->shaft_depth;
+    struct scene_sink *k = &sc->sink[sc->nsink];
+    memset(k, 0, sizeof *k);
+    snprintf(k->name, sizeof k->name, "%.40s_shaft", gr->name);
+    k->line = gr->line;
+    double lo[3] = {o->a, o->yf, zbot}, hi[3] = {o->b, o->yc, zbot + INLET_SINK_LAYERS * sc->dx};
+    memcpy(k->lo, lo, sizeof lo);
+    memcpy(k->hi, hi, sizeof hi);
+    k->generated = 1;
+    gr->sink = sc->nsink++;
+    return 0;
+}
+
+/* Step 8: the raised strips beside the opening. */
+static int add_strips(struct scene *sc, const struct scene_street *S, const struct scene_grate *gr,
+                      const struct opening *o)
+{
+    if (!(gr->strip_height > 0)) return 0;
+    const double Zs = S->hi[2];
+    int rc = add_box(sc, gr->name, "strip_up", gr->line, o->a - gr->strip_length, o->a, o->yf, o->yc, Zs,
+                     Zs + gr->strip_height);
+    rc |= add_box(sc, gr->name, "strip_down", gr->line, o->b, o->b + gr->strip_length, o->yf, o->yc, Zs,
+                  Zs + gr->strip_height);
+    return rc;
+}
+
+/* Step 10: the gauges of grate gr. */
+static int add_grate_gauges(struct scene *sc, const struct scene_street *S, struct scene_grate *gr,
+                            const struct opening *o, struct err_msg *e)
+{
+    const double a = o->a, b = o->b, yf = o->yf, Yc = o->yc, zt = o->zt, Y0 = S->lo[1];
+    const double top = sc->hi[2];
+    double lo[3] = {a, yf, zt}, hi[3] = {b, Yc, zt};
+    if (zt < sc->lo[2] || zt > top) return GRATE_ERR(gr, "grate top z = %g m outside the domain", zt);
+    if (b > sc->hi[0] || b < sc->lo[0] || a < sc->lo[0] || Y0 < sc->lo[1] - 1e-9 || Yc > sc->hi[1] + 1e-9)
+        return GRATE_ERR(gr, "the street and opening must lie inside the domain in x and y");
+    int q0 = add_gauge(sc, gr->name, "captured", gr->line, 2, zt, lo, hi);
+    hi[1] = yf + 0.5 * gr->width;
+    int q1 = add_gauge(sc, gr->name, "front", gr->line, 2, zt, lo, hi);
+    lo[1] = hi[1];
+    hi[1] = Yc;
+    int q2 = add_gauge(sc, gr->name, "back", gr->line, 2, zt, lo, hi);
+    double clo[3] = {b, Y0, zt}, chi[3] = {b, Yc, top};
+    int q3 = add_gauge(sc, gr->name, "carryover", gr->line, 0, b, clo, chi);
+    if (q0 < 0 || q1 < 0 || q2 < 0 || q3 < 0)
+        return GRATE_ERR(gr, "too many gauges (allowed: %d)", SCENE_MAX_OBJ);
+    gr->gauge_cap = q0, gr->gauge_front = q1, gr->gauge_back = q2, gr->gauge_carry = q3;
+    return ISPH_OK;
+}
+
+/* Steps 5 to 10 for grate gr, the gi-th of the scene's list. */
+static int add_grate(struct scene *sc, const struct scene_street *S, struct scene_grate *gr, int gi,
+                     struct err_msg *e)
+{
+    const struct opening o = grate_opening(gr, S->hi[1]);
+    gr->x0 = o.a, gr->x1 = o.b, gr->y0 = o.yf, gr->y1 = o.yc;
+    int rc = add_frame(sc, gr, &o);
+    if (lay_out_bars(sc, gr, &o, e) != ISPH_OK) return ISPH_ERR;
+    rc |= add_bars(sc, gr, &o);
+    rc |= add_shaft(sc, S, gr, &o);
+    rc |= add_shaft_sink(sc, gr, &o);
+    rc |= add_strips(sc, S, gr, &o);
+    if (rc) return GRATE_ERR(gr, "too many solids or sinks (allowed: %d)", SCENE_MAX_OBJ);
+    gr->blocked_area = 0;
+    gr->nplates = 0;
+    if (gr->blockage > 0 && place_plates(sc, gr, gi, &o, e) != ISPH_OK) return ISPH_ERR;
+    return add_grate_gauges(sc, S, gr, &o, e);
+}
+
+int inlet_expand(struct scene *sc, int gravity_given, struct err_msg *e)
+{
+    if (sc->ngrate && !sc->nstreet)
+        return err_set_at(e, sc->file, sc->grate[0].line, "grate", NULL,
+                          "a grate needs a [street.NAME] (allowed: one street)");
+    if (sc->nstreet > 1)
+        return err_set_at(e, sc->file, sc->street[1].line, "street", NULL,
+                          "more than one street (allowed: one per scene)");
+    const struct scene_street *S = &sc->street[0];
+    if (street_gravity(sc, S, gravity_given, e) != ISPH_OK) return ISPH_ERR;
 
     /* grates in x order, checked */
     struct scene_grate *ord[SCENE_MAX_INLET];
     for (int i = 0; i < sc->ngrate; i++) ord[i] = &sc->grate[i];
     qsort(ord, (size_t)sc->ngrate, sizeof ord[0], by_position);
-    double xprev = X0;
-    for (int i = 0; i < sc->ngrate; i++) {
-        struct scene_grate *gr = ord[i];
-        snprintf(label, sizeof label, "grate.%s", gr->name);
-        const double a = gr->position, b = a + gr->length, yf = Yc - gr->width;
-        const double ls = gr->strip_height > 0 ? gr->strip_length : 0;
-        if (!(a - ls > xprev + 1e-12 && b + ls < X1 - 1e-12))
-            return ierr(e, sc, gr->line, label, "opening x = %g to %g m (with strips %g m) not inside the "
-                        "street clear of its ends and of other grates (allowed: %g < x, x + length < %g)",
-                        a, b, ls, xprev, X1);
-        if (!(yf - gr->taper_length > Y0 + 1e-12))
-            return ierr(e, sc, gr->line, label, "width + taper_length = %g m reaches the street's far edge "
-                        "(allowed: < %g m)", gr->width + gr->taper_length, Yc - Y0);
-        if ((gr->taper_length > 0) != (gr->taper_drop > 0))
-            return ierr(e, sc, gr->line, label, "taper_length and taper_drop must both be > 0 or both 0 "
-                        "(got %g m, %g m)", gr->taper_length, gr->taper_drop);
-        gr->z_top = Zs - gr->taper_drop;
-        if (gr->z_top - gr->bar_depth < Z0 - 1e-12)
-            return ierr(e, sc, gr->line, label, "bar_depth + taper_drop = %g m exceeds the slab thickness "
-                        "%g m (allowed: <=)", gr->bar_depth + gr->taper_drop, Zs - Z0);
-        if (!(2 * gr->frame < gr->length && 2 * gr->frame < gr->width))
-            return ierr(e, sc, gr->line, label, "frame %g m leaves no opening (allowed: < %g m)", gr->frame,
-                        0.5 * fmin(gr->length, gr->width));
-        const double zbot = gr->z_top - gr->shaft_depth;
-        if (gr->shaft_outlet == 0 && !(zbot + INLET_SINK_LAYERS * dx < Z0))
-            return ierr(e, sc, gr->line, label, "shaft_depth %g m: the shaft bottom and its sink (%d dx) must "
-                        "lie below the slab bottom (allowed: > %g m)", gr->shaft_depth, INLET_SINK_LAYERS,
-                        gr->z_top - Z0 + INLET_SINK_LAYERS * dx);
-        if (gr->shaft_outlet == 1 && !(zbot < Z0 - 1e-12))
-            return ierr(e, sc, gr->line, label, "shaft_depth %g m: an open shaft must end below the slab "
-                        "bottom (allowed: > %g m)", gr->shaft_depth, gr->z_top - Z0);
-        if (zbot < sc->lo[2] - 1e-9)
-            return ierr(e, sc, gr->line, label, "shaft bottom z = %g m is below domain.lo %g m (allowed: "
-                        "a deeper domain or a shorter shaft)", zbot, sc->lo[2]);
-        xprev = b + ls;
-    }
+    double xprev = S->lo[0];
+    for (int i = 0; i < sc->ngrate; i++)
+        if (check_grate(sc, S, ord[i], &xprev, e) != ISPH_OK) return ISPH_ERR;
 
-    /* 1. slab, split along x around the openings; 8. curb */
-    int rc = 0;
     const int first_slab = sc->nsolid;
-    xprev = X0;
-    for (int i = 0; i < sc->ngrate; i++) {
-        struct scene_grate *gr = ord[i];
-        const double a = gr->position, b = a + gr->length, yf = Yc - gr->width;
-        char what[48];
-        snprintf(what, sizeof what, "slab%d", i + 1);
-        rc |= add_box(sc, S->name, what, S->line, xprev, a, Y0, Yc, Z0, Zs);
-        const double yt = yf - gr->taper_length;
-        rc |= add_box(sc, gr->name, "slab_front", gr->line, a, b, Y0, yt, Z0, Zs);
-        if (gr->taper_length > 0) {
-            rc |= add_box(sc, gr->name, "slab_taper", gr->line, a, b, yt, yf, Z0, Zs - gr->taper_drop);
-            struct scene_solid *o = new_solid(sc, gr->name, "taper", gr->line);
-            if (!o) rc = -1;
-            else {
-                const double p[3][2] = {{yt, Zs}, {yt, Zs - gr->taper_drop}, {yf, Zs - gr->taper_drop}};
-                struct stl_mesh m = {0};
-                wedge_mesh(&m, a, b, p);
-                o->kind = SOLID_MESH;
-                o->mesh = stl_register(&m);
-                snprintf(o->path, sizeof o->path, "(generated wedge)");
-            }
-        }
-        xprev = b;
-    }
-    rc |= add_box(sc, S->name, "slab_end", S->line, xprev, X1, Y0, Yc, Z0, Zs);
-    rc |= add_box(sc, S->name, "curb", S->line, X0, X1, Yc, Yc + S->curb_width, Z0, Zs + S->curb_height);
-    if (rc) return ierr(e, sc, S->line, "street", "too many solids (allowed: %d)", SCENE_MAX_OBJ);
+    int rc = add_slab(sc, S, ord);
+    rc |= add_curb(sc, S);
+    if (rc) return err_set_at(e, sc->file, S->line, "street", NULL, "too many solids (allowed: %d)", SCENE_MAX_OBJ);
     const int end_slab = sc->nsolid; /* the slab pieces, the taper's wedge and the curb */
-    /* 10. the flow over the curb: the plane across the middle of the curb top, above it */
-    if (S->curb_height > 0 && Zs + S->curb_height < sc->hi[2]) {
-        const double clo[3] = {X0, 0, Zs + S->curb_height}, chi[3] = {X1, 0, sc->hi[2]};
-        if (add_gauge(sc, S->name, "curb_overflow", S->line, 1, Yc + 0.5 * S->curb_width, clo, chi) < 0)
-            return ierr(e, sc, S->line, "street", "too many gauges (allowed: %d)", SCENE_MAX_OBJ);
-    }
+    if (add_curb_gauge(sc, S, e) != ISPH_OK) return ISPH_ERR;
 
-    for (int i = 0; i < sc->ngrate; i++) {
-        struct scene_grate *gr = &sc->grate[i];
-        snprintf(label, sizeof label, "grate.%s", gr->name);
-        const double a = gr->position, b = a + gr->length, yf = Yc - gr->width, f = gr->frame;
-        const double zt = gr->z_top, zb = zt - gr->bar_depth;
-        gr->x0 = a, gr->x1 = b, gr->y0 = yf, gr->y1 = Yc;
-        /* 2. frame */
-        if (f > 0) {
-            rc |= add_box(sc, gr->name, "frame_front", gr->line, a, b, yf, yf + f, zb, zt);
-            rc |= add_box(sc, gr->name, "frame_back", gr->line, a, b, Yc - f, Yc, zb, zt);
-            rc |= add_box(sc, gr->name, "frame_up", gr->line, a, a + f, yf + f, Yc - f, zb, zt);
-            rc |= add_box(sc, gr->name, "frame_down", gr->line, b - f, b, yf + f, Yc - f, zb, zt);
-        }
-        /* 3. bars: spaced across c_lo..c_hi, running along a_lo..a_hi */
-        const int perp = gr->bars == 0;
-        const double c_lo = perp ? a + f : yf + f, c_hi = perp ? b - f : Yc - f;
-        const double a_lo = perp ? yf + f : a + f, a_hi = perp ? Yc - f : b - f;
-        const double span = c_hi - c_lo, bw = gr->bar_width, s = gr->bar_spacing;
-        long n = bw > 0 ? lround((span - s) / (bw + s)) : 0;
-        if (n < 0) n = 0;
-        gr->nbars = (int)n;
-        gr->gap = (span - n * bw) / (n + 1);
-        if (!(gr->gap > 0))
-            return ierr(e, sc, gr->line, label, "bars do not fit: %ld bars of %g m in %g m", n, bw, span);
-        gr->open_area = (span - n * bw) * (a_hi - a_lo);
-        if (n > 0) {
-            struct scene_solid *o = new_solid(sc, gr->name, "bars", gr->line);
-            if (!o) rc = -1;
-            else {
-                o->kind = SOLID_BOX;
-                double c0 = c_lo + gr->gap;
-                double lo[3] = {perp ? c0 : a_lo, perp ? a_lo : c0, zb};
-                double hi[3] = {perp ? c0 + bw : a_hi, perp ? a_hi : c0 + bw, zt};
-                memcpy(o->lo, lo, sizeof lo);
-                memcpy(o->hi, hi, sizeof hi);
-                o->repeat = (int)n;
-                o->step[perp ? 0 : 1] = bw + gr->gap;
-            }
-        }
-        /* 4. drop shaft, open at the top, with its sink */
-        const double zbot = zt - gr->shaft_depth;
-        {
-            /* five one-sided polygons facing in, not a hollow box: the fill treats all of a
-             * tank's outside as solid, and the street's water lies outside the shaft */
-            static const char *wn[5] = {"shaft_up", "shaft_down", "shaft_front", "shaft_back", "shaft_bottom"};
-            const double q[5][4][3] = {
-                {{a, yf, zbot}, {a, Yc, zbot}, {a, Yc, Z0}, {a, yf, Z0}},
-                {{b, yf, zbot}, {b, Yc, zbot}, {b, Yc, Z0}, {b, yf, Z0}},
-                {{a, yf, zbot}, {b, yf, zbot}, {b, yf, Z0}, {a, yf, Z0}},
-                {{a, Yc, zbot}, {b, Yc, zbot}, {b, Yc, Z0}, {a, Yc, Z0}},
-                {{a, yf, zbot}, {b, yf, zbot}, {b, Yc, zbot}, {a, Yc, zbot}}};
-            const double nq[5][3] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}};
-            /* an open outlet has no floor: the shaft ends into the scene's own solids */
-            for (int w = 0; w < (gr->shaft_outlet ? 4 : 5); w++) {
-                struct scene_solid *o = new_solid(sc, gr->name, wn[w], gr->line);
-                if (!o) {
-                    rc = -1;
-                    break;
-                }
-                o->kind = SOLID_POLYGON;
-                o->nvert = 4;
-                memcpy(o->vert, q[w], sizeof q[w]);
-                memcpy(o->normal, nq[w], sizeof nq[w]);
-            }
-        }
-        gr->sink = -1;
-        if (gr->shaft_outlet) {
-            /* no sink: what the shaft delivers stays in the scene */
-        } else if (sc->nsink >= SCENE_MAX_OBJ) rc = -1;
-        else {
-            struct scene_sink *k = &sc->sink[sc->nsink];
-            memset(k, 0, sizeof *k);
-            snprintf(k->name, sizeof k->name, "%.40s_shaft", gr->name);
-            k->line = gr->line;
-            double lo[3] = {a, yf, zbot}, hi[3] = {b, Yc, zbot + INLET_SINK_LAYERS * dx};
-            memcpy(k->lo, lo, sizeof lo);
-            memcpy(k->hi, hi, sizeof hi);
-            k->generated = 1;
-            gr->sink = sc->nsink++;
-        }
-        /* 6. raised strips */
-        if (gr->strip_height > 0) {
-            rc |= add_box(sc, gr->name, "strip_up", gr->line, a - gr->strip_length, a, yf, Yc, Zs, Zs + gr->strip_height);
-            rc |= add_box(sc, gr->name, "strip_down", gr->line, b, b + gr->strip_length, yf, Yc, Zs, Zs + gr->strip_height);
-        }
-        if (rc) return ierr(e, sc, gr->line, label, "too many solids or sinks (allowed: %d)", SCENE_MAX_OBJ);
-        /* 7. blockage */
-        gr->blocked_area = 0;
-        gr->nplates = 0;
-        if (gr->blockage > 0 &&
-            place_plates(sc, gr, i, c_lo, c_hi, a_lo, a_hi, bw, e, label) != ISPH_OK)
-            return ISPH_ERR;
-        /* 9. gauges */
-        const double top = sc->hi[2];
-        double lo[3] = {a, yf, zt}, hi[3] = {b, Yc, zt};
-        if (zt < sc->lo[2] || zt > top)
-            return ierr(e, sc, gr->line, label, "grate top z = %g m outside the domain", zt);
-        if (b > sc->hi[0] || b < sc->lo[0] || a < sc->lo[0] || Y0 < sc->lo[1] - 1e-9 || Yc > sc->hi[1] + 1e-9)
-            return ierr(e, sc, gr->line, label, "the street and opening must lie inside the domain in x and y");
-        int q0 = add_gauge(sc, gr->name, "captured", gr->line, 2, zt, lo, hi);
-        hi[1] = yf + 0.5 * gr->width;
-        int q1 = add_gauge(sc, gr->name, "front", gr->line, 2, zt, lo, hi);
-        lo[1] = hi[1];
-        hi[1] = Yc;
-        int q2 = add_gauge(sc, gr->name, "back", gr->line, 2, zt, lo, hi);
-        double clo[3] = {b, Y0, zt}, chi[3] = {b, Yc, top};
-        int q3 = add_gauge(sc, gr->name, "carryover", gr->line, 0, b, clo, chi);
-        if (q0 < 0 || q1 < 0 || q2 < 0 || q3 < 0)
-            return ierr(e, sc, gr->line, label, "too many gauges (allowed: %d)", SCENE_MAX_OBJ);
-        gr->gauge_cap = q0, gr->gauge_front = q1, gr->gauge_back = q2, gr->gauge_carry = q3;
-    }
+    for (int i = 0; i < sc->ngrate; i++)
+        if (add_grate(sc, S, &sc->grate[i], i, e) != ISPH_OK) return ISPH_ERR;
+
     /* last, when every source of the scene is known: the slab's and the curb's bottom faces
      * (all at Z0) are not sampled if no water can get there */
-    sc->street[0].underside_dry = street_underside_dry(sc, Z0);
+    sc->street[0].underside_dry = street_underside_dry(sc, S->lo[2]);
     if (sc->street[0].underside_dry)
         for (int k = first_slab; k < end_slab; k++)
             if (sc->solid[k].kind == SOLID_BOX) sc->solid[k].dry_faces = 1u << (2 * 2 + 0); /* z, low face */

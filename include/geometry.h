@@ -16,4 +16,11 @@
 int geom_sample_scene(const struct scene *sc, double spacing, struct bnd_points *bp,
                       struct err_msg *e);
 
+/* The last step of geom_sample_scene: drop the points [first, bp->n) of bp that face into
+ * another solid of sc (faces in contact; geometry_contact.c) and mark the patch sides of the
+ * others past which a solid stands on the fluid side (bnd_shut_sides). spacing: the
+ * sampling spacing (m); the fluid side of a point is 0.01 spacing off it. */
+void geom_drop_contact_points(const struct scene *sc, struct bnd_points *bp, size_t first,
+                              double spacing);
+
 #endif

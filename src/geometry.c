@@ -17,12 +17,7 @@
  *    rings); caps as concentric rings; 2-D: a circle about p0.
  * Clip box: the domain widened by 3 dx on non-periodic axes, exactly [lo, hi) on periodic
  * ones (so a wall along a periodic axis samples seamlessly across the period).
- * Last, points that face into another solid are removed: those whose fluid side
- * (p + 0.01 spacing n, wrapped on periodic axes) lies strictly inside a solid box or solid
- * cylinder (its own included: the end face of a box spanning a periodic axis), and those on a
- * tank's wall (hollow box) whose fluid side leaves the tank through a closed face. A curb
- * standing on a floor or on a tank's bottom would otherwise leave points with normals into
- * the floor, and the signed distance near the contact would have the wrong sign. */
+ * Last, points that face into another solid are removed (geometry_contact.c). */
 #include "geometry.h"
 
 #include "stl.h"
@@ -512,20 +507,11 @@ static int in_tri2(const double p[2], const double a[2], const double b[2], cons
     return !(neg && pos);
 }
 
-static int sample_mesh(struct samp *m, const struct scene_solid *so, const double sh[3],
-                       struct err_msg *e)
+/* Unit normal nrm[t] and plane offset off[t] of every triangle t of me; grp[t] = -2 for a
+ * degenerate triangle (no area to sample), -1 for the others (no group yet). */
+static void mesh_normals(const struct stl_mesh *me, double size, double (*nrm)[3], double *off, int *grp)
 {
-    const struct stl_mesh *me = stl_get(so->mesh);
-    if (!me || me->ntri == 0) return GEOM_ERR(m, so, "no mesh loaded");
-    if (m->dim != 3) return GEOM_ERR(m, so, "meshes need dim = 3");
-    double size = 0;
-    for (int k = 0; k < 3; k++) size = fmax(size, me->hi[k] - me->lo[k]);
-    const double tol = 1e-9 * size;
-    size_t nt = me->ntri;
-    double (*nrm)[3] = err_calloc(nt, sizeof *nrm);
-    double *off = err_calloc(nt, sizeof *off);
-    int *grp = err_calloc(nt, sizeof *grp);
-    for (size_t t = 0; t < nt; t++) {
+    for (size_t t = 0; t < me->ntri; t++) {
         double e1[3], e2[3], c[3];
         for (int k = 0; k < 3; k++) {
             e1[k] = me->tri[t][1][k] - me->tri[t][0][k];
@@ -548,6 +534,12 @@ static int sample_mesh(struct samp *m, const struct scene_solid *so, const doubl
             }
         off[t] = dot3(nrm[t], me->tri[t][0]);
     }
+}
+
+/* Number the planes of the nt triangles: grp[t] = the group of the first triangle with the
+ * same normal and offset (to tol); returns the number of groups. */
+static int mesh_groups(size_t nt, double (*nrm)[3], const double *off, int *grp, double tol)
+{
     int ng = 0;
     for (size_t t = 0; t < nt; t++) {
         if (grp[t] != -1) continue;
@@ -558,259 +550,151 @@ static int sample_mesh(struct samp *m, const struct scene_solid *so, const doubl
                 grp[u] = ng;
         ng++;
     }
+    return ng;
+}
+
+/* One plane of a mesh: its triangles in plane coordinates (u, v from origin o; for an axis
+ * normal, the tangent axes tb in increasing order) and their bounding box. */
+struct mesh_plane {
+    const double *n;        /* unit normal of the triangles */
+    double nn[3];           /* normal of the points: into the fluid */
+    int ax, tb[2];          /* axis of the normal, -1 if none; tangent axes */
+    double u[3], v[3], o[3];
+    size_t nl;
+    double (*uv)[3][2];     /* nl triangles */
+    double u0, u1, v0, v1;  /* bounding box, clipped to the clip box when ax >= 0 */
+};
+
+/* The side of the points of the plane of triangle t0: out of the mesh (into it if hollow, sg
+ * = -1), "out" decided by the inside test, not the winding (CAD files are not always
+ * consistent): points just off the triangle along n must be outside. */
+static void mesh_plane_side(struct mesh_plane *pl, const struct stl_mesh *me, size_t t0, double size,
+                            double sg)
+{
+    const double *n = pl->n;
+    static const double bw[3][3] = {{0.21, 0.33, 0.46}, {0.58, 0.27, 0.15}, {0.12, 0.71, 0.17}};
+    int votes = 0;
+    for (int r = 0; r < 3; r++) { /* majority of three: a ray grazing an edge miscounts */
+        double cq[3];
+        for (int k = 0; k < 3; k++)
+            cq[k] = bw[r][0] * me->tri[t0][0][k] + bw[r][1] * me->tri[t0][1][k] +
+                    bw[r][2] * me->tri[t0][2][k] + 1e-6 * size * n[k];
+        votes += stl_inside(me, cq);
+    }
+    const double out = votes >= 2 ? -1 : 1;
+    for (int k = 0; k < 3; k++) pl->nn[k] = sg * out * n[k] + 0.0; /* no -0 */
+}
+
+/* The plane's coordinates (the box grid's axes for an axis normal, else plane_axis from the
+ * copy's first vertex) and its nl triangles list[..] (shifted by sh) in them. */
+static void mesh_plane_coords(struct mesh_plane *pl, const struct samp *m, const struct stl_mesh *me,
+                              const size_t *list, size_t nl, const double sh[3])
+{
+    const double *n = pl->n;
+    pl->ax = -1;
+    for (int k = 0; k < 3; k++)
+        if (fabs(n[k]) == 1.0) pl->ax = k;
+    for (int k = 0; k < 3; k++) pl->u[k] = pl->v[k] = pl->o[k] = 0;
+    pl->tb[0] = pl->tb[1] = 0;
+    if (pl->ax >= 0) {
+        int q = 0;
+        for (int b = 0; b < 3; b++)
+            if (b != pl->ax) pl->tb[q++] = b;
+        pl->u[pl->tb[0]] = 1;
+        pl->v[pl->tb[1]] = 1;
+    } else {
+        plane_axis(n, pl->u);
+        cross3(n, pl->u, pl->v);
+        for (int k = 0; k < 3; k++) pl->o[k] = me->tri[list[0]][0][k] + sh[k];
+    }
+    /* triangles in plane coordinates, and their bounding box */
+    pl->nl = nl;
+    pl->uv = err_calloc(nl, sizeof *pl->uv);
+    double u0 = INFINITY, u1 = -INFINITY, v0 = INFINITY, v1 = -INFINITY;
+    for (size_t i = 0; i < nl; i++)
+        for (int j = 0; j < 3; j++) {
+            double d[3];
+            for (int k = 0; k < 3; k++) d[k] = me->tri[list[i]][j][k] + sh[k] - pl->o[k];
+            pl->uv[i][j][0] = dot3(d, pl->u);
+            pl->uv[i][j][1] = dot3(d, pl->v);
+            u0 = fmin(u0, pl->uv[i][j][0]);
+            u1 = fmax(u1, pl->uv[i][j][0]);
+            v0 = fmin(v0, pl->uv[i][j][1]);
+            v1 = fmax(v1, pl->uv[i][j][1]);
+        }
+    if (pl->ax >= 0) { /* clipped like a box face */
+        u0 = fmax(u0, m->clo[pl->tb[0]]);
+        u1 = fmin(u1, m->chi[pl->tb[0]]);
+        v0 = fmax(v0, m->clo[pl->tb[1]]);
+        v1 = fmin(v1, m->chi[pl->tb[1]]);
+    }
+    pl->u0 = u0, pl->u1 = u1, pl->v0 = v0, pl->v1 = v1;
+}
+
+/* Points at the grid centres of the plane's bounding box that lie in one of its triangles
+ * (c: the plane's coordinate along an axis normal). */
+static void mesh_plane_points(struct samp *m, const struct mesh_plane *pl, double c, double tol)
+{
+    const double u0 = pl->u0, u1 = pl->u1, v0 = pl->v0, v1 = pl->v1;
+    const int ax = pl->ax;
+    if (!(u1 > u0 && v1 > v0)) return;
+    long cu = intervals(u1 - u0, m->s), cv = intervals(v1 - v0, m->s);
+    double pu[3] = {0, 0, 0};
+    if (ax >= 0) pu[pl->tb[0]] = 1.0;
+    else memcpy(pu, pl->u, sizeof pu);
+    set_patch(m, pu, 0.5 * (u1 - u0) / cu, 0.5 * (v1 - v0) / cv);
+    for (long j = 0; j < cv; j++)
+        for (long i = 0; i < cu; i++) {
+            double q2[2] = {u0 + (i + 0.5) * (u1 - u0) / cu, v0 + (j + 0.5) * (v1 - v0) / cv};
+            int in = 0;
+            for (size_t t = 0; t < pl->nl && !in; t++) in = in_tri2(q2, pl->uv[t][0], pl->uv[t][1], pl->uv[t][2], tol);
+            if (!in) continue;
+            double p[3];
+            if (ax >= 0) {
+                p[ax] = c;
+                p[pl->tb[0]] = q2[0];
+                p[pl->tb[1]] = q2[1];
+            } else {
+                for (int k = 0; k < 3; k++) p[k] = pl->o[k] + q2[0] * pl->u[k] + q2[1] * pl->v[k];
+            }
+            put(m, p, pl->nn);
+        }
+}
+
+static int sample_mesh(struct samp *m, const struct scene_solid *so, const double sh[3],
+                       struct err_msg *e)
+{
+    const struct stl_mesh *me = stl_get(so->mesh);
+    if (!me || me->ntri == 0) return GEOM_ERR(m, so, "no mesh loaded");
+    if (m->dim != 3) return GEOM_ERR(m, so, "meshes need dim = 3");
+    double size = 0;
+    for (int k = 0; k < 3; k++) size = fmax(size, me->hi[k] - me->lo[k]);
+    const double tol = 1e-9 * size;
+    size_t nt = me->ntri;
+    double (*nrm)[3] = err_calloc(nt, sizeof *nrm);
+    double *off = err_calloc(nt, sizeof *off);
+    int *grp = err_calloc(nt, sizeof *grp);
+    mesh_normals(me, size, nrm, off, grp);
+    const int ng = mesh_groups(nt, nrm, off, grp, tol);
     const double sg = so->hollow ? -1.0 : 1.0;
     size_t *list = err_calloc(nt, sizeof *list);
     for (int gi = 0; gi < ng; gi++) {
         size_t nl = 0;
         for (size_t t = 0; t < nt; t++)
             if (grp[t] == gi) list[nl++] = t;
-        const double *n = nrm[list[0]];
-        /* orient by the inside test, not the winding (CAD files are not always consistent):
-         * points just off the first triangle along n must be outside */
-        static const double bw[3][3] = {{0.21, 0.33, 0.46}, {0.58, 0.27, 0.15}, {0.12, 0.71, 0.17}};
-        int votes = 0;
-        for (int r = 0; r < 3; r++) { /* majority of three: a ray grazing an edge miscounts */
-            double cq[3];
-            for (int k = 0; k < 3; k++)
-                cq[k] = bw[r][0] * me->tri[list[0]][0][k] + bw[r][1] * me->tri[list[0]][1][k] +
-                        bw[r][2] * me->tri[list[0]][2][k] + 1e-6 * size * n[k];
-            votes += stl_inside(me, cq);
-        }
-        const double out = votes >= 2 ? -1 : 1;
-        double nn[3] = {sg * out * n[0] + 0.0, sg * out * n[1] + 0.0, sg * out * n[2] + 0.0}; /* no -0 */
-        int ax = -1;
-        for (int k = 0; k < 3; k++)
-            if (fabs(n[k]) == 1.0) ax = k;
-        double u[3] = {0, 0, 0}, v[3] = {0, 0, 0}, o[3] = {0, 0, 0};
-        int tb[2] = {0, 0};
-        if (ax >= 0) {
-            int q = 0;
-            for (int b = 0; b < 3; b++)
-                if (b != ax) tb[q++] = b;
-            u[tb[0]] = 1;
-            v[tb[1]] = 1;
-        } else {
-            plane_axis(n, u);
-            cross3(n, u, v);
-            for (int k = 0; k < 3; k++) o[k] = me->tri[list[0]][0][k] + sh[k];
-        }
-        /* triangles in plane coordinates, and their bounding box */
-        double (*uv)[3][2] = err_calloc(nl, sizeof *uv);
-        double u0 = INFINITY, u1 = -INFINITY, v0 = INFINITY, v1 = -INFINITY;
-        for (size_t i = 0; i < nl; i++)
-            for (int j = 0; j < 3; j++) {
-                double d[3];
-                for (int k = 0; k < 3; k++) d[k] = me->tri[list[i]][j][k] + sh[k] - o[k];
-                uv[i][j][0] = dot3(d, u);
-                uv[i][j][1] = dot3(d, v);
-                u0 = fmin(u0, uv[i][j][0]);
-                u1 = fmax(u1, uv[i][j][0]);
-                v0 = fmin(v0, uv[i][j][1]);
-                v1 = fmax(v1, uv[i][j][1]);
-            }
-        if (ax >= 0) { /* clipped like a box face */
-            u0 = fmax(u0, m->clo[tb[0]]);
-            u1 = fmin(u1, m->chi[tb[0]]);
-            v0 = fmax(v0, m->clo[tb[1]]);
-            v1 = fmin(v1, m->chi[tb[1]]);
-        }
-        if (u1 > u0 && v1 > v0) {
-            long cu = intervals(u1 - u0, m->s), cv = intervals(v1 - v0, m->s);
-            double c = me->tri[list[0]][0][ax >= 0 ? ax : 0] + sh[ax >= 0 ? ax : 0];
-            double pu[3] = {0, 0, 0};
-            if (ax >= 0) pu[tb[0]] = 1.0;
-            else memcpy(pu, u, sizeof pu);
-            set_patch(m, pu, 0.5 * (u1 - u0) / cu, 0.5 * (v1 - v0) / cv);
-            for (long j = 0; j < cv; j++)
-                for (long i = 0; i < cu; i++) {
-                    double q2[2] = {u0 + (i + 0.5) * (u1 - u0) / cu, v0 + (j + 0.5) * (v1 - v0) / cv};
-                    int in = 0;
-                    for (size_t t = 0; t < nl && !in; t++) in = in_tri2(q2, uv[t][0], uv[t][1], uv[t][2], tol * size);
-                    if (!in) continue;
-                    double p[3];
-                    if (ax >= 0) {
-                        p[ax] = c;
-                        p[tb[0]] = q2[0];
-                        p[tb[1]] = q2[1];
-                    } else {
-                        for (int k = 0; k < 3; k++) p[k] = o[k] + q2[0] * u[k] + q2[1] * v[k];
-                    }
-                    put(m, p, nn);
-                }
-        }
+        struct mesh_plane pl = {.n = nrm[list[0]]};
+        mesh_plane_side(&pl, me, list[0], size, sg);
+        mesh_plane_coords(&pl, m, me, list, nl, sh);
+        const int a = pl.ax >= 0 ? pl.ax : 0;
+        mesh_plane_points(m, &pl, me->tri[list[0]][0][a] + sh[a], tol * size);
         surf_done(m);
-        free(uv);
+        free(pl.uv);
     }
     free(list);
     free(nrm);
     free(off);
     free(grp);
     return ISPH_OK;
-}
-
-/* ---- removal of points on faces in contact ---- */
-
-/* Where another solid's material is: the interior of a solid box or cylinder, or the
- * outside of a tank (hollow box) behind one of its closed faces. */
-struct material {
-    int kind;                 /* SOLID_BOX, SOLID_CYLINDER or SOLID_MESH */
-    const struct stl_mesh *mesh; /* mesh, shifted by p0 (its copy's offset) */
-    int tank;                 /* hollow box */
-    unsigned open_faces;      /* tank */
-    double lo[3], hi[3];      /* box, or the cylinder's bounding box (m) */
-    double p0[3], w[3], L, r; /* cylinder: start, unit axis, length, radius (m) */
-};
-
-/* Does a point p whose fluid side is at q (= p + eps n) face into the material of s? */
-static int faces_material(const struct material *s, int dim, const double p[3],
-                          const double q[3], double tol)
-{
-    if (s->tank) { /* p on the tank's walls, q out through a closed face */
-        for (int a = 0; a < dim; a++)
-            if (p[a] < s->lo[a] - tol || p[a] > s->hi[a] + tol) return 0;
-        for (int a = 0; a < dim; a++) {
-            if (q[a] < s->lo[a] && !((s->open_faces >> (2 * a)) & 1u)) return 1;
-            if (q[a] > s->hi[a] && !((s->open_faces >> (2 * a + 1)) & 1u)) return 1;
-        }
-        return 0;
-    }
-    for (int a = 0; a < dim; a++)
-        if (!(q[a] > s->lo[a] && q[a] < s->hi[a])) return 0;
-    if (s->kind == SOLID_BOX) return 1;
-    if (s->kind == SOLID_MESH) {
-        double y[3] = {q[0] - s->p0[0], q[1] - s->p0[1], q[2] - s->p0[2]};
-        return stl_inside(s->mesh, y);
-    }
-    double d[3] = {q[0] - s->p0[0], q[1] - s->p0[1], dim == 3 ? q[2] - s->p0[2] : 0};
-    if (dim == 2) return d[0] * d[0] + d[1] * d[1] < s->r * s->r;
-    double t = dot3(d, s->w);
-    if (!(t > 0 && t < s->L)) return 0;
-    return dot3(d, d) - t * t < s->r * s->r;
-}
-
-static int has_material(const struct scene_solid *so)
-{
-    return so->kind == SOLID_BOX || ((so->kind == SOLID_CYLINDER || so->kind == SOLID_MESH) && !so->hollow);
-}
-
-/* Material of every box and solid cylinder, all copies; caller frees. */
-static struct material *collect_materials(const struct scene *sc, size_t *count)
-{
-    size_t n = 0;
-    for (int i = 0; i < sc->nsolid; i++)
-        if (has_material(&sc->solid[i])) n += (size_t)sc->solid[i].repeat;
-    struct material *list = err_calloc(n ? n : 1, sizeof *list);
-    n = 0;
-    for (int i = 0; i < sc->nsolid; i++) {
-        const struct scene_solid *so = &sc->solid[i];
-        if (!has_material(so)) continue;
-        for (int c = 0; c < so->repeat; c++) {
-            struct material *s = &list[n++];
-            s->kind = so->kind;
-            s->tank = so->kind == SOLID_BOX && so->hollow;
-            s->open_faces = so->open_faces;
-            double sh[3] = {c * so->step[0], c * so->step[1], c * so->step[2]};
-            if (so->kind == SOLID_BOX) {
-                for (int a = 0; a < 3; a++) {
-                    s->lo[a] = so->lo[a] + sh[a];
-                    s->hi[a] = so->hi[a] + sh[a];
-                }
-                continue;
-            }
-            if (so->kind == SOLID_MESH) {
-                s->mesh = stl_get(so->mesh);
-                for (int a = 0; a < 3; a++) {
-                    s->p0[a] = sh[a];
-                    s->lo[a] = (s->mesh ? s->mesh->lo[a] : 0) + sh[a];
-                    s->hi[a] = (s->mesh ? s->mesh->hi[a] : 0) + sh[a];
-                }
-                continue;
-            }
-            double L = 0;
-            for (int a = 0; a < 3; a++) {
-                s->p0[a] = so->p0[a] + sh[a];
-                s->w[a] = so->p1[a] - so->p0[a];
-                L += s->w[a] * s->w[a];
-            }
-            s->L = sqrt(L);
-            s->r = so->radius;
-            for (int a = 0; a < 3; a++) {
-                if (sc->dim == 3) s->w[a] /= s->L; /* L > 0: checked when sampled */
-                double e0 = s->p0[a], e1 = sc->dim == 3 ? s->p0[a] + s->L * s->w[a] : e0;
-                s->lo[a] = fmin(e0, e1) - s->r;
-                s->hi[a] = fmax(e0, e1) + s->r;
-            }
-        }
-    }
-    *count = n;
-    return list;
-}
-
-/* Drop points [first, n) that face into another solid's material. Tank walls are not tested
- * against other tanks: two tanks sharing a wall stay two compartments. */
-/* Does a point at p whose fluid side is at q face into a material of the list? On periodic
- * axes q is wrapped first: across a periodic face the fluid side is the other end of the
- * period, so the end face of a solid that spans the period (a street along a periodic
- * strip) faces into its own continuation, and would otherwise stand as a wall across the
- * flow. A tank's own walls are not tested against tanks. */
-static int faces_any(const struct scene *sc, const struct material *list, size_t ns, int own_tank,
-                     const double p[3], const double q0[3], double eps)
-{
-    double q[3] = {q0[0], q0[1], q0[2]};
-    for (int a = 0; a < sc->dim; a++)
-        if (sc->periodic[a]) {
-            const double L = sc->hi[a] - sc->lo[a];
-            q[a] -= L * floor((q[a] - sc->lo[a]) / L);
-        }
-    for (size_t k = 0; k < ns; k++)
-        if (!(own_tank && list[k].tank) && faces_material(&list[k], sc->dim, p, q, eps)) return 1;
-    return 0;
-}
-
-static void remove_contact_points(const struct scene *sc, struct bnd_points *bp, size_t first,
-                                  double spacing)
-{
-    size_t ns;
-    struct material *list = collect_materials(sc, &ns);
-    double eps = 0.01 * spacing;
-    size_t keep = first;
-    for (size_t i = first; i < bp->n; i++) {
-        const struct scene_solid *own = &sc->solid[bp->solid[i]];
-        int own_tank = own->kind == SOLID_BOX && own->hollow;
-        double q[3];
-        for (int a = 0; a < 3; a++) q[a] = bp->pos[3 * i + a] + eps * bp->normal[3 * i + a];
-        const int drop = faces_any(sc, list, ns, own_tank, bp->pos + 3 * i, q, eps);
-        if (drop) continue;
-        if (keep != i) {
-            memcpy(bp->pos + 3 * keep, bp->pos + 3 * i, 3 * sizeof *bp->pos);
-            memcpy(bp->normal + 3 * keep, bp->normal + 3 * i, 3 * sizeof *bp->normal);
-            memcpy(bp->wvel + 3 * keep, bp->wvel + 3 * i, 3 * sizeof *bp->wvel);
-            bp->surf[keep] = bp->surf[i];
-            bp->solid[keep] = bp->solid[i];
-            memcpy(bp->tu + 3 * keep, bp->tu + 3 * i, 3 * sizeof *bp->tu);
-            memcpy(bp->half + 2 * keep, bp->half + 2 * i, 2 * sizeof *bp->half);
-            bp->shut[keep] = bp->shut[i];
-        }
-        /* the sides of its patch past which another solid stands on the fluid side, where
-         * the next point of the grid would be (a concave corner, or the cut left by the
-         * points just removed): not an edge */
-        const double *n = bp->normal + 3 * keep, *u = bp->tu + 3 * keep, *hh = bp->half + 2 * keep;
-        if (hh[0] > 0.0) {
-            const double v[3] = {n[1] * u[2] - n[2] * u[1], n[2] * u[0] - n[0] * u[2], n[0] * u[1] - n[1] * u[0]};
-            for (int side = 0; side < 4; side++) {
-                const double *dir = side < 2 ? u : v, sg = side % 2 ? -1.0 : 1.0, h = hh[side / 2];
-                if (sc->dim == 2 && side >= 2) break;
-                double qs[3];
-                for (int a = 0; a < 3; a++)
-                    qs[a] = bp->pos[3 * keep + a] + sg * 2.0 * h * dir[a] + eps * n[a]; /* where the next point of the grid would stand */
-                const int in = faces_any(sc, list, ns, own_tank, bp->pos + 3 * keep, qs, eps);
-                if (in) bnd_shut_sides(bp, keep, 1u << side);
-            }
-        }
-        keep++;
-    }
-    bp->n = keep;
-    free(list);
 }
 
 int geom_sample_scene(const struct scene *sc, double spacing, struct bnd_points *bp,
@@ -862,6 +746,6 @@ int geom_sample_scene(const struct scene *sc, double spacing, struct bnd_points 
         bp->n = first;
         return rc;
     }
-    remove_contact_points(sc, bp, first, spacing);
+    geom_drop_contact_points(sc, bp, first, spacing);
     return ISPH_OK;
 }

@@ -213,18 +213,9 @@ static void grow_pairs(struct nlist *l, size_t need, int with_f)
     }
 }
 
-static void build_lists(struct nlist *l, const struct cells *c, const struct part_store *s,
-                        double radius, const struct kern *k)
+/* Room for the n + 1 row starts, the 2 nall per-particle factors and a first block of pairs. */
+static void nlist_reserve(struct nlist *l, size_t n, size_t nall, int with_f)
 {
-    const size_t n = s->n, nall = s->n + s->n_ghost;
-    const double r2max = radius * radius;
-    const int dim = c->dim;
-    const int with_f = k != NULL;
-    /* cells smaller than the radius cut the volume searched: reach 2 with cells of
-     * half the radius visits (5/6)^d x 8 ... = 125 h^3 instead of 216 h^3 in 3-D;
-     * rows and end cells of rows wholly beyond the radius are skipped */
-    const int reach = (int)ceil(radius / c->size * (1.0 - 1e-12));
-    err_assert(nall < (size_t)INT32_MAX);
     if (l->cap_start < n + 1) {
         l->start = err_realloc(l->start, (n + 1) * sizeof *l->start);
         l->cap_start = n + 1;
@@ -234,123 +225,182 @@ static void build_lists(struct nlist *l, const struct cells *c, const struct par
         l->tmp = err_malloc((2 * nall + 1) * sizeof *l->tmp);
         l->cap_tmp = 2 * nall;
     }
+    grow_pairs(l, 4096, with_f);
+}
+
+/* The position of a particle whose neighbours are sought, its index and the search radius. */
+struct probe {
+    double x0, x1, x2;
+    int32_t self;
+    double r2max;
+};
+
+/* The cells' copies of the candidates in `order` (struct cells: oid, ox, oy, oz), taken once
+ * per build: read through c, they would be loaded again after every row's stores. */
+struct cands {
+    const int32_t *id;
+    const double *x, *y, *z;
+};
+
+/* Append the candidates [a, b) of the cells' order that lie within the radius of p, p itself
+ * excluded, to l->nbr from pair m (with their r^2 to l->f if with_f); returns the new count.
+ * Every candidate is written and the count advanced only for the kept ones: no branch. */
+#ifdef __AVX2__
+static inline size_t scan_range(struct nlist *l, const struct cands o, size_t a, size_t b,
+                                const struct probe p, int with_f, size_t m)
+{
+    int32_t *nbr = l->nbr;
+    double *f = l->f;
+    /* 4 candidates at a time; the kept ones are packed to the front and
+     * stored (the lanes beyond are overwritten by the next store) */
+    const int32_t *oid = o.id;
+    const double *ox = o.x, *oy = o.y, *oz = o.z;
+    const __m256d X0 = _mm256_set1_pd(p.x0), X1 = _mm256_set1_pd(p.x1),
+                  X2 = _mm256_set1_pd(p.x2), R2 = _mm256_set1_pd(p.r2max);
+    const __m128i S = _mm_set1_epi32(p.self);
+    for (size_t q = a; q < b; q += 4) {
+        const __m256d d0 = _mm256_sub_pd(X0, _mm256_loadu_pd(ox + q));
+        const __m256d d1 = _mm256_sub_pd(X1, _mm256_loadu_pd(oy + q));
+        const __m256d d2 = _mm256_sub_pd(X2, _mm256_loadu_pd(oz + q));
+        const __m256d r2 = _mm256_add_pd(
+            _mm256_add_pd(_mm256_mul_pd(d0, d0), _mm256_mul_pd(d1, d1)),
+            _mm256_mul_pd(d2, d2));
+        const __m128i ids = _mm_loadu_si128((const __m128i *)(oid + q));
+        int bits = _mm256_movemask_pd(_mm256_cmp_pd(r2, R2, _CMP_LT_OQ)) &
+                   ~_mm_movemask_ps(_mm_castsi128_ps(_mm_cmpeq_epi32(ids, S)));
+        if (b - q < 4) bits &= (1 << (b - q)) - 1;
+        const __m256i p4 = _mm256_loadu_si256((const __m256i *)perm4[bits]);
+        _mm_storeu_si128((__m128i *)(nbr + m),
+                         _mm256_castsi256_si128(_mm256_permutevar8x32_epi32(
+                             _mm256_castsi128_si256(ids), p4)));
+        if (with_f) {
+            const __m256i p8 = _mm256_loadu_si256((const __m256i *)perm8[bits]);
+            _mm256_storeu_pd(f + m, _mm256_castps_pd(_mm256_permutevar8x32_ps(
+                                        _mm256_castpd_ps(r2), p8)));
+        }
+        m += (size_t)__builtin_popcount((unsigned)bits);
+    }
+    return m;
+}
+#else
+static inline size_t scan_range(struct nlist *l, const struct cands o, size_t a, size_t b,
+                                const struct probe p, int with_f, size_t m)
+{
+    int32_t *nbr = l->nbr;
+    double *f = l->f;
+    const int32_t *oid = o.id;
+    const double *ox = o.x, *oy = o.y, *oz = o.z;
+    const double xi0 = p.x0, xi1 = p.x1, xi2 = p.x2, r2max = p.r2max;
+    const int32_t self = p.self;
+    if (with_f) {
+        for (size_t q = a; q < b; q++) {
+            const double dx0 = xi0 - ox[q], dx1 = xi1 - oy[q], dx2b = xi2 - oz[q];
+            const double r2 = dx0 * dx0 + dx1 * dx1 + dx2b * dx2b;
+            const int32_t j = oid[q];
+            nbr[m] = j;
+            f[m] = r2;
+            m += (size_t)((r2 < r2max) & (j != self));
+        }
+    } else {
+        for (size_t q = a; q < b; q++) {
+            const double dx0 = xi0 - ox[q], dx1 = xi1 - oy[q], dx2b = xi2 - oz[q];
+            const double r2 = dx0 * dx0 + dx1 * dx1 + dx2b * dx2b;
+            const int32_t j = oid[q];
+            nbr[m] = j;
+            m += (size_t)((r2 < r2max) & (j != self));
+        }
+    }
+    return m;
+}
+#endif
+
+/* Append the neighbours of p to l from pair m, reaching `reach` cells from its cell ic;
+ * returns the new pair count. */
+static inline size_t scan_cells(struct nlist *l, const struct cells *c, const struct cands o,
+                                const struct probe p, const int ic[3], int reach, int with_f, size_t m)
+{
+    const double size = c->size, r2max = p.r2max;
+    /* squared distances to the x slabs of the cells of a row, relative to ic[0] */
+    double dx2[2 * 8 + 1];
+    const int rx = reach <= 8 ? reach : 8;
+    for (int d = -rx; d <= rx; d++)
+        dx2[d + rx] = slab_d2(p.x0, c->lo[0] + (ic[0] + d) * size, size);
+    const int z0 = c->dim == 3 ? ic[2] - reach : 0, z1 = c->dim == 3 ? ic[2] + reach : 0;
+    for (int cz = z0; cz <= z1; cz++) {
+        if (cz < 0 || cz >= c->nc[2]) continue;
+        const double dz2 = c->dim == 3 ? slab_d2(p.x2, c->lo[2] + cz * size, size) : 0.0;
+        if (dz2 >= r2max) continue;
+        for (int cy = ic[1] - reach; cy <= ic[1] + reach; cy++) {
+            if (cy < 0 || cy >= c->nc[1]) continue;
+            const double dyz2 = dz2 + slab_d2(p.x1, c->lo[1] + cy * size, size);
+            if (dyz2 >= r2max) continue;
+            /* the cells along x of one row are contiguous in `order` */
+            int cx0 = ic[0] - reach < 0 ? 0 : ic[0] - reach;
+            int cx1 = ic[0] + reach >= c->nc[0] ? c->nc[0] - 1 : ic[0] + reach;
+            if (reach <= 8) {
+                while (cx0 < ic[0] && dyz2 + dx2[cx0 - ic[0] + rx] >= r2max) cx0++;
+                while (cx1 > ic[0] && dyz2 + dx2[cx1 - ic[0] + rx] >= r2max) cx1--;
+            }
+            size_t row = ((size_t)cz * (size_t)c->nc[1] + (size_t)cy) * (size_t)c->nc[0];
+            const size_t a = c->start[row + (size_t)cx0], b = c->start[row + (size_t)cx1 + 1];
+            if (m + (b - a) + 8 > l->cap_nbr) grow_pairs(l, m + (b - a) + 8, with_f);
+            m = scan_range(l, o, a, b, p, with_f, m);
+        }
+    }
+    return m;
+}
+
+/* Kernel factors kern_f(sqrt(r2)) in place of the r2 of pairs [q, m), the same operations
+ * in the same order as kern_f_sel. */
+static inline void kern_factors(double *f, size_t q, size_t m, const struct kern *k)
+{
+#ifdef __AVX2__
+    const __m256d IH = _mm256_set1_pd(k->inv_h), SG = _mm256_set1_pd(k->sg),
+                  NSG75 = _mm256_set1_pd(-k->sg * 0.75), TWO = _mm256_set1_pd(2.0),
+                  ONE = _mm256_set1_pd(1.0), M3 = _mm256_set1_pd(-3.0),
+                  C225 = _mm256_set1_pd(2.25), ZERO = _mm256_setzero_pd();
+    for (; q + 4 <= m; q += 4) {
+        const __m256d qq = _mm256_mul_pd(_mm256_sqrt_pd(_mm256_loadu_pd(f + q)), IH);
+        const __m256d t = _mm256_sub_pd(TWO, qq);
+        const __m256d in = _mm256_mul_pd(SG, _mm256_add_pd(M3, _mm256_mul_pd(C225, qq)));
+        const __m256d out = _mm256_div_pd(_mm256_mul_pd(_mm256_mul_pd(NSG75, t), t), qq);
+        __m256d F = _mm256_blendv_pd(out, in, _mm256_cmp_pd(qq, ONE, _CMP_LT_OQ));
+        F = _mm256_blendv_pd(F, ZERO, _mm256_cmp_pd(qq, TWO, _CMP_GE_OQ));
+        _mm256_storeu_pd(f + q, F);
+    }
+#endif
+    for (; q < m; q++) f[q] = kern_f_sel(k, sqrt(f[q]));
+}
+
+/* Neighbour lists within radius, with the kernel factors of k when k != NULL. Inline: each
+ * of the two callers gets its own copy, in which with_f is a constant. */
+static inline void build_lists(struct nlist *l, const struct cells *c, const struct part_store *s,
+                               double radius, const struct kern *k)
+{
+    const size_t n = s->n, nall = s->n + s->n_ghost;
+    const double r2max = radius * radius;
+    const int with_f = k != NULL;
+    /* cells smaller than the radius cut the volume searched: reach 2 with cells of
+     * half the radius visits (5/6)^d x 8 ... = 125 h^3 instead of 216 h^3 in 3-D;
+     * rows and end cells of rows wholly beyond the radius are skipped */
+    const int reach = (int)ceil(radius / c->size * (1.0 - 1e-12));
+    err_assert(nall < (size_t)INT32_MAX);
+    nlist_reserve(l, n, nall, with_f);
     l->n = n;
     l->f_ok = 0;
-    grow_pairs(l, 4096, with_f);
     size_t m = 0;
     l->start[0] = 0;
-    const int32_t *oid = c->oid;
-    const double *ox = c->ox, *oy = c->oy, *oz = c->oz;
-    const double size = c->size;
+    const struct cands o = {c->oid, c->ox, c->oy, c->oz};
 #ifdef __AVX2__
     perm_init();
 #endif
     for (size_t i = 0; i < n; i++) {
         const double *xi = s->pos + 3 * i;
-        const double xi0 = xi[0], xi1 = xi[1], xi2 = xi[2];
-        const int32_t self = (int32_t)i;
+        const struct probe p = {xi[0], xi[1], xi[2], (int32_t)i, r2max};
         int ic[3] = {0, 0, 0};
-        for (int kk = 0; kk < dim; kk++) ic[kk] = cells_coord(c, xi[kk], kk);
-        /* squared distances to the x slabs of the cells of a row, relative to ic[0] */
-        double dx2[2 * 8 + 1];
-        const int rx = reach <= 8 ? reach : 8;
-        for (int d = -rx; d <= rx; d++)
-            dx2[d + rx] = slab_d2(xi0, c->lo[0] + (ic[0] + d) * size, size);
-        const int z0 = dim == 3 ? ic[2] - reach : 0, z1 = dim == 3 ? ic[2] + reach : 0;
-        for (int cz = z0; cz <= z1; cz++) {
-            if (cz < 0 || cz >= c->nc[2]) continue;
-            const double dz2 = dim == 3 ? slab_d2(xi2, c->lo[2] + cz * size, size) : 0.0;
-            if (dz2 >= r2max) continue;
-            for (int cy = ic[1] - reach; cy <= ic[1] + reach; cy++) {
-                if (cy < 0 || cy >= c->nc[1]) continue;
-                const double dyz2 = dz2 + slab_d2(xi1, c->lo[1] + cy * size, size);
-                if (dyz2 >= r2max) continue;
-                /* the cells along x of one row are contiguous in `order` */
-                int cx0 = ic[0] - reach < 0 ? 0 : ic[0] - reach;
-                int cx1 = ic[0] + reach >= c->nc[0] ? c->nc[0] - 1 : ic[0] + reach;
-                if (reach <= 8) {
-                    while (cx0 < ic[0] && dyz2 + dx2[cx0 - ic[0] + rx] >= r2max) cx0++;
-                    while (cx1 > ic[0] && dyz2 + dx2[cx1 - ic[0] + rx] >= r2max) cx1--;
-                }
-                size_t row = ((size_t)cz * (size_t)c->nc[1] + (size_t)cy) * (size_t)c->nc[0];
-                const size_t a = c->start[row + (size_t)cx0], b = c->start[row + (size_t)cx1 + 1];
-                if (m + (b - a) + 8 > l->cap_nbr) grow_pairs(l, m + (b - a) + 8, with_f);
-                int32_t *nbr = l->nbr;
-#ifdef __AVX2__
-                {
-                    /* 4 candidates at a time; the kept ones are packed to the front and
-                     * stored (the lanes beyond are overwritten by the next store) */
-                    const __m256d X0 = _mm256_set1_pd(xi0), X1 = _mm256_set1_pd(xi1),
-                                  X2 = _mm256_set1_pd(xi2), R2 = _mm256_set1_pd(r2max);
-                    const __m128i S = _mm_set1_epi32(self);
-                    double *f = l->f;
-                    for (size_t q = a; q < b; q += 4) {
-                        const __m256d d0 = _mm256_sub_pd(X0, _mm256_loadu_pd(ox + q));
-                        const __m256d d1 = _mm256_sub_pd(X1, _mm256_loadu_pd(oy + q));
-                        const __m256d d2 = _mm256_sub_pd(X2, _mm256_loadu_pd(oz + q));
-                        const __m256d r2 = _mm256_add_pd(
-                            _mm256_add_pd(_mm256_mul_pd(d0, d0), _mm256_mul_pd(d1, d1)),
-                            _mm256_mul_pd(d2, d2));
-                        const __m128i ids = _mm_loadu_si128((const __m128i *)(oid + q));
-                        int bits = _mm256_movemask_pd(_mm256_cmp_pd(r2, R2, _CMP_LT_OQ)) &
-                                   ~_mm_movemask_ps(_mm_castsi128_ps(_mm_cmpeq_epi32(ids, S)));
-                        if (b - q < 4) bits &= (1 << (b - q)) - 1;
-                        const __m256i p4 = _mm256_loadu_si256((const __m256i *)perm4[bits]);
-                        _mm_storeu_si128((__m128i *)(nbr + m),
-                                         _mm256_castsi256_si128(_mm256_permutevar8x32_epi32(
-                                             _mm256_castsi128_si256(ids), p4)));
-                        if (with_f) {
-                            const __m256i p8 = _mm256_loadu_si256((const __m256i *)perm8[bits]);
-                            _mm256_storeu_pd(f + m, _mm256_castps_pd(_mm256_permutevar8x32_ps(
-                                                        _mm256_castpd_ps(r2), p8)));
-                        }
-                        m += (size_t)__builtin_popcount((unsigned)bits);
-                    }
-                    continue;
-                }
-#endif
-                if (with_f) {
-                    double *f = l->f;
-                    for (size_t q = a; q < b; q++) {
-                        const double dx0 = xi0 - ox[q], dx1 = xi1 - oy[q], dx2b = xi2 - oz[q];
-                        const double r2 = dx0 * dx0 + dx1 * dx1 + dx2b * dx2b;
-                        const int32_t j = oid[q];
-                        nbr[m] = j;
-                        f[m] = r2;
-                        m += (size_t)((r2 < r2max) & (j != self));
-                    }
-                } else {
-                    for (size_t q = a; q < b; q++) {
-                        const double dx0 = xi0 - ox[q], dx1 = xi1 - oy[q], dx2b = xi2 - oz[q];
-                        const double r2 = dx0 * dx0 + dx1 * dx1 + dx2b * dx2b;
-                        const int32_t j = oid[q];
-                        nbr[m] = j;
-                        m += (size_t)((r2 < r2max) & (j != self));
-                    }
-                }
-            }
-        }
-        if (with_f) {
-            double *f = l->f;
-            size_t q = l->start[i];
-#ifdef __AVX2__
-            /* kern_f(sqrt(r2)), the same operations in the same order */
-            const __m256d IH = _mm256_set1_pd(k->inv_h), SG = _mm256_set1_pd(k->sg),
-                          NSG75 = _mm256_set1_pd(-k->sg * 0.75), TWO = _mm256_set1_pd(2.0),
-                          ONE = _mm256_set1_pd(1.0), M3 = _mm256_set1_pd(-3.0),
-                          C225 = _mm256_set1_pd(2.25), ZERO = _mm256_setzero_pd();
-            for (; q + 4 <= m; q += 4) {
-                const __m256d qq = _mm256_mul_pd(_mm256_sqrt_pd(_mm256_loadu_pd(f + q)), IH);
-                const __m256d t = _mm256_sub_pd(TWO, qq);
-                const __m256d in = _mm256_mul_pd(SG, _mm256_add_pd(M3, _mm256_mul_pd(C225, qq)));
-                const __m256d out = _mm256_div_pd(_mm256_mul_pd(_mm256_mul_pd(NSG75, t), t), qq);
-                __m256d F = _mm256_blendv_pd(out, in, _mm256_cmp_pd(qq, ONE, _CMP_LT_OQ));
-                F = _mm256_blendv_pd(F, ZERO, _mm256_cmp_pd(qq, TWO, _CMP_GE_OQ));
-                _mm256_storeu_pd(f + q, F);
-            }
-#endif
-            for (; q < m; q++) f[q] = kern_f_sel(k, sqrt(f[q]));
-        }
+        for (int kk = 0; kk < c->dim; kk++) ic[kk] = cells_coord(c, xi[kk], kk);
+        m = scan_cells(l, c, o, p, ic, reach, with_f, m);
+        if (with_f) kern_factors(l->f, l->start[i], m, k);
         l->start[i + 1] = m;
     }
     if (with_f) {

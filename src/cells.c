@@ -245,16 +245,16 @@ struct cands {
 /* Append the candidates [a, b) of the cells' order that lie within the radius of p, p itself
  * excluded, to l->nbr from pair m (with their r^2 to l->f if with_f); returns the new count.
  * Every candidate is written and the count advanced only for the kept ones: no branch. */
-#ifdef __AVX2__
 static inline size_t scan_range(struct nlist *l, const struct cands o, size_t a, size_t b,
                                 const struct probe p, int with_f, size_t m)
 {
     int32_t *nbr = l->nbr;
     double *f = l->f;
-    /* 4 candidates at a time; the kept ones are packed to the front and
-     * stored (the lanes beyond are overwritten by the next store) */
     const int32_t *oid = o.id;
     const double *ox = o.x, *oy = o.y, *oz = o.z;
+#ifdef __AVX2__
+    /* 4 candidates at a time; the kept ones are packed to the front and
+     * stored (the lanes beyond are overwritten by the next store) */
     const __m256d X0 = _mm256_set1_pd(p.x0), X1 = _mm256_set1_pd(p.x1),
                   X2 = _mm256_set1_pd(p.x2), R2 = _mm256_set1_pd(p.r2max);
     const __m128i S = _mm_set1_epi32(p.self);
@@ -280,16 +280,7 @@ static inline size_t scan_range(struct nlist *l, const struct cands o, size_t a,
         }
         m += (size_t)__builtin_popcount((unsigned)bits);
     }
-    return m;
-}
 #else
-static inline size_t scan_range(struct nlist *l, const struct cands o, size_t a, size_t b,
-                                const struct probe p, int with_f, size_t m)
-{
-    int32_t *nbr = l->nbr;
-    double *f = l->f;
-    const int32_t *oid = o.id;
-    const double *ox = o.x, *oy = o.y, *oz = o.z;
     const double xi0 = p.x0, xi1 = p.x1, xi2 = p.x2, r2max = p.r2max;
     const int32_t self = p.self;
     if (with_f) {
@@ -310,9 +301,9 @@ static inline size_t scan_range(struct nlist *l, const struct cands o, size_t a,
             m += (size_t)((r2 < r2max) & (j != self));
         }
     }
+#endif
     return m;
 }
-#endif
 
 /* Append the neighbours of p to l from pair m, reaching `reach` cells from its cell ic;
  * returns the new pair count. */

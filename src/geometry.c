@@ -632,7 +632,7 @@ static void mesh_plane_coords(struct mesh_plane *pl, const struct samp *m, const
 }
 
 /* Points at the grid centres of the plane's bounding box that lie in one of its triangles
- * (c: the plane's coordinate along an axis normal). */
+ * (c: the plane's coordinate along an axis normal; tol: in_tri2's tolerance, m^2). */
 static void mesh_plane_points(struct samp *m, const struct mesh_plane *pl, double c, double tol)
 {
     const double u0 = pl->u0, u1 = pl->u1, v0 = pl->v0, v1 = pl->v1;

@@ -33,6 +33,13 @@ tests/bin/%: tests/%.c tests/testutil.h tests/mpiutil.h $(LIB)
 	@mkdir -p tests/bin
 	$(CC) $(CFLAGS) -Itests -o $@ $< $(LIB) $(LDLIBS) $(TEST_LDLIBS)
 
+# The LD_PRELOAD shim of test_faults (tests/fullfs.c): a full disk under one folder.
+SHIM = tests/bin/libfullfs.so
+$(SHIM): tests/fullfs.c
+	@mkdir -p tests/bin
+	$(CC) -O2 -g -Wall -Wextra -shared -fPIC -o $@ $< -ldl
+tests/bin/test_faults tests/bin-asan/test_faults: $(SHIM)
+
 unit: $(UNIT) inletsph
 	@scripts/run_tests.sh unit $(UNIT) tests/hec22_check.sh
 validate: $(VALID) inletsph

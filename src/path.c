@@ -1,4 +1,5 @@
 /* path.c - temporary names, atomic replacement and relative paths (see path.h). */
+#define _GNU_SOURCE /* fallocate and FALLOC_FL_KEEP_SIZE (Linux) */
 #include "path.h"
 
 #include <errno.h>
@@ -7,6 +8,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 char *path_tmp_name(const char *path)
@@ -15,6 +17,14 @@ char *path_tmp_name(const char *path)
     char *t = err_malloc(len);
     snprintf(t, len, "%s.tmp", path);
     return t;
+}
+
+const char *path_shown(const char *path, char *buf)
+{
+    const size_t len = strlen(path), head = 60, tail = PATH_SHOWN - 1 - head - 3;
+    if (len < PATH_SHOWN) return path;
+    snprintf(buf, PATH_SHOWN, "%.*s...%s", (int)head, path, path + len - tail);
+    return buf;
 }
 
 /* Push file contents to disk (checkpoints); the directory sync is best effort because
@@ -40,10 +50,82 @@ static int sync_file_and_dir(const char *path)
 
 int path_replace(const char *tmp, const char *path, int sync, struct err_msg *e)
 {
+    char sp[PATH_SHOWN], st[PATH_SHOWN];
     if (sync && sync_file_and_dir(tmp) != 0)
-        return err_set(e, "%s: cannot sync %s to disk: %s", path, tmp, strerror(errno));
+        return err_set(e, "%s: cannot sync %s to disk: %s", path_shown(path, sp), path_shown(tmp, st), strerror(errno));
     if (rename(tmp, path) != 0)
-        return err_set(e, "%s: cannot rename %s into place: %s", path, tmp, strerror(errno));
+        return err_set(e, "%s: cannot rename %s into place: %s", path_shown(path, sp), path_shown(tmp, st),
+                       strerror(errno));
+    return ISPH_OK;
+}
+
+int path_write_all(int fd, const void *buf, size_t n)
+{
+    const char *p = buf;
+    while (n > 0) {
+        ssize_t k = write(fd, p, n);
+        if (k < 0 && errno == EINTR) continue;
+        if (k < 0) return -1;
+        if (k == 0) return errno = EIO, -1;
+        p += k;
+        n -= (size_t)k;
+    }
+    return 0;
+}
+
+int path_write_whole(const char *path, const void *buf, size_t n, int sync, struct err_msg *e)
+{
+    char *tmp = path_tmp_name(path), sp[PATH_SHOWN];
+    int rc = ISPH_OK, fd = open(tmp, O_WRONLY | O_CREAT | O_TRUNC, 0666);
+    if (fd < 0 || path_write_all(fd, buf, n) != 0)
+        rc = err_set(e, "%s: cannot write: %s", path_shown(path, sp), strerror(errno));
+    if (fd >= 0 && close(fd) != 0 && rc == ISPH_OK)
+        rc = err_set(e, "%s: cannot write: %s", path_shown(path, sp), strerror(errno));
+    if (rc == ISPH_OK) rc = path_replace(tmp, path, sync, e);
+    if (rc != ISPH_OK) (void)remove(tmp); /* best effort: the failure is already reported */
+    free(tmp);
+    return rc;
+}
+
+/* Take len bytes of disk for fd from offset 0 without changing its size; 0 also where the
+ * file system cannot (nothing is reserved there), -1 with errno otherwise. */
+static int reserve_blocks(int fd, long long len)
+{
+#ifdef FALLOC_FL_KEEP_SIZE
+    while (len > 0 && fallocate(fd, FALLOC_FL_KEEP_SIZE, 0, (off_t)len) != 0) {
+        if (errno == EINTR) continue;
+        return errno == EOPNOTSUPP || errno == ENOSYS ? 0 : -1;
+    }
+#else
+    (void)fd, (void)len;
+#endif
+    return 0;
+}
+
+int path_create_reserved(const char *tmp, const void *head, size_t n, long long reserve, const char *shown,
+                         struct err_msg *e)
+{
+    char st[PATH_SHOWN];
+    int fd = open(tmp, O_WRONLY | O_CREAT | O_TRUNC, 0666);
+    if (fd < 0) return err_set(e, "%s: cannot create %s: %s", shown, path_shown(tmp, st), strerror(errno));
+    int rc = ISPH_OK;
+    if (reserve_blocks(fd, reserve) != 0)
+        rc = err_set(e, "%s: cannot reserve %lld bytes of disk for %s: %s", shown, reserve, path_shown(tmp, st),
+                     strerror(errno));
+    else if (path_write_all(fd, head, n) != 0)
+        rc = err_set(e, "%s: cannot write %s: %s", shown, path_shown(tmp, st), strerror(errno));
+    if (close(fd) != 0 && rc == ISPH_OK)
+        rc = err_set(e, "%s: cannot write %s: %s", shown, path_shown(tmp, st), strerror(errno));
+    if (rc != ISPH_OK) (void)remove(tmp);
+    return rc;
+}
+
+int path_trim(const char *tmp, const char *shown, struct err_msg *e)
+{
+    struct stat sb;
+    char st[PATH_SHOWN];
+    if (stat(tmp, &sb) != 0 || truncate(tmp, sb.st_size) != 0)
+        return err_set(e, "%s: cannot trim %s to its size: %s", shown, path_shown(tmp, st), strerror(errno));
     return ISPH_OK;
 }
 

@@ -31,6 +31,8 @@
 #define SNAP_FORMAT "inletsph snapshot"
 #define CKPT_FORMAT "inletsph checkpoint"
 #define SNAP_FORMAT_VERSION 1
+/* Snapshots carry the Fletcher32 checksum of their data too (checkpoints always do). */
+#define SNAP_CHECKSUM 1
 
 enum snap_kind { SK_SNAP, SK_CKPT };
 
@@ -120,14 +122,15 @@ static int attrs_check(const struct snap_attrs *a, enum snap_kind kind, const ch
 
 /* ---------------------------------------------------------------- HDF5 error handling */
 
-/* The library's most specific reason for the last failure; kept because the next HDF5
- * call (even a close) clears the error stack. */
+/* The most specific reason for the last failure: the library's ("HDF5: ..."), kept because
+ * the next HDF5 call (even a close) clears the error stack, or this module's own when it
+ * refuses what it finds in a file. */
 static char h5_why[256];
 
 static herr_t h5_walk_cb(unsigned n, const H5E_error2_t *d, void *data)
 {
     (void)data;
-    if (n == 0 && d->desc) snprintf(h5_why, sizeof h5_why, "%s", d->desc);
+    if (n == 0 && d->desc) snprintf(h5_why, sizeof h5_why, "HDF5: %s", d->desc);
     return 0;
 }
 
@@ -139,11 +142,11 @@ static int h5ok(int64_t r)
     return 0;
 }
 
-/* Tier-1 message "FILE: OBJECT: WHAT failed (HDF5: reason)"; resets the noted reason. */
+/* Tier-1 message "FILE: OBJECT: WHAT failed (reason)"; resets the noted reason. */
 static int h5_fail(struct err_msg *e, const char *file, const char *obj, const char *what)
 {
-    int rc = err_set(e, "%s: %s: %s failed%s%s%s", file, obj, what, h5_why[0] ? " (HDF5: " : "",
-                     h5_why, h5_why[0] ? ")" : "");
+    int rc = err_set(e, "%s: %s: %s failed%s%s%s", file, obj, what, h5_why[0] ? " (" : "", h5_why,
+                     h5_why[0] ? ")" : "");
     h5_why[0] = '\0';
     return rc;
 }
@@ -252,12 +255,28 @@ static herr_t attr_str(hid_t obj, const char *name, const char *v)
     return st;
 }
 
+/* Refuse (-1, reason noted) an attribute that is not one value: a read into one value of
+ * an attribute with more would write past it. */
+static herr_t attr_one_value(hid_t a)
+{
+    hid_t sp = H5Aget_space(a);
+    if (!h5ok(sp)) return -1;
+    hssize_t np = H5Sget_simple_extent_npoints(sp);
+    herr_t st = h5ok(np) ? 0 : -1;
+    if (st == 0 && np != 1) {
+        snprintf(h5_why, sizeof h5_why, "%lld values where one is expected", (long long)np);
+        st = -1;
+    }
+    if (!h5ok(H5Sclose(sp))) st = -1;
+    return st;
+}
+
 /* Numeric scalar attribute converted by HDF5 to the memory type mtype. */
 static herr_t attr_read(hid_t obj, const char *name, hid_t mtype, void *v)
 {
     hid_t a = H5Aopen(obj, name, H5P_DEFAULT);
     if (!h5ok(a)) return -1;
-    herr_t st = h5ok(H5Aread(a, mtype, v)) ? 0 : -1;
+    herr_t st = attr_one_value(a) == 0 && h5ok(H5Aread(a, mtype, v)) ? 0 : -1;
     if (!h5ok(H5Aclose(a))) st = -1;
     return st;
 }
@@ -273,29 +292,63 @@ static herr_t attr_read_i64(hid_t obj, const char *name, int64_t *v)
     return attr_read(obj, name, H5T_NATIVE_INT64, v);
 }
 
-/* String attribute, fixed or variable length, truncated to cap - 1 bytes. */
+/* The memory type for reading string attribute a of file type t into cap bytes: a string
+ * of t's length kind and character set (HDF5 does not convert between them), or -1 with
+ * the reason noted when t is not a string, not ASCII or UTF-8, or fixed and cap bytes or
+ * longer. Checked before any read, so that a crafted file cannot make one write past the
+ * buffer. */
+static hid_t str_mem_type(hid_t t, size_t cap, int *vl)
+{
+    if (H5Tget_class(t) != H5T_STRING) {
+        snprintf(h5_why, sizeof h5_why, "not a string");
+        return -1;
+    }
+    htri_t v = H5Tis_variable_str(t);
+    H5T_cset_t cs = H5Tget_cset(t);
+    size_t sz = H5Tget_size(t);
+    if (!h5ok(v) || !h5ok(cs)) return -1;
+    if (cs != H5T_CSET_ASCII && cs != H5T_CSET_UTF8) {
+        snprintf(h5_why, sizeof h5_why, "a string in character set %d (ASCII or UTF-8 expected)", (int)cs);
+        return -1;
+    }
+    if (!v && (sz == 0 || sz >= cap)) {
+        snprintf(h5_why, sizeof h5_why, "a string of %zu bytes (at most %zu)", sz, cap - 1);
+        return -1;
+    }
+    hid_t mt = H5Tcopy(H5T_C_S1);
+    if (!h5ok(mt)) return -1;
+    if (!h5ok(H5Tset_size(mt, v ? H5T_VARIABLE : sz)) || !h5ok(H5Tset_cset(mt, cs))) {
+        H5Tclose(mt);
+        return -1;
+    }
+    *vl = v > 0;
+    return mt;
+}
+
+/* One string, fixed or variable length, of fewer than cap bytes into out; anything else
+ * (another class, more than one value, a longer string) is refused with the reason noted. */
 static herr_t attr_read_str(hid_t obj, const char *name, char *out, size_t cap)
 {
     herr_t st = -1;
+    int vl = 0;
     hid_t a = H5Aopen(obj, name, H5P_DEFAULT), t = H5I_INVALID_HID, mt = H5I_INVALID_HID;
     out[0] = '\0';
     if (!h5ok(a)) return -1;
-    t = H5Aget_type(a);
-    if (!h5ok(t) || H5Tget_class(t) != H5T_STRING) goto done;
-    mt = H5Tcopy(t); /* same character set: HDF5 does not convert between them */
-    if (!h5ok(mt)) goto done;
-    htri_t vl = H5Tis_variable_str(t);
-    if (!h5ok(vl)) goto done;
+    if (attr_one_value(a) != 0 || !h5ok(t = H5Aget_type(a)) || !h5ok(mt = str_mem_type(t, cap, &vl))) goto done;
     if (vl) {
         char *p = NULL;
         if (h5ok(H5Aread(a, mt, &p))) {
-            snprintf(out, cap, "%s", p ? p : "");
             st = 0;
+            if (p && strlen(p) >= cap) {
+                snprintf(h5_why, sizeof h5_why, "a string of %zu bytes (at most %zu)", strlen(p), cap - 1);
+                st = -1;
+            } else {
+                snprintf(out, cap, "%s", p ? p : "");
+            }
         }
         if (p) H5free_memory(p);
     } else {
-        size_t sz = H5Tget_size(t);
-        char *buf = err_calloc(sz + 1, 1);
+        char *buf = err_calloc(cap, 1); /* str_mem_type: the string is shorter than cap */
         if (h5ok(H5Aread(a, mt, buf))) {
             snprintf(out, cap, "%s", buf);
             st = 0;
@@ -309,9 +362,14 @@ done:
     return st;
 }
 
-/* MPI-IO file access with collective metadata (one rank reads, the others receive). */
+/* MPI-IO file access with collective metadata (one rank reads, the others receive).
+ * Open MPI 4.1's MPI-IO (OMPIO) overflows a fixed buffer in its "lockedfile" shared file
+ * pointer component for file names over about 240 characters and aborts; HDF5 uses no
+ * shared file pointer, so that component is left out unless the user chose the components
+ * (OMPI_MCA_sharedfp set). Open MPI reads it at the first file open; other MPIs ignore it. */
 static hid_t fapl_mpio(MPI_Comm comm)
 {
+    (void)setenv("OMPI_MCA_sharedfp", "^lockedfile", 0);
     hid_t fapl = H5Pcreate(H5P_FILE_ACCESS);
     if (!h5ok(fapl)) return H5I_INVALID_HID;
     if (!h5ok(H5Pset_fapl_mpio(fapl, comm, MPI_INFO_NULL)) ||
@@ -385,8 +443,21 @@ done:
     return rc;
 }
 
+/* Rows per chunk of a checksummed dataset of ntot rows of row bytes: chunks of at most
+ * 4 MiB, of even size (the last one is not mostly empty), set by ntot alone, so that the
+ * file is the same whatever the number of ranks. */
+static hsize_t chunk_rows(hsize_t ntot, size_t row)
+{
+    const hsize_t most = (hsize_t)(4u << 20) / row > 0 ? (hsize_t)(4u << 20) / row : 1;
+    const hsize_t nchunk = (ntot + most - 1) / most;
+    return (ntot + nchunk - 1) / nchunk;
+}
+
+/* Datasets with checksum: chunked, with HDF5's Fletcher32 filter, which HDF5 checks on every
+ * read, so that damaged data are refused instead of loaded (parallel filtered writes need
+ * collective transfers, which these are). Every file but an empty one. */
 static int write_field(hid_t grp, hid_t dxpl, const struct part_store *s, int f, hsize_t ntot,
-                       hsize_t off, const char *path, struct err_msg *e)
+                       hsize_t off, int checksum, const char *path, struct err_msg *e)
 {
     const struct part_field_desc *d = &part_fields[f];
     int rc = ISPH_OK, ndims = d->ncomp == 1 ? 1 : 2;
@@ -404,6 +475,11 @@ static int write_field(hid_t grp, hid_t dxpl, const struct part_store *s, int f,
     TRY(dcpl = H5Pcreate(H5P_DATASET_CREATE), "create property list");
     /* Parallel HDF5 allocates early and would write fill values first: twice the I/O. */
     TRY(H5Pset_fill_time(dcpl, H5D_FILL_TIME_NEVER), "set fill time");
+    if (checksum && ntot > 0) {
+        const hsize_t chunk[2] = {chunk_rows(ntot, d->elem_size * (size_t)d->ncomp), (hsize_t)d->ncomp};
+        TRY(H5Pset_chunk(dcpl, ndims, chunk), "set chunks");
+        TRY(H5Pset_fletcher32(dcpl), "set the Fletcher32 checksum");
+    }
     TRY(ds = H5Dcreate2(grp, d->name, ftype, fs, H5P_DEFAULT, dcpl, H5P_DEFAULT), "create dataset");
     TRY(attr_str(ds, "unit", d->unit), "write attribute unit");
     TRY(attr_str(ds, "description", d->desc), "write attribute description");
@@ -454,17 +530,113 @@ done:
     return rc;
 }
 
-static int write_file(const char *path, const struct part_store *s, enum snap_kind kind,
+/* An upper bound of the bytes of a file of ntot rows: the data exactly, with the 4-byte
+ * checksum of each chunk, and the metadata: 16 kB, 6 kB a dataset (object header, its
+ * attributes and their strings in the global heap, a chunk index) and 512 bytes an
+ * attribute, about four times what HDF5 1.10 takes (measured: 11 kB and 1 kB a dataset). */
+static long long file_bound(unsigned flag, long long ntot, int checksum, const struct snap_attrs *attrs,
+                            const struct snap_grid *grid, int ngrid)
+{
+    long long b = 16384 + 512LL * (8 + 2 * (attrs ? attrs->n : 0));
+    for (int f = 0; f < part_nfields; f++) {
+        const struct part_field_desc *d = &part_fields[f];
+        if (!(d->flags & flag)) continue;
+        const long long row = (long long)(d->elem_size * (size_t)d->ncomp);
+        b += 6144 + ntot * row;
+        if (checksum && ntot > 0) b += 4 * (ntot / (long long)chunk_rows((hsize_t)ntot, (size_t)row) + 1);
+    }
+    for (int k = 0; k < ngrid; k++) b += 6144 + 8LL * grid[k].nx * grid[k].ny;
+    return b;
+}
+
+/* Step 2 on rank 0: PATH.tmp as an empty HDF5 file, made in memory (the core driver, no
+ * backing store) and written by path_create_reserved with the disk for the whole file
+ * reserved, so that a full disk shows here, before HDF5 has written anything. HDF5 1.10
+ * cannot recover from a failed metadata write: on several ranks, the ranks whose write
+ * failed leave the collective calls of H5Fclose that the others wait in; on one, the file
+ * left half-closed crashes H5close in MPI_Finalize. */
+static int create_reserved(const char *tmp, long long bound, const char *path, struct err_msg *e)
+{
+    int rc = ISPH_OK;
+    const char *obj = "file";
+    void *img = NULL;
+    ssize_t n = -1;
+    hid_t fapl = H5Pcreate(H5P_FILE_ACCESS), fid = H5I_INVALID_HID;
+    TRY(fapl, "set up an empty file in memory");
+    TRY(H5Pset_fapl_core(fapl, 4096, 0), "set up an empty file in memory");
+    TRY(fid = H5Fcreate("inletsph-empty", H5F_ACC_TRUNC, H5P_DEFAULT, fapl), "make an empty file in memory");
+    TRY(H5Fflush(fid, H5F_SCOPE_LOCAL), "make an empty file in memory");
+    TRY(n = H5Fget_file_image(fid, NULL, 0), "make an empty file in memory");
+    img = err_malloc((size_t)n);
+    TRY(H5Fget_file_image(fid, img, (size_t)n), "make an empty file in memory");
+done:
+    CLOSE(fid, H5Fclose, "close the empty file in memory");
+    CLOSE(fapl, H5Pclose, "close access property list");
+    if (rc == ISPH_OK) rc = path_create_reserved(tmp, img, (size_t)n, bound, path, e);
+    free(img);
+    return rc;
+}
+
+/* Step 3: the datasets into the open file fid, their groups closed again. Returns the
+ * agreed result. */
+static int write_datasets(hid_t fid, const struct part_store *s, unsigned flag, int checksum, long long ntot,
+                          long long off, const struct snap_grid *grid, int ngrid, int rank, MPI_Comm comm,
+                          const char *path, struct err_msg *e)
+{
+    int rc = ISPH_OK;
+    const char *obj = "/particles";
+    hid_t grp = H5I_INVALID_HID, dxpl = H5I_INVALID_HID, gg = H5I_INVALID_HID;
+    if (!h5ok(grp = H5Gcreate2(fid, "particles", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT)))
+        rc = h5_fail(e, path, obj, "create group");
+    if (rc == ISPH_OK && !h5ok(dxpl = dxpl_collective())) rc = h5_fail(e, path, obj, "set up collective transfer");
+    rc = agree(rc, comm, e);
+    for (int f = 0; f < part_nfields && rc == ISPH_OK; f++) {
+        if (!(part_fields[f].flags & flag)) continue;
+        rc = write_field(grp, dxpl, s, f, (hsize_t)ntot, (hsize_t)off, checksum, path, e);
+        rc = agree(rc, comm, e);
+    }
+    if (ngrid > 0 && rc == ISPH_OK) {
+        obj = "/grids";
+        if (!h5ok(gg = H5Gcreate2(fid, "grids", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT)))
+            rc = h5_fail(e, path, obj, "create group");
+        rc = agree(rc, comm, e);
+        for (int k = 0; k < ngrid && rc == ISPH_OK; k++)
+            rc = agree(write_grid(gg, dxpl, &grid[k], rank, path, e), comm, e);
+    }
+    CLOSE(gg, H5Gclose, "close group /grids");
+    obj = "/particles";
+    CLOSE(dxpl, H5Pclose, "close transfer property list");
+    CLOSE(grp, H5Gclose, "close group /particles");
+    return agree(rc, comm, e);
+}
+
+/* Step 4 on rank 0 after the close: the reserved disk past the file's end given back and
+ * the file renamed into place (synced first for checkpoints), or PATH.tmp removed. */
+static int put_in_place(int rc, const char *tmp, const char *file, enum snap_kind kind, const char *path,
+                        struct err_msg *e)
+{
+    if (rc == ISPH_OK) rc = path_trim(tmp, path, e);
+    if (rc == ISPH_OK && crash_before_rename)
+        return err_set(e, "%s: simulated crash before rename (test hook)", path);
+    if (rc == ISPH_OK) rc = path_replace(tmp, file, kind == SK_CKPT, e);
+    if (rc != ISPH_OK) (void)remove(tmp); /* best effort: the failure is already reported */
+    return rc;
+}
+
+static int write_file(const char *file, const struct part_store *s, enum snap_kind kind,
                       double time, long step, const struct snap_attrs *attrs,
                       const struct snap_grid *grid, int ngrid, MPI_Comm comm, struct err_msg *e)
 {
     struct err_msg local;
     struct h5_quiet q;
+    char shown[PATH_SHOWN];
+    const char *path = path_shown(file, shown); /* for messages */
     int rank, rc;
     if (!e) e = &local;
     e->text[0] = '\0';
     err_mpi(MPI_Comm_rank(comm, &rank));
-    unsigned flag = kind == SK_SNAP ? F_OUT : F_CKPT;
+    const unsigned flag = kind == SK_SNAP ? F_OUT : F_CKPT;
+    const int checksum = kind == SK_CKPT || SNAP_CHECKSUM;
 
     rc = attrs_check(attrs, kind, path, e);
     if (rc == ISPH_OK && s->dim != 2 && s->dim != 3)
@@ -477,60 +649,29 @@ static int write_file(const char *path, const struct part_store *s, enum snap_ki
     err_mpi(MPI_Exscan(&n, &off, 1, MPI_LONG_LONG, MPI_SUM, comm));
     if (rank == 0) off = 0; /* MPI_Exscan leaves rank 0's result undefined */
 
-    /* 2. file and root metadata */
+    /* 2. the reserved file on rank 0, opened by every rank, and the root metadata */
     h5_quiet_begin(&q);
-    char *tmp = path_tmp_name(path);
+    char *tmp = path_tmp_name(file);
     const char *obj = "file";
-    hid_t fapl = H5I_INVALID_HID, fid = H5I_INVALID_HID, grp = H5I_INVALID_HID;
-    hid_t dxpl = H5I_INVALID_HID;
-    rc = ISPH_OK;
-    if (!h5ok(fapl = fapl_mpio(comm))) rc = h5_fail(e, path, obj, "set up MPI-IO access");
-    if (rc == ISPH_OK && !h5ok(fid = H5Fcreate(tmp, H5F_ACC_TRUNC, H5P_DEFAULT, fapl)))
-        rc = h5_fail(e, path, obj, "create temporary file");
+    hid_t fapl = H5I_INVALID_HID, fid = H5I_INVALID_HID;
+    if (rank == 0) rc = create_reserved(tmp, file_bound(flag, ntot, checksum, attrs, grid, ngrid), path, e);
+    rc = agree(rc, comm, e);
+    if (rc == ISPH_OK && !h5ok(fapl = fapl_mpio(comm))) rc = h5_fail(e, path, obj, "set up MPI-IO access");
+    if (rc == ISPH_OK && !h5ok(fid = H5Fopen(tmp, H5F_ACC_RDWR, fapl)))
+        rc = h5_fail(e, path, obj, "open temporary file");
     if (rc == ISPH_OK) rc = write_root_attrs(fid, kind, s, ntot, time, step, attrs, path, e);
-    obj = "/particles";
-    if (rc == ISPH_OK && !h5ok(grp = H5Gcreate2(fid, "particles", H5P_DEFAULT, H5P_DEFAULT,
-                                               H5P_DEFAULT)))
-        rc = h5_fail(e, path, obj, "create group");
-    if (rc == ISPH_OK && !h5ok(dxpl = dxpl_collective()))
-        rc = h5_fail(e, path, obj, "set up collective transfer");
     rc = agree(rc, comm, e);
 
-    /* 3. one dataset per field */
-    for (int f = 0; f < part_nfields && rc == ISPH_OK; f++) {
-        if (!(part_fields[f].flags & flag)) continue;
-        rc = write_field(grp, dxpl, s, f, (hsize_t)ntot, (hsize_t)off, path, e);
-        rc = agree(rc, comm, e);
-    }
-    if (ngrid > 0 && rc == ISPH_OK) {
-        hid_t gg = H5I_INVALID_HID;
-        obj = "/grids";
-        if (!h5ok(gg = H5Gcreate2(fid, "grids", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT)))
-            rc = h5_fail(e, path, obj, "create group");
-        rc = agree(rc, comm, e);
-        for (int k = 0; k < ngrid && rc == ISPH_OK; k++)
-            rc = agree(write_grid(gg, dxpl, &grid[k], rank, path, e), comm, e);
-        CLOSE(gg, H5Gclose, "close group /grids");
-    }
+    /* 3. one dataset per field, and the grids */
+    if (rc == ISPH_OK) rc = write_datasets(fid, s, flag, checksum, ntot, off, grid, ngrid, rank, comm, path, e);
 
     /* 4. close (H5Fclose is collective and flushes), then rename on rank 0 */
     obj = "file";
-    CLOSE(dxpl, H5Pclose, "close transfer property list");
-    CLOSE(grp, H5Gclose, "close group /particles");
     CLOSE(fid, H5Fclose, "close temporary file");
     CLOSE(fapl, H5Pclose, "close access property list");
     h5_quiet_end(&q);
     rc = agree(rc, comm, e);
-    err_mpi(MPI_Barrier(comm));
-    if (rank == 0) {
-        if (rc != ISPH_OK) {
-            (void)remove(tmp); /* best effort: the failure is already reported */
-        } else if (crash_before_rename) {
-            rc = err_set(e, "%s: simulated crash before rename (test hook)", path);
-        } else {
-            rc = path_replace(tmp, path, kind == SK_CKPT, e);
-        }
-    }
+    if (rank == 0) rc = put_in_place(rc, tmp, file, kind, path, e);
     rc = agree(rc, comm, e);
     free(tmp);
     return rc;
@@ -592,7 +733,12 @@ static herr_t attr_iter_cb(hid_t loc, const char *name, const H5A_info_t *info, 
     snprintf(uname, sizeof uname, "%s_unit", name);
     htri_t has = H5Aexists(loc, uname);
     if (!h5ok(has)) return -1;
-    if (has && attr_read_str(loc, uname, p->unit, sizeof p->unit) < 0) return -1;
+    if (has && attr_read_str(loc, uname, p->unit, sizeof p->unit) < 0) {
+        char why[128];
+        snprintf(why, sizeof why, "%.127s", h5_why);
+        snprintf(h5_why, sizeof h5_why, "attribute %.*s: %.127s", SNAP_NAME_LEN + 8, uname, why);
+        return -1;
+    }
     it->out->n++;
     return 0;
 }
@@ -704,11 +850,13 @@ done:
     return rc;
 }
 
-static int read_file(const char *path, struct part_store *s, enum snap_kind kind, double *time,
+static int read_file(const char *file, struct part_store *s, enum snap_kind kind, double *time,
                      long *step, struct snap_attrs *attrs, MPI_Comm comm, struct err_msg *e)
 {
     struct err_msg local;
     struct h5_quiet q;
+    char shown[PATH_SHOWN];
+    const char *path = path_shown(file, shown); /* for messages */
     int rank, size, rc = ISPH_OK, dim = 0;
     int64_t ntot = 0;
     if (!e) e = &local;
@@ -722,7 +870,7 @@ static int read_file(const char *path, struct part_store *s, enum snap_kind kind
     hid_t fapl = H5I_INVALID_HID, fid = H5I_INVALID_HID, grp = H5I_INVALID_HID;
     hid_t dxpl = H5I_INVALID_HID;
     if (!h5ok(fapl = fapl_mpio(comm))) rc = h5_fail(e, path, obj, "set up MPI-IO access");
-    if (rc == ISPH_OK && !h5ok(fid = H5Fopen(path, H5F_ACC_RDONLY, fapl)))
+    if (rc == ISPH_OK && !h5ok(fid = H5Fopen(file, H5F_ACC_RDONLY, fapl)))
         rc = h5_fail(e, path, obj, "open");
     if (rc == ISPH_OK) rc = read_root(fid, kind, &dim, &ntot, time, step, attrs, path, e);
     obj = "/particles";
@@ -773,15 +921,16 @@ int snap_checkpoint_read(const char *path, struct part_store *s, struct snap_att
     return read_file(path, s, SK_CKPT, NULL, NULL, state, comm, e);
 }
 
-int snap_read_attrs(const char *path, struct snap_attrs *attrs, struct err_msg *e)
+int snap_read_attrs(const char *file, struct snap_attrs *attrs, struct err_msg *e)
 {
     struct h5_quiet q;
     int rc = ISPH_OK;
     const char *obj = "file";
-    char fmt[64];
+    char fmt[64], shown[PATH_SHOWN];
+    const char *path = path_shown(file, shown); /* for messages */
     h5_quiet_begin(&q);
     snap_attrs_init(attrs);
-    hid_t fid = H5Fopen(path, H5F_ACC_RDONLY, H5P_DEFAULT);
+    hid_t fid = H5Fopen(file, H5F_ACC_RDONLY, H5P_DEFAULT);
     TRY(fid, "open");
     obj = "attribute format";
     TRY(attr_read_str(fid, "format", fmt, sizeof fmt), "read");

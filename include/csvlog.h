@@ -1,13 +1,13 @@
 #ifndef ISPH_CSVLOG_H
 #define ISPH_CSVLOG_H
-/* CSV time series (mass balance, capture rate, ...): one row per call, flushed at once so
- * a crash loses no row already written. Only the root rank writes; values arrive reduced. */
-#include <stdio.h>
-
+/* CSV time series (mass balance, capture rate, ...): one row per call, written at once so
+ * a crash loses no row already written, and whole: a row the disk cannot take is cut off
+ * again. Only the root rank writes; values arrive reduced. */
 #include "errors.h"
 
 struct csv_log {
-    FILE *f;     /* NULL when closed or on non-root ranks */
+    int fd;      /* -1 when closed or on non-root ranks */
+    char *path;  /* for messages (malloc'ed while open) */
     int ncol;    /* values per row */
     int is_root; /* 0: every call is a no-op returning ISPH_OK */
 };
@@ -27,10 +27,11 @@ int csv_open(struct csv_log *c, const char *path, const char *const *columns,
  * in time order and nothing written is lost. *n_moved (may be NULL): rows moved. */
 int csv_open_append(struct csv_log *c, const char *path, int ncol, int is_root, double t_keep,
                     const char *superseded, long *n_moved, struct err_msg *e);
-/* Append one row of ncol values ("%.10g", SI units as declared) and fflush it;
- * ISPH_ERR if the write fails (disk full). */
+/* Append one row of ncol values ("%.10g", SI units as declared) with one write; ISPH_ERR
+ * naming the file and the reason if the write fails (disk full), the file then cut back
+ * to the rows before it. */
 int csv_row(struct csv_log *c, const double *values, struct err_msg *e);
-/* Close the file (safe to call twice); ISPH_ERR if the final flush fails. */
+/* Close the file (safe to call twice); ISPH_ERR if closing fails. */
 int csv_close(struct csv_log *c, struct err_msg *e);
 
 #endif

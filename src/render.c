@@ -32,6 +32,7 @@
 #include <time.h>
 
 #include "font5x7.h"
+#include "path.h"
 
 #define SPRITE_TEX 32      /* sprite texture size (texels) */
 #define DEG 0.017453292519943295 /* radians per degree */
@@ -531,19 +532,28 @@ int render_draw(struct render_ctx *r, const struct render_view *v, int cam, cons
 
 /* ---------------------------------------------------------------- PNG */
 
+/* libpng's error hook: its message for render_png_write, then back to its setjmp. */
+static void png_fail(png_structp p, png_const_charp msg)
+{
+    snprintf(png_get_error_ptr(p), 128, "%s", msg);
+    png_longjmp(p, 1);
+}
+
 int render_png_write(const char *path, int w, int h, const unsigned char *rgb, struct err_msg *e)
 {
-    char tmp[1200];
-    snprintf(tmp, sizeof tmp, "%s.tmp", path);
-    FILE *f = fopen(tmp, "wb");
-    if (!f) return err_set(e, "%s: cannot open for writing: %s", tmp, strerror(errno));
-    png_structp p = png_create_write_struct(PNG_LIBPNG_VER_STRING, NULL, NULL, NULL);
+    /* the image in memory, then written whole (path_write_whole: PATH.tmp and rename), so
+     * that a full disk leaves no part of a frame */
+    char *buf = NULL, why[128] = "", sp[PATH_SHOWN];
+    size_t n = 0;
+    FILE *f = open_memstream(&buf, &n);
+    if (!f) return err_set(e, "%s: cannot encode: %s", path_shown(path, sp), strerror(errno));
+    png_structp p = png_create_write_struct(PNG_LIBPNG_VER_STRING, why, png_fail, NULL);
     png_infop info = p ? png_create_info_struct(p) : NULL;
     if (!p || !info || setjmp(png_jmpbuf(p))) {
         png_destroy_write_struct(&p, &info);
         fclose(f);
-        remove(tmp);
-        return err_set(e, "%s: libpng failed to write", path);
+        free(buf);
+        return err_set(e, "%s: libpng failed to encode the image%s%s", path_shown(path, sp), why[0] ? ": " : "", why);
     }
     png_init_io(p, f);
     png_set_compression_level(p, 3); /* frames are mostly background: fast levels compress well */
@@ -553,13 +563,10 @@ int render_png_write(const char *path, int w, int h, const unsigned char *rgb, s
     for (int y = 0; y < h; y++) png_write_row(p, (png_const_bytep)(rgb + 3 * (size_t)y * w));
     png_write_end(p, NULL);
     png_destroy_write_struct(&p, &info);
-    int bad = ferror(f);
-    if (fclose(f) != 0 || bad) {
-        remove(tmp);
-        return err_set(e, "%s: cannot write: %s", tmp, strerror(errno ? errno : EIO));
-    }
-    if (rename(tmp, path) != 0) return err_set(e, "%s: cannot rename from %s: %s", path, tmp, strerror(errno));
-    return ISPH_OK;
+    int rc = fclose(f) == 0 ? path_write_whole(path, buf, n, 0, e)
+                            : err_set(e, "%s: cannot encode: %s", path_shown(path, sp), strerror(errno));
+    free(buf);
+    return rc;
 }
 
 int render_png_read(const char *path, int *w, int *h, unsigned char **rgb, struct err_msg *e)

@@ -39,28 +39,47 @@ static void xdmf_data_item(FILE *f, const struct part_field_desc *d, long n, con
     fprintf(f, ":/particles/%s</DataItem>\n", d->name);
 }
 
+/* The Uniform grid of snapshot i (at time t, n particles, file rel relative to the index). */
+static void xdmf_grid(FILE *f, int i, double t, long n, const char *rel, int fpos)
+{
+    fprintf(f, "      <Grid Name=\"t%06d\" GridType=\"Uniform\">\n", i);
+    fprintf(f, "        <Time Value=\"%.17g\"/>\n", t);
+    fprintf(f, "        <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"%ld\"/>\n", n);
+    fputs("        <Geometry GeometryType=\"XYZ\">\n", f);
+    xdmf_data_item(f, &part_fields[fpos], n, rel);
+    fputs("        </Geometry>\n", f);
+    for (int k = 0; k < part_nfields; k++) {
+        const struct part_field_desc *d = &part_fields[k];
+        if (!(d->flags & F_OUT) || k == fpos) continue;
+        const char *type = d->ncomp == 1 ? "Scalar" : d->ncomp == 3 ? "Vector" : "Matrix";
+        fprintf(f, "        <Attribute Name=\"%s\" AttributeType=\"%s\" Center=\"Node\">\n", d->name, type);
+        xdmf_data_item(f, d, n, rel);
+        fputs("        </Attribute>\n", f);
+    }
+    fputs("      </Grid>\n", f);
+}
+
 int snap_xdmf_write(const char *xmf_path, const char *const *h5_files, const double *times,
                     const long *counts, int nfiles, int dim, struct err_msg *e)
 {
+    char sp[PATH_SHOWN];
     if (dim != 2 && dim != 3)
-        return err_set(e, "%s: dim = %d (allowed: 2 or 3)", xmf_path, dim);
-    if (nfiles < 0) return err_set(e, "%s: nfiles = %d (must be >= 0)", xmf_path, nfiles);
+        return err_set(e, "%s: dim = %d (allowed: 2 or 3)", path_shown(xmf_path, sp), dim);
+    if (nfiles < 0) return err_set(e, "%s: nfiles = %d (must be >= 0)", path_shown(xmf_path, sp), nfiles);
     int fpos = -1;
     for (int f = 0; f < part_nfields; f++)
         if (strcmp(part_fields[f].name, "pos") == 0 && (part_fields[f].flags & F_OUT)) fpos = f;
     if (fpos < 0 || part_fields[fpos].ncomp != 3)
         return err_set(e, "%s: field pos (3 components, F_OUT) needed for the geometry",
-                       xmf_path);
+                       path_shown(xmf_path, sp));
 
-    char *tmp = path_tmp_name(xmf_path);
-    char rel[2 * PATH_MAX];
+    /* the index in memory, then written whole (path_write_whole: PATH.tmp and rename), so
+     * that a full disk leaves the previous index, never part of one */
+    char rel[2 * PATH_MAX], *buf = NULL;
+    size_t len = 0;
     int rc = ISPH_OK;
-    FILE *f = fopen(tmp, "w");
-    if (!f) {
-        rc = err_set(e, "%s: cannot create %s: %s", xmf_path, tmp, strerror(errno));
-        free(tmp);
-        return rc;
-    }
+    FILE *f = open_memstream(&buf, &len);
+    if (!f) err_fatal("open_memstream: %s", strerror(errno));
     fputs("<?xml version=\"1.0\" ?>\n<!DOCTYPE Xdmf SYSTEM \"Xdmf.dtd\" []>\n"
           "<Xdmf xmlns:xi=\"http://www.w3.org/2001/XInclude\" Version=\"2.0\">\n"
           "  <Domain>\n",
@@ -69,7 +88,9 @@ int snap_xdmf_write(const char *xmf_path, const char *const *h5_files, const dou
     fputs("    <Grid Name=\"particles\" GridType=\"Collection\" CollectionType=\"Temporal\">\n", f);
     for (int i = 0; i < nfiles && rc == ISPH_OK; i++) {
         if (path_relative(xmf_path, h5_files[i], rel, sizeof rel) != 0) {
-            rc = err_set(e, "%s: cannot express %s relative to its folder", xmf_path, h5_files[i]);
+            char sh[PATH_SHOWN];
+            rc = err_set(e, "%s: cannot express %s relative to its folder", path_shown(xmf_path, sp),
+                         path_shown(h5_files[i], sh));
             break;
         }
         if (counts[i] <= 0) {
@@ -79,31 +100,11 @@ int snap_xdmf_write(const char *xmf_path, const char *const *h5_files, const dou
             fprintf(f, " at t = %.17g s -->\n", times[i]);
             continue;
         }
-        fprintf(f, "      <Grid Name=\"t%06d\" GridType=\"Uniform\">\n", i);
-        fprintf(f, "        <Time Value=\"%.17g\"/>\n", times[i]);
-        fprintf(f, "        <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"%ld\"/>\n",
-                counts[i]);
-        fputs("        <Geometry GeometryType=\"XYZ\">\n", f);
-        xdmf_data_item(f, &part_fields[fpos], counts[i], rel);
-        fputs("        </Geometry>\n", f);
-        for (int k = 0; k < part_nfields; k++) {
-            const struct part_field_desc *d = &part_fields[k];
-            if (!(d->flags & F_OUT) || k == fpos) continue;
-            const char *type = d->ncomp == 1 ? "Scalar" : d->ncomp == 3 ? "Vector" : "Matrix";
-            fprintf(f, "        <Attribute Name=\"%s\" AttributeType=\"%s\" Center=\"Node\">\n",
-                    d->name, type);
-            xdmf_data_item(f, d, counts[i], rel);
-            fputs("        </Attribute>\n", f);
-        }
-        fputs("      </Grid>\n", f);
+        xdmf_grid(f, i, times[i], counts[i], rel, fpos);
     }
     fputs("    </Grid>\n  </Domain>\n</Xdmf>\n", f);
-    if (rc == ISPH_OK && ferror(f))
-        rc = err_set(e, "%s: writing %s failed: %s", xmf_path, tmp, strerror(errno));
-    if (fclose(f) != 0 && rc == ISPH_OK)
-        rc = err_set(e, "%s: closing %s failed: %s", xmf_path, tmp, strerror(errno));
-    if (rc == ISPH_OK) rc = path_replace(tmp, xmf_path, 0, e);
-    if (rc != ISPH_OK) (void)remove(tmp);
-    free(tmp);
+    if (fclose(f) != 0) err_fatal("open_memstream: %s", strerror(errno));
+    if (rc == ISPH_OK) rc = path_write_whole(xmf_path, buf, len, 0, e);
+    free(buf);
     return rc;
 }

@@ -37,6 +37,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 
+#include "path.h"
 #include "sim.h"
 #include "snapshot.h"
 
@@ -135,18 +136,21 @@ int ckpt_read(struct sim *m, const char *path, struct err_msg *e)
     part_init(&in, m->s.dim);
     /* every rank reads a slice; the particles then migrate to their owners */
     int rc = snap_checkpoint_read(path, &in, &a, m->comm, e);
+    char sp[PATH_SHOWN];
     if (rc == ISPH_OK && in.dim != m->s.dim)
-        rc = err_set(e, "%s: checkpoint is %d-D, the scene %d-D", path, in.dim, m->s.dim);
+        rc = err_set(e, "%s: checkpoint is %d-D, the scene %d-D", path_shown(path, sp), in.dim, m->s.dim);
     int bad = rc != ISPH_OK, any;
     MPI_Allreduce(&bad, &any, 1, MPI_INT, MPI_MAX, m->comm);
     if (any) {
-        if (!bad) err_set(e, "%s: checkpoint could not be read on another rank", path);
+        if (!bad) err_set(e, "%s: checkpoint could not be read on another rank", path_shown(path, sp));
         part_free(&in);
         return ISPH_ERR;
     }
     if (state_apply(m, &a, e) != ISPH_OK) {
+        char why[ERR_MSG_LEN / 2]; /* err_set must not read the text it writes */
+        snprintf(why, sizeof why, "%.511s", e->text);
         part_free(&in);
-        return err_set(e, "%s: not a checkpoint of this scene (%s)", path, e->text);
+        return err_set(e, "%s: not a checkpoint of this scene (%s)", path_shown(path, sp), why);
     }
     part_free(&m->s);
     m->s = in;

@@ -53,30 +53,34 @@
 #include "render.h"
 #include "inlet.h"
 #include "inlet_stats.h"
+#include "path.h"
 #include "sim.h"
 #include "snapshot.h"
 
 #define RUN_PATH 1024
 #define RUN_FILE (RUN_PATH + 64) /* a file inside the output folder */
 
-/* mkdir -p; ISPH_ERR with a message naming the folder. */
+/* mkdir -p; ISPH_ERR with a message naming the folder (shortened if long, so that the
+ * reason stays in the message). */
 static int make_dirs(const char *dir, struct err_msg *e)
 {
-    char p[RUN_PATH];
-    if (snprintf(p, sizeof p, "%s", dir) >= (int)sizeof p) return err_set(e, "%s: path too long", dir);
+    char p[RUN_PATH], sp[PATH_SHOWN];
+    if (snprintf(p, sizeof p, "%s", dir) >= (int)sizeof p)
+        return err_set(e, "%s: output folder path too long (%zu characters; at most %d)", path_shown(dir, sp),
+                       strlen(dir), RUN_PATH - 1);
     for (char *c = p + 1;; c++) {
         if (*c == '/' || *c == '\0') {
             char keep = *c;
             *c = '\0';
             if (mkdir(p, 0777) != 0 && errno != EEXIST)
-                return err_set(e, "%s: cannot create output folder: %s", p, strerror(errno));
+                return err_set(e, "%s: cannot create output folder: %s", path_shown(p, sp), strerror(errno));
             *c = keep;
             if (keep == '\0') break;
         }
     }
     struct stat st;
     if (stat(dir, &st) != 0 || !S_ISDIR(st.st_mode))
-        return err_set(e, "%s: not a folder", dir);
+        return err_set(e, "%s: not a folder", path_shown(dir, sp));
     return ISPH_OK;
 }
 
@@ -430,7 +434,8 @@ static void run_print_setup(struct run *r)
 static int run_write_setup(struct run *r)
 {
     if (r->rank != 0) return ISPH_OK;
-    int rc = make_dirs(r->dir, &r->e);
+    /* the folder as given: r->dir holds at most RUN_PATH - 1 characters of it */
+    int rc = make_dirs(r->o->outdir ? r->o->outdir : r->dir, &r->e);
     if (rc != ISPH_OK) return rc;
     char p[RUN_FILE];
     snprintf(p, sizeof p, "%s/params.ini", r->dir);

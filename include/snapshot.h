@@ -3,9 +3,11 @@
 /* HDF5 output: snapshots (fields flagged F_OUT) and checkpoints (F_CKPT, the state needed
  * to restart; its layout in src/checkpoint.c). The XDMF index through which ParaView/VisIt
  * open a whole run is snapshot_xdmf.h, included here for the writers of snapshots.
- * Files are written collectively with MPI-IO to PATH.tmp and renamed into place, so a crash
- * never leaves a half-written file under PATH. All failures are tier 1 (ISPH_ERR + message
- * naming file and dataset), returned identically on every rank of comm. */
+ * Files are written collectively with MPI-IO to PATH.tmp, with their disk reserved first,
+ * and renamed into place, so a crash or a full disk never leaves a half-written file under
+ * PATH. Every dataset carries a Fletcher32 checksum, checked on reading. All failures are
+ * tier 1 (ISPH_ERR + message naming file and dataset or attribute), returned identically on
+ * every rank of comm. */
 #include <mpi.h>
 
 #include "errors.h"

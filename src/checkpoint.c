@@ -16,7 +16,9 @@
  *                          stored precision, little-endian: pos, vel (N, 3) float64; rho,
  *                          mass, pres, nut (N) float64; id (N) int64; type (N) int32;
  *                          wdist (N), wnorm (N, 3) float64; wedge (N) int32; lmix, divt
- *                          (N) float64. Each with string attributes unit and description.
+ *                          (N) float64. Each with string attributes unit and description,
+ *                          chunked (at most 4 MiB a chunk, set by N) with the Fletcher32
+ *                          checksum, which HDF5 checks on reading (files without it load).
  *                          Rows: rank 0's particles, then rank 1's, ... in store order.
  *
  * Run state (root attributes; counts are exact as float64 up to 2^53):

@@ -2,19 +2,24 @@
  *
  * Collective write of one file (snap_write, snap_checkpoint_write):
  *  1. counts: MPI_Allreduce gives the global N, MPI_Exscan this rank's first row;
- *  2. every rank creates PATH.tmp with the MPI-IO driver and writes the same root
+ *  2. rank 0 creates PATH.tmp as an empty HDF5 file with the disk for the whole file
+ *     reserved (file_bound, create_reserved): a full disk shows here, before HDF5 writes
+ *     anything; then every rank opens it with the MPI-IO driver and writes the same root
  *     attributes (metadata writes are collective, so the values must agree);
  *  3. per field: dataset (N) or (N, ncomp) without fill (the data overwrite it anyway),
- *     attributes unit/description, one collective H5Dwrite of rows [off, off + n);
- *     a rank with n = 0 takes part with empty selections (H5Sselect_none);
- *  4. close, barrier, rank 0 renames PATH.tmp to PATH (atomic on POSIX), so a crash
- *     leaves the previous PATH or none, never a half-written one. Checkpoints are
- *     fsync'ed first, so the rename never points at data still in the page cache.
+ *     chunked with the Fletcher32 checksum, attributes unit/description, one collective
+ *     H5Dwrite of rows [off, off + n); a rank with n = 0 takes part with empty selections
+ *     (H5Sselect_none);
+ *  4. close, rank 0 gives back the reserved disk past the file's end and renames PATH.tmp
+ *     to PATH (atomic on POSIX), so a crash leaves the previous PATH or none, never a
+ *     half-written one; after a failure it removes PATH.tmp. Checkpoints are fsync'ed
+ *     first, so the rename never points at data still in the page cache.
  * After each step the ranks agree on success (MPI_Allreduce, then the message of the
  * lowest failing rank is broadcast), so an I/O failure on one rank makes every rank
  * return the same ISPH_ERR instead of hanging in the next collective call.
  * Reading is the same in reverse, each rank taking an even contiguous slice, which is
- * what lets a checkpoint written on P ranks be read on Q ranks.
+ * what lets a checkpoint written on P ranks be read on Q ranks; HDF5 checks the checksum
+ * of every chunk it reads, and attributes are checked for kind and size before a read.
  * The layout of a checkpoint and the run state it carries: src/checkpoint.c. The XDMF
  * index over the snapshots: snapshot_xdmf.c; temporary names and the rename: path.c.
  */

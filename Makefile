@@ -44,6 +44,13 @@ tests/bin/validate_%: tests/validate_%.c tests/validate_util.h tests/testutil.h 
 	@mkdir -p tests/bin
 	$(CC) $(CFLAGS) -Itests -o $@ $< $(VUTIL) $(LIB) $(LDLIBS) $(TEST_LDLIBS)
 
+# The LD_PRELOAD shim of test_faults (tests/fullfs.c): a full disk under one folder.
+SHIM = tests/bin/libfullfs.so
+$(SHIM): tests/fullfs.c
+	@mkdir -p tests/bin
+	$(CC) -O2 -g -Wall -Wextra -shared -fPIC -o $@ $< -ldl
+tests/bin/test_faults tests/bin-asan/test_faults: $(SHIM)
+
 unit: $(UNIT) inletsph
 	@scripts/run_tests.sh unit $(UNIT) $(CHECKS)
 validate: $(VALID) inletsph

@@ -17,8 +17,10 @@ struct stl_mesh {
  * scale every coordinate by `scale` (file unit -> m), then add `offset` (m). Returns ISPH_OK,
  * or ISPH_ERR with "PATH: what is wrong" in e (missing file, a directory or other non-regular
  * file, truncated, a NaN or infinite coordinate, more triangles than memory holds, no
- * triangles, a mesh not closed as stl_check(m, 0) requires). Either winding is read: the
- * sampler orients faces by the inside test. */
+ * triangles, a mesh not closed and outward as stl_check(m, 1) requires: the scene reference
+ * says "closed, fluid outside", and a file wound inside out or inconsistently is a broken
+ * export the user should know about, although the sampler would orient faces by the inside
+ * test). */
 int stl_read(const char *path, double scale, const double offset[3], struct stl_mesh *m,
              struct err_msg *e);
 /* Check that m is closed: every edge (between vertices of equal coordinates) shared by

@@ -566,8 +566,9 @@ struct mesh_plane {
 };
 
 /* The side of the points of the plane of triangle t0: out of the mesh (into it if hollow, sg
- * = -1), "out" decided by the inside test, not the winding (CAD files are not always
- * consistent): points just off the triangle along n must be outside. */
+ * = -1), "out" decided by the inside test, not the winding (the reader requires outward
+ * winding, but generated meshes and hollow solids are oriented here the same way): points
+ * just off the triangle along n must be outside. */
 static void mesh_plane_side(struct mesh_plane *pl, const struct stl_mesh *me, size_t t0, double size,
                             double sg)
 {

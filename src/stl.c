@@ -208,7 +208,7 @@ int stl_read(const char *path, double scale, const double offset[3], struct stl_
     }
     fclose(f);
     if (rc == ISPH_OK && m->ntri == 0) rc = err_set(e, "%s: STL file has no triangles", path);
-    if (rc == ISPH_OK) rc = stl_check(m, 0, path, e);
+    if (rc == ISPH_OK) rc = stl_check(m, 1, path, e);
     if (rc != ISPH_OK) stl_free(m);
     return rc;
 }

@@ -218,9 +218,9 @@ static void box_mesh(struct stl_mesh *m, const double lo[3], const double hi[3])
     double v[8][3];
     for (int i = 0; i < 8; i++)
         for (int k = 0; k < 3; k++) v[i][k] = (i >> k) & 1 ? hi[k] : lo[k];
-    /* faces as quads, wound clockwise seen from outside (the wrong way, as some CAD exports):
-     * the sampler orients faces by the inside test */
-    static const int Q[6][4] = {{0, 2, 6, 4}, {1, 5, 7, 3}, {0, 4, 5, 1}, {2, 3, 7, 6}, {0, 1, 3, 2}, {4, 6, 7, 5}};
+    /* faces as quads, counterclockwise seen from outside (outward normals, as the reader
+     * requires) */
+    static const int Q[6][4] = {{0, 4, 6, 2}, {1, 3, 7, 5}, {0, 1, 5, 4}, {2, 6, 7, 3}, {0, 2, 3, 1}, {4, 5, 7, 6}};
     for (int f = 0; f < 6; f++) {
         stl_add_tri(m, v[Q[f][0]], v[Q[f][1]], v[Q[f][2]]);
         stl_add_tri(m, v[Q[f][0]], v[Q[f][2]], v[Q[f][3]]);

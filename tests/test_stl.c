@@ -182,10 +182,11 @@ static void test_stl_check_closed_and_outward(void **state)
     unit_box(&m, 1);
     if (stl_check(&m, 1, "box", &e) != ISPH_OK) fail_msg("%s", e.text);
     stl_free(&m);
-    /* inside out: closed, so readable (the sampler orients faces by the inside test), but
-     * not outward */
+    /* inside out: closed but not outward, and refused by the reader too */
     unit_box(&m, 0);
     assert_int_equal(stl_check(&m, 0, "box", &e), ISPH_OK);
+    assert_int_equal(stl_write_binary(tu_tmp("inside_out.stl"), &m, &e), ISPH_OK);
+    expect_refused(tu_tmp("inside_out.stl"), (const char *[]){"inside_out.stl", "mesh inside out"}, 2);
     assert_int_equal(stl_check(&m, 1, "box", &e), ISPH_ERR);
     report("%s", e.text);
     const char *io[] = {"box: mesh inside out", "signed volume -0.01953 m^3", "vertex order", "outward normal"};

@@ -12,7 +12,7 @@
 #include "particles.h"
 #include "snapshot_xdmf.h"
 
-#define SNAP_MAX_ATTRS 32 /* key/value pairs per file */
+#define SNAP_MAX_ATTRS 256 /* key/value pairs per file */
 #define SNAP_NAME_LEN 64  /* bytes of a key, with the NUL */
 #define SNAP_UNIT_LEN 32  /* bytes of a unit, with the NUL */
 
@@ -85,6 +85,17 @@ int snap_checkpoint_write(const char *path, const struct part_store *s,
  * inletsph checkpoint or a F_CKPT field is missing. */
 int snap_checkpoint_read(const char *path, struct part_store *s, struct snap_attrs *state,
                          MPI_Comm comm, struct err_msg *e);
+
+/* A checkpoint with a text: snap_checkpoint_write plus scene (NUL-terminated, the same on
+ * every rank) as the string dataset /scene; checkpoint.c stores the scene it was written
+ * for there. Collective; ISPH_ERR as snap_checkpoint_write. */
+int snap_checkpoint_write_scene(const char *path, const struct part_store *s,
+                                const struct snap_attrs *state, const char *scene, MPI_Comm comm,
+                                struct err_msg *e);
+/* snap_checkpoint_read plus the text of /scene into *scene (allocated, on every rank; NULL if
+ * the file has none). ISPH_ERR (and *scene NULL) as snap_checkpoint_read. */
+int snap_checkpoint_read_scene(const char *path, struct part_store *s, struct snap_attrs *state,
+                               char **scene, MPI_Comm comm, struct err_msg *e);
 
 /* Test hook: when on, writers stop after closing PATH.tmp and before the rename, as a crash
  * there would, and return ISPH_ERR ("simulated crash"). */

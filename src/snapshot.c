@@ -31,6 +31,9 @@
 #define SNAP_FORMAT "inletsph snapshot"
 #define CKPT_FORMAT "inletsph checkpoint"
 #define SNAP_FORMAT_VERSION 1
+/* 2: the checkpoint stores the scene it was written for (/scene) and the state of the
+ * series' last row; checkpoints of format 1 have neither and cannot be continued. */
+#define CKPT_FORMAT_VERSION 2
 
 enum snap_kind { SK_SNAP, SK_CKPT };
 
@@ -374,7 +377,7 @@ static int write_root_attrs(hid_t fid, enum snap_kind kind, const struct part_st
     TRY(attr_i64(fid, "n_particles", ntot), "write");
     obj = "attribute format";
     TRY(attr_str(fid, "format", kind == SK_SNAP ? SNAP_FORMAT : CKPT_FORMAT), "write");
-    TRY(attr_i64(fid, "format_version", SNAP_FORMAT_VERSION), "write");
+    TRY(attr_i64(fid, "format_version", kind == SK_SNAP ? SNAP_FORMAT_VERSION : CKPT_FORMAT_VERSION), "write");
     for (int k = 0; attrs && k < attrs->n; k++) {
         obj = attrs->a[k].name;
         TRY(attr_double(fid, attrs->a[k].name, attrs->a[k].value), "write attribute");
@@ -454,9 +457,36 @@ done:
     return rc;
 }
 
+/* The text of a checkpoint as the scalar string dataset /scene, written by rank 0 (the
+ * others select nothing; the same text on every rank, as the dataset's size must agree). */
+static int write_text(hid_t fid, hid_t dxpl, const char *text, int rank, const char *path,
+                      struct err_msg *e)
+{
+    int rc = ISPH_OK;
+    const char *obj = "/scene";
+    hid_t t = H5I_INVALID_HID, fs = H5I_INVALID_HID, ms = H5I_INVALID_HID, ds = H5I_INVALID_HID;
+    TRY(t = H5Tcopy(H5T_C_S1), "create string type");
+    TRY(H5Tset_size(t, strlen(text) + 1), "set string size");
+    TRY(fs = H5Screate(H5S_SCALAR), "create dataspace");
+    TRY(ds = H5Dcreate2(fid, "scene", t, fs, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), "create dataset");
+    TRY(ms = H5Scopy(fs), "create memory space");
+    if (rank != 0) {
+        TRY(H5Sselect_none(fs), "select none");
+        TRY(H5Sselect_none(ms), "select none");
+    }
+    TRY(H5Dwrite(ds, t, ms, fs, dxpl, text), "write");
+done:
+    CLOSE(ms, H5Sclose, "close memory space");
+    CLOSE(ds, H5Dclose, "close dataset");
+    CLOSE(fs, H5Sclose, "close dataspace");
+    CLOSE(t, H5Tclose, "close string type");
+    return rc;
+}
+
 static int write_file(const char *path, const struct part_store *s, enum snap_kind kind,
                       double time, long step, const struct snap_attrs *attrs,
-                      const struct snap_grid *grid, int ngrid, MPI_Comm comm, struct err_msg *e)
+                      const struct snap_grid *grid, int ngrid, const char *text, MPI_Comm comm,
+                      struct err_msg *e)
 {
     struct err_msg local;
     struct h5_quiet q;
@@ -512,6 +542,7 @@ static int write_file(const char *path, const struct part_store *s, enum snap_ki
             rc = agree(write_grid(gg, dxpl, &grid[k], rank, path, e), comm, e);
         CLOSE(gg, H5Gclose, "close group /grids");
     }
+    if (text && rc == ISPH_OK) rc = agree(write_text(fid, dxpl, text, rank, path, e), comm, e);
 
     /* 4. close (H5Fclose is collective and flushes), then rename on rank 0 */
     obj = "file";
@@ -539,20 +570,27 @@ static int write_file(const char *path, const struct part_store *s, enum snap_ki
 int snap_write(const char *path, const struct part_store *s, double time, long step,
                const struct snap_attrs *attrs, MPI_Comm comm, struct err_msg *e)
 {
-    return write_file(path, s, SK_SNAP, time, step, attrs, NULL, 0, comm, e);
+    return write_file(path, s, SK_SNAP, time, step, attrs, NULL, 0, NULL, comm, e);
 }
 
 int snap_write_grids(const char *path, const struct part_store *s, double time, long step,
                      const struct snap_attrs *attrs, const struct snap_grid *grid, int ngrid,
                      MPI_Comm comm, struct err_msg *e)
 {
-    return write_file(path, s, SK_SNAP, time, step, attrs, grid, ngrid, comm, e);
+    return write_file(path, s, SK_SNAP, time, step, attrs, grid, ngrid, NULL, comm, e);
 }
 
 int snap_checkpoint_write(const char *path, const struct part_store *s,
                           const struct snap_attrs *state, MPI_Comm comm, struct err_msg *e)
 {
-    return write_file(path, s, SK_CKPT, 0.0, 0, state, NULL, 0, comm, e);
+    return write_file(path, s, SK_CKPT, 0.0, 0, state, NULL, 0, NULL, comm, e);
+}
+
+int snap_checkpoint_write_scene(const char *path, const struct part_store *s,
+                                const struct snap_attrs *state, const char *scene, MPI_Comm comm,
+                                struct err_msg *e)
+{
+    return write_file(path, s, SK_CKPT, 0.0, 0, state, NULL, 0, scene, comm, e);
 }
 
 /* ---------------------------------------------------------------- reading */
@@ -628,9 +666,14 @@ static int read_root(hid_t fid, enum snap_kind kind, int *dim, int64_t *ntot, do
     int64_t v;
     obj = "attribute format_version";
     TRY(attr_read_i64(fid, "format_version", &v), "read");
-    if (v != SNAP_FORMAT_VERSION)
-        return err_set(e, "%s: format_version %lld (this build reads %d)", path, (long long)v,
-                       SNAP_FORMAT_VERSION);
+    const int version = kind == SK_SNAP ? SNAP_FORMAT_VERSION : CKPT_FORMAT_VERSION;
+    if (kind == SK_CKPT && v >= 1 && v < version)
+        return err_set(e, "%s: checkpoint format_version %lld: written by an older inletsph, which does "
+                          "not store the scene a checkpoint belongs to, so it cannot be checked against "
+                          "this scene (this build reads version %d; run the scene again from t = 0)",
+                       path, (long long)v, version);
+    if (v != version)
+        return err_set(e, "%s: format_version %lld (this build reads %d)", path, (long long)v, version);
     obj = "attribute dim";
     TRY(attr_read_i64(fid, "dim", &v), "read");
     if (v != 2 && v != 3)
@@ -704,8 +747,42 @@ done:
     return rc;
 }
 
+/* The text of a checkpoint (/scene) into *text (allocated; NULL if the file has none).
+ * Every rank reads it. */
+static int read_text(hid_t fid, hid_t dxpl, char **text, const char *path, struct err_msg *e)
+{
+    int rc = ISPH_OK;
+    const char *obj = "/scene";
+    hid_t t = H5I_INVALID_HID, ds = H5I_INVALID_HID, fs = H5I_INVALID_HID;
+    htri_t has;
+    *text = NULL;
+    TRY(has = H5Lexists(fid, "scene", H5P_DEFAULT), "look up");
+    if (!has) return ISPH_OK;
+    TRY(ds = H5Dopen2(fid, "scene", H5P_DEFAULT), "open dataset");
+    TRY(t = H5Dget_type(ds), "get type");
+    TRY(fs = H5Dget_space(ds), "get dataspace");
+    size_t n = H5Tget_size(t);
+    if (H5Tget_class(t) != H5T_STRING || H5Tis_variable_str(t) != 0 || n == 0 ||
+        H5Sget_simple_extent_type(fs) != H5S_SCALAR) {
+        rc = err_set(e, "%s: %s: not a fixed-length string (allowed: what inletsph writes)", path, obj);
+        goto done;
+    }
+    *text = err_calloc(n + 1, 1);
+    TRY(H5Dread(ds, t, H5S_ALL, H5S_ALL, dxpl, *text), "read");
+done:
+    CLOSE(fs, H5Sclose, "close dataspace");
+    CLOSE(t, H5Tclose, "close type");
+    CLOSE(ds, H5Dclose, "close dataset");
+    if (rc != ISPH_OK) {
+        free(*text);
+        *text = NULL;
+    }
+    return rc;
+}
+
 static int read_file(const char *path, struct part_store *s, enum snap_kind kind, double *time,
-                     long *step, struct snap_attrs *attrs, MPI_Comm comm, struct err_msg *e)
+                     long *step, struct snap_attrs *attrs, char **text, MPI_Comm comm,
+                     struct err_msg *e)
 {
     struct err_msg local;
     struct h5_quiet q;
@@ -749,6 +826,7 @@ static int read_file(const char *path, struct part_store *s, enum snap_kind kind
         }
         /* ids become sort keys (part_key): a damaged file's negative id is refused here */
         if (rc == ISPH_OK) rc = agree(part_check_ids(s, path, off, e), comm, e);
+        if (rc == ISPH_OK && text) rc = agree(read_text(fid, dxpl, text, path, e), comm, e);
         if (rc != ISPH_OK) s->n = 0; /* no half-read store */
     }
 
@@ -764,13 +842,25 @@ static int read_file(const char *path, struct part_store *s, enum snap_kind kind
 int snap_read(const char *path, struct part_store *s, double *time, long *step, MPI_Comm comm,
               struct err_msg *e)
 {
-    return read_file(path, s, SK_SNAP, time, step, NULL, comm, e);
+    return read_file(path, s, SK_SNAP, time, step, NULL, NULL, comm, e);
 }
 
 int snap_checkpoint_read(const char *path, struct part_store *s, struct snap_attrs *state,
                          MPI_Comm comm, struct err_msg *e)
 {
-    return read_file(path, s, SK_CKPT, NULL, NULL, state, comm, e);
+    return read_file(path, s, SK_CKPT, NULL, NULL, state, NULL, comm, e);
+}
+
+int snap_checkpoint_read_scene(const char *path, struct part_store *s, struct snap_attrs *state,
+                               char **scene, MPI_Comm comm, struct err_msg *e)
+{
+    *scene = NULL;
+    const int rc = read_file(path, s, SK_CKPT, NULL, NULL, state, scene, comm, e);
+    if (rc != ISPH_OK) {
+        free(*scene);
+        *scene = NULL;
+    }
+    return rc;
 }
 
 int snap_read_attrs(const char *path, struct snap_attrs *attrs, struct err_msg *e)

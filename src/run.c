@@ -40,6 +40,7 @@
 #include "run.h"
 
 #include <errno.h>
+#include <float.h>
 #include <math.h>
 #include <signal.h>
 #include <stdio.h>
@@ -350,6 +351,47 @@ int run_render_snapshots(const struct scene *sc, const char *const *snaps, int n
     return rc == ISPH_OK ? RUN_EXIT_OK : RUN_EXIT_INPUT;
 }
 
+/* Output times over simulated time: the k-th of interval `every` is k x every in decimal,
+ * rounded once to the nearest double (DBL_DIG significant digits, read back). That is the
+ * number a scene file or -P gives for the same time: the third row at csv_dt = 0.05 is the
+ * double of 0.15, not 0.05 + 0.05 + 0.05 = 0.15000000000000002, so a run with t_end = 0.15
+ * ends on that row, and a restart, which finds k from its own time, lands on the times the
+ * run it continues lands on. Every output (rows, snapshots, checkpoints, frames) uses this
+ * one rule, in a running job and in a restart alike. */
+struct cadence {
+    double every; /* interval (s); <= 0: never */
+    long k;       /* the next output is the k-th */
+    double next;  /* its time (s); INFINITY: never */
+};
+
+static double cadence_time(double every, long k)
+{
+    char b[48];
+    snprintf(b, sizeof b, "%.*g", DBL_DIG, (double)k * every);
+    return strtod(b, NULL);
+}
+
+/* The next output after time t (s): the first k >= 1 whose time is later than t. */
+static void cadence_pass(struct cadence *c, double t)
+{
+    if (!(c->every > 0)) {
+        c->k = 0;
+        c->next = INFINITY;
+        return;
+    }
+    long k = t > 0 ? (long)floor(t / c->every) : 0; /* within one of the answer */
+    while (k > 0 && cadence_time(c->every, k) > t) k--;
+    while (cadence_time(c->every, k + 1) <= t) k++;
+    c->k = k + 1;
+    c->next = cadence_time(c->every, c->k);
+}
+
+static void cadence_start(struct cadence *c, double every, double t)
+{
+    c->every = every;
+    cadence_pass(c, t);
+}
+
 /* The state of one run, from run_open to run_close. */
 struct run {
     const struct scene *sc;
@@ -369,10 +411,10 @@ struct run {
     struct render_series rs; /* frames: only with render.dt > 0 */
     /* the loop */
     double t0;               /* wall clock at its start (s) */
-    double next_csv, next_snap, next_ckpt, next_frame; /* next output times (s) */
+    struct cadence csv, snap, ckpt, frame; /* rows, snapshots, checkpoints, frames */
     double next_progress;    /* wall clock of the next progress line (s) */
     double psteps;           /* particle-steps on this rank */
-    char ckpt[RUN_FILE];     /* checkpoint file */
+    char ckpt_path[RUN_FILE]; /* checkpoint file */
     int signalled;           /* 1: stopped by SIGTERM / SIGUSR1 after a checkpoint */
 };
 
@@ -381,13 +423,6 @@ static int run_fail(const struct run *r)
 {
     if (r->rank == 0) fprintf(stderr, "inletsph: %s\n", r->e.text);
     return RUN_EXIT_INPUT;
-}
-
-/* The first multiple of every (s) after time t (a restart continues the cadence);
- * INFINITY when every <= 0 (never). */
-static double next_output(double t, double every)
-{
-    return every > 0 ? every * (floor(t / every + 1e-9) + 1) : INFINITY;
 }
 
 /* Phase 1: the simulation from the scene or, with --restart, from a checkpoint. */
@@ -471,20 +506,20 @@ static int run_open_frames(struct run *r)
      * slabs (sampled again on rank 0, which draws) */
     bnd_init(&r->rbp, sc->dim);
     r->have_solids = 1;
-    r->next_frame = INFINITY;
     if (!(sc->render_dt > 0)) return ISPH_OK;
     r->have_frames = 1;
     char fdir[RUN_FILE];
     snprintf(fdir, sizeof fdir, "%s/frames", r->dir);
-    /* frame files are numbered by frame time, so a restart continues the numbering */
-    long first = r->o->restart ? (long)floor(m->t / sc->render_dt + 1e-9) + 1 : 0;
+    /* frame files are numbered by frame time (k of the frame cadence), so a restart
+     * continues the numbering */
+    struct cadence fc;
+    cadence_start(&fc, sc->render_dt, m->t);
+    const long first = r->o->restart ? fc.k : 0;
     int rc = r->rank == 0 ? geom_sample_scene(sc, scene_bp_spacing(sc), &r->rbp, &r->e) : ISPH_OK;
     if (all_ok(rc, r->comm))
         rc = render_series_open(&r->rs, sc, m->dx, r->rank == 0 ? &r->rbp : NULL, fdir, first, r->comm, &r->e);
     if (rc == ISPH_OK && !r->o->restart) rc = render_series_frame(&r->rs, &m->s, m->t, r->comm, &r->e);
-    if (rc != ISPH_OK) return rc;
-    r->next_frame = next_output(m->t, sc->render_dt);
-    return ISPH_OK;
+    return rc;
 }
 
 /* Phases 1-5. RUN_EXIT_OK or RUN_EXIT_INPUT (message on rank 0); --check stops after
@@ -506,11 +541,12 @@ static void run_loop_start(struct run *r)
     const struct scene *sc = r->sc;
     const double t = r->m->t;
     r->t0 = wall_seconds();
-    /* next output times after the current time (a restart continues the cadence) */
-    r->next_csv = next_output(t, sc->csv_dt);
-    r->next_snap = next_output(t, sc->snapshot_dt);
-    r->next_ckpt = next_output(t, sc->checkpoint_dt);
-    snprintf(r->ckpt, sizeof r->ckpt, "%s/checkpoint.h5", r->dir);
+    /* the next output times after the current time (a restart continues the cadence) */
+    cadence_start(&r->csv, sc->csv_dt, t);
+    cadence_start(&r->snap, sc->snapshot_dt, t);
+    cadence_start(&r->ckpt, sc->checkpoint_dt, t);
+    cadence_start(&r->frame, r->have_frames ? sc->render_dt : 0.0, t);
+    snprintf(r->ckpt_path, sizeof r->ckpt_path, "%s/checkpoint.h5", r->dir);
     install_signals();
     r->signalled = 0;
     r->next_progress = r->t0 + sc->progress_dt;
@@ -521,25 +557,24 @@ static void run_loop_start(struct run *r)
  * ISPH_OK, or ISPH_ERR on the ranks that saw a failure (message in r->e). */
 static int run_step_outputs(struct run *r, int last)
 {
-    const struct scene *sc = r->sc;
     const struct sim *m = r->m;
     int rc = ISPH_OK;
-    if (m->t >= r->next_csv || last) {
+    if (m->t >= r->csv.next || last) {
         sim_diag(m, &r->d);
         if (write_row(&r->se, m, &r->d, &r->e) != ISPH_OK) rc = ISPH_ERR;
-        while (r->next_csv <= m->t) r->next_csv += sc->csv_dt;
+        cadence_pass(&r->csv, m->t);
         /* only the root writes the CSV: agree before the collective snapshot */
         if (!all_ok(rc, r->comm)) rc = ISPH_ERR;
     }
-    if ((m->t >= r->next_snap || last) && rc == ISPH_OK) {
+    if ((m->t >= r->snap.next || last) && rc == ISPH_OK) {
         char name[64];
         snprintf(name, sizeof name, "snap_%09ld.h5", m->step);
         if (write_snapshot(&r->se, m, r->dir, name, &r->e) != ISPH_OK) rc = ISPH_ERR;
-        while (r->next_snap <= m->t) r->next_snap += sc->snapshot_dt;
+        cadence_pass(&r->snap, m->t);
     }
-    if (r->have_frames && (m->t >= r->next_frame || last) && rc == ISPH_OK) {
+    if (r->have_frames && (m->t >= r->frame.next || last) && rc == ISPH_OK) {
         if (render_series_frame(&r->rs, &m->s, m->t, r->comm, &r->e) != ISPH_OK) rc = ISPH_ERR;
-        while (r->next_frame <= m->t) r->next_frame += sc->render_dt;
+        cadence_pass(&r->frame, m->t);
     }
     return rc;
 }
@@ -575,21 +610,21 @@ static int run_loop(struct run *r)
     while (m->t < sc->t_end) {
         r->psteps += (double)m->s.n;
         /* land exactly on the next output time and on t_end */
-        m->t_stop = fmin(fmin(fmin(fmin(r->next_csv, r->next_snap), r->next_ckpt), r->next_frame), sc->t_end);
+        m->t_stop = fmin(fmin(fmin(fmin(r->csv.next, r->snap.next), r->ckpt.next), r->frame.next), sc->t_end);
         if (sim_step(m) != ISPH_OK) return RUN_EXIT_UNSTABLE;
         const int last = m->t >= sc->t_end;
         if (!all_ok(run_step_outputs(r, last), r->comm)) return run_fail(r);
         /* a signal on any rank stops all at the end of this step */
         int sig = stop_signal, anysig = 0;
         MPI_Allreduce(&sig, &anysig, 1, MPI_INT, MPI_MAX, r->comm);
-        if (m->t >= r->next_ckpt || last || anysig) {
-            if (sim_checkpoint(m, r->ckpt, &r->e) != ISPH_OK) return run_fail(r);
-            while (r->next_ckpt <= m->t) r->next_ckpt += sc->checkpoint_dt;
+        if (m->t >= r->ckpt.next || last || anysig) {
+            if (sim_checkpoint(m, r->ckpt_path, &r->e) != ISPH_OK) return run_fail(r);
+            cadence_pass(&r->ckpt, m->t);
         }
         if (anysig) {
             if (r->rank == 0)
                 printf("inletsph: stopped by signal %d at step %ld, t = %.9g s; checkpoint %s "
-                       "(continue with --restart %s)\n", anysig, m->step, m->t, r->ckpt, r->ckpt);
+                       "(continue with --restart %s)\n", anysig, m->step, m->t, r->ckpt_path, r->ckpt_path);
             r->signalled = 1;
             return RUN_EXIT_OK;
         }

@@ -351,6 +351,36 @@ int run_render_snapshots(const struct scene *sc, const char *const *snaps, int n
     return rc == ISPH_OK ? RUN_EXIT_OK : RUN_EXIT_INPUT;
 }
 
+/* Outputs at most this many of each kind up to t_end: 10^7 rows make a 4 GB series.csv. */
+#define RUN_MAX_OUTPUTS 10000000L
+
+/* An output interval no run can keep to is bad input: one shorter than time.dt_min (the
+ * shortest step; every output time is landed on, so each would take steps of its own), or
+ * one that gives more than RUN_MAX_OUTPUTS outputs up to t_end. ISPH_ERR naming the key. */
+static int run_check_cadences(const struct scene *sc, struct err_msg *e)
+{
+    const struct {
+        const char *key, *what;
+        double every;
+    } c[] = {{"output.csv_dt", "rows", sc->csv_dt},
+             {"output.snapshot_dt", "snapshots", sc->snapshot_dt},
+             {"output.checkpoint_dt", "checkpoints", sc->checkpoint_dt},
+             {"render.dt", "frames", sc->render_dt}};
+    for (size_t i = 0; i < sizeof c / sizeof c[0]; i++) {
+        if (!(c[i].every > 0)) continue;
+        if (c[i].every < sc->dt_min)
+            return err_set(e, "%s = %g s: shorter than time.dt_min = %g s, the shortest step (allowed: >= "
+                              "time.dt_min, and at most %ld %s up to time.t_end)",
+                           c[i].key, c[i].every, sc->dt_min, RUN_MAX_OUTPUTS, c[i].what);
+        if (sc->t_end / c[i].every > (double)RUN_MAX_OUTPUTS)
+            return err_set(e, "%s = %g s: %.3g %s up to time.t_end = %g s (allowed: at most %ld, an interval "
+                              ">= %g s)",
+                           c[i].key, c[i].every, sc->t_end / c[i].every, c[i].what, sc->t_end,
+                           RUN_MAX_OUTPUTS, sc->t_end / (double)RUN_MAX_OUTPUTS);
+    }
+    return ISPH_OK;
+}
+
 /* Output times over simulated time: the k-th of interval `every` is k x every in decimal,
  * rounded once to the nearest double (DBL_DIG significant digits, read back). That is the
  * number a scene file or -P gives for the same time: the third row at csv_dt = 0.05 is the
@@ -526,6 +556,7 @@ static int run_open_frames(struct run *r)
  * phase 2. */
 static int run_open(struct run *r)
 {
+    if (run_check_cadences(r->sc, &r->e) != ISPH_OK) return run_fail(r); /* the same on every rank */
     if (run_open_sim(r) != ISPH_OK) return run_fail(r);
     run_print_setup(r);
     if (r->o->check) return RUN_EXIT_OK;

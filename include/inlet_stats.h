@@ -28,12 +28,11 @@ int inlet_stats_columns(const struct scene *sc, const char **cols, const char **
  * rain since that state. The capture history must be empty (zeroed struct). */
 void inlet_stats_init(struct inlet_stats *st, const struct sim *m);
 
-/* A restart: read the capture history before the checkpoint back from the series at path
- * (its V_<gauge> columns); gv: the checkpoint's gauge volumes (m^3). Rank 0 only (it alone
- * writes the series and the summary). ISPH_OK, or ISPH_ERR with "PATH:LINE: what is wrong"
- * in e. No-op without grates. */
-int inlet_stats_reload(struct inlet_stats *st, const struct sim *m, const char *path, const double *gv,
-                       struct err_msg *e);
+/* A restart: read the capture history up to the series' last row back from the series at
+ * path (its V_<gauge> columns); the first row after the restart adds the rest. Rank 0 only
+ * (it alone writes the series and the summary). ISPH_OK, or ISPH_ERR with "PATH:LINE: what
+ * is wrong" in e. No-op without grates. */
+int inlet_stats_reload(struct inlet_stats *st, const struct sim *m, const char *path, struct err_msg *e);
 
 /* The inlet columns of the row at d->time into v (collective): Q_inflow, Q_rain, mass_left,
  * mass_sink_* and, per grate, Q_captured, E, pond_mean, pond_max, pond_around. dgv: every

@@ -8,6 +8,7 @@
 #include "balance.h"
 #include "boundary.h"
 #include "cells.h"
+#include "checkpoint.h"
 #include "decomp.h"
 #include "halo.h"
 #include "kernel.h"
@@ -87,12 +88,13 @@ void sim_free(struct sim *m);
 int sim_step(struct sim *m);
 /* Global diagnostics of the current state. Collective. */
 void sim_diag(const struct sim *m, struct sim_diag *d);
-/* Write the full state (particles and counters) to a checkpoint (collective; the file's
- * layout: src/checkpoint.c). */
-int sim_checkpoint(const struct sim *m, const char *path, struct err_msg *e);
-/* Replace the state set up from the scene by a checkpoint's (collective); the run then
- * continues exactly as the one that wrote it. */
-int sim_restore(struct sim *m, const char *path, struct err_msg *e);
+/* Write the full state (particles and counters) to a checkpoint with run's scene and last
+ * row (collective; run may be NULL: checkpoint.h; the file's layout: src/checkpoint.c). */
+int sim_checkpoint(const struct sim *m, const struct ckpt_run *run, const char *path, struct err_msg *e);
+/* Replace the state set up from the scene by a checkpoint's (collective) and fill run's last
+ * row (run may be NULL); the run then continues exactly as the one that wrote it. ISPH_ERR
+ * for a checkpoint of another scene or a t_end not after its time (ckpt_read). */
+int sim_restore(struct sim *m, struct ckpt_run *run, const char *path, struct err_msg *e);
 /* The decomposition as one line (rank 0; empty on the others). Collective. */
 void sim_describe_decomp(const struct sim *m, char *buf, size_t len);
 /* Memory estimate for --check (bytes, this rank). */

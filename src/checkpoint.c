@@ -2,16 +2,20 @@
  *
  * A checkpoint holds everything a step reads that is not rebuilt from the positions; the
  * ghosts, cells, neighbour lists, the decomposition and each rank's boundary points are
- * rebuilt on restart, on any number of ranks. The file (HDF5, written collectively by
- * snap_checkpoint_write through PATH.tmp, fsync'ed, renamed into place; snapshot.c):
+ * rebuilt on restart, on any number of ranks. It also holds the scene it was written for
+ * and the state of the series' last row. The file (HDF5, written collectively by
+ * snap_checkpoint_write_scene through PATH.tmp, fsync'ed, renamed into place; snapshot.c):
  *
  *   /                      root attributes
  *     format               string "inletsph checkpoint"
- *     format_version       int64, 1
+ *     format_version       int64, 2 (1: without /scene and the row state; refused)
  *     dim                  int64, 2 or 3
  *     n_particles          int64, N (owned particles of all ranks; no ghosts)
  *     <state> and <state>_unit
  *                          float64 scalar and its unit (string), the run state below
+ *   /scene                 string: the resolved scene (ckpt_scene_text), one
+ *                          "section.key = value" line per key, without the keys a restart
+ *                          may change (time.t_end, output.*, render.*, scene.name)
  *   /particles             group: one dataset per F_CKPT field of fields.def, in the
  *                          stored precision, little-endian: pos, vel (N, 3) float64; rho,
  *                          mass, pres, nut (N) float64; id (N) int64; type (N) int32;
@@ -29,16 +33,219 @@
  *   rain_acc<q> (m3)             volume rain box q owes but has not released
  *   rain_count<q>                drops box q has drawn: on restart the generator draws
  *                                as many again (dim numbers a drop) to continue its sequence
+ *   row_time (s)                 time of the last row of series.csv (struct ckpt_run)
+ *   row_inflow, row_rain (m3)    inflow and rain volume up to that row
+ *   row_gauge<q> (m3)            volume through gauge q up to that row: the restart's first
+ *                                row divides the flow since that row by the time since it
  * On restart the sums go to rank 0 (the others start from 0), so every sum over ranks,
- * and so the mass balance, continues unchanged. The state takes 6 + sinks + gauges +
- * 2 x rain boxes of the SNAP_MAX_ATTRS (32) pairs a file holds; more fail ckpt_write. */
+ * and so the mass balance, continues unchanged. The state takes 9 + sinks + 2 x gauges +
+ * 2 x rain boxes of the SNAP_MAX_ATTRS (256) pairs a file holds; more fail ckpt_write.
+ *
+ * A restart compares the stored scene with the scene it is given, key by key, and refuses
+ * any difference naming the keys; then a t_end at or before the checkpoint's time. */
 #include "checkpoint.h"
 
+#include <errno.h>
 #include <stdio.h>
 #include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
 
 #include "sim.h"
 #include "snapshot.h"
+
+/* ---- the scene a checkpoint belongs to ---- */
+
+/* Keys a restart may change: they do not change the trajectory up to the checkpoint. */
+static int key_may_change(const char *key)
+{
+    return !strncmp(key, "output.", 7) || !strncmp(key, "render.", 7) || !strcmp(key, "time.t_end") ||
+           !strcmp(key, "scene.name");
+}
+
+static char *trim(char *p)
+{
+    while (*p == ' ' || *p == '\t') p++;
+    char *q = p + strlen(p);
+    while (q > p && (q[-1] == ' ' || q[-1] == '\t' || q[-1] == '\n' || q[-1] == '\r')) *--q = '\0';
+    return p;
+}
+
+/* Append "SECTION.KEY = VALUE\n" for one line of a resolved scene (comments dropped; a
+ * section header sets sec) to the text *out of length *len, capacity *cap. */
+static void scene_line(char *line, char *sec, size_t nsec, char **out, size_t *len, size_t *cap)
+{
+    for (char *c = line; *c; c++) /* an inline comment: ';' at the start or after a blank */
+        if (*c == ';' && (c == line || c[-1] == ' ' || c[-1] == '\t')) {
+            *c = '\0';
+            break;
+        }
+    char *l = trim(line), *eq = strchr(l, '=');
+    if (l[0] == '[') {
+        char *end = strchr(l, ']');
+        if (end) *end = '\0';
+        snprintf(sec, nsec, "%s", l + 1);
+        return;
+    }
+    if (!eq) return;
+    *eq = '\0';
+    char key[256];
+    snprintf(key, sizeof key, "%s.%s", sec, trim(l));
+    if (key_may_change(key)) return;
+    const char *val = trim(eq + 1);
+    const size_t need = strlen(key) + strlen(val) + 5;
+    if (*len + need >= *cap) {
+        *cap = 2 * (*cap + need);
+        *out = err_realloc(*out, *cap);
+    }
+    *len += (size_t)sprintf(*out + *len, "%s = %s\n", key, val);
+}
+
+/* The scene as ckpt_scene_text gives it, on this rank: scene_write_resolved into a
+ * temporary file, read back line by line. NULL with a message in e. */
+static char *scene_text_here(const struct scene *sc, struct err_msg *e)
+{
+    const char *dir = getenv("TMPDIR");
+    char path[1024];
+    snprintf(path, sizeof path, "%s/inletsph_scene_XXXXXX", dir && *dir ? dir : "/tmp");
+    const int fd = mkstemp(path);
+    if (fd < 0) {
+        err_set(e, "%s: cannot create a temporary file for the resolved scene: %s", path, strerror(errno));
+        return NULL;
+    }
+    close(fd);
+    FILE *f = NULL;
+    if (scene_write_resolved(sc, path, e) == ISPH_OK && !(f = fopen(path, "r")))
+        err_set(e, "%s: cannot read back the resolved scene: %s", path, strerror(errno));
+    char *out = NULL, *line = NULL, sec[128] = "";
+    size_t len = 0, cap = 0, lcap = 0;
+    if (f) {
+        out = err_calloc(cap = 4096, 1);
+        while (getline(&line, &lcap, f) > 0) scene_line(line, sec, sizeof sec, &out, &len, &cap);
+        fclose(f);
+    }
+    free(line);
+    unlink(path);
+    return out;
+}
+
+char *ckpt_scene_text(const struct scene *sc, MPI_Comm comm, struct err_msg *e)
+{
+    int rank;
+    MPI_Comm_rank(comm, &rank);
+    char *text = rank == 0 ? scene_text_here(sc, e) : NULL;
+    long len = text ? (long)strlen(text) : -1;
+    MPI_Bcast(&len, 1, MPI_LONG, 0, comm);
+    if (len < 0) {
+        if (rank != 0) err_set(e, "the resolved scene could not be made on rank 0");
+        return NULL;
+    }
+    if (rank != 0) text = err_malloc((size_t)len + 1);
+    MPI_Bcast(text, (int)len + 1, MPI_CHAR, 0, comm);
+    return text;
+}
+
+/* The "KEY = VALUE" lines of a scene text as a NULL-terminated array into the copy *buf
+ * (both freed by the caller); *n lines. */
+static char **scene_lines(const char *text, char **buf, int *n)
+{
+    *buf = strdup(text);
+    if (!*buf) err_fatal("out of memory");
+    int cap = 64;
+    char **v = err_malloc((size_t)cap * sizeof *v);
+    *n = 0;
+    for (char *l = strtok(*buf, "\n"); l; l = strtok(NULL, "\n")) {
+        if (*n + 1 >= cap) v = err_realloc(v, (size_t)(cap *= 2) * sizeof *v);
+        v[(*n)++] = l;
+    }
+    v[*n] = NULL;
+    return v;
+}
+
+/* The value of line l ("KEY = VALUE") if its key is key (klen bytes), else NULL. */
+static const char *value_of(const char *l, const char *key, size_t klen)
+{
+    return !strncmp(l, key, klen) && !strncmp(l + klen, " = ", 3) ? l + klen + 3 : NULL;
+}
+
+/* The value of key in lines, or NULL. */
+static const char *find_value(char *const *lines, const char *key, size_t klen)
+{
+    for (; *lines; lines++) {
+        const char *v = value_of(*lines, key, klen);
+        if (v) return v;
+    }
+    return NULL;
+}
+
+/* 1 if some key of lines begins with the object or section of key (up to its last dot). */
+static int has_section(char *const *lines, const char *key, size_t klen)
+{
+    size_t s = klen;
+    while (s > 0 && key[s - 1] != '.') s--;
+    for (; *lines && s > 0; lines++)
+        if (!strncmp(*lines, key, s)) return 1;
+    return 0;
+}
+
+/* One difference "KEY A (checkpoint) vs B (scene)" (NULL: none) appended to out if it fits,
+ * or the section once when all of it is missing on one side. */
+static void note_diff(char *out, size_t n, int *ndiff, const char *key, size_t klen, const char *a,
+                      const char *b, int whole_section)
+{
+    char one[512];
+    size_t s = klen;
+    while (s > 0 && key[s - 1] != '.') s--;
+    if (whole_section)
+        snprintf(one, sizeof one, "[%.*s] only in the %s", (int)(s ? s - 1 : klen), key, a ? "checkpoint" : "scene");
+    else
+        snprintf(one, sizeof one, "%.*s %s (checkpoint) vs %s (scene)", (int)klen, key, a ? a : "none",
+                 b ? b : "none");
+    const size_t len = strlen(out);
+    if (strstr(out, one)) return; /* a whole section, already named */
+    (*ndiff)++;
+    if (len + strlen(one) + 64 < n) snprintf(out + len, n - len, "%s%s", len ? "; " : "", one);
+}
+
+/* Every key whose value differs between the scene texts ck (the checkpoint's) and now,
+ * described into out; returns the number of differences. */
+static int scene_diff(const char *ck, const char *now, char *out, size_t n)
+{
+    char *bc, *bn;
+    int nc, nn, nd = 0;
+    char **lc = scene_lines(ck, &bc, &nc), **ln = scene_lines(now, &bn, &nn);
+    out[0] = '\0';
+    for (int i = 0; i < nc; i++) {
+        const size_t k = strcspn(lc[i], " ");
+        const char *b = find_value(ln, lc[i], k), *a = lc[i] + k + 3;
+        if (!b || strcmp(a, b)) note_diff(out, n, &nd, lc[i], k, a, b, !b && !has_section(ln, lc[i], k));
+    }
+    for (int i = 0; i < nn; i++) {
+        const size_t k = strcspn(ln[i], " ");
+        if (!find_value(lc, ln[i], k))
+            note_diff(out, n, &nd, ln[i], k, NULL, ln[i] + k + 3, !has_section(lc, ln[i], k));
+    }
+    free(lc);
+    free(ln);
+    free(bc);
+    free(bn);
+    return nd;
+}
+
+/* ISPH_OK if the checkpoint's scene text ck is the scene now; otherwise ISPH_ERR naming the
+ * keys that differ. */
+static int scene_check(const char *path, const char *ck, const char *now, struct err_msg *e)
+{
+    if (!ck)
+        return err_set(e, "%s: the checkpoint does not store the scene it was written for (allowed: a "
+                          "checkpoint written by inletsph)", path);
+    if (!strcmp(ck, now)) return ISPH_OK;
+    char d[ERR_MSG_LEN - 160];
+    const int nd = scene_diff(ck, now, d, sizeof d);
+    return err_set(e, "%.100s: written for another scene: %s (%d difference%s; allowed to differ: "
+                      "time.t_end after the checkpoint, output.*, render.*, scene.name)",
+                   path, d, nd, nd == 1 ? "" : "s");
+}
 
 /* Run state as checkpoint attributes: the counters summed over ranks (collective). */
 static int state_attrs(const struct sim *m, struct snap_attrs *a, struct err_msg *e)
@@ -80,11 +287,30 @@ static int state_attrs(const struct sim *m, struct snap_attrs *a, struct err_msg
     return rc == ISPH_OK ? ISPH_OK : ISPH_ERR;
 }
 
-int ckpt_write(const struct sim *m, const char *path, struct err_msg *e)
+/* The state of the series' last row as checkpoint attributes. */
+static int row_attrs(const struct sim *m, const struct ckpt_run *run, struct snap_attrs *a, struct err_msg *e)
+{
+    char name[SNAP_NAME_LEN];
+    int rc = snap_attrs_set(a, "row_time", run->row_time, "s", e);
+    if (rc == ISPH_OK) rc = snap_attrs_set(a, "row_inflow", run->row_inflow, "m3", e);
+    if (rc == ISPH_OK) rc = snap_attrs_set(a, "row_rain", run->row_rain, "m3", e);
+    for (int q = 0; q < m->src.ngauge && rc == ISPH_OK; q++) {
+        snprintf(name, sizeof name, "row_gauge%d", q);
+        rc = snap_attrs_set(a, name, run->row_gauge[q], "m3", e);
+    }
+    return rc;
+}
+
+int ckpt_write(const struct sim *m, const struct ckpt_run *run, const char *path, struct err_msg *e)
 {
     struct snap_attrs a;
     if (state_attrs(m, &a, e) != ISPH_OK) return ISPH_ERR; /* same on every rank */
-    return snap_checkpoint_write(path, &m->s, &a, m->comm, e);
+    if (run && row_attrs(m, run, &a, e) != ISPH_OK) return ISPH_ERR;
+    char *own = run ? NULL : ckpt_scene_text(m->sc, m->comm, e);
+    const char *scene = run ? run->scene : own;
+    const int rc = scene ? snap_checkpoint_write_scene(path, &m->s, &a, scene, m->comm, e) : ISPH_ERR;
+    free(own);
+    return rc;
 }
 
 static int get_attr(const struct snap_attrs *a, const char *name, double *v, struct err_msg *e)
@@ -128,25 +354,57 @@ static int state_apply(struct sim *m, const struct snap_attrs *a, struct err_msg
     return rc;
 }
 
-int ckpt_read(struct sim *m, const char *path, struct err_msg *e)
+/* The state of the series' last row from the attributes a into run. */
+static int row_apply(const struct sim *m, const struct snap_attrs *a, struct ckpt_run *run, struct err_msg *e)
+{
+    char name[SNAP_NAME_LEN];
+    int rc = get_attr(a, "row_time", &run->row_time, e);
+    if (rc == ISPH_OK) rc = get_attr(a, "row_inflow", &run->row_inflow, e);
+    if (rc == ISPH_OK) rc = get_attr(a, "row_rain", &run->row_rain, e);
+    for (int q = 0; q < m->src.ngauge && rc == ISPH_OK; q++) {
+        snprintf(name, sizeof name, "row_gauge%d", q);
+        rc = get_attr(a, name, &run->row_gauge[q], e);
+    }
+    return rc;
+}
+
+/* After the file is read: its scene against this one, t_end against its time, then the run
+ * state into m and the last row into run (if given). The same result on every rank (every
+ * rank read the same attributes and text). */
+static int ckpt_apply(struct sim *m, const struct snap_attrs *a, const char *stored, const char *scene,
+                      struct ckpt_run *run, const char *path, struct err_msg *e)
+{
+    double t = 0;
+    if (scene_check(path, stored, scene, e) != ISPH_OK) return ISPH_ERR;
+    if (get_attr(a, "time", &t, e) == ISPH_OK && !(m->sc->t_end > t))
+        return err_set(e, "%s: time.t_end = %.9g s is not after the checkpoint's time %.9g s (allowed: a later "
+                          "t_end, e.g. -P time.t_end=%.3g)", path, m->sc->t_end, t, 2 * t);
+    if (state_apply(m, a, e) != ISPH_OK || (run && row_apply(m, a, run, e) != ISPH_OK))
+        return err_set(e, "%s: not a checkpoint of this scene (%s)", path, e->text);
+    return ISPH_OK;
+}
+
+int ckpt_read(struct sim *m, struct ckpt_run *run, const char *path, struct err_msg *e)
 {
     struct snap_attrs a;
     struct part_store in;
+    char *own = run ? NULL : ckpt_scene_text(m->sc, m->comm, e), *stored = NULL;
+    const char *scene = run ? run->scene : own;
+    int rc = scene ? ISPH_OK : ISPH_ERR;
     part_init(&in, m->s.dim);
     /* every rank reads a slice; the particles then migrate to their owners */
-    int rc = snap_checkpoint_read(path, &in, &a, m->comm, e);
+    if (rc == ISPH_OK) rc = snap_checkpoint_read_scene(path, &in, &a, &stored, m->comm, e);
     if (rc == ISPH_OK && in.dim != m->s.dim)
         rc = err_set(e, "%s: checkpoint is %d-D, the scene %d-D", path, in.dim, m->s.dim);
     int bad = rc != ISPH_OK, any;
     MPI_Allreduce(&bad, &any, 1, MPI_INT, MPI_MAX, m->comm);
-    if (any) {
-        if (!bad) err_set(e, "%s: checkpoint could not be read on another rank", path);
+    if (any && !bad) err_set(e, "%s: checkpoint could not be read on another rank", path);
+    if (!any) rc = ckpt_apply(m, &a, stored, scene, run, path, e);
+    free(own);
+    free(stored);
+    if (any || rc != ISPH_OK) {
         part_free(&in);
         return ISPH_ERR;
-    }
-    if (state_apply(m, &a, e) != ISPH_OK) {
-        part_free(&in);
-        return err_set(e, "%s: not a checkpoint of this scene (%s)", path, e->text);
     }
     part_free(&m->s);
     m->s = in;

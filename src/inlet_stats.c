@@ -109,10 +109,10 @@ static int reload_row(const struct scene *sc, const char *line, const int *col, 
  * is read back from the series' cumulative V_<gauge> columns (without it, a window that
  * begins before the restart counts nothing there: a case restarted at 3 s would give E 0.61
  * over 2..6 s where the series gives 0.74). Rows later than the checkpoint (a run killed after
- * its last checkpoint) have been moved out by csv_open_append; the span from the last row
- * to the checkpoint comes from the checkpoint's gauge totals gv. */
-int inlet_stats_reload(struct inlet_stats *st, const struct sim *m, const char *path, const double *gv,
-                       struct err_msg *e)
+ * its last checkpoint) have been moved out by csv_open_append. What passed between the last
+ * row and the checkpoint is not pushed here: the restart's first row holds it, measured from
+ * that last row (the checkpoint's row state), as the run it continues would have. */
+int inlet_stats_reload(struct inlet_stats *st, const struct sim *m, const char *path, struct err_msg *e)
 {
     const struct scene *sc = m->sc;
     if (!sc->ngrate) return ISPH_OK;
@@ -125,7 +125,6 @@ int inlet_stats_reload(struct inlet_stats *st, const struct sim *m, const char *
     size_t cap_line = 0;
     int header = 0, have_prev = 0, rc = ISPH_OK;
     long lineno = 0;
-    double t_last = 0; /* time of the last row read (s) */
     while (rc == ISPH_OK && getline(&line, &cap_line, f) > 0) {
         lineno++;
         if (line[0] == '#') continue;
@@ -143,11 +142,6 @@ int inlet_stats_reload(struct inlet_stats *st, const struct sim *m, const char *
         }
         memcpy(prev, cur, (size_t)sc->ngrate * sizeof *cur);
         have_prev = 1;
-        t_last = t;
-    }
-    if (rc == ISPH_OK && have_prev && m->t > t_last + 1e-12) {
-        for (int g = 0; g < sc->ngrate; g++) cap[g] = -(gv[sc->grate[g].gauge_cap] - prev[g]);
-        win_push(st, sc->ngrate, m->t, cap);
     }
     free(line);
     free(col);

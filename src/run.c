@@ -137,8 +137,10 @@ static double *gauge_volumes(const struct sim *m)
     return gv;
 }
 
+/* series.csv and the state of its last row: from the state the run starts at, or with from
+ * (a restart), from the last row of the run it continues. */
 static int open_series(struct series *se, const struct sim *m, const char *dir, int root,
-                       int append, struct err_msg *e)
+                       const struct ckpt_run *from, struct err_msg *e)
 {
     static const char *base[] = {"time", "step", "dt", "n_fluid", "n_buffer", "mass", "ekin",
                                  "vmax", "rho_min", "rho_max", "near_wall", "clamped",
@@ -173,6 +175,7 @@ static int open_series(struct series *se, const struct sim *m, const char *dir, 
     char late[RUN_FILE];
     snprintf(late, sizeof late, "%s/series_past_checkpoint_%ld.csv", dir, m->step);
     long moved = 0;
+    const int append = from != NULL;
     int rc = append && stat(path, &sb) == 0 ? csv_open_append(&se->csv, path, ncol, root, m->t, late, &moved, e)
                                             : csv_open(&se->csv, path, cols, units, ncol, root, e);
     if (moved)
@@ -182,12 +185,19 @@ static int open_series(struct series *se, const struct sim *m, const char *dir, 
     free(units);
     free(names);
     se->ncol = ncol;
-    /* from the state the run starts at: a restart's first row then holds the flow since
-     * the checkpoint, not everything since t = 0 */
     se->gauge_prev = gauge_volumes(m);
-    if (rc == ISPH_OK && append && root) rc = inlet_stats_reload(&se->inl, m, path, se->gauge_prev, e);
     se->t_prev = m->t;
     inlet_stats_init(&se->inl, m);
+    if (from) {
+        /* the first row after a restart holds the flows since the last row written before
+         * the checkpoint, over the time since that row, as the run it continues would have:
+         * not everything since t = 0, nor only what passed since the checkpoint */
+        memcpy(se->gauge_prev, from->row_gauge, (size_t)sc->ngauge * sizeof *se->gauge_prev);
+        se->t_prev = from->row_time;
+        se->inl.vin_prev = from->row_inflow;
+        se->inl.vrain_prev = from->row_rain;
+    }
+    if (rc == ISPH_OK && append && root) rc = inlet_stats_reload(&se->inl, m, path, e);
     return rc;
 }
 
@@ -439,6 +449,8 @@ struct run {
     struct series se;
     struct bnd_points rbp;   /* the solids of the whole scene, for the frames */
     struct render_series rs; /* frames: only with render.dt > 0 */
+    char *scene;             /* the scene as checkpoints store it (ckpt_scene_text) */
+    struct ckpt_run from;    /* with --restart: the last row before the checkpoint */
     /* the loop */
     double t0;               /* wall clock at its start (s) */
     struct cadence csv, snap, ckpt, frame; /* rows, snapshots, checkpoints, frames */
@@ -460,7 +472,14 @@ static int run_open_sim(struct run *r)
 {
     r->have_sim = 1; /* sim_free also releases what a failed set-up leaves */
     int rc = sim_setup(r->m, r->sc, r->comm, &r->e);
-    if (all_ok(rc, r->comm) && r->o->restart) rc = sim_restore(r->m, r->o->restart, &r->e);
+    /* what checkpoints store, and a restart compares with its checkpoint's */
+    if (all_ok(rc, r->comm) && !(r->o->check && !r->o->restart)) {
+        r->scene = ckpt_scene_text(r->sc, r->comm, &r->e);
+        if (!r->scene) rc = ISPH_ERR;
+    }
+    r->from.scene = r->scene;
+    r->from.row_gauge = err_calloc((size_t)r->sc->ngauge + 1, sizeof *r->from.row_gauge);
+    if (all_ok(rc, r->comm) && r->o->restart) rc = sim_restore(r->m, &r->from, r->o->restart, &r->e);
     return all_ok(rc, r->comm) ? ISPH_OK : ISPH_ERR;
 }
 
@@ -514,7 +533,7 @@ static int run_open_series(struct run *r)
     const struct sim *m = r->m;
     const int restart = r->o->restart != NULL;
     r->have_series = 1; /* close_series also releases a series opened in part */
-    int rc = open_series(&r->se, m, r->dir, r->rank == 0, restart, &r->e);
+    int rc = open_series(&r->se, m, r->dir, r->rank == 0, restart ? &r->from : NULL, &r->e);
     if (all_ok(rc, r->comm) && !restart) rc = write_row(&r->se, m, &r->d, &r->e);
     /* snapshots are numbered by step, so a restart adds files and overwrites none; its
      * XDMF index lists the snapshots of this run (snapshots_from_STEP.xmf) */
@@ -649,7 +668,10 @@ static int run_loop(struct run *r)
         int sig = stop_signal, anysig = 0;
         MPI_Allreduce(&sig, &anysig, 1, MPI_INT, MPI_MAX, r->comm);
         if (m->t >= r->ckpt.next || last || anysig) {
-            if (sim_checkpoint(m, r->ckpt_path, &r->e) != ISPH_OK) return run_fail(r);
+            /* with the last row, from which a restart's first row measures its flows */
+            const struct ckpt_run cr = {r->scene, r->se.t_prev, r->se.inl.vin_prev, r->se.inl.vrain_prev,
+                                        r->se.gauge_prev};
+            if (sim_checkpoint(m, &cr, r->ckpt_path, &r->e) != ISPH_OK) return run_fail(r);
             cadence_pass(&r->ckpt, m->t);
         }
         if (anysig) {
@@ -712,6 +734,8 @@ static void run_close(struct run *r)
     if (r->have_solids) bnd_free(&r->rbp);
     if (r->have_series) close_series(&r->se);
     if (r->have_sim) sim_free(r->m);
+    free(r->from.row_gauge);
+    free(r->scene);
 }
 
 int run_scene(const struct scene *sc, const struct run_opts *o, MPI_Comm comm)

@@ -732,14 +732,14 @@ size_t sim_memory(const struct sim *m)
 
 /* ---- checkpoints (checkpoint.c) ---- */
 
-int sim_checkpoint(const struct sim *m, const char *path, struct err_msg *e)
+int sim_checkpoint(const struct sim *m, const struct ckpt_run *run, const char *path, struct err_msg *e)
 {
-    return ckpt_write(m, path, e);
+    return ckpt_write(m, run, path, e);
 }
 
-int sim_restore(struct sim *m, const char *path, struct err_msg *e)
+int sim_restore(struct sim *m, struct ckpt_run *run, const char *path, struct err_msg *e)
 {
-    if (ckpt_read(m, path, e) != ISPH_OK) return ISPH_ERR;
+    if (ckpt_read(m, run, path, e) != ISPH_OK) return ISPH_ERR;
     /* a map for the particles read (each rank holds a slice of the file), its boundary
      * points, then migration, ghosts and neighbours as after a step */
     balance_repartition(m);

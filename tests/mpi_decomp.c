@@ -260,12 +260,12 @@ static void restart_across(const char *what, const struct scene *sc, const char 
     if (in_from) {
         setup(&a, sc, from);
         steps(&a, k);
-        if (sim_checkpoint(&a, path, &e) != ISPH_OK) err_fatal("%s", e.text);
+        if (sim_checkpoint(&a, NULL, path, &e) != ISPH_OK) err_fatal("%s", e.text);
     }
     MPI_Barrier(MPI_COMM_WORLD);
     if (in_to) {
         setup(&b, sc, to);
-        if (sim_restore(&b, path, &e) != ISPH_OK) err_fatal("%s", e.text);
+        if (sim_restore(&b, NULL, path, &e) != ISPH_OK) err_fatal("%s", e.text);
         steps(&b, m);
     }
     if (in_from) steps(&a, m);

@@ -81,7 +81,8 @@ static int make_dirs(const char *dir, struct err_msg *e)
     return ISPH_OK;
 }
 
-/* SIGTERM / SIGUSR1: finish the step, write a checkpoint, stop cleanly. */
+/* SIGTERM / SIGUSR1 / SIGUSR2: finish the step, write a checkpoint, stop cleanly (mpirun
+ * forwards SIGUSR1 and SIGUSR2 to the ranks, not SIGTERM: docs/running.md). */
 static volatile sig_atomic_t stop_signal = 0;
 static void on_signal(int sig) { stop_signal = sig; }
 
@@ -93,6 +94,7 @@ static void install_signals(void)
     sigemptyset(&sa.sa_mask);
     sigaction(SIGTERM, &sa, NULL);
     sigaction(SIGUSR1, &sa, NULL);
+    sigaction(SIGUSR2, &sa, NULL);
 }
 
 static double wall_seconds(void)
@@ -457,7 +459,7 @@ struct run {
     double next_progress;    /* wall clock of the next progress line (s) */
     double psteps;           /* particle-steps on this rank */
     char ckpt_path[RUN_FILE]; /* checkpoint file */
-    int signalled;           /* 1: stopped by SIGTERM / SIGUSR1 after a checkpoint */
+    int signalled;           /* 1: stopped by SIGTERM / SIGUSR1 / SIGUSR2 after a checkpoint */
 };
 
 /* The message of a failed phase (rank 0); returns RUN_EXIT_INPUT. */

@@ -146,89 +146,77 @@ char *ckpt_scene_text(const struct scene *sc, MPI_Comm comm, struct err_msg *e)
 }
 
 /* The "KEY = VALUE" lines of a scene text as a NULL-terminated array into the copy *buf
- * (both freed by the caller); *n lines. */
-static char **scene_lines(const char *text, char **buf, int *n)
+ * (both freed by the caller). */
+static char **scene_lines(const char *text, char **buf)
 {
-    *buf = strdup(text);
-    if (!*buf) err_fatal("out of memory");
-    int cap = 64;
+    const size_t len = strlen(text);
+    *buf = err_malloc(len + 1);
+    memcpy(*buf, text, len + 1);
+    int n = 0, cap = 64;
     char **v = err_malloc((size_t)cap * sizeof *v);
-    *n = 0;
     for (char *l = strtok(*buf, "\n"); l; l = strtok(NULL, "\n")) {
-        if (*n + 1 >= cap) v = err_realloc(v, (size_t)(cap *= 2) * sizeof *v);
-        v[(*n)++] = l;
+        if (n + 1 >= cap) v = err_realloc(v, (size_t)(cap *= 2) * sizeof *v);
+        v[n++] = l;
     }
-    v[*n] = NULL;
+    v[n] = NULL;
     return v;
 }
 
-/* The value of line l ("KEY = VALUE") if its key is key (klen bytes), else NULL. */
-static const char *value_of(const char *l, const char *key, size_t klen)
+/* Length of the key of line l ("KEY = VALUE"), and of its section or object: the key up to
+ * its last dot ("box.tank" of "box.tank.lo"). */
+static size_t key_len(const char *l) { return strcspn(l, " "); }
+static size_t section_len(const char *l)
 {
-    return !strncmp(l, key, klen) && !strncmp(l + klen, " = ", 3) ? l + klen + 3 : NULL;
+    size_t s = key_len(l);
+    while (s > 0 && l[s - 1] != '.') s--;
+    return s > 0 ? s - 1 : 0;
 }
 
-/* The value of key in lines, or NULL. */
-static const char *find_value(char *const *lines, const char *key, size_t klen)
+/* The value of the key of line l in lines, or NULL. */
+static const char *find_value(char *const *lines, const char *l)
 {
-    for (; *lines; lines++) {
-        const char *v = value_of(*lines, key, klen);
-        if (v) return v;
-    }
+    const size_t k = key_len(l);
+    for (; *lines; lines++)
+        if (!strncmp(*lines, l, k) && !strncmp(*lines + k, " = ", 3)) return *lines + k + 3;
     return NULL;
 }
 
-/* 1 if some key of lines begins with the object or section of key (up to its last dot). */
-static int has_section(char *const *lines, const char *key, size_t klen)
+/* 1 if some key of lines is in the section or object of line l. */
+static int has_section(char *const *lines, const char *l)
 {
-    size_t s = klen;
-    while (s > 0 && key[s - 1] != '.') s--;
-    for (; *lines && s > 0; lines++)
-        if (!strncmp(*lines, key, s)) return 1;
+    const size_t s = section_len(l);
+    for (; *lines; lines++)
+        if (!strncmp(*lines, l, s) && (*lines)[s] == '.') return 1;
     return 0;
 }
 
-/* One difference "KEY A (checkpoint) vs B (scene)" (NULL: none) appended to out if it fits,
- * or the section once when all of it is missing on one side. */
-static void note_diff(char *out, size_t n, int *ndiff, const char *key, size_t klen, const char *a,
-                      const char *b, int whole_section)
+/* The keys of the lines a that differ from the lines b, appended to out (n bytes) while they
+ * fit: "KEY A (checkpoint) vs B (scene)", "none" for a key missing on one side, an object or
+ * section missing on one side named once ("[box.tank] only in the checkpoint"). first: a is
+ * the checkpoint's (keys on both sides with other values are reported in this pass);
+ * otherwise a is the scene's and only its keys missing from the checkpoint are. Returns the
+ * number of differences. */
+static int diff_pass(char *const *a, char *const *b, int first, char *out, size_t n)
 {
-    char one[512];
-    size_t s = klen;
-    while (s > 0 && key[s - 1] != '.') s--;
-    if (whole_section)
-        snprintf(one, sizeof one, "[%.*s] only in the %s", (int)(s ? s - 1 : klen), key, a ? "checkpoint" : "scene");
-    else
-        snprintf(one, sizeof one, "%.*s %s (checkpoint) vs %s (scene)", (int)klen, key, a ? a : "none",
-                 b ? b : "none");
-    const size_t len = strlen(out);
-    if (strstr(out, one)) return; /* a whole section, already named */
-    (*ndiff)++;
-    if (len + strlen(one) + 64 < n) snprintf(out + len, n - len, "%s%s", len ? "; " : "", one);
-}
-
-/* Every key whose value differs between the scene texts ck (the checkpoint's) and now,
- * described into out; returns the number of differences. */
-static int scene_diff(const char *ck, const char *now, char *out, size_t n)
-{
-    char *bc, *bn;
-    int nc, nn, nd = 0;
-    char **lc = scene_lines(ck, &bc, &nc), **ln = scene_lines(now, &bn, &nn);
-    out[0] = '\0';
-    for (int i = 0; i < nc; i++) {
-        const size_t k = strcspn(lc[i], " ");
-        const char *b = find_value(ln, lc[i], k), *a = lc[i] + k + 3;
-        if (!b || strcmp(a, b)) note_diff(out, n, &nd, lc[i], k, a, b, !b && !has_section(ln, lc[i], k));
+    int nd = 0;
+    for (int i = 0; a[i]; i++) {
+        const size_t k = key_len(a[i]), s = section_len(a[i]);
+        const char *va = a[i] + k + 3, *vb = find_value(b, a[i]);
+        if (vb && (!first || !strcmp(va, vb))) continue;
+        const int whole = !vb && !has_section(b, a[i]);
+        if (whole && i > 0 && section_len(a[i - 1]) == s && !strncmp(a[i - 1], a[i], s + 1))
+            continue; /* the rest of an object already named */
+        char one[600];
+        if (whole)
+            snprintf(one, sizeof one, "[%.*s] only in the %s", (int)s, a[i], first ? "checkpoint" : "scene");
+        else
+            snprintf(one, sizeof one, "%.*s %s (checkpoint) vs %s (scene)", (int)k, a[i], first ? va : "none",
+                     first ? (vb ? vb : "none") : va);
+        nd++;
+        const size_t len = strlen(out);
+        if (len + strlen(one) + 8 < n) snprintf(out + len, n - len, "%s%s", len ? "; " : "", one);
+        else if (len + 8 < n && !strstr(out, "; ...")) snprintf(out + len, n - len, "; ...");
     }
-    for (int i = 0; i < nn; i++) {
-        const size_t k = strcspn(ln[i], " ");
-        if (!find_value(lc, ln[i], k))
-            note_diff(out, n, &nd, ln[i], k, NULL, ln[i] + k + 3, !has_section(lc, ln[i], k));
-    }
-    free(lc);
-    free(ln);
-    free(bc);
-    free(bn);
     return nd;
 }
 
@@ -240,9 +228,15 @@ static int scene_check(const char *path, const char *ck, const char *now, struct
         return err_set(e, "%s: the checkpoint does not store the scene it was written for (allowed: a "
                           "checkpoint written by inletsph)", path);
     if (!strcmp(ck, now)) return ISPH_OK;
-    char d[ERR_MSG_LEN - 160];
-    const int nd = scene_diff(ck, now, d, sizeof d);
-    return err_set(e, "%.100s: written for another scene: %s (%d difference%s; allowed to differ: "
+    char *bc, *bn, d[ERR_MSG_LEN] = "";
+    char **lc = scene_lines(ck, &bc), **ln = scene_lines(now, &bn);
+    const size_t room = ERR_MSG_LEN - 160 - strnlen(path, 300);
+    const int nd = diff_pass(lc, ln, 1, d, room) + diff_pass(ln, lc, 0, d, room);
+    free(lc);
+    free(ln);
+    free(bc);
+    free(bn);
+    return err_set(e, "%.300s: written for another scene: %s (%d difference%s; allowed to differ: "
                       "time.t_end after the checkpoint, output.*, render.*, scene.name)",
                    path, d, nd, nd == 1 ? "" : "s");
 }

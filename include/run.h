@@ -1,9 +1,9 @@
 #ifndef ISPH_RUN_H
 #define ISPH_RUN_H
 /* A whole run: output folder, resolved parameters, CSV time series, HDF5 snapshots
- * with their XDMF index, checkpoints (periodic, final, and on SIGTERM/SIGUSR1, which
- * SLURM sends before a time limit), restarts, the progress line, and the stop on
- * instability. */
+ * with their XDMF index, checkpoints (periodic, final, and on SIGTERM/SIGUSR1/SIGUSR2, which
+ * SLURM sends before a time limit or mpirun forwards), restarts of the same scene, the
+ * progress line, and the stop on instability. */
 #include <mpi.h>
 
 #include "errors.h"

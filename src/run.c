@@ -7,26 +7,31 @@
  * on (all_ok) before the next collective call, and its message is printed by rank 0.
  *
  * run_open
- *   1. run_open_sim: the simulation from the scene (sim_setup) or, with --restart, from a
- *      checkpoint (sim_restore).
+ *   0. run_check_cadences: an output interval no run can keep to is refused.
+ *   1. run_open_sim: the simulation from the scene (sim_setup) and the scene as checkpoints
+ *      store it (ckpt_scene_text); with --restart, the state of a checkpoint of this scene
+ *      and the last row before it (sim_restore; another scene or a t_end not after the
+ *      checkpoint is refused).
  *   2. run_print_setup: rank 0 prints the scene, the particle and boundary-point counts,
  *      the memory estimate, the decomposition and the streets and grates. --check ends
  *      the run here.
  *   3. run_write_setup: rank 0 creates the output folder and writes params.ini and, with
  *      grates, inlet_geometry.csv.
- *   4. run_open_series: series.csv (created, or appended to on a restart) and the XDMF
- *      index (snapshots.xmf; a restart's: snapshots_from_STEP.xmf). A new run writes its
- *      first row and snap_STEP.h5.
+ *   4. run_open_series: series.csv (created, or appended to on a restart, whose first row
+ *      measures from the checkpoint's last row) and the XDMF index (snapshots.xmf; a
+ *      restart's: snapshots_from_STEP.xmf). A new run writes its first row and
+ *      snap_STEP.h5.
  *   5. run_open_frames: with render.dt > 0, the frame series in frames/; a new run draws
  *      its first frame.
  * run_loop
- *   6. Each step (sim_step, shortened to land on the next output time and on t_end), then
- *      in this order:
+ *   6. Each step (sim_step, shortened to land on the next output time and on t_end; the
+ *      k-th time of an interval: struct cadence), then in this order:
  *      a. a row of series.csv (every output.csv_dt, and at t_end);
  *      b. snap_STEP.h5 and its XDMF index (every output.snapshot_dt, and at t_end);
  *      c. the frames (every render.dt, and at t_end);
- *      d. checkpoint.h5 (every output.checkpoint_dt, at t_end, and after a SIGTERM or
- *         SIGUSR1 on any rank, which then ends the loop);
+ *      d. checkpoint.h5 with the scene and the last row (every output.checkpoint_dt, at
+ *         t_end, and after a SIGTERM, SIGUSR1 or SIGUSR2 on any rank, which then ends the
+ *         loop);
  *      e. the rebalance line and the progress line (unless -q).
  *      An unstable step ends the loop at once; a failed output, after its step.
  * run_finish

@@ -197,7 +197,7 @@ static void test_sigterm_writes_checkpoint_and_stops(void **st)
     printf("    %s", out);
     assert_int_equal(rc, 0);
     assert_non_null(strstr(out, "stopped by signal 15"));
-    rc = tu_run("./inletsph -q -o $ISPH_TMP/isph_sig --restart $ISPH_TMP/isph_sig/checkpoint.h5 -P time.t_end=0.02 "
+    rc = tu_run("./inletsph -q -o $ISPH_TMP/isph_sig --restart $ISPH_TMP/isph_sig/checkpoint.h5 "
              "tests/scenes/rain_box.ini", out, sizeof out);
     assert_int_equal(rc, 0);
     assert_non_null(strstr(out, "restarted from"));

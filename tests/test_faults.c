@@ -310,7 +310,8 @@ static void test_checkpoint_of_another_scene_names_what_is_missing(void **st)
     hid_t f = H5Fopen(bad, H5F_ACC_RDWR, H5P_DEFAULT);
     assert_true(f >= 0 && H5Adelete(f, "n_left") >= 0 && H5Adelete(f, "n_left_unit") >= 0);
     H5Fclose(f);
-    int rc = sh("timeout 60 ./inletsph -q -o $ISPH_TMP/isph_other_run --restart %s -P time.t_end=0.01 " SCENE, bad);
+    /* t_end after the checkpoint's time, so that the state is what the restart refuses */
+    int rc = sh("timeout 60 ./inletsph -q -o $ISPH_TMP/isph_other_run --restart %s -P time.t_end=0.02 " SCENE, bad);
     printf("    exit %d\n%s", rc, out);
     assert_int_equal(rc, 1);
     char want[700];

@@ -5,7 +5,7 @@
  *  2. rank 0 creates PATH.tmp as an empty HDF5 file with the disk for the whole file
  *     reserved (file_bound, create_reserved): a full disk shows here, before HDF5 writes
  *     anything; then every rank opens it with the MPI-IO driver and writes the same root
- *     attributes (metadata writes are collective, so the values must agree);
+ *     attributes (metadata writes are collective, so the values must h5u_agree);
  *  3. per field: dataset (N) or (N, ncomp) without fill (the data overwrite it anyway),
  *     chunked with the Fletcher32 checksum, attributes unit/description, one collective
  *     H5Dwrite of rows [off, off + n); a rank with n = 0 takes part with empty selections
@@ -14,7 +14,7 @@
  *     to PATH (atomic on POSIX), so a crash leaves the previous PATH or none, never a
  *     half-written one; after a failure it removes PATH.tmp. Checkpoints are fsync'ed
  *     first, so the rename never points at data still in the page cache.
- * After each step the ranks agree on success (MPI_Allreduce, then the message of the
+ * After each step the ranks h5u_agree on success (MPI_Allreduce, then the message of the
  * lowest failing rank is broadcast), so an I/O failure on one rank makes every rank
  * return the same ISPH_ERR instead of hanging in the next collective call.
  * Reading is the same in reverse, each rank taking an even contiguous slice, which is
@@ -31,6 +31,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "h5util.h"
 #include "path.h"
 
 #define SNAP_FORMAT "inletsph snapshot"
@@ -131,296 +132,6 @@ static int attrs_check(const struct snap_attrs *a, enum snap_kind kind, const ch
     return ISPH_OK;
 }
 
-/* ---------------------------------------------------------------- HDF5 error handling */
-
-/* The most specific reason for the last failure: the library's ("HDF5: ..."), kept because
- * the next HDF5 call (even a close) clears the error stack, or this module's own when it
- * refuses what it finds in a file. */
-static char h5_why[256];
-
-static herr_t h5_walk_cb(unsigned n, const H5E_error2_t *d, void *data)
-{
-    (void)data;
-    if (n == 0 && d->desc) snprintf(h5_why, sizeof h5_why, "HDF5: %s", d->desc);
-    return 0;
-}
-
-/* 1 if an HDF5 return value means success; otherwise note the reason and return 0. */
-static int h5ok(int64_t r)
-{
-    if (r >= 0) return 1;
-    if (h5_why[0] == '\0') H5Ewalk2(H5E_DEFAULT, H5E_WALK_UPWARD, h5_walk_cb, NULL);
-    return 0;
-}
-
-/* Tier-1 message "FILE: OBJECT: WHAT failed (reason)"; resets the noted reason. */
-static int h5_fail(struct err_msg *e, const char *file, const char *obj, const char *what)
-{
-    int rc = err_set(e, "%s: %s: %s failed%s%s%s", file, obj, what, h5_why[0] ? " (" : "", h5_why,
-                     h5_why[0] ? ")" : "");
-    h5_why[0] = '\0';
-    return rc;
-}
-
-/* Inside functions with locals rc, e, path, obj and a label done. */
-#define TRY(expr, what)                                                                        \
-    do {                                                                                       \
-        if (!h5ok(expr)) {                                                                     \
-            rc = h5_fail(e, path, obj, what);                                                  \
-            goto done;                                                                         \
-        }                                                                                      \
-    } while (0)
-
-/* Close h if open; a failure turns rc into an error unless one is already set. */
-#define CLOSE(h, fn, what)                                                                     \
-    do {                                                                                       \
-        if ((h) >= 0 && !h5ok(fn(h)) && rc == ISPH_OK) rc = h5_fail(e, path, obj, what);       \
-        (h) = H5I_INVALID_HID;                                                                 \
-    } while (0)
-
-/* HDF5 prints its error stack by default; we turn failures into messages instead. */
-struct h5_quiet {
-    H5E_auto2_t func;
-    void *data;
-};
-static void h5_quiet_begin(struct h5_quiet *q)
-{
-    q->func = NULL;
-    q->data = NULL;
-    /* failures here only leave HDF5's own printing on: nothing to report */
-    (void)H5Eget_auto2(H5E_DEFAULT, &q->func, &q->data);
-    (void)H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
-    h5_why[0] = '\0';
-}
-static void h5_quiet_end(const struct h5_quiet *q)
-{
-    (void)H5Eset_auto2(H5E_DEFAULT, q->func, q->data);
-}
-
-/* Make every rank return the same result: ISPH_OK, or ISPH_ERR with the message of the
- * lowest failing rank. Collective. */
-static int agree(int rc, MPI_Comm comm, struct err_msg *e)
-{
-    int rank, size, mine, first;
-    err_mpi(MPI_Comm_rank(comm, &rank));
-    err_mpi(MPI_Comm_size(comm, &size));
-    mine = rc == ISPH_OK ? size : rank;
-    err_mpi(MPI_Allreduce(&mine, &first, 1, MPI_INT, MPI_MIN, comm));
-    if (first == size) return ISPH_OK;
-    err_mpi(MPI_Bcast(e->text, ERR_MSG_LEN, MPI_CHAR, first, comm));
-    e->text[ERR_MSG_LEN - 1] = '\0';
-    return ISPH_ERR;
-}
-
-/* ---------------------------------------------------------------- small HDF5 helpers */
-
-static hid_t field_mem_type(const struct part_field_desc *d)
-{
-    if (d->is_int) return d->elem_size == 8 ? H5T_NATIVE_INT64
-                          : d->elem_size == 4 ? H5T_NATIVE_INT32 : H5I_INVALID_HID;
-    return d->elem_size == 8 ? H5T_NATIVE_DOUBLE
-           : d->elem_size == 4 ? H5T_NATIVE_FLOAT : H5I_INVALID_HID;
-}
-
-/* Little-endian IEEE/two's complement in the file whatever the host, in the stored width
- * (full precision: checkpoints restart bit for bit). */
-static hid_t field_file_type(const struct part_field_desc *d)
-{
-    if (d->is_int) return d->elem_size == 8 ? H5T_STD_I64LE
-                          : d->elem_size == 4 ? H5T_STD_I32LE : H5I_INVALID_HID;
-    return d->elem_size == 8 ? H5T_IEEE_F64LE
-           : d->elem_size == 4 ? H5T_IEEE_F32LE : H5I_INVALID_HID;
-}
-
-static herr_t attr_write(hid_t obj, const char *name, hid_t ftype, hid_t mtype, const void *buf)
-{
-    herr_t st = -1;
-    hid_t sp = H5Screate(H5S_SCALAR), a = H5I_INVALID_HID;
-    if (!h5ok(sp)) return -1;
-    a = H5Acreate2(obj, name, ftype, sp, H5P_DEFAULT, H5P_DEFAULT);
-    if (h5ok(a) && h5ok(H5Awrite(a, mtype, buf))) st = 0;
-    if (a >= 0 && !h5ok(H5Aclose(a))) st = -1;
-    if (!h5ok(H5Sclose(sp))) st = -1;
-    return st;
-}
-
-static herr_t attr_double(hid_t obj, const char *name, double v)
-{
-    return attr_write(obj, name, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, &v);
-}
-
-static herr_t attr_i64(hid_t obj, const char *name, int64_t v)
-{
-    return attr_write(obj, name, H5T_STD_I64LE, H5T_NATIVE_INT64, &v);
-}
-
-/* Variable-length UTF-8 string: h5py returns it as str, not bytes. */
-static herr_t attr_str(hid_t obj, const char *name, const char *v)
-{
-    hid_t t = H5Tcopy(H5T_C_S1);
-    if (!h5ok(t)) return -1;
-    herr_t st = -1;
-    if (h5ok(H5Tset_size(t, H5T_VARIABLE)) && h5ok(H5Tset_cset(t, H5T_CSET_UTF8)))
-        st = attr_write(obj, name, t, t, &v);
-    if (!h5ok(H5Tclose(t))) st = -1;
-    return st;
-}
-
-/* Refuse (-1, reason noted) an attribute that is not one value: a read into one value of
- * an attribute with more would write past it. */
-static herr_t attr_one_value(hid_t a)
-{
-    hid_t sp = H5Aget_space(a);
-    if (!h5ok(sp)) return -1;
-    hssize_t np = H5Sget_simple_extent_npoints(sp);
-    herr_t st = h5ok(np) ? 0 : -1;
-    if (st == 0 && np != 1) {
-        snprintf(h5_why, sizeof h5_why, "%lld values where one is expected", (long long)np);
-        st = -1;
-    }
-    if (!h5ok(H5Sclose(sp))) st = -1;
-    return st;
-}
-
-/* Numeric scalar attribute converted by HDF5 to the memory type mtype. */
-static herr_t attr_read(hid_t obj, const char *name, hid_t mtype, void *v)
-{
-    hid_t a = H5Aopen(obj, name, H5P_DEFAULT);
-    if (!h5ok(a)) return -1;
-    herr_t st = attr_one_value(a) == 0 && h5ok(H5Aread(a, mtype, v)) ? 0 : -1;
-    if (!h5ok(H5Aclose(a))) st = -1;
-    return st;
-}
-
-/* As a double (also reads integers). */
-static herr_t attr_read_double(hid_t obj, const char *name, double *v)
-{
-    return attr_read(obj, name, H5T_NATIVE_DOUBLE, v);
-}
-
-static herr_t attr_read_i64(hid_t obj, const char *name, int64_t *v)
-{
-    return attr_read(obj, name, H5T_NATIVE_INT64, v);
-}
-
-/* The memory type for reading string attribute a of file type t into cap bytes: a string
- * of t's length kind and character set (HDF5 does not convert between them), or -1 with
- * the reason noted when t is not a string, not ASCII or UTF-8, or fixed and cap bytes or
- * longer. Checked before any read, so that a crafted file cannot make one write past the
- * buffer. */
-static hid_t str_mem_type(hid_t t, size_t cap, int *vl)
-{
-    if (H5Tget_class(t) != H5T_STRING) {
-        snprintf(h5_why, sizeof h5_why, "not a string");
-        return -1;
-    }
-    htri_t v = H5Tis_variable_str(t);
-    H5T_cset_t cs = H5Tget_cset(t);
-    size_t sz = H5Tget_size(t);
-    if (!h5ok(v) || !h5ok(cs)) return -1;
-    if (cs != H5T_CSET_ASCII && cs != H5T_CSET_UTF8) {
-        snprintf(h5_why, sizeof h5_why, "a string in character set %d (ASCII or UTF-8 expected)", (int)cs);
-        return -1;
-    }
-    if (!v && (sz == 0 || sz >= cap)) {
-        snprintf(h5_why, sizeof h5_why, "a string of %zu bytes (at most %zu)", sz, cap - 1);
-        return -1;
-    }
-    hid_t mt = H5Tcopy(H5T_C_S1);
-    if (!h5ok(mt)) return -1;
-    if (!h5ok(H5Tset_size(mt, v ? H5T_VARIABLE : sz)) || !h5ok(H5Tset_cset(mt, cs))) {
-        H5Tclose(mt);
-        return -1;
-    }
-    *vl = v > 0;
-    return mt;
-}
-
-/* One string, fixed or variable length, of fewer than cap bytes into out; anything else
- * (another class, more than one value, a longer string) is refused with the reason noted. */
-static herr_t attr_read_str(hid_t obj, const char *name, char *out, size_t cap)
-{
-    herr_t st = -1;
-    int vl = 0;
-    hid_t a = H5Aopen(obj, name, H5P_DEFAULT), t = H5I_INVALID_HID, mt = H5I_INVALID_HID;
-    out[0] = '\0';
-    if (!h5ok(a)) return -1;
-    if (attr_one_value(a) != 0 || !h5ok(t = H5Aget_type(a)) || !h5ok(mt = str_mem_type(t, cap, &vl))) goto done;
-    if (vl) {
-        char *p = NULL;
-        if (h5ok(H5Aread(a, mt, &p))) {
-            st = 0;
-            if (p && strlen(p) >= cap) {
-                snprintf(h5_why, sizeof h5_why, "a string of %zu bytes (at most %zu)", strlen(p), cap - 1);
-                st = -1;
-            } else {
-                snprintf(out, cap, "%s", p ? p : "");
-            }
-        }
-        if (p) H5free_memory(p);
-    } else {
-        char *buf = err_calloc(cap, 1); /* str_mem_type: the string is shorter than cap */
-        if (h5ok(H5Aread(a, mt, buf))) {
-            snprintf(out, cap, "%s", buf);
-            st = 0;
-        }
-        free(buf);
-    }
-done:
-    if (mt >= 0 && !h5ok(H5Tclose(mt))) st = -1;
-    if (t >= 0 && !h5ok(H5Tclose(t))) st = -1;
-    if (!h5ok(H5Aclose(a))) st = -1;
-    return st;
-}
-
-/* MPI-IO file access with collective metadata (one rank reads, the others receive).
- * Open MPI 4.1's MPI-IO (OMPIO) overflows a fixed buffer in its "lockedfile" shared file
- * pointer component for file names over about 240 characters and aborts; HDF5 uses no
- * shared file pointer, so that component is left out unless the user chose the components
- * (OMPI_MCA_sharedfp set). Open MPI reads it at the first file open; other MPIs ignore it. */
-static hid_t fapl_mpio(MPI_Comm comm)
-{
-    (void)setenv("OMPI_MCA_sharedfp", "^lockedfile", 0);
-    hid_t fapl = H5Pcreate(H5P_FILE_ACCESS);
-    if (!h5ok(fapl)) return H5I_INVALID_HID;
-    if (!h5ok(H5Pset_fapl_mpio(fapl, comm, MPI_INFO_NULL)) ||
-        !h5ok(H5Pset_all_coll_metadata_ops(fapl, 1)) ||
-        !h5ok(H5Pset_coll_metadata_write(fapl, 1))) {
-        H5Pclose(fapl);
-        return H5I_INVALID_HID;
-    }
-    return fapl;
-}
-
-static hid_t dxpl_collective(void)
-{
-    hid_t dxpl = H5Pcreate(H5P_DATASET_XFER);
-    if (!h5ok(dxpl)) return H5I_INVALID_HID;
-    if (!h5ok(H5Pset_dxpl_mpio(dxpl, H5FD_MPIO_COLLECTIVE))) {
-        H5Pclose(dxpl);
-        return H5I_INVALID_HID;
-    }
-    return dxpl;
-}
-
-/* File space selection of rows [off, off + n) of a (N) or (N, ncomp) dataset, and the
- * matching memory space; n = 0 selects nothing in both (still a valid collective call). */
-static int select_rows(hid_t fspace, int ndims, int ncomp, hsize_t off, hsize_t n, hid_t *mspace)
-{
-    hsize_t start[2] = {off, 0}, count[2] = {n, (hsize_t)ncomp};
-    *mspace = H5I_INVALID_HID;
-    if (n == 0) {
-        hsize_t one[2] = {1, (hsize_t)ncomp};
-        if (!h5ok(H5Sselect_none(fspace))) return -1;
-        *mspace = H5Screate_simple(ndims, one, NULL);
-        if (!h5ok(*mspace)) return -1;
-        return h5ok(H5Sselect_none(*mspace)) ? 0 : -1;
-    }
-    if (!h5ok(H5Sselect_hyperslab(fspace, H5S_SELECT_SET, start, NULL, count, NULL))) return -1;
-    *mspace = H5Screate_simple(ndims, count, NULL);
-    return h5ok(*mspace) ? 0 : -1;
-}
-
 /* ---------------------------------------------------------------- writing */
 
 static int write_root_attrs(hid_t fid, enum snap_kind kind, const struct part_store *s,
@@ -432,23 +143,23 @@ static int write_root_attrs(hid_t fid, enum snap_kind kind, const struct part_st
     char uname[SNAP_NAME_LEN + 8];
     if (kind == SK_SNAP) {
         obj = "attribute time";
-        TRY(attr_double(fid, "time", time), "write");
-        TRY(attr_str(fid, "time_unit", "s"), "write");
+        TRY(h5u_attr_double(fid, "time", time), "write");
+        TRY(h5u_attr_str(fid, "time_unit", "s"), "write");
         obj = "attribute step";
-        TRY(attr_i64(fid, "step", (int64_t)step), "write");
+        TRY(h5u_attr_i64(fid, "step", (int64_t)step), "write");
     }
     obj = "attribute dim";
-    TRY(attr_i64(fid, "dim", s->dim), "write");
+    TRY(h5u_attr_i64(fid, "dim", s->dim), "write");
     obj = "attribute n_particles";
-    TRY(attr_i64(fid, "n_particles", ntot), "write");
+    TRY(h5u_attr_i64(fid, "n_particles", ntot), "write");
     obj = "attribute format";
-    TRY(attr_str(fid, "format", kind == SK_SNAP ? SNAP_FORMAT : CKPT_FORMAT), "write");
-    TRY(attr_i64(fid, "format_version", kind == SK_SNAP ? SNAP_FORMAT_VERSION : CKPT_FORMAT_VERSION), "write");
+    TRY(h5u_attr_str(fid, "format", kind == SK_SNAP ? SNAP_FORMAT : CKPT_FORMAT), "write");
+    TRY(h5u_attr_i64(fid, "format_version", kind == SK_SNAP ? SNAP_FORMAT_VERSION : CKPT_FORMAT_VERSION), "write");
     for (int k = 0; attrs && k < attrs->n; k++) {
         obj = attrs->a[k].name;
-        TRY(attr_double(fid, attrs->a[k].name, attrs->a[k].value), "write attribute");
+        TRY(h5u_attr_double(fid, attrs->a[k].name, attrs->a[k].value), "write attribute");
         snprintf(uname, sizeof uname, "%s_unit", attrs->a[k].name);
-        TRY(attr_str(fid, uname, attrs->a[k].unit), "write unit of attribute");
+        TRY(h5u_attr_str(fid, uname, attrs->a[k].unit), "write unit of attribute");
     }
 done:
     return rc;
@@ -476,7 +187,7 @@ static int write_field(hid_t grp, hid_t dxpl, const struct part_store *s, int f,
     snprintf(obj, sizeof obj, "/particles/%s", d->name);
     hsize_t dims[2] = {ntot, (hsize_t)d->ncomp};
     hid_t fs = H5I_INVALID_HID, ms = H5I_INVALID_HID, ds = H5I_INVALID_HID;
-    hid_t dcpl = H5I_INVALID_HID, ftype = field_file_type(d), mtype = field_mem_type(d);
+    hid_t dcpl = H5I_INVALID_HID, ftype = h5u_field_file_type(d), mtype = h5u_field_mem_type(d);
     if (ftype < 0 || mtype < 0) {
         rc = err_set(e, "%s: %s: unsupported element type (%zu bytes, %s)", path, obj,
                      d->elem_size, d->is_int ? "integer" : "float");
@@ -492,12 +203,12 @@ static int write_field(hid_t grp, hid_t dxpl, const struct part_store *s, int f,
         TRY(H5Pset_fletcher32(dcpl), "set the Fletcher32 checksum");
     }
     TRY(ds = H5Dcreate2(grp, d->name, ftype, fs, H5P_DEFAULT, dcpl, H5P_DEFAULT), "create dataset");
-    TRY(attr_str(ds, "unit", d->unit), "write attribute unit");
-    TRY(attr_str(ds, "description", d->desc), "write attribute description");
+    TRY(h5u_attr_str(ds, "unit", d->unit), "write attribute unit");
+    TRY(h5u_attr_str(ds, "description", d->desc), "write attribute description");
     if (ntot > 0) {
         static const double dummy[3]; /* a valid address for empty selections */
         const void *buf = s->n ? part_field_ptr(s, f) : (const void *)dummy;
-        TRY(select_rows(fs, ndims, d->ncomp, off, (hsize_t)s->n, &ms), "select rows");
+        TRY(h5u_select_rows(fs, ndims, d->ncomp, off, (hsize_t)s->n, &ms), "select rows");
         TRY(H5Dwrite(ds, mtype, ms, fs, dxpl, buf), "write");
     }
 done:
@@ -520,12 +231,12 @@ static int write_grid(hid_t grp, hid_t dxpl, const struct snap_grid *g, int rank
     TRY(fs = H5Screate_simple(2, dims, NULL), "create dataspace");
     TRY(ds = H5Dcreate2(grp, g->name, H5T_IEEE_F64LE, fs, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
         "create dataset");
-    TRY(attr_str(ds, "unit", g->unit ? g->unit : "1"), "write attribute unit");
-    TRY(attr_str(ds, "description", g->desc ? g->desc : ""), "write attribute description");
-    TRY(attr_double(ds, "x0", g->x0), "write attribute x0");
-    TRY(attr_double(ds, "y0", g->y0), "write attribute y0");
-    TRY(attr_double(ds, "cx", g->cx), "write attribute cx");
-    TRY(attr_double(ds, "cy", g->cy), "write attribute cy");
+    TRY(h5u_attr_str(ds, "unit", g->unit ? g->unit : "1"), "write attribute unit");
+    TRY(h5u_attr_str(ds, "description", g->desc ? g->desc : ""), "write attribute description");
+    TRY(h5u_attr_double(ds, "x0", g->x0), "write attribute x0");
+    TRY(h5u_attr_double(ds, "y0", g->y0), "write attribute y0");
+    TRY(h5u_attr_double(ds, "cx", g->cx), "write attribute cx");
+    TRY(h5u_attr_double(ds, "cy", g->cy), "write attribute cy");
     if (rank == 0) {
         TRY(ms = H5Screate_simple(2, dims, NULL), "create memory space");
     } else {
@@ -590,7 +301,7 @@ done:
 }
 
 /* The text of a checkpoint as the scalar string dataset /scene, written by rank 0 (the
- * others select nothing; the same text on every rank, as the dataset's size must agree). */
+ * others select nothing; the same text on every rank, as the dataset's size must h5u_agree). */
 static int write_text(hid_t fid, hid_t dxpl, const char *text, int rank, const char *path,
                       struct err_msg *e)
 {
@@ -624,29 +335,29 @@ static int write_datasets(hid_t fid, const struct part_store *s, unsigned flag, 
     int rc = ISPH_OK;
     const char *obj = "/particles";
     hid_t grp = H5I_INVALID_HID, dxpl = H5I_INVALID_HID, gg = H5I_INVALID_HID;
-    if (!h5ok(grp = H5Gcreate2(fid, "particles", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT)))
-        rc = h5_fail(e, path, obj, "create group");
-    if (rc == ISPH_OK && !h5ok(dxpl = dxpl_collective())) rc = h5_fail(e, path, obj, "set up collective transfer");
-    rc = agree(rc, comm, e);
+    if (!h5u_ok(grp = H5Gcreate2(fid, "particles", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT)))
+        rc = h5u_fail(e, path, obj, "create group");
+    if (rc == ISPH_OK && !h5u_ok(dxpl = h5u_dxpl_collective())) rc = h5u_fail(e, path, obj, "set up collective transfer");
+    rc = h5u_agree(rc, comm, e);
     for (int f = 0; f < part_nfields && rc == ISPH_OK; f++) {
         if (!(part_fields[f].flags & flag)) continue;
         rc = write_field(grp, dxpl, s, f, (hsize_t)ntot, (hsize_t)off, checksum, path, e);
-        rc = agree(rc, comm, e);
+        rc = h5u_agree(rc, comm, e);
     }
     if (ngrid > 0 && rc == ISPH_OK) {
         obj = "/grids";
-        if (!h5ok(gg = H5Gcreate2(fid, "grids", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT)))
-            rc = h5_fail(e, path, obj, "create group");
-        rc = agree(rc, comm, e);
+        if (!h5u_ok(gg = H5Gcreate2(fid, "grids", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT)))
+            rc = h5u_fail(e, path, obj, "create group");
+        rc = h5u_agree(rc, comm, e);
         for (int k = 0; k < ngrid && rc == ISPH_OK; k++)
-            rc = agree(write_grid(gg, dxpl, &grid[k], rank, path, e), comm, e);
+            rc = h5u_agree(write_grid(gg, dxpl, &grid[k], rank, path, e), comm, e);
     }
     CLOSE(gg, H5Gclose, "close group /grids");
-    if (text && rc == ISPH_OK) rc = agree(write_text(fid, dxpl, text, rank, path, e), comm, e);
+    if (text && rc == ISPH_OK) rc = h5u_agree(write_text(fid, dxpl, text, rank, path, e), comm, e);
     obj = "/particles";
     CLOSE(dxpl, H5Pclose, "close transfer property list");
     CLOSE(grp, H5Gclose, "close group /particles");
-    return agree(rc, comm, e);
+    return h5u_agree(rc, comm, e);
 }
 
 /* Step 4 on rank 0 after the close: the reserved disk past the file's end given back and
@@ -668,7 +379,7 @@ static int write_file(const char *file, const struct part_store *s, enum snap_ki
                       struct err_msg *e)
 {
     struct err_msg local;
-    struct h5_quiet q;
+    struct h5u_quiet q;
     char shown[PATH_SHOWN];
     const char *path = path_shown(file, shown); /* for messages */
     int rank, rc;
@@ -681,7 +392,7 @@ static int write_file(const char *file, const struct part_store *s, enum snap_ki
     rc = attrs_check(attrs, kind, path, e);
     if (rc == ISPH_OK && s->dim != 2 && s->dim != 3)
         rc = err_set(e, "%s: store dimension %d (allowed: 2 or 3)", path, s->dim);
-    if (agree(rc, comm, e) != ISPH_OK) return ISPH_ERR;
+    if (h5u_agree(rc, comm, e) != ISPH_OK) return ISPH_ERR;
 
     /* 1. counts */
     long long n = (long long)s->n, ntot = 0, off = 0;
@@ -690,17 +401,17 @@ static int write_file(const char *file, const struct part_store *s, enum snap_ki
     if (rank == 0) off = 0; /* MPI_Exscan leaves rank 0's result undefined */
 
     /* 2. the reserved file on rank 0, opened by every rank, and the root metadata */
-    h5_quiet_begin(&q);
+    h5u_quiet_begin(&q);
     char *tmp = path_tmp_name(file);
     const char *obj = "file";
     hid_t fapl = H5I_INVALID_HID, fid = H5I_INVALID_HID;
     if (rank == 0) rc = create_reserved(tmp, file_bound(flag, ntot, checksum, attrs, grid, ngrid, text), path, e);
-    rc = agree(rc, comm, e);
-    if (rc == ISPH_OK && !h5ok(fapl = fapl_mpio(comm))) rc = h5_fail(e, path, obj, "set up MPI-IO access");
-    if (rc == ISPH_OK && !h5ok(fid = H5Fopen(tmp, H5F_ACC_RDWR, fapl)))
-        rc = h5_fail(e, path, obj, "open temporary file");
+    rc = h5u_agree(rc, comm, e);
+    if (rc == ISPH_OK && !h5u_ok(fapl = h5u_fapl_mpio(comm))) rc = h5u_fail(e, path, obj, "set up MPI-IO access");
+    if (rc == ISPH_OK && !h5u_ok(fid = H5Fopen(tmp, H5F_ACC_RDWR, fapl)))
+        rc = h5u_fail(e, path, obj, "open temporary file");
     if (rc == ISPH_OK) rc = write_root_attrs(fid, kind, s, ntot, time, step, attrs, path, e);
-    rc = agree(rc, comm, e);
+    rc = h5u_agree(rc, comm, e);
 
     /* 3. one dataset per field, the grids and the text */
     if (rc == ISPH_OK)
@@ -710,10 +421,10 @@ static int write_file(const char *file, const struct part_store *s, enum snap_ki
     obj = "file";
     CLOSE(fid, H5Fclose, "close temporary file");
     CLOSE(fapl, H5Pclose, "close access property list");
-    h5_quiet_end(&q);
-    rc = agree(rc, comm, e);
+    h5u_quiet_end(&q);
+    rc = h5u_agree(rc, comm, e);
     if (rank == 0) rc = put_in_place(rc, tmp, file, kind, path, e);
-    rc = agree(rc, comm, e);
+    rc = h5u_agree(rc, comm, e);
     free(tmp);
     return rc;
 }
@@ -760,13 +471,13 @@ static herr_t attr_iter_cb(hid_t loc, const char *name, const H5A_info_t *info, 
     struct attr_iter *it = data;
     if (!name_valid(name) || name_reserved(name, it->kind)) return 0;
     hid_t a = H5Aopen(loc, name, H5P_DEFAULT);
-    if (!h5ok(a)) return -1;
+    if (!h5u_ok(a)) return -1;
     hid_t t = H5Aget_type(a), sp = H5Aget_space(a);
-    int ok = h5ok(t) && h5ok(sp);
+    int ok = h5u_ok(t) && h5u_ok(sp);
     int take = ok && H5Tget_class(t) == H5T_FLOAT && H5Sget_simple_extent_type(sp) == H5S_SCALAR;
-    if (t >= 0 && !h5ok(H5Tclose(t))) ok = 0;
-    if (sp >= 0 && !h5ok(H5Sclose(sp))) ok = 0;
-    if (!h5ok(H5Aclose(a))) ok = 0;
+    if (t >= 0 && !h5u_ok(H5Tclose(t))) ok = 0;
+    if (sp >= 0 && !h5u_ok(H5Sclose(sp))) ok = 0;
+    if (!h5u_ok(H5Aclose(a))) ok = 0;
     if (!ok) return -1;
     if (!take) return 0;
     if (it->out->n == SNAP_MAX_ATTRS) {
@@ -776,15 +487,15 @@ static herr_t attr_iter_cb(hid_t loc, const char *name, const H5A_info_t *info, 
     struct snap_attr *p = &it->out->a[it->out->n];
     snprintf(p->name, sizeof p->name, "%s", name);
     p->unit[0] = '\0';
-    if (attr_read_double(loc, name, &p->value) < 0) return -1;
+    if (h5u_attr_read_double(loc, name, &p->value) < 0) return -1;
     char uname[SNAP_NAME_LEN + 8];
     snprintf(uname, sizeof uname, "%s_unit", name);
     htri_t has = H5Aexists(loc, uname);
-    if (!h5ok(has)) return -1;
-    if (has && attr_read_str(loc, uname, p->unit, sizeof p->unit) < 0) {
+    if (!h5u_ok(has)) return -1;
+    if (has && h5u_attr_read_str(loc, uname, p->unit, sizeof p->unit) < 0) {
         char why[128];
-        snprintf(why, sizeof why, "%.127s", h5_why);
-        snprintf(h5_why, sizeof h5_why, "attribute %.*s: %.127s", SNAP_NAME_LEN + 8, uname, why);
+        snprintf(why, sizeof why, "%.127s", h5u_why);
+        snprintf(h5u_why, sizeof h5u_why, "attribute %.*s: %.127s", SNAP_NAME_LEN + 8, uname, why);
         return -1;
     }
     it->out->n++;
@@ -816,12 +527,12 @@ static int read_root(hid_t fid, enum snap_kind kind, int *dim, int64_t *ntot, do
     htri_t has;
     TRY(has = H5Aexists(fid, "format"), "look up");
     if (!has) return err_set(e, "%s: not an %s (no format attribute)", path, want);
-    TRY(attr_read_str(fid, "format", fmt, sizeof fmt), "read");
+    TRY(h5u_attr_read_str(fid, "format", fmt, sizeof fmt), "read");
     if (strcmp(fmt, want) != 0)
         return err_set(e, "%s: is a '%s' file, expected '%s'", path, fmt, want);
     int64_t v;
     obj = "attribute format_version";
-    TRY(attr_read_i64(fid, "format_version", &v), "read");
+    TRY(h5u_attr_read_i64(fid, "format_version", &v), "read");
     const int version = kind == SK_SNAP ? SNAP_FORMAT_VERSION : CKPT_FORMAT_VERSION;
     if (kind == SK_CKPT && v >= 1 && v < version)
         return err_set(e, "%s: checkpoint format_version %lld: written by an older inletsph, which does "
@@ -831,21 +542,21 @@ static int read_root(hid_t fid, enum snap_kind kind, int *dim, int64_t *ntot, do
     if (v != version)
         return err_set(e, "%s: format_version %lld (this build reads %d)", path, (long long)v, version);
     obj = "attribute dim";
-    TRY(attr_read_i64(fid, "dim", &v), "read");
+    TRY(h5u_attr_read_i64(fid, "dim", &v), "read");
     if (v != 2 && v != 3)
         return err_set(e, "%s: attribute dim = %lld (allowed: 2 or 3)", path, (long long)v);
     *dim = (int)v;
     obj = "attribute n_particles";
-    TRY(attr_read_i64(fid, "n_particles", ntot), "read");
+    TRY(h5u_attr_read_i64(fid, "n_particles", ntot), "read");
     if (*ntot < 0)
         return err_set(e, "%s: attribute n_particles = %lld (must be >= 0)", path,
                        (long long)*ntot);
     if (kind == SK_SNAP) {
         double t;
         obj = "attribute time";
-        TRY(attr_read_double(fid, "time", &t), "read");
+        TRY(h5u_attr_read_double(fid, "time", &t), "read");
         obj = "attribute step";
-        TRY(attr_read_i64(fid, "step", &v), "read");
+        TRY(h5u_attr_read_i64(fid, "step", &v), "read");
         if (time) *time = t;
         if (step) *step = (long)v;
     }
@@ -862,7 +573,7 @@ static int read_field(hid_t grp, hid_t dxpl, struct part_store *s, int f, hsize_
     char obj[96];
     snprintf(obj, sizeof obj, "/particles/%s", d->name);
     hid_t fs = H5I_INVALID_HID, ms = H5I_INVALID_HID, ds = H5I_INVALID_HID;
-    hid_t mtype = field_mem_type(d);
+    hid_t mtype = h5u_field_mem_type(d);
     htri_t has;
     if (mtype < 0) {
         rc = err_set(e, "%s: %s: unsupported element type", path, obj);
@@ -893,7 +604,7 @@ static int read_field(hid_t grp, hid_t dxpl, struct part_store *s, int f, hsize_
     if (ntot > 0) {
         static double dummy[3];
         void *buf = s->n ? part_field_ptr(s, f) : (void *)dummy;
-        TRY(select_rows(fs, nd, d->ncomp, off, (hsize_t)s->n, &ms), "select rows");
+        TRY(h5u_select_rows(fs, nd, d->ncomp, off, (hsize_t)s->n, &ms), "select rows");
         TRY(H5Dread(ds, mtype, ms, fs, dxpl, buf), "read");
     }
 done:
@@ -942,7 +653,7 @@ static int read_file(const char *file, struct part_store *s, enum snap_kind kind
                      struct err_msg *e)
 {
     struct err_msg local;
-    struct h5_quiet q;
+    struct h5u_quiet q;
     char shown[PATH_SHOWN];
     const char *path = path_shown(file, shown); /* for messages */
     int rank, size, rc = ISPH_OK, dim = 0;
@@ -953,20 +664,20 @@ static int read_file(const char *file, struct part_store *s, enum snap_kind kind
     err_mpi(MPI_Comm_size(comm, &size));
     unsigned flag = kind == SK_SNAP ? F_OUT : F_CKPT;
 
-    h5_quiet_begin(&q);
+    h5u_quiet_begin(&q);
     const char *obj = "file";
     hid_t fapl = H5I_INVALID_HID, fid = H5I_INVALID_HID, grp = H5I_INVALID_HID;
     hid_t dxpl = H5I_INVALID_HID;
-    if (!h5ok(fapl = fapl_mpio(comm))) rc = h5_fail(e, path, obj, "set up MPI-IO access");
-    if (rc == ISPH_OK && !h5ok(fid = H5Fopen(file, H5F_ACC_RDONLY, fapl)))
-        rc = h5_fail(e, path, obj, "open");
+    if (!h5u_ok(fapl = h5u_fapl_mpio(comm))) rc = h5u_fail(e, path, obj, "set up MPI-IO access");
+    if (rc == ISPH_OK && !h5u_ok(fid = H5Fopen(file, H5F_ACC_RDONLY, fapl)))
+        rc = h5u_fail(e, path, obj, "open");
     if (rc == ISPH_OK) rc = read_root(fid, kind, &dim, &ntot, time, step, attrs, path, e);
     obj = "/particles";
-    if (rc == ISPH_OK && !h5ok(grp = H5Gopen2(fid, "particles", H5P_DEFAULT)))
-        rc = h5_fail(e, path, obj, "open group");
-    if (rc == ISPH_OK && !h5ok(dxpl = dxpl_collective()))
-        rc = h5_fail(e, path, obj, "set up collective transfer");
-    rc = agree(rc, comm, e);
+    if (rc == ISPH_OK && !h5u_ok(grp = H5Gopen2(fid, "particles", H5P_DEFAULT)))
+        rc = h5u_fail(e, path, obj, "open group");
+    if (rc == ISPH_OK && !h5u_ok(dxpl = h5u_dxpl_collective()))
+        rc = h5u_fail(e, path, obj, "set up collective transfer");
+    rc = h5u_agree(rc, comm, e);
 
     if (rc == ISPH_OK) {
         /* even contiguous slice: the first ntot % size ranks take one more */
@@ -981,11 +692,11 @@ static int read_file(const char *file, struct part_store *s, enum snap_kind kind
         for (int f = 0; f < part_nfields && rc == ISPH_OK; f++) {
             if (!(part_fields[f].flags & flag)) continue;
             rc = read_field(grp, dxpl, s, f, (hsize_t)ntot, (hsize_t)off, path, e);
-            rc = agree(rc, comm, e);
+            rc = h5u_agree(rc, comm, e);
         }
         /* ids become sort keys (part_key): a damaged file's negative id is refused here */
-        if (rc == ISPH_OK) rc = agree(part_check_ids(s, path, off, e), comm, e);
-        if (rc == ISPH_OK && text) rc = agree(read_text(fid, dxpl, text, path, e), comm, e);
+        if (rc == ISPH_OK) rc = h5u_agree(part_check_ids(s, path, off, e), comm, e);
+        if (rc == ISPH_OK && text) rc = h5u_agree(read_text(fid, dxpl, text, path, e), comm, e);
         if (rc != ISPH_OK) s->n = 0; /* no half-read store */
     }
 
@@ -994,8 +705,8 @@ static int read_file(const char *file, struct part_store *s, enum snap_kind kind
     CLOSE(grp, H5Gclose, "close group /particles");
     CLOSE(fid, H5Fclose, "close");
     CLOSE(fapl, H5Pclose, "close access property list");
-    h5_quiet_end(&q);
-    return agree(rc, comm, e);
+    h5u_quiet_end(&q);
+    return h5u_agree(rc, comm, e);
 }
 
 int snap_read(const char *path, struct part_store *s, double *time, long *step, MPI_Comm comm,
@@ -1024,17 +735,17 @@ int snap_checkpoint_read_scene(const char *path, struct part_store *s, struct sn
 
 int snap_read_attrs(const char *file, struct snap_attrs *attrs, struct err_msg *e)
 {
-    struct h5_quiet q;
+    struct h5u_quiet q;
     int rc = ISPH_OK;
     const char *obj = "file";
     char fmt[64], shown[PATH_SHOWN];
     const char *path = path_shown(file, shown); /* for messages */
-    h5_quiet_begin(&q);
+    h5u_quiet_begin(&q);
     snap_attrs_init(attrs);
     hid_t fid = H5Fopen(file, H5F_ACC_RDONLY, H5P_DEFAULT);
     TRY(fid, "open");
     obj = "attribute format";
-    TRY(attr_read_str(fid, "format", fmt, sizeof fmt), "read");
+    TRY(h5u_attr_read_str(fid, "format", fmt, sizeof fmt), "read");
     if (strcmp(fmt, SNAP_FORMAT) != 0 && strcmp(fmt, CKPT_FORMAT) != 0) {
         rc = err_set(e, "%s: format '%s' is not an inletsph file", path, fmt);
         goto done;
@@ -1043,6 +754,6 @@ int snap_read_attrs(const char *file, struct snap_attrs *attrs, struct err_msg *
 done:
     obj = "file";
     CLOSE(fid, H5Fclose, "close");
-    h5_quiet_end(&q);
+    h5u_quiet_end(&q);
     return rc;
 }

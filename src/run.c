@@ -579,6 +579,8 @@ static int run_open_frames(struct run *r)
     int rc = r->rank == 0 ? geom_sample_scene(sc, scene_bp_spacing(sc), &r->rbp, &r->e) : ISPH_OK;
     if (all_ok(rc, r->comm))
         rc = render_series_open(&r->rs, sc, m->dx, r->rank == 0 ? &r->rbp : NULL, fdir, first, r->comm, &r->e);
+    else
+        rc = ISPH_ERR; /* every rank, or the others would wait in the first frame's gather */
     if (rc == ISPH_OK && !r->o->restart) rc = render_series_frame(&r->rs, &m->s, m->t, r->comm, &r->e);
     return rc;
 }

@@ -7,26 +7,31 @@
  * on (all_ok) before the next collective call, and its message is printed by rank 0.
  *
  * run_open
- *   1. run_open_sim: the simulation from the scene (sim_setup) or, with --restart, from a
- *      checkpoint (sim_restore).
+ *   0. run_check_cadences: an output interval no run can keep to is refused.
+ *   1. run_open_sim: the simulation from the scene (sim_setup) and the scene as checkpoints
+ *      store it (ckpt_scene_text); with --restart, the state of a checkpoint of this scene
+ *      and the last row before it (sim_restore; another scene or a t_end not after the
+ *      checkpoint is refused).
  *   2. run_print_setup: rank 0 prints the scene, the particle and boundary-point counts,
  *      the memory estimate, the decomposition and the streets and grates. --check ends
  *      the run here.
  *   3. run_write_setup: rank 0 creates the output folder and writes params.ini and, with
  *      grates, inlet_geometry.csv.
- *   4. run_open_series: series.csv (created, or appended to on a restart) and the XDMF
- *      index (snapshots.xmf; a restart's: snapshots_from_STEP.xmf). A new run writes its
- *      first row and snap_STEP.h5.
+ *   4. run_open_series: series.csv (created, or appended to on a restart, whose first row
+ *      measures from the checkpoint's last row) and the XDMF index (snapshots.xmf; a
+ *      restart's: snapshots_from_STEP.xmf). A new run writes its first row and
+ *      snap_STEP.h5.
  *   5. run_open_frames: with render.dt > 0, the frame series in frames/; a new run draws
  *      its first frame.
  * run_loop
- *   6. Each step (sim_step, shortened to land on the next output time and on t_end), then
- *      in this order:
+ *   6. Each step (sim_step, shortened to land on the next output time and on t_end; the
+ *      k-th time of an interval: struct cadence), then in this order:
  *      a. a row of series.csv (every output.csv_dt, and at t_end);
  *      b. snap_STEP.h5 and its XDMF index (every output.snapshot_dt, and at t_end);
  *      c. the frames (every render.dt, and at t_end);
- *      d. checkpoint.h5 (every output.checkpoint_dt, at t_end, and after a SIGTERM or
- *         SIGUSR1 on any rank, which then ends the loop);
+ *      d. checkpoint.h5 with the scene and the last row (every output.checkpoint_dt, at
+ *         t_end, and after a SIGTERM, SIGUSR1 or SIGUSR2 on any rank, which then ends the
+ *         loop);
  *      e. the rebalance line and the progress line (unless -q).
  *      An unstable step ends the loop at once; a failed output, after its step.
  * run_finish
@@ -40,6 +45,7 @@
 #include "run.h"
 
 #include <errno.h>
+#include <float.h>
 #include <math.h>
 #include <signal.h>
 #include <stdio.h>
@@ -53,34 +59,39 @@
 #include "render.h"
 #include "inlet.h"
 #include "inlet_stats.h"
+#include "path.h"
 #include "sim.h"
 #include "snapshot.h"
 
 #define RUN_PATH 1024
 #define RUN_FILE (RUN_PATH + 64) /* a file inside the output folder */
 
-/* mkdir -p; ISPH_ERR with a message naming the folder. */
+/* mkdir -p; ISPH_ERR with a message naming the folder (shortened if long, so that the
+ * reason stays in the message). */
 static int make_dirs(const char *dir, struct err_msg *e)
 {
-    char p[RUN_PATH];
-    if (snprintf(p, sizeof p, "%s", dir) >= (int)sizeof p) return err_set(e, "%s: path too long", dir);
+    char p[RUN_PATH], sp[PATH_SHOWN];
+    if (snprintf(p, sizeof p, "%s", dir) >= (int)sizeof p)
+        return err_set(e, "%s: output folder path too long (%zu characters; at most %d)", path_shown(dir, sp),
+                       strlen(dir), RUN_PATH - 1);
     for (char *c = p + 1;; c++) {
         if (*c == '/' || *c == '\0') {
             char keep = *c;
             *c = '\0';
             if (mkdir(p, 0777) != 0 && errno != EEXIST)
-                return err_set(e, "%s: cannot create output folder: %s", p, strerror(errno));
+                return err_set(e, "%s: cannot create output folder: %s", path_shown(p, sp), strerror(errno));
             *c = keep;
             if (keep == '\0') break;
         }
     }
     struct stat st;
     if (stat(dir, &st) != 0 || !S_ISDIR(st.st_mode))
-        return err_set(e, "%s: not a folder", dir);
+        return err_set(e, "%s: not a folder", path_shown(dir, sp));
     return ISPH_OK;
 }
 
-/* SIGTERM / SIGUSR1: finish the step, write a checkpoint, stop cleanly. */
+/* SIGTERM / SIGUSR1 / SIGUSR2: finish the step, write a checkpoint, stop cleanly (mpirun
+ * forwards SIGUSR1 and SIGUSR2 to the ranks, not SIGTERM: docs/running.md). */
 static volatile sig_atomic_t stop_signal = 0;
 static void on_signal(int sig) { stop_signal = sig; }
 
@@ -92,6 +103,7 @@ static void install_signals(void)
     sigemptyset(&sa.sa_mask);
     sigaction(SIGTERM, &sa, NULL);
     sigaction(SIGUSR1, &sa, NULL);
+    sigaction(SIGUSR2, &sa, NULL);
 }
 
 static double wall_seconds(void)
@@ -136,8 +148,10 @@ static double *gauge_volumes(const struct sim *m)
     return gv;
 }
 
+/* series.csv and the state of its last row: from the state the run starts at, or with from
+ * (a restart), from the last row of the run it continues. */
 static int open_series(struct series *se, const struct sim *m, const char *dir, int root,
-                       int append, struct err_msg *e)
+                       const struct ckpt_run *from, struct err_msg *e)
 {
     static const char *base[] = {"time", "step", "dt", "n_fluid", "n_buffer", "mass", "ekin",
                                  "vmax", "rho_min", "rho_max", "near_wall", "clamped",
@@ -172,6 +186,7 @@ static int open_series(struct series *se, const struct sim *m, const char *dir, 
     char late[RUN_FILE];
     snprintf(late, sizeof late, "%s/series_past_checkpoint_%ld.csv", dir, m->step);
     long moved = 0;
+    const int append = from != NULL;
     int rc = append && stat(path, &sb) == 0 ? csv_open_append(&se->csv, path, ncol, root, m->t, late, &moved, e)
                                             : csv_open(&se->csv, path, cols, units, ncol, root, e);
     if (moved)
@@ -181,12 +196,19 @@ static int open_series(struct series *se, const struct sim *m, const char *dir, 
     free(units);
     free(names);
     se->ncol = ncol;
-    /* from the state the run starts at: a restart's first row then holds the flow since
-     * the checkpoint, not everything since t = 0 */
     se->gauge_prev = gauge_volumes(m);
-    if (rc == ISPH_OK && append && root) rc = inlet_stats_reload(&se->inl, m, path, se->gauge_prev, e);
     se->t_prev = m->t;
     inlet_stats_init(&se->inl, m);
+    if (from) {
+        /* the first row after a restart holds the flows since the last row written before
+         * the checkpoint, over the time since that row, as the run it continues would have:
+         * not everything since t = 0, nor only what passed since the checkpoint */
+        memcpy(se->gauge_prev, from->row_gauge, (size_t)sc->ngauge * sizeof *se->gauge_prev);
+        se->t_prev = from->row_time;
+        se->inl.vin_prev = from->row_inflow;
+        se->inl.vrain_prev = from->row_rain;
+    }
+    if (rc == ISPH_OK && append && root) rc = inlet_stats_reload(&se->inl, m, path, e);
     return rc;
 }
 
@@ -350,6 +372,77 @@ int run_render_snapshots(const struct scene *sc, const char *const *snaps, int n
     return rc == ISPH_OK ? RUN_EXIT_OK : RUN_EXIT_INPUT;
 }
 
+/* Outputs at most this many of each kind up to t_end: 10^7 rows make a 4 GB series.csv. */
+#define RUN_MAX_OUTPUTS 10000000L
+
+/* An output interval no run can keep to is bad input: one shorter than time.dt_min (the
+ * shortest step; every output time is landed on, so each would take steps of its own), or
+ * one that gives more than RUN_MAX_OUTPUTS outputs up to t_end. ISPH_ERR naming the key. */
+static int run_check_cadences(const struct scene *sc, struct err_msg *e)
+{
+    const struct {
+        const char *key, *what;
+        double every;
+    } c[] = {{"output.csv_dt", "rows", sc->csv_dt},
+             {"output.snapshot_dt", "snapshots", sc->snapshot_dt},
+             {"output.checkpoint_dt", "checkpoints", sc->checkpoint_dt},
+             {"render.dt", "frames", sc->render_dt}};
+    for (size_t i = 0; i < sizeof c / sizeof c[0]; i++) {
+        if (!(c[i].every > 0)) continue;
+        if (c[i].every < sc->dt_min)
+            return err_set(e, "%s = %g s: shorter than time.dt_min = %g s, the shortest step (allowed: >= "
+                              "time.dt_min, and at most %ld %s up to time.t_end)",
+                           c[i].key, c[i].every, sc->dt_min, RUN_MAX_OUTPUTS, c[i].what);
+        if (sc->t_end / c[i].every > (double)RUN_MAX_OUTPUTS)
+            return err_set(e, "%s = %g s: %.3g %s up to time.t_end = %g s (allowed: at most %ld, an interval "
+                              ">= %g s)",
+                           c[i].key, c[i].every, sc->t_end / c[i].every, c[i].what, sc->t_end,
+                           RUN_MAX_OUTPUTS, sc->t_end / (double)RUN_MAX_OUTPUTS);
+    }
+    return ISPH_OK;
+}
+
+/* Output times over simulated time: the k-th of interval `every` is k x every in decimal,
+ * rounded once to the nearest double (DBL_DIG significant digits, read back). That is the
+ * number a scene file or -P gives for the same time: the third row at csv_dt = 0.05 is the
+ * double of 0.15, not 0.05 + 0.05 + 0.05 = 0.15000000000000002, so a run with t_end = 0.15
+ * ends on that row, and a restart, which finds k from its own time, lands on the times the
+ * run it continues lands on. Every output (rows, snapshots, checkpoints, frames) uses this
+ * one rule, in a running job and in a restart alike. */
+struct cadence {
+    double every; /* interval (s); <= 0: never */
+    long k;       /* the next output is the k-th */
+    double next;  /* its time (s); INFINITY: never */
+};
+
+static double cadence_time(double every, long k)
+{
+    char b[48];
+    snprintf(b, sizeof b, "%.*g", DBL_DIG, (double)k * every);
+    return strtod(b, NULL);
+}
+
+/* The next output after time t (s): the first k >= 1 whose time is later than t. */
+static void cadence_pass(struct cadence *c, double t)
+{
+    if (!(c->every > 0)) {
+        c->k = 0;
+        c->next = INFINITY;
+        return;
+    }
+    long k = t > 0 ? (long)floor(t / c->every) : 0; /* within one of the answer */
+    while (k > 0 && cadence_time(c->every, k) > t) k--;
+    while (cadence_time(c->every, k + 1) <= t) k++;
+    c->k = k + 1;
+    c->next = cadence_time(c->every, c->k);
+}
+
+static void cadence_start(struct cadence *c, double every, double t)
+{
+    c->every = every;
+    cadence_pass(c, t);
+}
+
 /* The state of one run, from run_open to run_close. */
 struct run {
     const struct scene *sc;
@@ -367,13 +460,15 @@ struct run {
     struct series se;
     struct bnd_points rbp;   /* the solids of the whole scene, for the frames */
     struct render_series rs; /* frames: only with render.dt > 0 */
+    char *scene;             /* the scene as checkpoints store it (ckpt_scene_text) */
+    struct ckpt_run from;    /* with --restart: the last row before the checkpoint */
     /* the loop */
     double t0;               /* wall clock at its start (s) */
-    double next_csv, next_snap, next_ckpt, next_frame; /* next output times (s) */
+    struct cadence csv, snap, ckpt, frame; /* rows, snapshots, checkpoints, frames */
     double next_progress;    /* wall clock of the next progress line (s) */
     double psteps;           /* particle-steps on this rank */
-    char ckpt[RUN_FILE];     /* checkpoint file */
-    int signalled;           /* 1: stopped by SIGTERM / SIGUSR1 after a checkpoint */
+    char ckpt_path[RUN_FILE]; /* checkpoint file */
+    int signalled;           /* 1: stopped by SIGTERM / SIGUSR1 / SIGUSR2 after a checkpoint */
 };
 
 /* The message of a failed phase (rank 0); returns RUN_EXIT_INPUT. */
@@ -383,19 +478,19 @@ static int run_fail(const struct run *r)
     return RUN_EXIT_INPUT;
 }
 
-/* The first multiple of every (s) after time t (a restart continues the cadence);
- * INFINITY when every <= 0 (never). */
-static double next_output(double t, double every)
-{
-    return every > 0 ? every * (floor(t / every + 1e-9) + 1) : INFINITY;
-}
-
 /* Phase 1: the simulation from the scene or, with --restart, from a checkpoint. */
 static int run_open_sim(struct run *r)
 {
     r->have_sim = 1; /* sim_free also releases what a failed set-up leaves */
     int rc = sim_setup(r->m, r->sc, r->comm, &r->e);
-    if (all_ok(rc, r->comm) && r->o->restart) rc = sim_restore(r->m, r->o->restart, &r->e);
+    /* what checkpoints store, and a restart compares with its checkpoint's */
+    if (all_ok(rc, r->comm) && !(r->o->check && !r->o->restart)) {
+        r->scene = ckpt_scene_text(r->sc, r->comm, &r->e);
+        if (!r->scene) rc = ISPH_ERR;
+    }
+    r->from.scene = r->scene;
+    r->from.row_gauge = err_calloc((size_t)r->sc->ngauge + 1, sizeof *r->from.row_gauge);
+    if (all_ok(rc, r->comm) && r->o->restart) rc = sim_restore(r->m, &r->from, r->o->restart, &r->e);
     return all_ok(rc, r->comm) ? ISPH_OK : ISPH_ERR;
 }
 
@@ -430,7 +525,8 @@ static void run_print_setup(struct run *r)
 static int run_write_setup(struct run *r)
 {
     if (r->rank != 0) return ISPH_OK;
-    int rc = make_dirs(r->dir, &r->e);
+    /* the folder as given: r->dir holds at most RUN_PATH - 1 characters of it */
+    int rc = make_dirs(r->o->outdir ? r->o->outdir : r->dir, &r->e);
     if (rc != ISPH_OK) return rc;
     char p[RUN_FILE];
     snprintf(p, sizeof p, "%s/params.ini", r->dir);
@@ -449,7 +545,7 @@ static int run_open_series(struct run *r)
     const struct sim *m = r->m;
     const int restart = r->o->restart != NULL;
     r->have_series = 1; /* close_series also releases a series opened in part */
-    int rc = open_series(&r->se, m, r->dir, r->rank == 0, restart, &r->e);
+    int rc = open_series(&r->se, m, r->dir, r->rank == 0, restart ? &r->from : NULL, &r->e);
     if (all_ok(rc, r->comm) && !restart) rc = write_row(&r->se, m, &r->d, &r->e);
     /* snapshots are numbered by step, so a restart adds files and overwrites none; its
      * XDMF index lists the snapshots of this run (snapshots_from_STEP.xmf) */
@@ -471,26 +567,29 @@ static int run_open_frames(struct run *r)
      * slabs (sampled again on rank 0, which draws) */
     bnd_init(&r->rbp, sc->dim);
     r->have_solids = 1;
-    r->next_frame = INFINITY;
     if (!(sc->render_dt > 0)) return ISPH_OK;
     r->have_frames = 1;
     char fdir[RUN_FILE];
     snprintf(fdir, sizeof fdir, "%s/frames", r->dir);
-    /* frame files are numbered by frame time, so a restart continues the numbering */
-    long first = r->o->restart ? (long)floor(m->t / sc->render_dt + 1e-9) + 1 : 0;
+    /* frame files are numbered by frame time (k of the frame cadence), so a restart
+     * continues the numbering */
+    struct cadence fc;
+    cadence_start(&fc, sc->render_dt, m->t);
+    const long first = r->o->restart ? fc.k : 0;
     int rc = r->rank == 0 ? geom_sample_scene(sc, scene_bp_spacing(sc), &r->rbp, &r->e) : ISPH_OK;
     if (all_ok(rc, r->comm))
         rc = render_series_open(&r->rs, sc, m->dx, r->rank == 0 ? &r->rbp : NULL, fdir, first, r->comm, &r->e);
+    else
+        rc = ISPH_ERR; /* every rank, or the others would wait in the first frame's gather */
     if (rc == ISPH_OK && !r->o->restart) rc = render_series_frame(&r->rs, &m->s, m->t, r->comm, &r->e);
-    if (rc != ISPH_OK) return rc;
-    r->next_frame = next_output(m->t, sc->render_dt);
-    return ISPH_OK;
+    return rc;
 }
 
 /* Phases 1-5. RUN_EXIT_OK or RUN_EXIT_INPUT (message on rank 0); --check stops after
  * phase 2. */
 static int run_open(struct run *r)
 {
+    if (run_check_cadences(r->sc, &r->e) != ISPH_OK) return run_fail(r); /* the same on every rank */
     if (run_open_sim(r) != ISPH_OK) return run_fail(r);
     run_print_setup(r);
     if (r->o->check) return RUN_EXIT_OK;
@@ -506,11 +605,12 @@ static void run_loop_start(struct run *r)
     const struct scene *sc = r->sc;
     const double t = r->m->t;
     r->t0 = wall_seconds();
-    /* next output times after the current time (a restart continues the cadence) */
-    r->next_csv = next_output(t, sc->csv_dt);
-    r->next_snap = next_output(t, sc->snapshot_dt);
-    r->next_ckpt = next_output(t, sc->checkpoint_dt);
-    snprintf(r->ckpt, sizeof r->ckpt, "%s/checkpoint.h5", r->dir);
+    /* the next output times after the current time (a restart continues the cadence) */
+    cadence_start(&r->csv, sc->csv_dt, t);
+    cadence_start(&r->snap, sc->snapshot_dt, t);
+    cadence_start(&r->ckpt, sc->checkpoint_dt, t);
+    cadence_start(&r->frame, r->have_frames ? sc->render_dt : 0.0, t);
+    snprintf(r->ckpt_path, sizeof r->ckpt_path, "%s/checkpoint.h5", r->dir);
     install_signals();
     r->signalled = 0;
     r->next_progress = r->t0 + sc->progress_dt;
@@ -521,25 +621,24 @@ static void run_loop_start(struct run *r)
  * ISPH_OK, or ISPH_ERR on the ranks that saw a failure (message in r->e). */
 static int run_step_outputs(struct run *r, int last)
 {
-    const struct scene *sc = r->sc;
     const struct sim *m = r->m;
     int rc = ISPH_OK;
-    if (m->t >= r->next_csv || last) {
+    if (m->t >= r->csv.next || last) {
         sim_diag(m, &r->d);
         if (write_row(&r->se, m, &r->d, &r->e) != ISPH_OK) rc = ISPH_ERR;
-        while (r->next_csv <= m->t) r->next_csv += sc->csv_dt;
+        cadence_pass(&r->csv, m->t);
         /* only the root writes the CSV: agree before the collective snapshot */
         if (!all_ok(rc, r->comm)) rc = ISPH_ERR;
     }
-    if ((m->t >= r->next_snap || last) && rc == ISPH_OK) {
+    if ((m->t >= r->snap.next || last) && rc == ISPH_OK) {
         char name[64];
         snprintf(name, sizeof name, "snap_%09ld.h5", m->step);
         if (write_snapshot(&r->se, m, r->dir, name, &r->e) != ISPH_OK) rc = ISPH_ERR;
-        while (r->next_snap <= m->t) r->next_snap += sc->snapshot_dt;
+        cadence_pass(&r->snap, m->t);
     }
-    if (r->have_frames && (m->t >= r->next_frame || last) && rc == ISPH_OK) {
+    if (r->have_frames && (m->t >= r->frame.next || last) && rc == ISPH_OK) {
         if (render_series_frame(&r->rs, &m->s, m->t, r->comm, &r->e) != ISPH_OK) rc = ISPH_ERR;
-        while (r->next_frame <= m->t) r->next_frame += sc->render_dt;
+        cadence_pass(&r->frame, m->t);
     }
     return rc;
 }
@@ -575,21 +674,24 @@ static int run_loop(struct run *r)
     while (m->t < sc->t_end) {
         r->psteps += (double)m->s.n;
         /* land exactly on the next output time and on t_end */
-        m->t_stop = fmin(fmin(fmin(fmin(r->next_csv, r->next_snap), r->next_ckpt), r->next_frame), sc->t_end);
+        m->t_stop = fmin(fmin(fmin(fmin(r->csv.next, r->snap.next), r->ckpt.next), r->frame.next), sc->t_end);
         if (sim_step(m) != ISPH_OK) return RUN_EXIT_UNSTABLE;
         const int last = m->t >= sc->t_end;
         if (!all_ok(run_step_outputs(r, last), r->comm)) return run_fail(r);
         /* a signal on any rank stops all at the end of this step */
         int sig = stop_signal, anysig = 0;
         MPI_Allreduce(&sig, &anysig, 1, MPI_INT, MPI_MAX, r->comm);
-        if (m->t >= r->next_ckpt || last || anysig) {
-            if (sim_checkpoint(m, r->ckpt, &r->e) != ISPH_OK) return run_fail(r);
-            while (r->next_ckpt <= m->t) r->next_ckpt += sc->checkpoint_dt;
+        if (m->t >= r->ckpt.next || last || anysig) {
+            /* with the last row, from which a restart's first row measures its flows */
+            const struct ckpt_run cr = {r->scene, r->se.t_prev, r->se.inl.vin_prev, r->se.inl.vrain_prev,
+                                        r->se.gauge_prev};
+            if (sim_checkpoint(m, &cr, r->ckpt_path, &r->e) != ISPH_OK) return run_fail(r);
+            cadence_pass(&r->ckpt, m->t);
         }
         if (anysig) {
             if (r->rank == 0)
                 printf("inletsph: stopped by signal %d at step %ld, t = %.9g s; checkpoint %s "
-                       "(continue with --restart %s)\n", anysig, m->step, m->t, r->ckpt, r->ckpt);
+                       "(continue with --restart %s)\n", anysig, m->step, m->t, r->ckpt_path, r->ckpt_path);
             r->signalled = 1;
             return RUN_EXIT_OK;
         }
@@ -646,6 +748,8 @@ static void run_close(struct run *r)
     if (r->have_solids) bnd_free(&r->rbp);
     if (r->have_series) close_series(&r->se);
     if (r->have_sim) sim_free(r->m);
+    free(r->from.row_gauge);
+    free(r->scene);
 }
 
 int run_scene(const struct scene *sc, const struct run_opts *o, MPI_Comm comm)

@@ -2,19 +2,24 @@
  *
  * Collective write of one file (snap_write, snap_checkpoint_write):
  *  1. counts: MPI_Allreduce gives the global N, MPI_Exscan this rank's first row;
- *  2. every rank creates PATH.tmp with the MPI-IO driver and writes the same root
- *     attributes (metadata writes are collective, so the values must agree);
+ *  2. rank 0 creates PATH.tmp as an empty HDF5 file with the disk for the whole file
+ *     reserved (file_bound, create_reserved): a full disk shows here, before HDF5 writes
+ *     anything; then every rank opens it with the MPI-IO driver and writes the same root
+ *     attributes (metadata writes are collective, so the values must h5u_agree);
  *  3. per field: dataset (N) or (N, ncomp) without fill (the data overwrite it anyway),
- *     attributes unit/description, one collective H5Dwrite of rows [off, off + n);
- *     a rank with n = 0 takes part with empty selections (H5Sselect_none);
- *  4. close, barrier, rank 0 renames PATH.tmp to PATH (atomic on POSIX), so a crash
- *     leaves the previous PATH or none, never a half-written one. Checkpoints are
- *     fsync'ed first, so the rename never points at data still in the page cache.
- * After each step the ranks agree on success (MPI_Allreduce, then the message of the
+ *     chunked with the Fletcher32 checksum, attributes unit/description, one collective
+ *     H5Dwrite of rows [off, off + n); a rank with n = 0 takes part with empty selections
+ *     (H5Sselect_none);
+ *  4. close, rank 0 gives back the reserved disk past the file's end and renames PATH.tmp
+ *     to PATH (atomic on POSIX), so a crash leaves the previous PATH or none, never a
+ *     half-written one; after a failure it removes PATH.tmp. Checkpoints are fsync'ed
+ *     first, so the rename never points at data still in the page cache.
+ * After each step the ranks h5u_agree on success (MPI_Allreduce, then the message of the
  * lowest failing rank is broadcast), so an I/O failure on one rank makes every rank
  * return the same ISPH_ERR instead of hanging in the next collective call.
  * Reading is the same in reverse, each rank taking an even contiguous slice, which is
- * what lets a checkpoint written on P ranks be read on Q ranks.
+ * what lets a checkpoint written on P ranks be read on Q ranks; HDF5 checks the checksum
+ * of every chunk it reads, and attributes are checked for kind and size before a read.
  * The layout of a checkpoint and the run state it carries: src/checkpoint.c. The XDMF
  * index over the snapshots: snapshot_xdmf.c; temporary names and the rename: path.c.
  */
@@ -26,11 +31,20 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "h5util.h"
 #include "path.h"
 
 #define SNAP_FORMAT "inletsph snapshot"
 #define CKPT_FORMAT "inletsph checkpoint"
 #define SNAP_FORMAT_VERSION 1
+/* Snapshots carry the Fletcher32 checksum of their data too (checkpoints always do). */
+#define SNAP_CHECKSUM 1
+/* 2: the checkpoint stores the scene it was written for (/scene) and the state of the
+ * series' last row; checkpoints of format 1 have neither and cannot be continued. */
+#define CKPT_FORMAT_VERSION 2
+/* The largest /scene text read back (a resolved scene is a few kB; a crafted file could
+ * claim any size). */
+#define SNAP_TEXT_MAX (1 << 24)
 
 enum snap_kind { SK_SNAP, SK_CKPT };
 
@@ -118,240 +132,6 @@ static int attrs_check(const struct snap_attrs *a, enum snap_kind kind, const ch
     return ISPH_OK;
 }
 
-/* ---------------------------------------------------------------- HDF5 error handling */
-
-/* The library's most specific reason for the last failure; kept because the next HDF5
- * call (even a close) clears the error stack. */
-static char h5_why[256];
-
-static herr_t h5_walk_cb(unsigned n, const H5E_error2_t *d, void *data)
-{
-    (void)data;
-    if (n == 0 && d->desc) snprintf(h5_why, sizeof h5_why, "%s", d->desc);
-    return 0;
-}
-
-/* 1 if an HDF5 return value means success; otherwise note the reason and return 0. */
-static int h5ok(int64_t r)
-{
-    if (r >= 0) return 1;
-    if (h5_why[0] == '\0') H5Ewalk2(H5E_DEFAULT, H5E_WALK_UPWARD, h5_walk_cb, NULL);
-    return 0;
-}
-
-/* Tier-1 message "FILE: OBJECT: WHAT failed (HDF5: reason)"; resets the noted reason. */
-static int h5_fail(struct err_msg *e, const char *file, const char *obj, const char *what)
-{
-    int rc = err_set(e, "%s: %s: %s failed%s%s%s", file, obj, what, h5_why[0] ? " (HDF5: " : "",
-                     h5_why, h5_why[0] ? ")" : "");
-    h5_why[0] = '\0';
-    return rc;
-}
-
-/* Inside functions with locals rc, e, path, obj and a label done. */
-#define TRY(expr, what)                                                                        \
-    do {                                                                                       \
-        if (!h5ok(expr)) {                                                                     \
-            rc = h5_fail(e, path, obj, what);                                                  \
-            goto done;                                                                         \
-        }                                                                                      \
-    } while (0)
-
-/* Close h if open; a failure turns rc into an error unless one is already set. */
-#define CLOSE(h, fn, what)                                                                     \
-    do {                                                                                       \
-        if ((h) >= 0 && !h5ok(fn(h)) && rc == ISPH_OK) rc = h5_fail(e, path, obj, what);       \
-        (h) = H5I_INVALID_HID;                                                                 \
-    } while (0)
-
-/* HDF5 prints its error stack by default; we turn failures into messages instead. */
-struct h5_quiet {
-    H5E_auto2_t func;
-    void *data;
-};
-static void h5_quiet_begin(struct h5_quiet *q)
-{
-    q->func = NULL;
-    q->data = NULL;
-    /* failures here only leave HDF5's own printing on: nothing to report */
-    (void)H5Eget_auto2(H5E_DEFAULT, &q->func, &q->data);
-    (void)H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
-    h5_why[0] = '\0';
-}
-static void h5_quiet_end(const struct h5_quiet *q)
-{
-    (void)H5Eset_auto2(H5E_DEFAULT, q->func, q->data);
-}
-
-/* Make every rank return the same result: ISPH_OK, or ISPH_ERR with the message of the
- * lowest failing rank. Collective. */
-static int agree(int rc, MPI_Comm comm, struct err_msg *e)
-{
-    int rank, size, mine, first;
-    err_mpi(MPI_Comm_rank(comm, &rank));
-    err_mpi(MPI_Comm_size(comm, &size));
-    mine = rc == ISPH_OK ? size : rank;
-    err_mpi(MPI_Allreduce(&mine, &first, 1, MPI_INT, MPI_MIN, comm));
-    if (first == size) return ISPH_OK;
-    err_mpi(MPI_Bcast(e->text, ERR_MSG_LEN, MPI_CHAR, first, comm));
-    e->text[ERR_MSG_LEN - 1] = '\0';
-    return ISPH_ERR;
-}
-
-/* ---------------------------------------------------------------- small HDF5 helpers */
-
-static hid_t field_mem_type(const struct part_field_desc *d)
-{
-    if (d->is_int) return d->elem_size == 8 ? H5T_NATIVE_INT64
-                          : d->elem_size == 4 ? H5T_NATIVE_INT32 : H5I_INVALID_HID;
-    return d->elem_size == 8 ? H5T_NATIVE_DOUBLE
-           : d->elem_size == 4 ? H5T_NATIVE_FLOAT : H5I_INVALID_HID;
-}
-
-/* Little-endian IEEE/two's complement in the file whatever the host, in the stored width
- * (full precision: checkpoints restart bit for bit). */
-static hid_t field_file_type(const struct part_field_desc *d)
-{
-    if (d->is_int) return d->elem_size == 8 ? H5T_STD_I64LE
-                          : d->elem_size == 4 ? H5T_STD_I32LE : H5I_INVALID_HID;
-    return d->elem_size == 8 ? H5T_IEEE_F64LE
-           : d->elem_size == 4 ? H5T_IEEE_F32LE : H5I_INVALID_HID;
-}
-
-static herr_t attr_write(hid_t obj, const char *name, hid_t ftype, hid_t mtype, const void *buf)
-{
-    herr_t st = -1;
-    hid_t sp = H5Screate(H5S_SCALAR), a = H5I_INVALID_HID;
-    if (!h5ok(sp)) return -1;
-    a = H5Acreate2(obj, name, ftype, sp, H5P_DEFAULT, H5P_DEFAULT);
-    if (h5ok(a) && h5ok(H5Awrite(a, mtype, buf))) st = 0;
-    if (a >= 0 && !h5ok(H5Aclose(a))) st = -1;
-    if (!h5ok(H5Sclose(sp))) st = -1;
-    return st;
-}
-
-static herr_t attr_double(hid_t obj, const char *name, double v)
-{
-    return attr_write(obj, name, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, &v);
-}
-
-static herr_t attr_i64(hid_t obj, const char *name, int64_t v)
-{
-    return attr_write(obj, name, H5T_STD_I64LE, H5T_NATIVE_INT64, &v);
-}
-
-/* Variable-length UTF-8 string: h5py returns it as str, not bytes. */
-static herr_t attr_str(hid_t obj, const char *name, const char *v)
-{
-    hid_t t = H5Tcopy(H5T_C_S1);
-    if (!h5ok(t)) return -1;
-    herr_t st = -1;
-    if (h5ok(H5Tset_size(t, H5T_VARIABLE)) && h5ok(H5Tset_cset(t, H5T_CSET_UTF8)))
-        st = attr_write(obj, name, t, t, &v);
-    if (!h5ok(H5Tclose(t))) st = -1;
-    return st;
-}
-
-/* Numeric scalar attribute converted by HDF5 to the memory type mtype. */
-static herr_t attr_read(hid_t obj, const char *name, hid_t mtype, void *v)
-{
-    hid_t a = H5Aopen(obj, name, H5P_DEFAULT);
-    if (!h5ok(a)) return -1;
-    herr_t st = h5ok(H5Aread(a, mtype, v)) ? 0 : -1;
-    if (!h5ok(H5Aclose(a))) st = -1;
-    return st;
-}
-
-/* As a double (also reads integers). */
-static herr_t attr_read_double(hid_t obj, const char *name, double *v)
-{
-    return attr_read(obj, name, H5T_NATIVE_DOUBLE, v);
-}
-
-static herr_t attr_read_i64(hid_t obj, const char *name, int64_t *v)
-{
-    return attr_read(obj, name, H5T_NATIVE_INT64, v);
-}
-
-/* String attribute, fixed or variable length, truncated to cap - 1 bytes. */
-static herr_t attr_read_str(hid_t obj, const char *name, char *out, size_t cap)
-{
-    herr_t st = -1;
-    hid_t a = H5Aopen(obj, name, H5P_DEFAULT), t = H5I_INVALID_HID, mt = H5I_INVALID_HID;
-    out[0] = '\0';
-    if (!h5ok(a)) return -1;
-    t = H5Aget_type(a);
-    if (!h5ok(t) || H5Tget_class(t) != H5T_STRING) goto done;
-    mt = H5Tcopy(t); /* same character set: HDF5 does not convert between them */
-    if (!h5ok(mt)) goto done;
-    htri_t vl = H5Tis_variable_str(t);
-    if (!h5ok(vl)) goto done;
-    if (vl) {
-        char *p = NULL;
-        if (h5ok(H5Aread(a, mt, &p))) {
-            snprintf(out, cap, "%s", p ? p : "");
-            st = 0;
-        }
-        if (p) H5free_memory(p);
-    } else {
-        size_t sz = H5Tget_size(t);
-        char *buf = err_calloc(sz + 1, 1);
-        if (h5ok(H5Aread(a, mt, buf))) {
-            snprintf(out, cap, "%s", buf);
-            st = 0;
-        }
-        free(buf);
-    }
-done:
-    if (mt >= 0 && !h5ok(H5Tclose(mt))) st = -1;
-    if (t >= 0 && !h5ok(H5Tclose(t))) st = -1;
-    if (!h5ok(H5Aclose(a))) st = -1;
-    return st;
-}
-
-/* MPI-IO file access with collective metadata (one rank reads, the others receive). */
-static hid_t fapl_mpio(MPI_Comm comm)
-{
-    hid_t fapl = H5Pcreate(H5P_FILE_ACCESS);
-    if (!h5ok(fapl)) return H5I_INVALID_HID;
-    if (!h5ok(H5Pset_fapl_mpio(fapl, comm, MPI_INFO_NULL)) ||
-        !h5ok(H5Pset_all_coll_metadata_ops(fapl, 1)) ||
-        !h5ok(H5Pset_coll_metadata_write(fapl, 1))) {
-        H5Pclose(fapl);
-        return H5I_INVALID_HID;
-    }
-    return fapl;
-}
-
-static hid_t dxpl_collective(void)
-{
-    hid_t dxpl = H5Pcreate(H5P_DATASET_XFER);
-    if (!h5ok(dxpl)) return H5I_INVALID_HID;
-    if (!h5ok(H5Pset_dxpl_mpio(dxpl, H5FD_MPIO_COLLECTIVE))) {
-        H5Pclose(dxpl);
-        return H5I_INVALID_HID;
-    }
-    return dxpl;
-}
-
-/* File space selection of rows [off, off + n) of a (N) or (N, ncomp) dataset, and the
- * matching memory space; n = 0 selects nothing in both (still a valid collective call). */
-static int select_rows(hid_t fspace, int ndims, int ncomp, hsize_t off, hsize_t n, hid_t *mspace)
-{
-    hsize_t start[2] = {off, 0}, count[2] = {n, (hsize_t)ncomp};
-    *mspace = H5I_INVALID_HID;
-    if (n == 0) {
-        hsize_t one[2] = {1, (hsize_t)ncomp};
-        if (!h5ok(H5Sselect_none(fspace))) return -1;
-        *mspace = H5Screate_simple(ndims, one, NULL);
-        if (!h5ok(*mspace)) return -1;
-        return h5ok(H5Sselect_none(*mspace)) ? 0 : -1;
-    }
-    if (!h5ok(H5Sselect_hyperslab(fspace, H5S_SELECT_SET, start, NULL, count, NULL))) return -1;
-    *mspace = H5Screate_simple(ndims, count, NULL);
-    return h5ok(*mspace) ? 0 : -1;
-}
-
 /* ---------------------------------------------------------------- writing */
 
 static int write_root_attrs(hid_t fid, enum snap_kind kind, const struct part_store *s,
@@ -363,30 +143,43 @@ static int write_root_attrs(hid_t fid, enum snap_kind kind, const struct part_st
     char uname[SNAP_NAME_LEN + 8];
     if (kind == SK_SNAP) {
         obj = "attribute time";
-        TRY(attr_double(fid, "time", time), "write");
-        TRY(attr_str(fid, "time_unit", "s"), "write");
+        TRY(h5u_attr_double(fid, "time", time), "write");
+        TRY(h5u_attr_str(fid, "time_unit", "s"), "write");
         obj = "attribute step";
-        TRY(attr_i64(fid, "step", (int64_t)step), "write");
+        TRY(h5u_attr_i64(fid, "step", (int64_t)step), "write");
     }
     obj = "attribute dim";
-    TRY(attr_i64(fid, "dim", s->dim), "write");
+    TRY(h5u_attr_i64(fid, "dim", s->dim), "write");
     obj = "attribute n_particles";
-    TRY(attr_i64(fid, "n_particles", ntot), "write");
+    TRY(h5u_attr_i64(fid, "n_particles", ntot), "write");
     obj = "attribute format";
-    TRY(attr_str(fid, "format", kind == SK_SNAP ? SNAP_FORMAT : CKPT_FORMAT), "write");
-    TRY(attr_i64(fid, "format_version", SNAP_FORMAT_VERSION), "write");
+    TRY(h5u_attr_str(fid, "format", kind == SK_SNAP ? SNAP_FORMAT : CKPT_FORMAT), "write");
+    TRY(h5u_attr_i64(fid, "format_version", kind == SK_SNAP ? SNAP_FORMAT_VERSION : CKPT_FORMAT_VERSION), "write");
     for (int k = 0; attrs && k < attrs->n; k++) {
         obj = attrs->a[k].name;
-        TRY(attr_double(fid, attrs->a[k].name, attrs->a[k].value), "write attribute");
+        TRY(h5u_attr_double(fid, attrs->a[k].name, attrs->a[k].value), "write attribute");
         snprintf(uname, sizeof uname, "%s_unit", attrs->a[k].name);
-        TRY(attr_str(fid, uname, attrs->a[k].unit), "write unit of attribute");
+        TRY(h5u_attr_str(fid, uname, attrs->a[k].unit), "write unit of attribute");
     }
 done:
     return rc;
 }
 
+/* Rows per chunk of a checksummed dataset of ntot rows of row bytes: chunks of at most
+ * 4 MiB, of even size (the last one is not mostly empty), set by ntot alone, so that the
+ * file is the same whatever the number of ranks. */
+static hsize_t chunk_rows(hsize_t ntot, size_t row)
+{
+    const hsize_t most = (hsize_t)(4u << 20) / row > 0 ? (hsize_t)(4u << 20) / row : 1;
+    const hsize_t nchunk = (ntot + most - 1) / most;
+    return (ntot + nchunk - 1) / nchunk;
+}
+
+/* Datasets with checksum: chunked, with HDF5's Fletcher32 filter, which HDF5 checks on every
+ * read, so that damaged data are refused instead of loaded (parallel filtered writes need
+ * collective transfers, which these are). Every file but an empty one. */
 static int write_field(hid_t grp, hid_t dxpl, const struct part_store *s, int f, hsize_t ntot,
-                       hsize_t off, const char *path, struct err_msg *e)
+                       hsize_t off, int checksum, const char *path, struct err_msg *e)
 {
     const struct part_field_desc *d = &part_fields[f];
     int rc = ISPH_OK, ndims = d->ncomp == 1 ? 1 : 2;
@@ -394,7 +187,7 @@ static int write_field(hid_t grp, hid_t dxpl, const struct part_store *s, int f,
     snprintf(obj, sizeof obj, "/particles/%s", d->name);
     hsize_t dims[2] = {ntot, (hsize_t)d->ncomp};
     hid_t fs = H5I_INVALID_HID, ms = H5I_INVALID_HID, ds = H5I_INVALID_HID;
-    hid_t dcpl = H5I_INVALID_HID, ftype = field_file_type(d), mtype = field_mem_type(d);
+    hid_t dcpl = H5I_INVALID_HID, ftype = h5u_field_file_type(d), mtype = h5u_field_mem_type(d);
     if (ftype < 0 || mtype < 0) {
         rc = err_set(e, "%s: %s: unsupported element type (%zu bytes, %s)", path, obj,
                      d->elem_size, d->is_int ? "integer" : "float");
@@ -404,13 +197,18 @@ static int write_field(hid_t grp, hid_t dxpl, const struct part_store *s, int f,
     TRY(dcpl = H5Pcreate(H5P_DATASET_CREATE), "create property list");
     /* Parallel HDF5 allocates early and would write fill values first: twice the I/O. */
     TRY(H5Pset_fill_time(dcpl, H5D_FILL_TIME_NEVER), "set fill time");
+    if (checksum && ntot > 0) {
+        const hsize_t chunk[2] = {chunk_rows(ntot, d->elem_size * (size_t)d->ncomp), (hsize_t)d->ncomp};
+        TRY(H5Pset_chunk(dcpl, ndims, chunk), "set chunks");
+        TRY(H5Pset_fletcher32(dcpl), "set the Fletcher32 checksum");
+    }
     TRY(ds = H5Dcreate2(grp, d->name, ftype, fs, H5P_DEFAULT, dcpl, H5P_DEFAULT), "create dataset");
-    TRY(attr_str(ds, "unit", d->unit), "write attribute unit");
-    TRY(attr_str(ds, "description", d->desc), "write attribute description");
+    TRY(h5u_attr_str(ds, "unit", d->unit), "write attribute unit");
+    TRY(h5u_attr_str(ds, "description", d->desc), "write attribute description");
     if (ntot > 0) {
         static const double dummy[3]; /* a valid address for empty selections */
         const void *buf = s->n ? part_field_ptr(s, f) : (const void *)dummy;
-        TRY(select_rows(fs, ndims, d->ncomp, off, (hsize_t)s->n, &ms), "select rows");
+        TRY(h5u_select_rows(fs, ndims, d->ncomp, off, (hsize_t)s->n, &ms), "select rows");
         TRY(H5Dwrite(ds, mtype, ms, fs, dxpl, buf), "write");
     }
 done:
@@ -433,12 +231,12 @@ static int write_grid(hid_t grp, hid_t dxpl, const struct snap_grid *g, int rank
     TRY(fs = H5Screate_simple(2, dims, NULL), "create dataspace");
     TRY(ds = H5Dcreate2(grp, g->name, H5T_IEEE_F64LE, fs, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
         "create dataset");
-    TRY(attr_str(ds, "unit", g->unit ? g->unit : "1"), "write attribute unit");
-    TRY(attr_str(ds, "description", g->desc ? g->desc : ""), "write attribute description");
-    TRY(attr_double(ds, "x0", g->x0), "write attribute x0");
-    TRY(attr_double(ds, "y0", g->y0), "write attribute y0");
-    TRY(attr_double(ds, "cx", g->cx), "write attribute cx");
-    TRY(attr_double(ds, "cy", g->cy), "write attribute cy");
+    TRY(h5u_attr_str(ds, "unit", g->unit ? g->unit : "1"), "write attribute unit");
+    TRY(h5u_attr_str(ds, "description", g->desc ? g->desc : ""), "write attribute description");
+    TRY(h5u_attr_double(ds, "x0", g->x0), "write attribute x0");
+    TRY(h5u_attr_double(ds, "y0", g->y0), "write attribute y0");
+    TRY(h5u_attr_double(ds, "cx", g->cx), "write attribute cx");
+    TRY(h5u_attr_double(ds, "cy", g->cy), "write attribute cy");
     if (rank == 0) {
         TRY(ms = H5Screate_simple(2, dims, NULL), "create memory space");
     } else {
@@ -454,22 +252,147 @@ done:
     return rc;
 }
 
-static int write_file(const char *path, const struct part_store *s, enum snap_kind kind,
+/* An upper bound of the bytes of a file of ntot rows: the data exactly, with the 4-byte
+ * checksum of each chunk, and the metadata: 16 kB, 6 kB a dataset (object header, its
+ * attributes and their strings in the global heap, a chunk index) and 512 bytes an
+ * attribute, about four times what HDF5 1.10 takes (measured: 11 kB and 1 kB a dataset). */
+static long long file_bound(unsigned flag, long long ntot, int checksum, const struct snap_attrs *attrs,
+                            const struct snap_grid *grid, int ngrid, const char *text)
+{
+    long long b = 16384 + 512LL * (8 + 2 * (attrs ? attrs->n : 0));
+    for (int f = 0; f < part_nfields; f++) {
+        const struct part_field_desc *d = &part_fields[f];
+        if (!(d->flags & flag)) continue;
+        const long long row = (long long)(d->elem_size * (size_t)d->ncomp);
+        b += 6144 + ntot * row;
+        if (checksum && ntot > 0) b += 4 * (ntot / (long long)chunk_rows((hsize_t)ntot, (size_t)row) + 1);
+    }
+    for (int k = 0; k < ngrid; k++) b += 6144 + 8LL * grid[k].nx * grid[k].ny;
+    if (text) b += 6144 + (long long)strlen(text) + 1;
+    return b;
+}
+
+/* Step 2 on rank 0: PATH.tmp as an empty HDF5 file, made in memory (the core driver, no
+ * backing store) and written by path_create_reserved with the disk for the whole file
+ * reserved, so that a full disk shows here, before HDF5 has written anything. HDF5 1.10
+ * cannot recover from a failed metadata write: on several ranks, the ranks whose write
+ * failed leave the collective calls of H5Fclose that the others wait in; on one, the file
+ * left half-closed crashes H5close in MPI_Finalize. */
+static int create_reserved(const char *tmp, long long bound, const char *path, struct err_msg *e)
+{
+    int rc = ISPH_OK;
+    const char *obj = "file";
+    void *img = NULL;
+    ssize_t n = -1;
+    hid_t fapl = H5Pcreate(H5P_FILE_ACCESS), fid = H5I_INVALID_HID;
+    TRY(fapl, "set up an empty file in memory");
+    TRY(H5Pset_fapl_core(fapl, 4096, 0), "set up an empty file in memory");
+    TRY(fid = H5Fcreate("inletsph-empty", H5F_ACC_TRUNC, H5P_DEFAULT, fapl), "make an empty file in memory");
+    TRY(H5Fflush(fid, H5F_SCOPE_LOCAL), "make an empty file in memory");
+    TRY(n = H5Fget_file_image(fid, NULL, 0), "make an empty file in memory");
+    img = err_malloc((size_t)n);
+    TRY(H5Fget_file_image(fid, img, (size_t)n), "make an empty file in memory");
+done:
+    CLOSE(fid, H5Fclose, "close the empty file in memory");
+    CLOSE(fapl, H5Pclose, "close access property list");
+    if (rc == ISPH_OK) rc = path_create_reserved(tmp, img, (size_t)n, bound, path, e);
+    free(img);
+    return rc;
+}
+
+/* The text of a checkpoint as the scalar string dataset /scene, written by rank 0 (the
+ * others select nothing; the same text on every rank, as the dataset's size must h5u_agree). */
+static int write_text(hid_t fid, hid_t dxpl, const char *text, int rank, const char *path,
+                      struct err_msg *e)
+{
+    int rc = ISPH_OK;
+    const char *obj = "/scene";
+    hid_t t = H5I_INVALID_HID, fs = H5I_INVALID_HID, ms = H5I_INVALID_HID, ds = H5I_INVALID_HID;
+    TRY(t = H5Tcopy(H5T_C_S1), "create string type");
+    TRY(H5Tset_size(t, strlen(text) + 1), "set string size");
+    TRY(fs = H5Screate(H5S_SCALAR), "create dataspace");
+    TRY(ds = H5Dcreate2(fid, "scene", t, fs, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), "create dataset");
+    TRY(ms = H5Scopy(fs), "create memory space");
+    if (rank != 0) {
+        TRY(H5Sselect_none(fs), "select none");
+        TRY(H5Sselect_none(ms), "select none");
+    }
+    TRY(H5Dwrite(ds, t, ms, fs, dxpl, text), "write");
+done:
+    CLOSE(ms, H5Sclose, "close memory space");
+    CLOSE(ds, H5Dclose, "close dataset");
+    CLOSE(fs, H5Sclose, "close dataspace");
+    CLOSE(t, H5Tclose, "close string type");
+    return rc;
+}
+
+/* Step 3: the datasets into the open file fid, their groups closed again. Returns the
+ * agreed result. */
+static int write_datasets(hid_t fid, const struct part_store *s, unsigned flag, int checksum, long long ntot,
+                          long long off, const struct snap_grid *grid, int ngrid, const char *text, int rank,
+                          MPI_Comm comm, const char *path, struct err_msg *e)
+{
+    int rc = ISPH_OK;
+    const char *obj = "/particles";
+    hid_t grp = H5I_INVALID_HID, dxpl = H5I_INVALID_HID, gg = H5I_INVALID_HID;
+    if (!h5u_ok(grp = H5Gcreate2(fid, "particles", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT)))
+        rc = h5u_fail(e, path, obj, "create group");
+    if (rc == ISPH_OK && !h5u_ok(dxpl = h5u_dxpl_collective())) rc = h5u_fail(e, path, obj, "set up collective transfer");
+    rc = h5u_agree(rc, comm, e);
+    for (int f = 0; f < part_nfields && rc == ISPH_OK; f++) {
+        if (!(part_fields[f].flags & flag)) continue;
+        rc = write_field(grp, dxpl, s, f, (hsize_t)ntot, (hsize_t)off, checksum, path, e);
+        rc = h5u_agree(rc, comm, e);
+    }
+    if (ngrid > 0 && rc == ISPH_OK) {
+        obj = "/grids";
+        if (!h5u_ok(gg = H5Gcreate2(fid, "grids", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT)))
+            rc = h5u_fail(e, path, obj, "create group");
+        rc = h5u_agree(rc, comm, e);
+        for (int k = 0; k < ngrid && rc == ISPH_OK; k++)
+            rc = h5u_agree(write_grid(gg, dxpl, &grid[k], rank, path, e), comm, e);
+    }
+    CLOSE(gg, H5Gclose, "close group /grids");
+    if (text && rc == ISPH_OK) rc = h5u_agree(write_text(fid, dxpl, text, rank, path, e), comm, e);
+    obj = "/particles";
+    CLOSE(dxpl, H5Pclose, "close transfer property list");
+    CLOSE(grp, H5Gclose, "close group /particles");
+    return h5u_agree(rc, comm, e);
+}
+
+/* Step 4 on rank 0 after the close: the reserved disk past the file's end given back and
+ * the file renamed into place (synced first for checkpoints), or PATH.tmp removed. */
+static int put_in_place(int rc, const char *tmp, const char *file, enum snap_kind kind, const char *path,
+                        struct err_msg *e)
+{
+    if (rc == ISPH_OK) rc = path_trim(tmp, path, e);
+    if (rc == ISPH_OK && crash_before_rename)
+        return err_set(e, "%s: simulated crash before rename (test hook)", path);
+    if (rc == ISPH_OK) rc = path_replace(tmp, file, kind == SK_CKPT, e);
+    if (rc != ISPH_OK) (void)remove(tmp); /* best effort: the failure is already reported */
+    return rc;
+}
+
+static int write_file(const char *file, const struct part_store *s, enum snap_kind kind,
                       double time, long step, const struct snap_attrs *attrs,
-                      const struct snap_grid *grid, int ngrid, MPI_Comm comm, struct err_msg *e)
+                      const struct snap_grid *grid, int ngrid, const char *text, MPI_Comm comm,
+                      struct err_msg *e)
 {
     struct err_msg local;
-    struct h5_quiet q;
+    struct h5u_quiet q;
+    char shown[PATH_SHOWN];
+    const char *path = path_shown(file, shown); /* for messages */
     int rank, rc;
     if (!e) e = &local;
     e->text[0] = '\0';
     err_mpi(MPI_Comm_rank(comm, &rank));
-    unsigned flag = kind == SK_SNAP ? F_OUT : F_CKPT;
+    const unsigned flag = kind == SK_SNAP ? F_OUT : F_CKPT;
+    const int checksum = kind == SK_CKPT || SNAP_CHECKSUM;
 
     rc = attrs_check(attrs, kind, path, e);
     if (rc == ISPH_OK && s->dim != 2 && s->dim != 3)
         rc = err_set(e, "%s: store dimension %d (allowed: 2 or 3)", path, s->dim);
-    if (agree(rc, comm, e) != ISPH_OK) return ISPH_ERR;
+    if (h5u_agree(rc, comm, e) != ISPH_OK) return ISPH_ERR;
 
     /* 1. counts */
     long long n = (long long)s->n, ntot = 0, off = 0;
@@ -477,61 +400,31 @@ static int write_file(const char *path, const struct part_store *s, enum snap_ki
     err_mpi(MPI_Exscan(&n, &off, 1, MPI_LONG_LONG, MPI_SUM, comm));
     if (rank == 0) off = 0; /* MPI_Exscan leaves rank 0's result undefined */
 
-    /* 2. file and root metadata */
-    h5_quiet_begin(&q);
-    char *tmp = path_tmp_name(path);
+    /* 2. the reserved file on rank 0, opened by every rank, and the root metadata */
+    h5u_quiet_begin(&q);
+    char *tmp = path_tmp_name(file);
     const char *obj = "file";
-    hid_t fapl = H5I_INVALID_HID, fid = H5I_INVALID_HID, grp = H5I_INVALID_HID;
-    hid_t dxpl = H5I_INVALID_HID;
-    rc = ISPH_OK;
-    if (!h5ok(fapl = fapl_mpio(comm))) rc = h5_fail(e, path, obj, "set up MPI-IO access");
-    if (rc == ISPH_OK && !h5ok(fid = H5Fcreate(tmp, H5F_ACC_TRUNC, H5P_DEFAULT, fapl)))
-        rc = h5_fail(e, path, obj, "create temporary file");
+    hid_t fapl = H5I_INVALID_HID, fid = H5I_INVALID_HID;
+    if (rank == 0) rc = create_reserved(tmp, file_bound(flag, ntot, checksum, attrs, grid, ngrid, text), path, e);
+    rc = h5u_agree(rc, comm, e);
+    if (rc == ISPH_OK && !h5u_ok(fapl = h5u_fapl_mpio(comm))) rc = h5u_fail(e, path, obj, "set up MPI-IO access");
+    if (rc == ISPH_OK && !h5u_ok(fid = H5Fopen(tmp, H5F_ACC_RDWR, fapl)))
+        rc = h5u_fail(e, path, obj, "open temporary file");
     if (rc == ISPH_OK) rc = write_root_attrs(fid, kind, s, ntot, time, step, attrs, path, e);
-    obj = "/particles";
-    if (rc == ISPH_OK && !h5ok(grp = H5Gcreate2(fid, "particles", H5P_DEFAULT, H5P_DEFAULT,
-                                               H5P_DEFAULT)))
-        rc = h5_fail(e, path, obj, "create group");
-    if (rc == ISPH_OK && !h5ok(dxpl = dxpl_collective()))
-        rc = h5_fail(e, path, obj, "set up collective transfer");
-    rc = agree(rc, comm, e);
+    rc = h5u_agree(rc, comm, e);
 
-    /* 3. one dataset per field */
-    for (int f = 0; f < part_nfields && rc == ISPH_OK; f++) {
-        if (!(part_fields[f].flags & flag)) continue;
-        rc = write_field(grp, dxpl, s, f, (hsize_t)ntot, (hsize_t)off, path, e);
-        rc = agree(rc, comm, e);
-    }
-    if (ngrid > 0 && rc == ISPH_OK) {
-        hid_t gg = H5I_INVALID_HID;
-        obj = "/grids";
-        if (!h5ok(gg = H5Gcreate2(fid, "grids", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT)))
-            rc = h5_fail(e, path, obj, "create group");
-        rc = agree(rc, comm, e);
-        for (int k = 0; k < ngrid && rc == ISPH_OK; k++)
-            rc = agree(write_grid(gg, dxpl, &grid[k], rank, path, e), comm, e);
-        CLOSE(gg, H5Gclose, "close group /grids");
-    }
+    /* 3. one dataset per field, the grids and the text */
+    if (rc == ISPH_OK)
+        rc = write_datasets(fid, s, flag, checksum, ntot, off, grid, ngrid, text, rank, comm, path, e);
 
     /* 4. close (H5Fclose is collective and flushes), then rename on rank 0 */
     obj = "file";
-    CLOSE(dxpl, H5Pclose, "close transfer property list");
-    CLOSE(grp, H5Gclose, "close group /particles");
     CLOSE(fid, H5Fclose, "close temporary file");
     CLOSE(fapl, H5Pclose, "close access property list");
-    h5_quiet_end(&q);
-    rc = agree(rc, comm, e);
-    err_mpi(MPI_Barrier(comm));
-    if (rank == 0) {
-        if (rc != ISPH_OK) {
-            (void)remove(tmp); /* best effort: the failure is already reported */
-        } else if (crash_before_rename) {
-            rc = err_set(e, "%s: simulated crash before rename (test hook)", path);
-        } else {
-            rc = path_replace(tmp, path, kind == SK_CKPT, e);
-        }
-    }
-    rc = agree(rc, comm, e);
+    h5u_quiet_end(&q);
+    rc = h5u_agree(rc, comm, e);
+    if (rank == 0) rc = put_in_place(rc, tmp, file, kind, path, e);
+    rc = h5u_agree(rc, comm, e);
     free(tmp);
     return rc;
 }
@@ -539,20 +432,27 @@ static int write_file(const char *path, const struct part_store *s, enum snap_ki
 int snap_write(const char *path, const struct part_store *s, double time, long step,
                const struct snap_attrs *attrs, MPI_Comm comm, struct err_msg *e)
 {
-    return write_file(path, s, SK_SNAP, time, step, attrs, NULL, 0, comm, e);
+    return write_file(path, s, SK_SNAP, time, step, attrs, NULL, 0, NULL, comm, e);
 }
 
 int snap_write_grids(const char *path, const struct part_store *s, double time, long step,
                      const struct snap_attrs *attrs, const struct snap_grid *grid, int ngrid,
                      MPI_Comm comm, struct err_msg *e)
 {
-    return write_file(path, s, SK_SNAP, time, step, attrs, grid, ngrid, comm, e);
+    return write_file(path, s, SK_SNAP, time, step, attrs, grid, ngrid, NULL, comm, e);
 }
 
 int snap_checkpoint_write(const char *path, const struct part_store *s,
                           const struct snap_attrs *state, MPI_Comm comm, struct err_msg *e)
 {
-    return write_file(path, s, SK_CKPT, 0.0, 0, state, NULL, 0, comm, e);
+    return write_file(path, s, SK_CKPT, 0.0, 0, state, NULL, 0, NULL, comm, e);
+}
+
+int snap_checkpoint_write_scene(const char *path, const struct part_store *s,
+                                const struct snap_attrs *state, const char *scene, MPI_Comm comm,
+                                struct err_msg *e)
+{
+    return write_file(path, s, SK_CKPT, 0.0, 0, state, NULL, 0, scene, comm, e);
 }
 
 /* ---------------------------------------------------------------- reading */
@@ -571,13 +471,13 @@ static herr_t attr_iter_cb(hid_t loc, const char *name, const H5A_info_t *info, 
     struct attr_iter *it = data;
     if (!name_valid(name) || name_reserved(name, it->kind)) return 0;
     hid_t a = H5Aopen(loc, name, H5P_DEFAULT);
-    if (!h5ok(a)) return -1;
+    if (!h5u_ok(a)) return -1;
     hid_t t = H5Aget_type(a), sp = H5Aget_space(a);
-    int ok = h5ok(t) && h5ok(sp);
+    int ok = h5u_ok(t) && h5u_ok(sp);
     int take = ok && H5Tget_class(t) == H5T_FLOAT && H5Sget_simple_extent_type(sp) == H5S_SCALAR;
-    if (t >= 0 && !h5ok(H5Tclose(t))) ok = 0;
-    if (sp >= 0 && !h5ok(H5Sclose(sp))) ok = 0;
-    if (!h5ok(H5Aclose(a))) ok = 0;
+    if (t >= 0 && !h5u_ok(H5Tclose(t))) ok = 0;
+    if (sp >= 0 && !h5u_ok(H5Sclose(sp))) ok = 0;
+    if (!h5u_ok(H5Aclose(a))) ok = 0;
     if (!ok) return -1;
     if (!take) return 0;
     if (it->out->n == SNAP_MAX_ATTRS) {
@@ -587,12 +487,17 @@ static herr_t attr_iter_cb(hid_t loc, const char *name, const H5A_info_t *info, 
     struct snap_attr *p = &it->out->a[it->out->n];
     snprintf(p->name, sizeof p->name, "%s", name);
     p->unit[0] = '\0';
-    if (attr_read_double(loc, name, &p->value) < 0) return -1;
+    if (h5u_attr_read_double(loc, name, &p->value) < 0) return -1;
     char uname[SNAP_NAME_LEN + 8];
     snprintf(uname, sizeof uname, "%s_unit", name);
     htri_t has = H5Aexists(loc, uname);
-    if (!h5ok(has)) return -1;
-    if (has && attr_read_str(loc, uname, p->unit, sizeof p->unit) < 0) return -1;
+    if (!h5u_ok(has)) return -1;
+    if (has && h5u_attr_read_str(loc, uname, p->unit, sizeof p->unit) < 0) {
+        char why[128];
+        snprintf(why, sizeof why, "%.127s", h5u_why);
+        snprintf(h5u_why, sizeof h5u_why, "attribute %.*s: %.127s", SNAP_NAME_LEN + 8, uname, why);
+        return -1;
+    }
     it->out->n++;
     return 0;
 }
@@ -622,31 +527,36 @@ static int read_root(hid_t fid, enum snap_kind kind, int *dim, int64_t *ntot, do
     htri_t has;
     TRY(has = H5Aexists(fid, "format"), "look up");
     if (!has) return err_set(e, "%s: not an %s (no format attribute)", path, want);
-    TRY(attr_read_str(fid, "format", fmt, sizeof fmt), "read");
+    TRY(h5u_attr_read_str(fid, "format", fmt, sizeof fmt), "read");
     if (strcmp(fmt, want) != 0)
         return err_set(e, "%s: is a '%s' file, expected '%s'", path, fmt, want);
     int64_t v;
     obj = "attribute format_version";
-    TRY(attr_read_i64(fid, "format_version", &v), "read");
-    if (v != SNAP_FORMAT_VERSION)
-        return err_set(e, "%s: format_version %lld (this build reads %d)", path, (long long)v,
-                       SNAP_FORMAT_VERSION);
+    TRY(h5u_attr_read_i64(fid, "format_version", &v), "read");
+    const int version = kind == SK_SNAP ? SNAP_FORMAT_VERSION : CKPT_FORMAT_VERSION;
+    if (kind == SK_CKPT && v >= 1 && v < version)
+        return err_set(e, "%s: checkpoint format_version %lld: written by an older inletsph, which does "
+                          "not store the scene a checkpoint belongs to, so it cannot be checked against "
+                          "this scene (this build reads version %d; run the scene again from t = 0)",
+                       path, (long long)v, version);
+    if (v != version)
+        return err_set(e, "%s: format_version %lld (this build reads %d)", path, (long long)v, version);
     obj = "attribute dim";
-    TRY(attr_read_i64(fid, "dim", &v), "read");
+    TRY(h5u_attr_read_i64(fid, "dim", &v), "read");
     if (v != 2 && v != 3)
         return err_set(e, "%s: attribute dim = %lld (allowed: 2 or 3)", path, (long long)v);
     *dim = (int)v;
     obj = "attribute n_particles";
-    TRY(attr_read_i64(fid, "n_particles", ntot), "read");
+    TRY(h5u_attr_read_i64(fid, "n_particles", ntot), "read");
     if (*ntot < 0)
         return err_set(e, "%s: attribute n_particles = %lld (must be >= 0)", path,
                        (long long)*ntot);
     if (kind == SK_SNAP) {
         double t;
         obj = "attribute time";
-        TRY(attr_read_double(fid, "time", &t), "read");
+        TRY(h5u_attr_read_double(fid, "time", &t), "read");
         obj = "attribute step";
-        TRY(attr_read_i64(fid, "step", &v), "read");
+        TRY(h5u_attr_read_i64(fid, "step", &v), "read");
         if (time) *time = t;
         if (step) *step = (long)v;
     }
@@ -663,7 +573,7 @@ static int read_field(hid_t grp, hid_t dxpl, struct part_store *s, int f, hsize_
     char obj[96];
     snprintf(obj, sizeof obj, "/particles/%s", d->name);
     hid_t fs = H5I_INVALID_HID, ms = H5I_INVALID_HID, ds = H5I_INVALID_HID;
-    hid_t mtype = field_mem_type(d);
+    hid_t mtype = h5u_field_mem_type(d);
     htri_t has;
     if (mtype < 0) {
         rc = err_set(e, "%s: %s: unsupported element type", path, obj);
@@ -694,7 +604,7 @@ static int read_field(hid_t grp, hid_t dxpl, struct part_store *s, int f, hsize_
     if (ntot > 0) {
         static double dummy[3];
         void *buf = s->n ? part_field_ptr(s, f) : (void *)dummy;
-        TRY(select_rows(fs, nd, d->ncomp, off, (hsize_t)s->n, &ms), "select rows");
+        TRY(h5u_select_rows(fs, nd, d->ncomp, off, (hsize_t)s->n, &ms), "select rows");
         TRY(H5Dread(ds, mtype, ms, fs, dxpl, buf), "read");
     }
 done:
@@ -704,11 +614,48 @@ done:
     return rc;
 }
 
-static int read_file(const char *path, struct part_store *s, enum snap_kind kind, double *time,
-                     long *step, struct snap_attrs *attrs, MPI_Comm comm, struct err_msg *e)
+/* The text of a checkpoint (/scene) into *text (allocated; NULL if the file has none).
+ * Every rank reads it. */
+static int read_text(hid_t fid, hid_t dxpl, char **text, const char *path, struct err_msg *e)
+{
+    int rc = ISPH_OK;
+    const char *obj = "/scene";
+    hid_t t = H5I_INVALID_HID, ds = H5I_INVALID_HID, fs = H5I_INVALID_HID;
+    htri_t has;
+    *text = NULL;
+    TRY(has = H5Lexists(fid, "scene", H5P_DEFAULT), "look up");
+    if (!has) return ISPH_OK;
+    TRY(ds = H5Dopen2(fid, "scene", H5P_DEFAULT), "open dataset");
+    TRY(t = H5Dget_type(ds), "get type");
+    TRY(fs = H5Dget_space(ds), "get dataspace");
+    size_t n = H5Tget_size(t);
+    if (H5Tget_class(t) != H5T_STRING || H5Tis_variable_str(t) != 0 || n == 0 || n > SNAP_TEXT_MAX ||
+        H5Sget_simple_extent_type(fs) != H5S_SCALAR) {
+        rc = err_set(e, "%s: %s: not a fixed-length string of at most %d bytes (allowed: what inletsph "
+                        "writes)", path, obj, SNAP_TEXT_MAX);
+        goto done;
+    }
+    *text = err_calloc(n + 1, 1);
+    TRY(H5Dread(ds, t, H5S_ALL, H5S_ALL, dxpl, *text), "read");
+done:
+    CLOSE(fs, H5Sclose, "close dataspace");
+    CLOSE(t, H5Tclose, "close type");
+    CLOSE(ds, H5Dclose, "close dataset");
+    if (rc != ISPH_OK) {
+        free(*text);
+        *text = NULL;
+    }
+    return rc;
+}
+
+static int read_file(const char *file, struct part_store *s, enum snap_kind kind, double *time,
+                     long *step, struct snap_attrs *attrs, char **text, MPI_Comm comm,
+                     struct err_msg *e)
 {
     struct err_msg local;
-    struct h5_quiet q;
+    struct h5u_quiet q;
+    char shown[PATH_SHOWN];
+    const char *path = path_shown(file, shown); /* for messages */
     int rank, size, rc = ISPH_OK, dim = 0;
     int64_t ntot = 0;
     if (!e) e = &local;
@@ -717,20 +664,20 @@ static int read_file(const char *path, struct part_store *s, enum snap_kind kind
     err_mpi(MPI_Comm_size(comm, &size));
     unsigned flag = kind == SK_SNAP ? F_OUT : F_CKPT;
 
-    h5_quiet_begin(&q);
+    h5u_quiet_begin(&q);
     const char *obj = "file";
     hid_t fapl = H5I_INVALID_HID, fid = H5I_INVALID_HID, grp = H5I_INVALID_HID;
     hid_t dxpl = H5I_INVALID_HID;
-    if (!h5ok(fapl = fapl_mpio(comm))) rc = h5_fail(e, path, obj, "set up MPI-IO access");
-    if (rc == ISPH_OK && !h5ok(fid = H5Fopen(path, H5F_ACC_RDONLY, fapl)))
-        rc = h5_fail(e, path, obj, "open");
+    if (!h5u_ok(fapl = h5u_fapl_mpio(comm))) rc = h5u_fail(e, path, obj, "set up MPI-IO access");
+    if (rc == ISPH_OK && !h5u_ok(fid = H5Fopen(file, H5F_ACC_RDONLY, fapl)))
+        rc = h5u_fail(e, path, obj, "open");
     if (rc == ISPH_OK) rc = read_root(fid, kind, &dim, &ntot, time, step, attrs, path, e);
     obj = "/particles";
-    if (rc == ISPH_OK && !h5ok(grp = H5Gopen2(fid, "particles", H5P_DEFAULT)))
-        rc = h5_fail(e, path, obj, "open group");
-    if (rc == ISPH_OK && !h5ok(dxpl = dxpl_collective()))
-        rc = h5_fail(e, path, obj, "set up collective transfer");
-    rc = agree(rc, comm, e);
+    if (rc == ISPH_OK && !h5u_ok(grp = H5Gopen2(fid, "particles", H5P_DEFAULT)))
+        rc = h5u_fail(e, path, obj, "open group");
+    if (rc == ISPH_OK && !h5u_ok(dxpl = h5u_dxpl_collective()))
+        rc = h5u_fail(e, path, obj, "set up collective transfer");
+    rc = h5u_agree(rc, comm, e);
 
     if (rc == ISPH_OK) {
         /* even contiguous slice: the first ntot % size ranks take one more */
@@ -745,10 +692,11 @@ static int read_file(const char *path, struct part_store *s, enum snap_kind kind
         for (int f = 0; f < part_nfields && rc == ISPH_OK; f++) {
             if (!(part_fields[f].flags & flag)) continue;
             rc = read_field(grp, dxpl, s, f, (hsize_t)ntot, (hsize_t)off, path, e);
-            rc = agree(rc, comm, e);
+            rc = h5u_agree(rc, comm, e);
         }
         /* ids become sort keys (part_key): a damaged file's negative id is refused here */
-        if (rc == ISPH_OK) rc = agree(part_check_ids(s, path, off, e), comm, e);
+        if (rc == ISPH_OK) rc = h5u_agree(part_check_ids(s, path, off, e), comm, e);
+        if (rc == ISPH_OK && text) rc = h5u_agree(read_text(fid, dxpl, text, path, e), comm, e);
         if (rc != ISPH_OK) s->n = 0; /* no half-read store */
     }
 
@@ -757,34 +705,47 @@ static int read_file(const char *path, struct part_store *s, enum snap_kind kind
     CLOSE(grp, H5Gclose, "close group /particles");
     CLOSE(fid, H5Fclose, "close");
     CLOSE(fapl, H5Pclose, "close access property list");
-    h5_quiet_end(&q);
-    return agree(rc, comm, e);
+    h5u_quiet_end(&q);
+    return h5u_agree(rc, comm, e);
 }
 
 int snap_read(const char *path, struct part_store *s, double *time, long *step, MPI_Comm comm,
               struct err_msg *e)
 {
-    return read_file(path, s, SK_SNAP, time, step, NULL, comm, e);
+    return read_file(path, s, SK_SNAP, time, step, NULL, NULL, comm, e);
 }
 
 int snap_checkpoint_read(const char *path, struct part_store *s, struct snap_attrs *state,
                          MPI_Comm comm, struct err_msg *e)
 {
-    return read_file(path, s, SK_CKPT, NULL, NULL, state, comm, e);
+    return read_file(path, s, SK_CKPT, NULL, NULL, state, NULL, comm, e);
 }
 
-int snap_read_attrs(const char *path, struct snap_attrs *attrs, struct err_msg *e)
+int snap_checkpoint_read_scene(const char *path, struct part_store *s, struct snap_attrs *state,
+                               char **scene, MPI_Comm comm, struct err_msg *e)
 {
-    struct h5_quiet q;
+    *scene = NULL;
+    const int rc = read_file(path, s, SK_CKPT, NULL, NULL, state, scene, comm, e);
+    if (rc != ISPH_OK) {
+        free(*scene);
+        *scene = NULL;
+    }
+    return rc;
+}
+
+int snap_read_attrs(const char *file, struct snap_attrs *attrs, struct err_msg *e)
+{
+    struct h5u_quiet q;
     int rc = ISPH_OK;
     const char *obj = "file";
-    char fmt[64];
-    h5_quiet_begin(&q);
+    char fmt[64], shown[PATH_SHOWN];
+    const char *path = path_shown(file, shown); /* for messages */
+    h5u_quiet_begin(&q);
     snap_attrs_init(attrs);
-    hid_t fid = H5Fopen(path, H5F_ACC_RDONLY, H5P_DEFAULT);
+    hid_t fid = H5Fopen(file, H5F_ACC_RDONLY, H5P_DEFAULT);
     TRY(fid, "open");
     obj = "attribute format";
-    TRY(attr_read_str(fid, "format", fmt, sizeof fmt), "read");
+    TRY(h5u_attr_read_str(fid, "format", fmt, sizeof fmt), "read");
     if (strcmp(fmt, SNAP_FORMAT) != 0 && strcmp(fmt, CKPT_FORMAT) != 0) {
         rc = err_set(e, "%s: format '%s' is not an inletsph file", path, fmt);
         goto done;
@@ -793,6 +754,6 @@ int snap_read_attrs(const char *path, struct snap_attrs *attrs, struct err_msg *
 done:
     obj = "file";
     CLOSE(fid, H5Fclose, "close");
-    h5_quiet_end(&q);
+    h5u_quiet_end(&q);
     return rc;
 }

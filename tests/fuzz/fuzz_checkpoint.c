@@ -32,6 +32,6 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     const char *path = fuzz_file(data, size, "h5");
     if (!path) return 0;
     struct err_msg e = {{0}};
-    (void)ckpt_read(&m, path, &e);
+    (void)ckpt_read(&m, NULL, path, &e); /* the scene compared with the harness's own */
     return 0;
 }

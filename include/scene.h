@@ -174,6 +174,19 @@ struct scene_gauge {
     int generated;
 };
 
+/* A measuring point (probe.c), sampled every output.probe_dt into probes.csv. */
+enum probe_kind {
+    PROBE_LEVEL = 0,    /* depth of water above the point (m) */
+    PROBE_PRESSURE = 1, /* pressure at the point (Pa) */
+    PROBE_VELOCITY = 2, /* velocity at the point (m/s) */
+};
+struct scene_probe {
+    char name[SCENE_NAME_LEN];
+    int line;
+    int kind;        /* enum probe_kind */
+    double point[3]; /* (m); level: the floor point the depth is measured from */
+};
+
 struct scene {
     char file[512];                  /* scene file path (for messages) */
     char name[SCENE_NAME_LEN];       /* [scene] name */
@@ -227,6 +240,7 @@ struct scene {
     double csv_dt;                   /* simulated time between CSV rows (s) */
     double progress_dt;              /* wall-clock seconds between progress lines */
     double checkpoint_dt;            /* simulated time between checkpoints (s); 0 = end only */
+    double probe_dt;                 /* simulated time between rows of probes.csv (s) */
     /* [render] off-screen frames (src/render.c) */
     double render_dt;                /* simulated time between frames (s); 0 = no frames */
     int render_width, render_height; /* image size (px, even: libx264 yuv420p) */
@@ -249,6 +263,8 @@ struct scene {
     int nstreet, ngrate;
     struct scene_street street[SCENE_MAX_INLET];
     struct scene_grate grate[SCENE_MAX_INLET];
+    int nprobe;
+    struct scene_probe probe[SCENE_MAX_OBJ];
 };
 
 /* Set every default. */

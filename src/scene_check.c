@@ -233,12 +233,28 @@ static void check_gauge(struct scene_loader *ld, const struct scene_slot *sl)
     check_inside(ld, sl, o->lo, o->hi, a);
 }
 
+/* A probe's point inside the domain (probe.c reads the fluid within 2h of it, which may
+ * reach past the domain only through periodic faces). */
+static void check_probe(struct scene_loader *ld, const struct scene_slot *sl)
+{
+    const struct scene *sc = ld->sc;
+    const double *x = sc->probe[sl->idx].point;
+    for (int a = 0; a < sc->dim && !ld->failed; a++)
+        if (x[a] < sc->lo[a] - DOMAIN_TOL || x[a] > sc->hi[a] + DOMAIN_TOL) {
+            const int below = x[a] < sc->lo[a];
+            scene_fail(ld, obj_pos(sl, "point"), "%s.point: outside the domain (%s = %g %s domain.%s %g)", sl->label,
+                       scene_axis_name(a), x[a], below ? "<" : ">", below ? "lo" : "hi",
+                       below ? sc->lo[a] : sc->hi[a]);
+        }
+}
+
 typedef void (*check_fn)(struct scene_loader *ld, const struct scene_slot *sl);
 static const check_fn CHECK[NSEC] = {
     [K_BOX] = check_box_object, [K_POLYGON] = check_normal, [K_PLANE] = check_normal,
     [K_CYLINDER] = check_cylinder, [K_STL] = check_stl,     [K_FLUID] = check_fluid,
     [K_INFLOW] = check_inflow,  [K_RAIN] = check_rain,      [K_SINK] = check_sink,
     [K_GAUGE] = check_gauge,    [K_STREET] = check_street,  [K_GRATE] = check_grate,
+    [K_PROBE] = check_probe,
 };
 
 void scene_check_objects(struct scene_loader *ld)

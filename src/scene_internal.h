@@ -25,6 +25,7 @@ enum sec {
     NGLOBAL,
     K_BOX = NGLOBAL, K_POLYGON, K_PLANE, K_CYLINDER, K_STL, K_FLUID, K_INFLOW, K_RAIN, K_SINK,
     K_GAUGE, K_STREET, K_GRATE,
+    K_PROBE,
     NSEC
 };
 extern const char *const scene_sec_name[NSEC];

@@ -16,6 +16,7 @@ const char *const scene_sec_name[NSEC] = {
     "scene", "domain", "particles", "fluid", "physics", "wall", "time", "output", "render",
     "box", "polygon", "plane", "cylinder", "stl", "fluid", "inflow", "rain", "sink", "gauge",
     "street", "grate",
+    "probe",
 };
 const char *const scene_sec_desc[NSEC] = {
     "run identity", "simulation box", "resolution", "fluid material", "forces and models",
@@ -27,6 +28,7 @@ const char *const scene_sec_desc[NSEC] = {
     "inflow face", "rain region", "particle sink (drain inlet)", "flow-rate gauge plane",
     "street: pavement slab, slopes and curb (3-D; x along the street, curb on the +y side)",
     "grate inlet at the street's curb, with drop shaft, blockage, taper and raised strips (3-D)",
+    "measuring point: water level, pressure or velocity, sampled into probes.csv (docs/running.md)",
 };
 
 
@@ -81,6 +83,7 @@ const char *const scene_type_name[NTYPE] = {
 #define GA(f) offsetof(struct scene_gauge, f)
 #define ST(f) offsetof(struct scene_street, f)
 #define GR(f) offsetof(struct scene_grate, f)
+#define PR(f) offsetof(struct scene_probe, f)
 
 /* Keys of one section are contiguous and in the order written by scene_write_resolved. */
 const struct scene_key scene_keys[] = {
@@ -191,6 +194,9 @@ const struct scene_key scene_keys[] = {
      "simulated time between checkpoints (s); 0 = only at the end and on SIGTERM/SIGUSR1"},
     {S_OUTPUT, "progress_dt", T_DBL, U_TIME, OPT, "2", GT, 0, 0, NULL, SC(progress_dt), 0,
      "wall-clock seconds between progress lines"},
+    {S_OUTPUT, "probe_dt", T_DBL, U_TIME, OPT, "0.01", GT, 0, 0, NULL, SC(probe_dt), 0,
+     "simulated time between rows of probes.csv (at k x probe_dt, as every output); used only by "
+     "scenes with [probe.NAME] objects"},
 
     {S_RENDER, "dt", T_DBL, U_TIME, OPT, "0", GE, 0, 0, NULL, SC(render_dt), 0,
      "simulated time between frames (frames land on multiples of it, and at the start and end); 0 = no frames"},
@@ -379,6 +385,17 @@ const struct scene_key scene_keys[] = {
      "start of the window over which the steady capture efficiency is averaged; 0 = t_end / 2"},
     {K_GRATE, "map_margin", T_DBL, U_LEN, OPT, "0", GE, 0, 0, NULL, GR(map_margin), 0,
      "margin around the opening covered by the ponding map (clipped to the street); 0 = the opening's width"},
+
+    {K_PROBE, "kind", T_ENUM, U_NONE, REQ, NULL, 0, 0, 0, "level|pressure|velocity", PR(kind), 0,
+     "what the probe measures, from the kernel sums (h, support 2h) of the fluid particles and their wall "
+     "images near the point: level = the depth of water above the point, where the colour (the kernel sum "
+     "of the particles' volumes, 1 in the water) falls below 0.5 going up the vertical (m, column "
+     "level_NAME); pressure = the Shepard-normalised kernel interpolation of the pressure (Pa, p_NAME; 0 "
+     "with no water within 2h); velocity = the same of the velocity (m/s, vx_NAME, vy_NAME and in 3-D "
+     "vz_NAME; nan with no water within 2h)"},
+    {K_PROBE, "point", T_VEC, U_LEN, REQ, NULL, 0, 0, 0, NULL, PR(point), 0,
+     "where the probe measures (inside the domain; on or near a wall is fine); level: the floor point "
+     "under the water, the depth being measured from its height"},
 };
 const int scene_nkeys = (int)(sizeof scene_keys / sizeof scene_keys[0]);
 

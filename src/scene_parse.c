@@ -133,7 +133,7 @@ static void unknown_section(struct parse *p, const char *sec, int line)
     scene_fail(p->ld, at_line(p, line),
                "[%s]: unknown section; did you mean '%s'? (allowed: scene, domain, particles, fluid, physics, wall, "
                "time, output, render, box.NAME, polygon.NAME, plane.NAME, cylinder.NAME, stl.NAME, fluid.NAME, "
-               "inflow.NAME, rain.NAME, sink.NAME, gauge.NAME, street.NAME, grate.NAME)",
+               "inflow.NAME, rain.NAME, sink.NAME, gauge.NAME, street.NAME, grate.NAME, probe.NAME)",
                sec, best);
 }
 

@@ -152,6 +152,8 @@ static void write_section(FILE *f, int s, const char *label, const char *base, c
     for (int j = 0; j < n; j++) {
         const struct scene_key *k = &scene_keys[first + j];
         if (k->type == T_BASE) continue; /* the resolved scene loads alone */
+        /* the probes' interval has no effect without probes, and is listed only with them */
+        if (s == S_OUTPUT && !sc->nprobe && strcmp(k->name, "probe_dt") == 0) continue;
         if (s == K_INFLOW && k->req == ONEOF) {
             /* exactly one of velocity / flow_rate may be written */
             const struct scene_inflow *o = (const struct scene_inflow *)base;
@@ -196,6 +198,7 @@ int scene_write_resolved(const struct scene *sc, const char *path, struct err_ms
     WRITE_OBJS(gauge, ngauge, K_GAUGE)
     WRITE_OBJS(street, nstreet, K_STREET)
     WRITE_OBJS(grate, ngrate, K_GRATE)
+    WRITE_OBJS(probe, nprobe, K_PROBE)
 #undef WRITE_OBJS
     int bad = ferror(f);
     if (fclose(f) != 0 || bad) return err_set(e, "%s: cannot write: %s", path, strerror(errno ? errno : EIO));
@@ -266,7 +269,7 @@ static void write_reference_intro(FILE *f)
             "  by its own `name` key or its own file. The resolved `params.ini` holds the merged\n"
             "  scene, without `base`, and loads alone.\n\n"
             "Checks after parsing: lo < hi on every axis of every box (except the inflow face axis);\n"
-            "fluid blocks, rain regions, sinks, inflow faces and gauge planes inside the domain\n"
+            "fluid blocks, rain regions, sinks, inflow faces, gauge planes and probe points inside the domain\n"
             "(tolerance 1e-9 m); at least one fluid, inflow or rain object; dx smaller than the\n"
             "smallest domain extent; no inflow along a periodic axis; dt_min <= dt_max;\n"
             "t_end > t_start for inflows and rain; open faces only on hollow boxes.\n\n"

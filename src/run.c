@@ -18,15 +18,16 @@
  *   3. run_write_setup: rank 0 creates the output folder and writes params.ini and, with
  *      grates, inlet_geometry.csv.
  *   4. run_open_series: series.csv (created, or appended to on a restart, whose first row
- *      measures from the checkpoint's last row) and the XDMF index (snapshots.xmf; a
- *      restart's: snapshots_from_STEP.xmf). A new run writes its first row and
- *      snap_STEP.h5.
+ *      measures from the checkpoint's last row), with probes probes.csv (created or
+ *      appended to alike), and the XDMF index (snapshots.xmf; a restart's:
+ *      snapshots_from_STEP.xmf). A new run writes their first rows and snap_STEP.h5.
  *   5. run_open_frames: with render.dt > 0, the frame series in frames/; a new run draws
  *      its first frame.
  * run_loop
  *   6. Each step (sim_step, shortened to land on the next output time and on t_end; the
  *      k-th time of an interval: struct cadence), then in this order:
- *      a. a row of series.csv (every output.csv_dt, and at t_end);
+ *      a. a row of series.csv (every output.csv_dt, and at t_end), then one of probes.csv
+ *         (every output.probe_dt, and at t_end);
  *      b. snap_STEP.h5 and its XDMF index (every output.snapshot_dt, and at t_end);
  *      c. the frames (every render.dt, and at t_end);
  *      d. checkpoint.h5 with the scene and the last row (every output.checkpoint_dt, at
@@ -60,6 +61,7 @@
 #include "inlet.h"
 #include "inlet_stats.h"
 #include "path.h"
+#include "probe.h"
 #include "sim.h"
 #include "snapshot.h"
 
@@ -148,6 +150,26 @@ static double *gauge_volumes(const struct sim *m)
     return gv;
 }
 
+/* DIR/NAME.csv created with its header, or on a restart (restart = 1) appended to: nothing
+ * written is lost; rows the run it continues wrote after this checkpoint move to their own
+ * file, NAME_past_checkpoint_STEP.csv. */
+static int csv_continue(struct csv_log *c, const struct sim *m, const char *dir, const char *name,
+                        const char **cols, const char **units, int ncol, int root, int restart,
+                        struct err_msg *e)
+{
+    char path[RUN_FILE], late[RUN_FILE];
+    snprintf(path, sizeof path, "%s/%s.csv", dir, name);
+    snprintf(late, sizeof late, "%s/%s_past_checkpoint_%ld.csv", dir, name, m->step);
+    struct stat sb;
+    long moved = 0;
+    int rc = restart && stat(path, &sb) == 0 ? csv_open_append(c, path, ncol, root, m->t, late, &moved, e)
+                                             : csv_open(c, path, cols, units, ncol, root, e);
+    if (moved)
+        printf("inletsph: %ld rows of %s were later than the checkpoint (t = %.9g s), moved to %s\n", moved,
+               path, m->t, late);
+    return rc;
+}
+
 /* series.csv and the state of its last row: from the state the run starts at, or with from
  * (a restart), from the last row of the run it continues. */
 static int open_series(struct series *se, const struct sim *m, const char *dir, int root,
@@ -178,20 +200,8 @@ static int open_series(struct series *se, const struct sim *m, const char *dir, 
         units[nb + 2 * q + 1] = "m3";
     }
     inlet_stats_columns(sc, cols + nb + 2 * sc->ngauge, units + nb + 2 * sc->ngauge, names + 2 * sc->ngauge);
-    char path[RUN_FILE];
-    snprintf(path, sizeof path, "%s/series.csv", dir);
-    /* a restart appends to the series it continues: nothing written is lost; rows the
-     * run it continues wrote after this checkpoint move to their own file */
-    struct stat sb;
-    char late[RUN_FILE];
-    snprintf(late, sizeof late, "%s/series_past_checkpoint_%ld.csv", dir, m->step);
-    long moved = 0;
     const int append = from != NULL;
-    int rc = append && stat(path, &sb) == 0 ? csv_open_append(&se->csv, path, ncol, root, m->t, late, &moved, e)
-                                            : csv_open(&se->csv, path, cols, units, ncol, root, e);
-    if (moved)
-        printf("inletsph: %ld rows of %s were later than the checkpoint (t = %.9g s), moved to %s\n", moved,
-               path, m->t, late);
+    int rc = csv_continue(&se->csv, m, dir, "series", cols, units, ncol, root, append, e);
     free(cols);
     free(units);
     free(names);
@@ -208,7 +218,38 @@ static int open_series(struct series *se, const struct sim *m, const char *dir, 
         se->inl.vin_prev = from->row_inflow;
         se->inl.vrain_prev = from->row_rain;
     }
+    char path[RUN_FILE];
+    snprintf(path, sizeof path, "%s/series.csv", dir);
     if (rc == ISPH_OK && append && root) rc = inlet_stats_reload(&se->inl, m, path, e);
+    return rc;
+}
+
+/* probes.csv (scenes with probes): time, then every probe's columns (probe.h), created, or
+ * continued on a restart as the series is. */
+static int open_probes(struct csv_log *c, const struct sim *m, const char *dir, int root, int restart,
+                       struct err_msg *e)
+{
+    const int ncol = 1 + probe_ncols(m->sc);
+    const char **cols = err_calloc((size_t)ncol, sizeof *cols);
+    const char **units = err_calloc((size_t)ncol, sizeof *units);
+    char (*names)[PROBE_NAME] = err_calloc((size_t)ncol, sizeof *names);
+    cols[0] = "time", units[0] = "s";
+    probe_columns(m->sc, cols + 1, units + 1, names);
+    const int rc = csv_continue(c, m, dir, "probes", cols, units, ncol, root, restart, e);
+    free(cols);
+    free(units);
+    free(names);
+    return rc;
+}
+
+/* One row of probes.csv: the time and every probe measured now (collective). */
+static int write_probes(struct csv_log *c, const struct sim *m, struct err_msg *e)
+{
+    double *v = err_calloc((size_t)(1 + probe_ncols(m->sc)), sizeof *v);
+    v[0] = m->t;
+    probe_sample(m->sc, &m->s, m->comm, v + 1);
+    const int rc = csv_row(c, v, e);
+    free(v);
     return rc;
 }
 
@@ -386,7 +427,8 @@ static int run_check_cadences(const struct scene *sc, struct err_msg *e)
     } c[] = {{"output.csv_dt", "rows", sc->csv_dt},
              {"output.snapshot_dt", "snapshots", sc->snapshot_dt},
              {"output.checkpoint_dt", "checkpoints", sc->checkpoint_dt},
-             {"render.dt", "frames", sc->render_dt}};
+             {"render.dt", "frames", sc->render_dt},
+             {"output.probe_dt", "probe rows", sc->nprobe ? sc->probe_dt : 0.0}};
     for (size_t i = 0; i < sizeof c / sizeof c[0]; i++) {
         if (!(c[i].every > 0)) continue;
         if (c[i].every < sc->dt_min)
@@ -456,15 +498,16 @@ struct run {
     char decomp[1024];       /* the decomposition, as last described */
     long repartitions;       /* repartitions described so far */
     /* what run_close releases (each flag set when its part is opened) */
-    int have_sim, have_series, have_solids, have_frames;
+    int have_sim, have_series, have_solids, have_frames, have_probes;
     struct series se;
+    struct csv_log probes;   /* probes.csv: only with probes */
     struct bnd_points rbp;   /* the solids of the whole scene, for the frames */
     struct render_series rs; /* frames: only with render.dt > 0 */
     char *scene;             /* the scene as checkpoints store it (ckpt_scene_text) */
     struct ckpt_run from;    /* with --restart: the last row before the checkpoint */
     /* the loop */
     double t0;               /* wall clock at its start (s) */
-    struct cadence csv, snap, ckpt, frame; /* rows, snapshots, checkpoints, frames */
+    struct cadence csv, snap, ckpt, frame, probe; /* rows, snapshots, checkpoints, frames, probe rows */
     double next_progress;    /* wall clock of the next progress line (s) */
     double psteps;           /* particle-steps on this rank */
     char ckpt_path[RUN_FILE]; /* checkpoint file */
@@ -538,8 +581,8 @@ static int run_write_setup(struct run *r)
     return rc;
 }
 
-/* Phase 4: series.csv and the XDMF index; a new run (not a restart) writes its first row
- * and its first snapshot. */
+/* Phase 4: series.csv, probes.csv (with probes) and the XDMF index; a new run (not a
+ * restart) writes their first rows and its first snapshot. */
 static int run_open_series(struct run *r)
 {
     const struct sim *m = r->m;
@@ -547,6 +590,11 @@ static int run_open_series(struct run *r)
     r->have_series = 1; /* close_series also releases a series opened in part */
     int rc = open_series(&r->se, m, r->dir, r->rank == 0, restart ? &r->from : NULL, &r->e);
     if (all_ok(rc, r->comm) && !restart) rc = write_row(&r->se, m, &r->d, &r->e);
+    if (all_ok(rc, r->comm) && m->sc->nprobe) {
+        r->have_probes = 1;
+        rc = open_probes(&r->probes, m, r->dir, r->rank == 0, restart, &r->e);
+        if (all_ok(rc, r->comm) && !restart) rc = write_probes(&r->probes, m, &r->e);
+    }
     /* snapshots are numbered by step, so a restart adds files and overwrites none; its
      * XDMF index lists the snapshots of this run (snapshots_from_STEP.xmf) */
     char name[64];
@@ -608,6 +656,7 @@ static void run_loop_start(struct run *r)
     cadence_start(&r->snap, sc->snapshot_dt, t);
     cadence_start(&r->ckpt, sc->checkpoint_dt, t);
     cadence_start(&r->frame, r->have_frames ? sc->render_dt : 0.0, t);
+    cadence_start(&r->probe, r->have_probes ? sc->probe_dt : 0.0, t);
     snprintf(r->ckpt_path, sizeof r->ckpt_path, "%s/checkpoint.h5", r->dir);
     install_signals();
     r->signalled = 0;
@@ -626,6 +675,11 @@ static int run_step_outputs(struct run *r, int last)
         if (write_row(&r->se, m, &r->d, &r->e) != ISPH_OK) rc = ISPH_ERR;
         cadence_pass(&r->csv, m->t);
         /* only the root writes the CSV: agree before the collective snapshot */
+        if (!all_ok(rc, r->comm)) rc = ISPH_ERR;
+    }
+    if (r->have_probes && (m->t >= r->probe.next || last) && rc == ISPH_OK) {
+        if (write_probes(&r->probes, m, &r->e) != ISPH_OK) rc = ISPH_ERR;
+        cadence_pass(&r->probe, m->t);
         if (!all_ok(rc, r->comm)) rc = ISPH_ERR;
     }
     if ((m->t >= r->snap.next || last) && rc == ISPH_OK) {
@@ -672,7 +726,8 @@ static int run_loop(struct run *r)
     while (m->t < sc->t_end) {
         r->psteps += (double)m->s.n;
         /* land exactly on the next output time and on t_end */
-        m->t_stop = fmin(fmin(fmin(fmin(r->csv.next, r->snap.next), r->ckpt.next), r->frame.next), sc->t_end);
+        m->t_stop = fmin(fmin(fmin(fmin(fmin(r->csv.next, r->snap.next), r->ckpt.next), r->frame.next), r->probe.next),
+                         sc->t_end);
         if (sim_step(m) != ISPH_OK) return RUN_EXIT_UNSTABLE;
         const int last = m->t >= sc->t_end;
         if (!all_ok(run_step_outputs(r, last), r->comm)) return run_fail(r);
@@ -744,6 +799,7 @@ static void run_close(struct run *r)
 {
     if (r->have_frames) render_series_close(&r->rs);
     if (r->have_solids) bnd_free(&r->rbp);
+    if (r->have_probes) csv_close(&r->probes, NULL);
     if (r->have_series) close_series(&r->se);
     if (r->have_sim) sim_free(r->m);
     free(r->from.row_gauge);

@@ -32,9 +32,12 @@ int inlet_write_geometry(const struct scene *sc, const char *path, struct err_ms
 
 /* Ponding depth map of grate `g`: a grid of cells of about dx x dx whose edges fall on the
  * opening's edges, over the opening plus map_margin on every side, clipped to the street's
- * plan. A cell's depth is the volume of the fluid particles in its column above the grate
- * top, divided by its area (m): the water on the grate over the opening, the water on the
- * pavement or a tapered entrance elsewhere. */
+ * plan. A cell's depth is the height of the free surface above the grate top at the cell's
+ * centre (m), the level probes' measure (probe_level: going up from the grate top, where
+ * the colour of the fluid and its wall images falls below 1/2): over the opening the water
+ * on the grate, elsewhere the surface of the water on the pavement or a tapered entrance,
+ * which over a raised strip or a depressed pavement is its height above the grate top, not
+ * its thickness; 0 where the colour stays below 1/2 (dry, or a film too thin for it). */
 struct inlet_pond {
     int nx, ny;             /* cells along x and y */
     double x0, y0, cx, cy;  /* grid origin and cell size (m) */
@@ -44,10 +47,10 @@ struct inlet_pond {
     double around;          /* mean over the cells outside the opening (m); 0 if none */
 };
 
-/* Fill p (its depth array is allocated here; inlet_pond_free releases it). Collective over
- * comm. */
-void inlet_pond_map(const struct scene *sc, int g, const struct part_store *s, double vol,
-                    MPI_Comm comm, struct inlet_pond *p);
+/* Fill p from s as a step leaves it (owned particles and their ghosts; the depth array is
+ * allocated here, inlet_pond_free releases it). Collective over comm. */
+void inlet_pond_map(const struct scene *sc, int g, const struct part_store *s, MPI_Comm comm,
+                    struct inlet_pond *p);
 void inlet_pond_free(struct inlet_pond *p);
 
 #endif

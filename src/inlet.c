@@ -45,6 +45,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "probe.h"
 #include "stl.h"
 
 #define INLET_PLATE_THICK 0.002 /* m: leaf-like plates, thinner than any sensible dx */
@@ -627,8 +628,47 @@ int inlet_write_geometry(const struct scene *sc, const char *path, struct err_ms
     return ISPH_OK;
 }
 
-void inlet_pond_map(const struct scene *sc, int g, const struct part_store *s, double vol,
-                    MPI_Comm comm, struct inlet_pond *p)
+/* The depth of every cell of p (rank 0): the level above the grate top at the cell's centre
+ * (probe_level) from the entries e of the fluid near the map. They are binned by cell first,
+ * so that a column reads only the bins within the kernel's reach, in a fixed order (bins row
+ * by row, each in key order): the same sums on any number of ranks. */
+static void pond_levels(struct inlet_pond *p, double z_top, const struct probe_measure *pm,
+                        const struct probe_entry *e, size_t n)
+{
+    const int mx = (int)ceil(pm->k.support / p->cx), my = (int)ceil(pm->k.support / p->cy);
+    const int bx = p->nx + 2 * mx, by = p->ny + 2 * my;
+    size_t *start = err_calloc((size_t)bx * by + 1, sizeof *start), *bin = err_calloc(n + 1, sizeof *bin);
+    for (size_t q = 0; q < n; q++) {
+        int i = (int)floor((e[q].x[0] - p->x0) / p->cx) + mx, j = (int)floor((e[q].x[1] - p->y0) / p->cy) + my;
+        i = i < 0 ? 0 : i >= bx ? bx - 1 : i;
+        j = j < 0 ? 0 : j >= by ? by - 1 : j;
+        bin[q] = (size_t)j * bx + i;
+        start[bin[q] + 1]++;
+    }
+    for (size_t b = 0; b < (size_t)bx * by; b++) start[b + 1] += start[b];
+    struct probe_entry *sorted = err_calloc(n + 1, sizeof *sorted), *col = err_calloc(n + 1, sizeof *col);
+    size_t *fill = err_calloc((size_t)bx * by + 1, sizeof *fill);
+    memcpy(fill, start, (size_t)bx * by * sizeof *fill);
+    for (size_t q = 0; q < n; q++) sorted[fill[bin[q]]++] = e[q];
+    for (int j = 0; j < p->ny; j++)
+        for (int i = 0; i < p->nx; i++) {
+            size_t nc = 0;
+            for (int bj = j; bj <= j + 2 * my; bj++) {
+                const size_t b0 = (size_t)bj * bx + i, b1 = b0 + 2 * mx + 1;
+                memcpy(col + nc, sorted + start[b0], (start[b1] - start[b0]) * sizeof *col);
+                nc += start[b1] - start[b0];
+            }
+            const double x[3] = {p->x0 + (i + 0.5) * p->cx, p->y0 + (j + 0.5) * p->cy, z_top};
+            p->depth[(size_t)j * p->nx + i] = probe_level(pm, col, nc, x);
+        }
+    free(start);
+    free(bin);
+    free(sorted);
+    free(col);
+    free(fill);
+}
+
+void inlet_pond_map(const struct scene *sc, int g, const struct part_store *s, MPI_Comm comm, struct inlet_pond *p)
 {
     const struct scene_grate *gr = &sc->grate[g];
     const struct scene_street *st = &sc->street[0]; /* a grate needs the (single) street */
@@ -645,25 +685,26 @@ void inlet_pond_map(const struct scene *sc, int g, const struct part_store *s, d
     p->i0 = mxl, p->i1 = mxl + nox, p->j0 = myl, p->j1 = myl + noy;
     p->x0 = gr->x0 - mxl * p->cx, p->y0 = gr->y0 - myl * p->cy;
     const size_t nc = (size_t)p->nx * p->ny;
-    long *cnt = err_calloc(nc, sizeof *cnt), *all = err_calloc(nc, sizeof *all);
-    for (size_t a = 0; a < s->n; a++) {
-        if (s->type[a] != PT_FLUID) continue;
-        const double *x = s->pos + 3 * a;
-        const int i = (int)floor((x[0] - p->x0) / p->cx), j = (int)floor((x[1] - p->y0) / p->cy);
-        if (i < 0 || i >= p->nx || j < 0 || j >= p->ny) continue;
-        /* above the grate top: over the opening that is the water on the grate, elsewhere all
-         * the water on the pavement (solid below it) or on a tapered entrance (which lies
-         * between the grate top and the pavement) */
-        if (x[2] < gr->z_top) continue;
-        cnt[(size_t)j * p->nx + i]++;
-    }
-    MPI_Allreduce(cnt, all, (int)nc, MPI_LONG, MPI_SUM, comm);
+    /* the fluid the columns' kernels reach: within 2h of the map in plan, from 2h below the
+     * grate top up (the water in the shaft deeper down reaches no column) */
+    struct probe_measure pm;
+    probe_measure_init(&pm, 3, scene_h(sc), dx);
+    const double r = pm.k.support;
+    const struct probe_box box = {{p->x0 - r, p->y0 - r, gr->z_top - r},
+                                  {p->x0 + p->nx * p->cx + r, p->y0 + p->ny * p->cy + r, INFINITY}};
+    struct probe_entry *e = NULL;
+    const size_t n = probe_gather(s, &box, 1, comm, &e);
     p->depth = err_calloc(nc, sizeof *p->depth);
+    int rank;
+    err_mpi(MPI_Comm_rank(comm, &rank));
+    if (rank == 0) pond_levels(p, gr->z_top, &pm, e, n);
+    free(e);
+    err_mpi(MPI_Bcast(p->depth, (int)nc, MPI_DOUBLE, 0, comm));
     double sum = 0, mx = 0, sa = 0;
     long na = 0;
     for (int j = 0; j < p->ny; j++)
         for (int i = 0; i < p->nx; i++) {
-            const double d = p->depth[(size_t)j * p->nx + i] = all[(size_t)j * p->nx + i] * vol / (p->cx * p->cy);
+            const double d = p->depth[(size_t)j * p->nx + i];
             if (i >= p->i0 && i < p->i1 && j >= p->j0 && j < p->j1) {
                 sum += d;
                 if (d > mx) mx = d;
@@ -674,8 +715,6 @@ void inlet_pond_map(const struct scene *sc, int g, const struct part_store *s, d
     p->mean = sum / (nox * noy);
     p->max = mx;
     p->around = na ? sa / na : 0.0;
-    free(cnt);
-    free(all);
 }
 
 void inlet_pond_free(struct inlet_pond *p)

@@ -176,7 +176,7 @@ int inlet_stats_row(struct inlet_stats *st, const struct sim *m, const struct si
     for (int g = 0; g < sc->ngrate; g++) {
         const double dcap = -dgv[sc->grate[g].gauge_cap];
         struct inlet_pond pd;
-        inlet_pond_map(sc, g, &m->s, vol, m->comm, &pd);
+        inlet_pond_map(sc, g, &m->s, m->comm, &pd);
         v[i++] = span > 0.0 ? dcap / span : 0.0;
         v[i++] = dapp > 0.0 ? dcap / dapp : 0.0;
         v[i++] = pd.mean;

@@ -313,14 +313,14 @@ static int write_snapshot(struct series *se, const struct sim *m, const char *di
     struct inlet_pond *pd = err_calloc((size_t)sc->ngrate + 1, sizeof *pd);
     struct snap_grid *gd = err_calloc((size_t)sc->ngrate + 1, sizeof *gd);
     for (int g = 0; g < sc->ngrate; g++) {
-        inlet_pond_map(sc, g, &m->s, m->src.vol, m->comm, &pd[g]);
+        inlet_pond_map(sc, g, &m->s, m->comm, &pd[g]);
         snprintf(gd[g].name, sizeof gd[g].name, "pond_%s", sc->grate[g].name);
         gd[g].nx = pd[g].nx, gd[g].ny = pd[g].ny;
         gd[g].x0 = pd[g].x0, gd[g].y0 = pd[g].y0, gd[g].cx = pd[g].cx, gd[g].cy = pd[g].cy;
         gd[g].v = pd[g].depth;
         gd[g].unit = "m";
-        gd[g].desc = "ponding depth: fluid volume per column above the grate top, divided by the "
-                     "cell area";
+        gd[g].desc = "ponding depth: height of the free surface above the grate top at the cell's "
+                     "centre, where the kernel-interpolated colour of the fluid falls below 1/2";
     }
     const int wrc = snap_write_grids(path, &m->s, m->t, m->step, &at, gd, sc->ngrate, m->comm, e);
     for (int g = 0; g < sc->ngrate; g++) inlet_pond_free(&pd[g]);

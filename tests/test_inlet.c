@@ -448,49 +448,70 @@ static void test_street_gravity_and_resolved_round_trip(void **state)
             assert_memory_equal(other_scene.solid[i].lo, the_scene.solid[i].lo, sizeof the_scene.solid[i].lo);
 }
 
-/* Ponding depth: three full layers of particles above the grate over its whole footprint
- * are 3 dx deep on average and at most; one more particle in one column makes that column
- * 4 dx; a particle below the grate does not count; one beside the opening lands in its
- * map cell outside the opening and in the "around" mean. The map's cells meet the
- * opening's edges exactly. */
-static void test_ponding_depth_counts_water_above_the_grate(void **state)
+/* Layers of particles over the plan box [x0, x1] x [y0, y1]: nk of them above the height
+ * z (k + 1/2 dx over it) and their mirror images below it (what the wall images of the
+ * grate top and the pavement make of them); ids from *id on. */
+static void pond_layers(struct part_store *s, double x0, double x1, double y0, double y1, double z, int nk, double dx,
+                        long *id)
+{
+    const double v0[3] = {0, 0, 0};
+    for (int k = -nk; k < nk; k++)
+        for (double y = y0 + 0.5 * dx; y < y1; y += dx)
+            for (double x = x0 + 0.5 * dx; x < x1; x += dx)
+                part_add(s, (double[3]){x, y, z + (k + 0.5) * dx}, v0, 1000, 1000 * dx * dx * dx, (*id)++, PT_FLUID);
+}
+
+/* Ponding depth: a layer 6 dx deep over the whole map reads 6 dx in every cell (the
+ * kernel-interpolated level above the grate top), and water in the shaft deeper than 2h
+ * below the grate top changes nothing; the same layer over the opening alone reads 6 dx
+ * at the opening's middle and 0 in the map's corner, farther than 2h from it. The map's
+ * cells meet the opening's edges exactly. */
+static void test_ponding_depth_is_the_level_above_the_grate(void **state)
 {
     (void)state;
     struct scene *sc = &the_scene;
     load_inlet(sc, NULL, NULL, 0);
     const struct scene_grate *g = &sc->grate[0];
-    const double dx = sc->dx, vol = dx * dx * dx, v0[3] = {0, 0, 0};
+    const double dx = sc->dx, r = 2.6 * dx, D = 6 * dx;
     struct part_store s;
     part_init(&s, 3);
     long id = 0;
-    for (int k = 0; k < 3; k++)
-        for (double y = g->y0 + 0.5 * dx; y < g->y1; y += dx)
-            for (double x = g->x0 + 0.5 * dx; x < g->x1; x += dx)
-                part_add(&s, (double[3]){x, y, g->z_top + (k + 0.5) * dx}, v0, 1000, 1, id++, PT_FLUID);
-    part_add(&s, (double[3]){g->x0 + 0.5 * dx, g->y0 + 0.5 * dx, g->z_top - 0.01}, v0, 1000, 1, id++, PT_FLUID);
-    const double xb = g->x0 - 0.5 * dx, yb = g->y0 + 0.5 * dx; /* beside the opening, upstream */
-    part_add(&s, (double[3]){xb, yb, g->z_top + 0.01}, v0, 1000, 1, id++, PT_FLUID);
     struct inlet_pond p;
-    inlet_pond_map(sc, 0, &s, vol, MPI_COMM_WORLD, &p);
-    assert_true(fabs(p.mean - 3 * dx) < 1e-12 && fabs(p.max - 3 * dx) < 1e-12);
+    inlet_pond_map(sc, 0, &s, MPI_COMM_WORLD, &p);
+    assert_true(p.mean == 0 && p.max == 0 && p.around == 0);
     assert_true(fabs(p.x0 + p.i0 * p.cx - g->x0) < 1e-12 && fabs(p.x0 + p.i1 * p.cx - g->x1) < 1e-12);
     assert_true(fabs(p.y0 + p.j0 * p.cy - g->y0) < 1e-12 && fabs(p.y0 + p.j1 * p.cy - g->y1) < 1e-12);
     assert_true(p.i0 > 0); /* the test scene's street extends upstream of the opening */
-    const int ib = (int)floor((xb - p.x0) / p.cx), jb = (int)floor((yb - p.y0) / p.cy);
-    const double one = vol / (p.cx * p.cy);
-    const int nout = p.nx * p.ny - (p.i1 - p.i0) * (p.j1 - p.j0);
-    report("ponding map %d x %d cells of %.4g x %.4g m, opening cells [%d,%d) x [%d,%d); around %.6g m "
-           "(expected %.6g)", p.nx, p.ny, p.cx, p.cy, p.i0, p.i1, p.j0, p.j1, p.around, one / nout);
-    assert_true(fabs(p.depth[(size_t)jb * p.nx + ib] - one) < 1e-12);
-    assert_true(fabs(p.around - one / nout) < 1e-12);
+    const double X1 = p.x0 + p.nx * p.cx, Y1 = p.y0 + p.ny * p.cy;
     inlet_pond_free(&p);
-    part_add(&s, (double[3]){g->x0 + 1.5 * dx, g->y0 + 0.5 * dx, g->z_top + 3.5 * dx}, v0, 1000, 1, id++, PT_FLUID);
-    inlet_pond_map(sc, 0, &s, vol, MPI_COMM_WORLD, &p);
-    const long cols = lround((g->x1 - g->x0) / dx) * lround((g->y1 - g->y0) / dx);
-    report("ponding: mean %.6g m (expected %.6g), max %.6g m (expected %.6g)", p.mean, 3 * dx + dx / cols, p.max, 4 * dx);
-    assert_true(fabs(p.max - 4 * dx) < 1e-12);
-    assert_true(fabs(p.mean - (3 * dx + dx / cols)) < 1e-12);
-    inlet_pond_free(&p);
+    pond_layers(&s, p.x0 - r, X1 + r, p.y0 - r, Y1 + r, g->z_top, 6, dx, &id);
+    inlet_pond_map(sc, 0, &s, MPI_COMM_WORLD, &p);
+    double lo = 1e30, hi = -1e30;
+    for (int c = 0; c < p.nx * p.ny; c++) lo = fmin(lo, p.depth[c]), hi = fmax(hi, p.depth[c]);
+    report("a layer 6 dx deep: map %d x %d cells of %.4g x %.4g m, depths %.6f to %.6f m (6 dx = %g m); mean %.6f, "
+           "max %.6f, around %.6f m", p.nx, p.ny, p.cx, p.cy, lo, hi, D, p.mean, p.max, p.around);
+    assert_true(fabs(lo - D) < 0.05 * dx && fabs(hi - D) < 0.05 * dx);
+    assert_true(fabs(p.mean - D) < 0.05 * dx && fabs(p.around - D) < 0.05 * dx);
+    const double *before = p.depth;
+    p.depth = NULL;
+    const double v0[3] = {0, 0, 0};
+    part_add(&s, (double[3]){0.5 * (g->x0 + g->x1), 0.5 * (g->y0 + g->y1), g->z_top - D - 3 * dx}, v0, 1000,
+             1000 * dx * dx * dx, id++, PT_FLUID);
+    struct inlet_pond p2;
+    inlet_pond_map(sc, 0, &s, MPI_COMM_WORLD, &p2);
+    assert_memory_equal(p2.depth, before, (size_t)p.nx * p.ny * sizeof *before);
+    inlet_pond_free(&p2);
+    free((double *)before);
+    part_free(&s);
+    part_init(&s, 3);
+    pond_layers(&s, g->x0, g->x1, g->y0, g->y1, g->z_top, 6, dx, &id);
+    inlet_pond_map(sc, 0, &s, MPI_COMM_WORLD, &p2);
+    const double mid = p2.depth[(size_t)((p2.j0 + p2.j1) / 2) * p2.nx + (p2.i0 + p2.i1) / 2];
+    report("the layer over the opening alone: %.6f m at its middle, %.6f m in the map's corner; mean %.6f, around "
+           "%.6f m", mid, p2.depth[0], p2.mean, p2.around);
+    assert_true(fabs(mid - D) < 0.05 * dx);
+    assert_true(p2.depth[0] == 0.0 && p2.around < p2.mean);
+    inlet_pond_free(&p2);
     part_free(&s);
 }
 
@@ -623,7 +644,7 @@ int main(void)
         cmocka_unit_test(test_inlet_and_stl_errors_name_file_line_key),
         cmocka_unit_test(test_generated_wedge_is_closed_and_outward),
         cmocka_unit_test(test_street_gravity_and_resolved_round_trip),
-        cmocka_unit_test(test_ponding_depth_counts_water_above_the_grate),
+        cmocka_unit_test(test_ponding_depth_is_the_level_above_the_grate),
         cmocka_unit_test(test_curb_overflow_gauge_plane),
         cmocka_unit_test(test_open_shaft_has_no_floor_or_sink),
         cmocka_unit_test(test_slab_underside_sampled_only_where_water_can_reach),

@@ -35,7 +35,7 @@ $(LIB): $(OBJ)
 	ar rcs $@ $^
 inletsph: build/main.o $(LIB)
 	$(CC) $(CFLAGS) -o $@ $^ $(LDLIBS)
-tests/bin/%: tests/%.c tests/testutil.h tests/mpiutil.h $(LIB)
+tests/bin/%: tests/%.c tests/testutil.h tests/mpiutil.h tests/testscene.h $(LIB)
 	@mkdir -p tests/bin
 	$(CC) $(CFLAGS) -Itests -o $@ $< $(LIB) $(LDLIBS) $(TEST_LDLIBS)
 $(VUTIL): tests/validate_util.c tests/validate_util.h tests/testutil.h | build

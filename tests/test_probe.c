@@ -12,40 +12,12 @@
 
 #include "probe.h"
 #include "scene.h"
+#include "testscene.h"
 
 static struct scene SC; /* large (objects arrays): keep it off the stack */
 static struct err_msg E;
 
-/* A minimal valid 2-D scene, 12 lines; text appended to it starts on line 13. */
-#define BASE2D        \
-    "[scene]\n"       \
-    "dim = 2\n"       \
-    "[domain]\n"      \
-    "lo = 0, 0\n"     \
-    "hi = 1, 0.5\n"   \
-    "[particles]\n"   \
-    "dx = 0.01\n"     \
-    "[time]\n"        \
-    "t_end = 1\n"     \
-    "[fluid.water]\n" \
-    "lo = 0, 0\n"     \
-    "hi = 0.5, 0.2\n"
-
 static int load(const char *text) { return scene_load_string(&SC, "t.ini", text, NULL, 0, &E); }
-
-/* Expect rejection with every fragment in the message. */
-#define expect_err(rc, ...)                                                                           \
-    do {                                                                                              \
-        const char *frags_[] = {__VA_ARGS__};                                                         \
-        assert_int_equal((rc), ISPH_ERR);                                                             \
-        for (size_t i_ = 0; i_ < sizeof frags_ / sizeof frags_[0]; i_++)                              \
-            if (!strstr(E.text, frags_[i_])) fail_msg("message '%s' lacks '%s'", E.text, frags_[i_]); \
-    } while (0)
-
-#define expect_ok(rc)                                                  \
-    do {                                                               \
-        if ((rc) != ISPH_OK) fail_msg("unexpected error: %s", E.text); \
-    } while (0)
 
 /* ---------------------------------------------------------------- scene keys */
 
@@ -254,24 +226,12 @@ static void test_sample_reads_fluid_and_own_images_only(void **state)
 
 /* ---------------------------------------------------------------- probes.csv */
 
-/* Run a shell command; on a status other than want, print it and its output and fail. */
-static void sh(const char *cmd, int want, char *out, size_t n)
-{
-    char local[8192];
-    if (!out) out = local, n = sizeof local;
-    const int rc = tu_run(cmd, out, n);
-    if (rc != want) {
-        printf("    $ %s\n    -> %d (expected %d)\n%s\n", cmd, rc, want, out);
-        fail_msg("exit status %d, expected %d", rc, want);
-    }
-}
-
 #define TANK "tests/scenes/probes_tank_2d.ini"
 
 static void test_probes_csv_has_a_row_every_probe_dt(void **state)
 {
     char out[8192];
-    sh("rm -rf $ISPH_TMP/pA && ./inletsph -q -o $ISPH_TMP/pA -P time.t_end=0.1 -P output.probe_dt=0.025 " TANK
+    tu_sh("rm -rf $ISPH_TMP/pA && ./inletsph -q -o $ISPH_TMP/pA -P time.t_end=0.1 -P output.probe_dt=0.025 " TANK
        " >/dev/null && cat $ISPH_TMP/pA/probes.csv",
        0, out, sizeof out);
     printf("%s", out);
@@ -279,10 +239,10 @@ static void test_probes_csv_has_a_row_every_probe_dt(void **state)
     assert_non_null(strstr(out,
                            "\ntime,p_floor,p_inner,p_wall,p_corner,level_middle,level_side,vx_water,vy_water,"
                            "vx_air,vy_air\n"));
-    sh("cut -d, -f1 $ISPH_TMP/pA/probes.csv | tail -n +4 | tr '\\n' ' '", 0, out, sizeof out);
+    tu_sh("cut -d, -f1 $ISPH_TMP/pA/probes.csv | tail -n +4 | tr '\\n' ' '", 0, out, sizeof out);
     assert_string_equal(out, "0 0.025 0.05 0.075 0.1 ");
     /* the level of the still water at t = 0: its depth, 0.3 m */
-    sh("awk -F, 'NR == 4 { print ($6 > 0.295 && $6 < 0.305 && $7 > 0.295 && $7 < 0.305) }' "
+    tu_sh("awk -F, 'NR == 4 { print ($6 > 0.295 && $6 < 0.305 && $7 > 0.295 && $7 < 0.305) }' "
        "$ISPH_TMP/pA/probes.csv",
        0, out, sizeof out);
     assert_string_equal(out, "1\n");
@@ -293,7 +253,7 @@ static void test_probes_csv_has_a_row_every_probe_dt(void **state)
 static void test_restart_continues_probes_csv(void **state)
 {
     char out[8192];
-    sh("rm -rf $ISPH_TMP/pB $ISPH_TMP/pC && P='-q -P output.probe_dt=0.02 -P output.csv_dt=0.02' && "
+    tu_sh("rm -rf $ISPH_TMP/pB $ISPH_TMP/pC && P='-q -P output.probe_dt=0.02 -P output.csv_dt=0.02' && "
        "./inletsph $P -o $ISPH_TMP/pC -P time.t_end=0.1 " TANK " >/dev/null && "
        "./inletsph $P -o $ISPH_TMP/pB -P time.t_end=0.04 " TANK " >/dev/null && "
        "cp $ISPH_TMP/pB/checkpoint.h5 $ISPH_TMP/pB/early.h5 && "
@@ -304,13 +264,13 @@ static void test_restart_continues_probes_csv(void **state)
     printf("%s", out);
     assert_non_null(strstr(out, "2 rows of "));
     assert_non_null(strstr(out, "probes.csv were later than the checkpoint (t = 0.04 s), moved to "));
-    sh("cmp $ISPH_TMP/pB/probes.csv $ISPH_TMP/pC/probes.csv && cmp $ISPH_TMP/pB/series.csv "
+    tu_sh("cmp $ISPH_TMP/pB/probes.csv $ISPH_TMP/pC/probes.csv && cmp $ISPH_TMP/pB/series.csv "
        "$ISPH_TMP/pC/series.csv "
        "&& tail -n +4 $ISPH_TMP/pB/probes_past_checkpoint_*.csv | cut -d, -f1 | tr '\\n' ' '",
        0, out, sizeof out);
     assert_string_equal(out, "0.06 0.08 ");
     /* another probe is another scene: the checkpoint refuses it, naming the key */
-    sh("./inletsph -q -o $ISPH_TMP/pB --restart $ISPH_TMP/pB/checkpoint.h5 -P time.t_end=0.2 "
+    tu_sh("./inletsph -q -o $ISPH_TMP/pB --restart $ISPH_TMP/pB/checkpoint.h5 -P time.t_end=0.2 "
        "-P probe.floor.point=0.3,0 " TANK,
        1, out, sizeof out);
     assert_non_null(strstr(out, "probe.floor.point 0.25, 0 m (checkpoint) vs 0.3, 0 m (scene)"));
@@ -319,16 +279,16 @@ static void test_restart_continues_probes_csv(void **state)
 static void test_no_probes_no_file_and_short_interval_refused(void **state)
 {
     char out[8192];
-    sh("rm -rf $ISPH_TMP/pD && ./inletsph -q -o $ISPH_TMP/pD -P time.t_end=0.01 "
+    tu_sh("rm -rf $ISPH_TMP/pD && ./inletsph -q -o $ISPH_TMP/pD -P time.t_end=0.01 "
        "tests/scenes/hydrostatic_2d.ini "
        ">/dev/null && ls $ISPH_TMP/pD && grep -c probe $ISPH_TMP/pD/params.ini",
        1, out, sizeof out);
     assert_null(strstr(out, "probes.csv"));
     assert_non_null(strstr(out, "series.csv"));
-    sh("./inletsph -q -o $ISPH_TMP/pE -P output.probe_dt=1e-12 " TANK, 1, out, sizeof out);
+    tu_sh("./inletsph -q -o $ISPH_TMP/pE -P output.probe_dt=1e-12 " TANK, 1, out, sizeof out);
     assert_non_null(strstr(out, "output.probe_dt = 1e-12 s: shorter than time.dt_min"));
     /* without probes the interval is not used, so not checked */
-    sh("./inletsph -q --check -P output.probe_dt=1e-12 tests/scenes/hydrostatic_2d.ini", 0, out, sizeof out);
+    tu_sh("./inletsph -q --check -P output.probe_dt=1e-12 tests/scenes/hydrostatic_2d.ini", 0, out, sizeof out);
 }
 
 int main(void)

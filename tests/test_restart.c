@@ -12,23 +12,11 @@
  * it from about 0.03 s on, between any two rows. */
 #define SCENE "-P gauge.mid.position=0.04 tests/scenes/inflow_channel.ini"
 
-/* Run a shell command; on a status other than want, print it and its output and fail. */
-static void sh(const char *cmd, int want, char *out, size_t n)
-{
-    char local[8192];
-    if (!out) out = local, n = sizeof local;
-    const int rc = tu_run(cmd, out, n);
-    if (rc != want) {
-        printf("    $ %s\n    -> %d (expected %d)\n%s\n", cmd, rc, want, out);
-        fail_msg("exit status %d, expected %d", rc, want);
-    }
-}
-
-/* Like sh, then every needle must be in the output. */
+/* Like tu_sh, then every needle must be in the output. */
 static void expect(const char *cmd, int want, const char *const *needles)
 {
     char out[8192];
-    sh(cmd, want, out, sizeof out);
+    tu_sh(cmd, want, out, sizeof out);
     printf("    $ %s -> %d\n      %s", cmd, want, out);
     for (; *needles; needles++)
         if (!strstr(out, *needles)) fail_msg("'%s' not in the output", *needles);
@@ -86,7 +74,7 @@ static void same_as_uninterrupted(const char *A, const char *C)
              "f=$(cd $ISPH_TMP/%s && ls snap_*.h5 | tail -1) && /usr/bin/python3 $ISPH_TMP/isph_h5.py same "
              "$ISPH_TMP/%s/$f $ISPH_TMP/%s/$f && /usr/bin/python3 $ISPH_TMP/isph_h5.py same "
              "$ISPH_TMP/%s/checkpoint.h5 $ISPH_TMP/%s/checkpoint.h5", C, A, C, A, C);
-    sh(cmd, 0, NULL, 0);
+    tu_sh(cmd, 0, NULL, 0);
     printf("    %s (restarted) and %s (uninterrupted): series, last snapshot and checkpoint identical\n", A, C);
 }
 
@@ -103,7 +91,7 @@ static void restart_at(double csv, double snap, double ckpt, double t1, double t
              "./inletsph %s -o $ISPH_TMP/dA --restart $ISPH_TMP/dA/checkpoint.h5 -P time.t_end=%g %s && "
              "./inletsph %s -o $ISPH_TMP/dC -P time.t_end=%g %s",
              P, t1, SCENE, P, t2, SCENE, P, t2, SCENE);
-    sh(cmd, 0, NULL, 0);
+    tu_sh(cmd, 0, NULL, 0);
     printf("    intervals %g / %g / %g s, stopped at %g s, restarted to %g s\n", csv, snap, ckpt, t1, t2);
     same_as_uninterrupted("dA", "dC");
 }
@@ -130,20 +118,20 @@ static void test_first_row_after_restart_has_the_flow_since_the_last_row(void **
              "for i in $(seq 1500); do awk -F, '!/^#/ && $1 + 0 >= 0.1 {f = 1} END {exit !f}' $ISPH_TMP/gA/series.csv "
              "2>/dev/null && break; sleep 0.02; done; kill -KILL $p; wait $p; exit 0)",
              P, SCENE);
-    sh(cmd, 0, NULL, 0);
-    sh("/usr/bin/python3 $ISPH_TMP/isph_h5.py time $ISPH_TMP/gA/checkpoint.h5", 0, out, sizeof out);
+    tu_sh(cmd, 0, NULL, 0);
+    tu_sh("/usr/bin/python3 $ISPH_TMP/isph_h5.py time $ISPH_TMP/gA/checkpoint.h5", 0, out, sizeof out);
     const double tc = atof(out), t2 = tc + 0.05;
     printf("    killed after t = 0.1 s; its last checkpoint at t = %.17g s, restarted to %.17g s\n", tc, t2);
     assert_true(tc > 0.05 && tc < 0.9);
     snprintf(cmd, sizeof cmd,
              "./inletsph %s -o $ISPH_TMP/gA --restart $ISPH_TMP/gA/checkpoint.h5 -P time.t_end=%.17g %s && "
              "./inletsph %s -o $ISPH_TMP/gC -P time.t_end=%.17g %s", P, t2, SCENE, P, t2, SCENE);
-    sh(cmd, 0, NULL, 0);
+    tu_sh(cmd, 0, NULL, 0);
     /* water crossed the gauge between the last row and the checkpoint */
     snprintf(cmd, sizeof cmd,
              "awk -F, '/^time/ {for (i = 1; i <= NF; i++) if ($i == \"V_mid\") c = i; next} !/^#/ && $1 + 0 <= %.17g "
              "{v = $c} !/^#/ && $1 + 0 > %.17g && !d {d = 1; exit !($c != v)}' $ISPH_TMP/gC/series.csv", tc, tc);
-    sh(cmd, 0, NULL, 0);
+    tu_sh(cmd, 0, NULL, 0);
     same_as_uninterrupted("gA", "gC");
 }
 
@@ -153,7 +141,7 @@ static void test_first_row_after_restart_has_the_flow_since_the_last_row(void **
  * keys may change. */
 static void test_checkpoint_of_another_scene_is_refused(void **st)
 {
-    sh("rm -rf $ISPH_TMP/sA $ISPH_TMP/sB && ./inletsph -q -o $ISPH_TMP/sA -P time.t_end=0.001 "
+    tu_sh("rm -rf $ISPH_TMP/sA $ISPH_TMP/sB && ./inletsph -q -o $ISPH_TMP/sA -P time.t_end=0.001 "
        "tests/scenes/dambreak_2d.ini && ./inletsph -q -o $ISPH_TMP/sB -P time.t_end=0.001 "
        "tests/scenes/inflow_channel.ini", 0, NULL, 0);
     const char *tank[] = {"checkpoint.h5: written for another scene:", "particles.dx 0.004 m (checkpoint) vs 0.01 m (scene)",
@@ -181,7 +169,7 @@ static void test_checkpoint_of_another_scene_is_refused(void **st)
 static void test_old_checkpoint_is_refused_clearly(void **st)
 {
     write_h5_helper();
-    sh("rm -rf $ISPH_TMP/oA && ./inletsph -q -o $ISPH_TMP/oA -P time.t_end=0.001 tests/scenes/dambreak_2d.ini && "
+    tu_sh("rm -rf $ISPH_TMP/oA && ./inletsph -q -o $ISPH_TMP/oA -P time.t_end=0.001 tests/scenes/dambreak_2d.ini && "
        "/usr/bin/python3 $ISPH_TMP/isph_h5.py old $ISPH_TMP/oA/checkpoint.h5", 0, NULL, 0);
     const char *n[] = {"checkpoint.h5: checkpoint format_version 1", "does not store the scene", NULL};
     expect("./inletsph -q -o $ISPH_TMP/oA --restart $ISPH_TMP/oA/checkpoint.h5 -P time.t_end=0.002 "
@@ -192,7 +180,7 @@ static void test_old_checkpoint_is_refused_clearly(void **st)
  * run can write, is bad input (it ran for ever), with or without --restart. */
 static void test_output_interval_too_short_is_refused(void **st)
 {
-    sh("rm -rf $ISPH_TMP/iA && ./inletsph -q -o $ISPH_TMP/iA -P time.t_end=0.001 tests/scenes/dambreak_2d.ini",
+    tu_sh("rm -rf $ISPH_TMP/iA && ./inletsph -q -o $ISPH_TMP/iA -P time.t_end=0.001 tests/scenes/dambreak_2d.ini",
        0, NULL, 0);
     const char *csv[] = {"output.csv_dt", "1e-17", "time.dt_min", NULL};
     expect("timeout 20 ./inletsph -q -o $ISPH_TMP/iA -P time.t_end=0.01 -P output.csv_dt=1e-17 "
@@ -258,7 +246,7 @@ static void stop_and_restart(const char *dir, const char *mode, const char *sig)
     if (strstr(out, "inletsph: done")) fail_msg("the run reached t_end before the signal");
     snprintf(cmd, sizeof cmd, "test -s $ISPH_TMP/%s/checkpoint.h5 && timeout 120 mpirun -n 2 --oversubscribe "
              "./inletsph %s -o $ISPH_TMP/%s --restart $ISPH_TMP/%s/checkpoint.h5 %s", dir, P, dir, dir, SCENE);
-    sh(cmd, 0, out, sizeof out);
+    tu_sh(cmd, 0, out, sizeof out);
     same_as_uninterrupted(dir, "sC");
 }
 
@@ -266,7 +254,7 @@ static void test_signals_under_mpirun_stop_with_a_checkpoint(void **st)
 {
     write_h5_helper();
     write_stop_helper();
-    sh("rm -rf $ISPH_TMP/sC && ./inletsph -q -P output.csv_dt=0.01 -P time.t_end=0.35 -o $ISPH_TMP/sC " SCENE, 0,
+    tu_sh("rm -rf $ISPH_TMP/sC && ./inletsph -q -P output.csv_dt=0.01 -P time.t_end=0.35 -o $ISPH_TMP/sC " SCENE, 0,
        NULL, 0);
     stop_and_restart("u1", "usr1", "10");   /* Open MPI forwards SIGUSR1 to every rank */
     stop_and_restart("t1", "ranks", "15");  /* SIGTERM straight to the ranks */

@@ -8,6 +8,7 @@
 #include <sys/stat.h>
 
 #include "scene.h"
+#include "testscene.h"
 
 
 /* |a - b| <= tol in double precision (CMocka 1.1 has no assert_double_equal). */
@@ -19,21 +20,6 @@
 
 static struct scene SC, SC2; /* large (objects arrays): keep them off the stack */
 static struct err_msg E;
-
-/* A minimal valid 2-D scene, 12 lines; text appended to it starts on line 13. */
-#define BASE2D                                                                                     \
-    "[scene]\n"                                                                                    \
-    "dim = 2\n"                                                                                    \
-    "[domain]\n"                                                                                   \
-    "lo = 0, 0\n"                                                                                  \
-    "hi = 1, 0.5\n"                                                                                \
-    "[particles]\n"                                                                                \
-    "dx = 0.01\n"                                                                                  \
-    "[time]\n"                                                                                     \
-    "t_end = 1\n"                                                                                  \
-    "[fluid.water]\n"                                                                              \
-    "lo = 0, 0\n"                                                                                  \
-    "hi = 0.5, 0.2\n"
 
 #define BASE3D                                                                                     \
     "[scene]\n"                                                                                    \
@@ -54,22 +40,6 @@ static int load_ov(const char *text, const char *const *ov, int n)
 {
     return scene_load_string(&SC, "t.ini", text, ov, n, &E);
 }
-
-/* Expect rejection with every fragment in the message. */
-#define expect_err(rc, ...)                                                                        \
-    do {                                                                                           \
-        const char *frags_[] = {__VA_ARGS__};                                                      \
-        assert_int_equal((rc), ISPH_ERR);                                                          \
-        for (size_t i_ = 0; i_ < sizeof frags_ / sizeof frags_[0]; i_++) {                         \
-            if (!strstr(E.text, frags_[i_]))                                                       \
-                fail_msg("message '%s' lacks '%s'", E.text, frags_[i_]);                           \
-        }                                                                                          \
-    } while (0)
-
-#define expect_ok(rc)                                                                              \
-    do {                                                                                           \
-        if ((rc) != ISPH_OK) fail_msg("unexpected error: %s", E.text);                             \
-    } while (0)
 
 static void test_valid_2d_scene_loads_values_and_defaults(void **state)
 {

@@ -88,4 +88,17 @@ static inline int tu_run(const char *cmd, char *out, size_t n)
     return WEXITSTATUS(st);
 }
 
+/* tu_run of cmd, failing the test with the command, its status and its output unless the
+ * status is want; out (n bytes) gets the output, or NULL when the caller does not read it. */
+static inline void tu_sh(const char *cmd, int want, char *out, size_t n)
+{
+    char local[8192];
+    if (!out) out = local, n = sizeof local;
+    const int rc = tu_run(cmd, out, n);
+    if (rc != want) {
+        printf("    $ %s\n    -> %d (expected %d)\n%s\n", cmd, rc, want, out);
+        fail_msg("exit status %d, expected %d", rc, want);
+    }
+}
+
 #endif

@@ -46,7 +46,7 @@ enum solid_kind {
     SOLID_MESH = 4,     /* closed triangle mesh (STL file, or built by inlet.c), fluid outside */
 };
 #define SCENE_PATH_LEN 256 /* file paths in a scene (STL) */
-#define SCENE_MAX_INLET 16 /* streets and grates of each kind */
+#define SCENE_MAX_INLET 16 /* streets, grates and gutters of each kind */
 enum init_pressure { PRESS_HYDROSTATIC = 0, PRESS_ZERO = 1 };
 /* [render] choices (names in src/scene_keys.c's key table, same order) */
 enum render_camera_kind { RCAM_SIDE = 0, RCAM_TOP = 1, RCAM_ISO = 2, RCAM_CUSTOM = 3, RCAM_N = 4 };
@@ -115,6 +115,8 @@ struct scene_grate {
     double strip_height, strip_length; /* raised strips beside the opening along the curb (m) */
     double steady_from;    /* start of the steady averaging window (s); 0 = t_end / 2 */
     double map_margin;     /* ponding map margin around the opening (m); 0 = width */
+    int type;              /* enum grate_type (grate_types.h): custom = the bar keys above; a
+                            * catalogue type sets bars, bar_width, bar_spacing, bar_depth */
     /* derived by inlet_expand */
     int nbars;             /* bar count */
     double gap;            /* actual clear gap (m) */
@@ -123,6 +125,8 @@ struct scene_grate {
     int nplates;
     double z_top;          /* grate top (m) */
     double x0, x1, y0, y1; /* opening footprint (m) */
+    int ncross;            /* catalogue grates: members across the flow (rods, vanes, tilt bars) */
+    double gap_x;          /* their clear gap along x in plan (m) */
     int gauge_cap, gauge_front, gauge_back, gauge_carry, sink; /* indices of generated objects; sink -1 = none */
 };
 
@@ -133,6 +137,7 @@ struct scene_fluid {
     double velocity[3];  /* initial velocity (m/s) */
     int pressure;        /* enum init_pressure */
     double surface;      /* free-surface level for hydrostatic start (m); default hi[vertical] */
+    int generated;       /* 1 = made by a [gutter]'s fill (not written to params.ini) */
 };
 
 enum balance_mode { BALANCE_TIME = 0, BALANCE_COUNT = 1 };
@@ -143,9 +148,40 @@ struct scene_inflow {
     double lo[3], hi[3]; /* inflow face: a box of zero extent along `axis` (m) */
     int axis;            /* flow axis 0..dim-1 */
     int sign;            /* +1 or -1: direction of flow along axis */
-    double velocity;     /* inflow speed (m/s); if 0, from flow_rate */
+    double velocity;     /* inflow speed (m/s); if 0, from flow_rate (a gutter's: its fastest slot) */
     double flow_rate;    /* volume flow (m^3/s; the INI key is in l/min); 0 = use velocity */
     double t_start, t_end; /* active interval (s) */
+    int gutter;          /* 1 + index of the [gutter] that made it (its face is that gutter's
+                          * triangle, gutter.h); 0 = a face of its own */
+};
+
+/* [gutter] velocity profile (names in src/scene_keys.c's key table, same order). */
+enum gutter_profile {
+    GUTTER_UNIFORM = 0, /* every particle at V = Q / A (HEC-22's section mean) */
+    GUTTER_MANNING = 1, /* depth-averaged: a column of depth h at (1/n) h^(2/3) SL^(1/2) */
+    GUTTER_LOG_LAW = 2, /* those columns with the log law of wall.ks over their depth */
+};
+
+/* A gutter inflow on the street (gutter.c): HEC-22's uniform gutter flow in the triangle
+ * between the curb face and the pavement, entering through the plane x = position along +x. */
+struct scene_gutter {
+    char name[SCENE_NAME_LEN];
+    int line;
+    double position;       /* x of the inflow face (m) */
+    double flow, spread;   /* Q (m^3/s) or the spread T (m): exactly one > 0 */
+    double n;              /* Manning's n */
+    double sx, sl;         /* cross and longitudinal slope (m/m); 0 = the street's */
+    int profile;           /* enum gutter_profile */
+    double fill;           /* length downstream of the face filled with the section at t = 0 (m) */
+    double t_start, t_end; /* active interval (s) */
+    /* derived by gutter_expand */
+    double sx_used, sl_used;      /* the slopes of the section */
+    double Q, T, d, A, V, froude; /* HEC-22 eq. 4-2: flow, spread, depth at the curb, area, V = Q/A,
+                                   * V / sqrt(g d / 2) */
+    double y_curb, z_pav;         /* the curb face and the pavement (m) */
+    int nslot;                    /* lattice slots on the face */
+    int nfill;                    /* fluid blocks of the fill */
+    int inflow;                   /* index of its inflow in sc->inflow */
 };
 
 struct scene_rain {
@@ -246,9 +282,10 @@ struct scene {
     struct scene_rain rain[SCENE_MAX_OBJ];
     struct scene_sink sink[SCENE_MAX_OBJ];
     struct scene_gauge gauge[SCENE_MAX_OBJ];
-    int nstreet, ngrate;
+    int nstreet, ngrate, ngutter;
     struct scene_street street[SCENE_MAX_INLET];
     struct scene_grate grate[SCENE_MAX_INLET];
+    struct scene_gutter gutter[SCENE_MAX_INLET];
 };
 
 /* Set every default. */

@@ -7,6 +7,7 @@
 #include <gsl/gsl_rng.h>
 #include <stdint.h>
 
+#include "gutter.h"
 #include "particles.h"
 #include "scene.h"
 
@@ -22,6 +23,8 @@ struct src_inflow {
     int nlayer;            /* buffer layers behind the face (cover the kernel support) */
     double t_start, t_end; /* active interval (s) */
     int64_t id_base;
+    struct gutter_slot *slot; /* a gutter's face (gutter.h): nslot places, speeds and column
+                               * tops; NULL = the face's rectangle lattice, all at U */
 };
 
 struct src_rain {

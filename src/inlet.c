@@ -45,6 +45,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "grate_types.h"
+#include "gutter.h"
 #include "stl.h"
 
 #define INLET_PLATE_THICK 0.002 /* m: leaf-like plates, thinner than any sensible dx */
@@ -193,10 +195,30 @@ static struct opening grate_opening(const struct scene_grate *gr, double Yc)
     return o;
 }
 
+/* Step 9 on a catalogue grate with members across the flow (L): the length of a plate at a0
+ * along the bars (x) and the open area it covers, w the clear width under it across: sz, or
+ * less for the last plate so that it covers `rest` exactly (the members' footprints are not
+ * open area, so the cover grows by steps: bisection). */
+static double plate_length_cross(const struct grate_layout *L, double a_lo, double w, double a0, double sz,
+                                 double rest, double *cover)
+{
+    *cover = w * grate_type_clear_x(L, a_lo, a0, a0 + sz);
+    if (*cover <= rest) return sz;
+    double lo = 0, hi = sz;
+    for (int it = 0; it < 80; it++) {
+        const double mid = 0.5 * (lo + hi);
+        if (w * grate_type_clear_x(L, a_lo, a0, a0 + mid) < rest) lo = mid;
+        else hi = mid;
+    }
+    *cover = rest;
+    return hi;
+}
+
 /* Step 9: the blockage plates of grate gr, the gi-th of the scene's list. Coordinates:
- * "across" is the axis the bars are spaced along, "along" the bars' axis. */
+ * "across" is the axis the bars are spaced along, "along" the bars' axis. L: a catalogue
+ * grate's layout (NULL: custom). */
 static int place_plates(struct scene *sc, struct scene_grate *gr, int gi, const struct opening *o,
-                        struct err_msg *e)
+                        const struct grate_layout *L, struct err_msg *e)
 {
     const double c_lo = o->c_lo, c_hi = o->c_hi, a_lo = o->a_lo, a_hi = o->a_hi, bw = gr->bar_width;
     const double sz = gr->plate_size, target = gr->blockage * gr->open_area;
@@ -224,12 +246,18 @@ static int place_plates(struct scene *sc, struct scene_grate *gr, int gi, const 
             w += overlap(c0, c0 + sz, g0, g0 + gr->gap);
         }
         if (w < 1e-9) continue; /* lies on a bar only: covers nothing */
-        double len = sz;
-        if (acc + w * len > target) len = (target - acc) / w; /* last plate: exact fraction */
+        double len = sz, cover;
+        if (L && L->ncross > 0) {
+            len = plate_length_cross(L, a_lo, w, a0, sz, target - acc, &cover);
+            if (cover < 1e-12) continue; /* lies on members across the flow only */
+        } else {
+            if (acc + w * len > target) len = (target - acc) / w; /* last plate: exact fraction */
+            cover = w * len;
+        }
         if (np == SCENE_MAX_OBJ) break;
         pl[np][0] = c0, pl[np][1] = c0 + sz, pl[np][2] = a0, pl[np][3] = a0 + len;
         np++;
-        acc += w * len;
+        acc += cover;
     }
     if (acc < target * (1 - 1e-9)) {
         free(pl);
@@ -404,6 +432,21 @@ static int lay_out_bars(const struct scene *sc, struct scene_grate *gr, const st
     return ISPH_OK;
 }
 
+/* Step 6 for a catalogue grate: its layout (grate_types.c), whose bars along the flow are
+ * built as a custom grate's parallel bars. */
+static int lay_out_type(const struct scene *sc, struct scene_grate *gr, struct grate_layout *L,
+                        struct err_msg *e)
+{
+    char why[256];
+    if (grate_type_layout(gr, L, why, sizeof why) != ISPH_OK) return GRATE_ERR(gr, "type: %s", why);
+    gr->nbars = L->nlong;
+    gr->gap = L->gap_y;
+    gr->open_area = L->open_area;
+    gr->ncross = L->ncross;
+    gr->gap_x = L->gap_x;
+    return ISPH_OK;
+}
+
 /* Step 6: the bars, one box repeated nbars times across c_lo..c_hi, running along a_lo..a_hi. */
 static int add_bars(struct scene *sc, const struct scene_grate *gr, const struct opening *o)
 {
@@ -514,15 +557,17 @@ static int add_grate(struct scene *sc, const struct scene_street *S, struct scen
     const struct opening o = grate_opening(gr, S->hi[1]);
     gr->x0 = o.a, gr->x1 = o.b, gr->y0 = o.yf, gr->y1 = o.yc;
     int rc = add_frame(sc, gr, &o);
-    if (lay_out_bars(sc, gr, &o, e) != ISPH_OK) return ISPH_ERR;
+    struct grate_layout L, *lp = gr->type == GRATE_CUSTOM ? NULL : &L;
+    if ((lp ? lay_out_type(sc, gr, lp, e) : lay_out_bars(sc, gr, &o, e)) != ISPH_OK) return ISPH_ERR;
     rc |= add_bars(sc, gr, &o);
+    if (lp) rc |= grate_type_add_cross(sc, gr, lp, o.a_lo, o.c_lo, o.c_hi, o.zt);
     rc |= add_shaft(sc, S, gr, &o);
     rc |= add_shaft_sink(sc, gr, &o);
     rc |= add_strips(sc, S, gr, &o);
     if (rc) return GRATE_ERR(gr, "too many solids or sinks (allowed: %d)", SCENE_MAX_OBJ);
     gr->blocked_area = 0;
     gr->nplates = 0;
-    if (gr->blockage > 0 && place_plates(sc, gr, gi, &o, e) != ISPH_OK) return ISPH_ERR;
+    if (gr->blockage > 0 && place_plates(sc, gr, gi, &o, lp, e) != ISPH_OK) return ISPH_ERR;
     return add_grate_gauges(sc, S, gr, &o, e);
 }
 
@@ -554,6 +599,8 @@ int inlet_expand(struct scene *sc, int gravity_given, struct err_msg *e)
 
     for (int i = 0; i < sc->ngrate; i++)
         if (add_grate(sc, S, &sc->grate[i], i, e) != ISPH_OK) return ISPH_ERR;
+    for (int i = 0; i < sc->ngutter; i++)
+        if (gutter_expand(sc, i, e) != ISPH_OK) return ISPH_ERR;
 
     /* last, when every source of the scene is known: the slab's and the curb's bottom faces
      * (all at Z0) are not sampled if no water can get there */
@@ -578,13 +625,19 @@ void inlet_report(const struct scene *sc, FILE *f)
     for (int i = 0; i < sc->ngrate; i++) {
         const struct scene_grate *g = &sc->grate[i];
         const double area = g->length * g->width;
-        fprintf(f, "  grate %s: %g x %g m, frame %g m, %d bar%s %s the curb (width %g m, depth %g m), "
-                   "clear gap %.4g m (nominal %g m)\n",
-                g->name, g->length, g->width, g->frame, g->nbars, g->nbars == 1 ? "" : "s",
-                g->bars == 0 ? "perpendicular to" : "parallel to",
-                g->bar_width, g->bar_depth, g->gap, g->bar_spacing);
-        fprintf(f, "    open area %.6g m2 of %.6g m2: open-area ratio %.4f; gaps %.2f dx wide, bars %.2f dx\n",
-                g->open_area, area, g->open_area / area, g->gap / sc->dx, g->bar_width / sc->dx);
+        struct grate_layout L;
+        char why[256];
+        if (g->type != GRATE_CUSTOM && grate_type_layout(g, &L, why, sizeof why) == ISPH_OK) {
+            grate_type_report(g, &L, sc->dx, f);
+        } else {
+            fprintf(f, "  grate %s: %g x %g m, frame %g m, %d bar%s %s the curb (width %g m, depth %g m), "
+                       "clear gap %.4g m (nominal %g m)\n",
+                    g->name, g->length, g->width, g->frame, g->nbars, g->nbars == 1 ? "" : "s",
+                    g->bars == 0 ? "perpendicular to" : "parallel to",
+                    g->bar_width, g->bar_depth, g->gap, g->bar_spacing);
+            fprintf(f, "    open area %.6g m2 of %.6g m2: open-area ratio %.4f; gaps %.2f dx wide, bars %.2f dx\n",
+                    g->open_area, area, g->open_area / area, g->gap / sc->dx, g->bar_width / sc->dx);
+        }
         if (g->blockage > 0)
             fprintf(f, "    blockage: %d plates cover %.6g m2 = %.4f of the open area; effective ratio %.4f\n",
                     g->nplates, g->blocked_area, g->blocked_area / g->open_area,
@@ -607,6 +660,7 @@ void inlet_report(const struct scene *sc, FILE *f)
         if (g->nbars > 0 && g->bar_width < sc->dx)
             fprintf(f, "    warning: the bars are thinner than dx (%g m): a known weak point of the wall images\n", sc->dx);
     }
+    gutter_report(sc, f);
 }
 
 int inlet_write_geometry(const struct scene *sc, const char *path, struct err_msg *e)

@@ -122,6 +122,7 @@ static int *object_count(struct scene *sc, int kind)
     case K_GAUGE: return &sc->ngauge;
     case K_STREET: return &sc->nstreet;
     case K_GRATE: return &sc->ngrate;
+    case K_GUTTER: return &sc->ngutter;
     default: return &sc->nsolid; /* box, polygon, plane, cylinder, stl */
     }
 }
@@ -143,6 +144,7 @@ static struct object_ref object_at(struct scene *sc, int kind, int idx)
     case K_GAUGE: return OBJECT_REF(gauge);
     case K_STREET: return OBJECT_REF(street);
     case K_GRATE: return OBJECT_REF(grate);
+    case K_GUTTER: return OBJECT_REF(gutter);
     default: return OBJECT_REF(solid);
     }
 }

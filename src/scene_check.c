@@ -11,6 +11,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "grate_types.h"
 #include "scene_internal.h"
 #include "stl.h"
 
@@ -147,10 +148,67 @@ static void check_street(struct scene_loader *ld, const struct scene_slot *sl)
         check_box(ld, sl, ld->sc->street[sl->idx].lo, ld->sc->street[sl->idx].hi, -1);
 }
 
-/* The grate's own rules need its street: inlet_expand (inlet.c). */
+/* A catalogue grate: its type sets bars, bar_width, bar_spacing and bar_depth (a value given
+ * that is not the type's is refused, so that a resolved params.ini loads again), and its gaps
+ * need 4 dx (the gap rule, docs/inlets.md, studies/grate_orifice/). */
+static void check_grate_type(struct scene_loader *ld, const struct scene_slot *sl, struct scene_grate *gr)
+{
+    struct grate_layout L;
+    char why[WHY_LEN];
+    const char *type = grate_type_name(gr->type);
+    if (grate_type_layout(gr, &L, why, sizeof why) != ISPH_OK) {
+        scene_fail(ld, scene_key_pos(sl, "type"), "%s.type: %s", sl->label, why);
+        return;
+    }
+    if (scene_given(sl, "bars") && gr->bars != 1) {
+        scene_fail(ld, scene_key_pos(sl, "bars"), "%s.bars: set by type = %s (parallel; allowed: leave it out, "
+                   "or type = custom)", sl->label, type);
+        return;
+    }
+    const char *key[3] = {"bar_width", "bar_spacing", "bar_depth"};
+    double *field[3] = {&gr->bar_width, &gr->bar_spacing, &gr->bar_depth};
+    const double value[3] = {L.long_w, L.gap_y, L.long_d};
+    for (int k = 0; k < 3; k++) {
+        if (scene_given(sl, key[k]) && !(fabs(*field[k] - value[k]) <= 1e-9 * value[k])) {
+            scene_fail(ld, scene_key_pos(sl, key[k]), "%s.%s: set by type = %s (%.6g m here; allowed: leave it "
+                       "out, or type = custom)", sl->label, key[k], type, value[k]);
+            return;
+        }
+        *field[k] = value[k];
+    }
+    gr->bars = 1;
+    const double gap = grate_type_min_gap(&L), dx = ld->sc->dx;
+    if (gap < 4 * dx * (1 - 1e-9))
+        scene_fail(ld, scene_key_pos(sl, "type"), "%s.type: gaps of %.2f dx at dx = %g cm; this grate needs dx <= "
+                   "%.3g cm (4 dx per gap, docs/inlets.md)", sl->label, gap / dx, 100 * dx, 100 * gap / 4);
+}
+
+/* The grate's own rules need its street: inlet_expand (inlet.c); a catalogue type's here. */
 static void check_grate(struct scene_loader *ld, const struct scene_slot *sl)
 {
-    need_3d(ld, sl, "streets and grates");
+    if (need_3d(ld, sl, "streets and grates")) return;
+    struct scene_grate *gr = &ld->sc->grate[sl->idx];
+    if (gr->type != GRATE_CUSTOM) check_grate_type(ld, sl, gr);
+}
+
+/* A gutter: 3-D, on a street, exactly one of flow and spread; the section's own rules need
+ * the street: gutter_expand (gutter.c). */
+static void check_gutter(struct scene_loader *ld, const struct scene_slot *sl)
+{
+    const struct scene_gutter *o = &ld->sc->gutter[sl->idx];
+    if (need_3d(ld, sl, "gutters")) return;
+    if (!ld->sc->nstreet) {
+        scene_fail(ld, sl->at, "%s: a gutter needs a [street.NAME] (allowed: one street)", sl->label);
+        return;
+    }
+    if ((o->flow > 0) == (o->spread > 0)) {
+        const int both = o->flow > 0;
+        scene_fail(ld, both ? scene_key_pos(sl, "spread") : sl->at, "%s.%s: %s (allowed: exactly one of flow, "
+                   "spread > 0)", sl->label, both ? "spread" : "flow", both ? "both flow and spread given"
+                   : "neither flow nor spread given");
+        return;
+    }
+    check_interval(ld, sl, o->t_start, o->t_end);
 }
 
 static void check_fluid(struct scene_loader *ld, const struct scene_slot *sl)
@@ -239,6 +297,7 @@ static const check_fn CHECK[NSEC] = {
     [K_CYLINDER] = check_cylinder, [K_STL] = check_stl,     [K_FLUID] = check_fluid,
     [K_INFLOW] = check_inflow,  [K_RAIN] = check_rain,      [K_SINK] = check_sink,
     [K_GAUGE] = check_gauge,    [K_STREET] = check_street,  [K_GRATE] = check_grate,
+    [K_GUTTER] = check_gutter,
 };
 
 void scene_check_objects(struct scene_loader *ld)

@@ -8,6 +8,7 @@
 #include <stdio.h>
 #include <string.h>
 
+#include "grate_types.h"
 #include "scene_internal.h"
 
 /* ---------------------------------------------------------------- sections */
@@ -15,7 +16,7 @@
 const char *const scene_sec_name[NSEC] = {
     "scene", "domain", "particles", "fluid", "physics", "wall", "time", "output", "render",
     "box", "polygon", "plane", "cylinder", "stl", "fluid", "inflow", "rain", "sink", "gauge",
-    "street", "grate",
+    "street", "grate", "gutter",
 };
 const char *const scene_sec_desc[NSEC] = {
     "run identity", "simulation box", "resolution", "fluid material", "forces and models",
@@ -27,6 +28,8 @@ const char *const scene_sec_desc[NSEC] = {
     "inflow face", "rain region", "particle sink (drain inlet)", "flow-rate gauge plane",
     "street: pavement slab, slopes and curb (3-D; x along the street, curb on the +y side)",
     "grate inlet at the street's curb, with drop shaft, blockage, taper and raised strips (3-D)",
+    "gutter inflow on the street: HEC-22's uniform gutter flow (eq. 4-2) in the triangle between the curb "
+    "face and the pavement (3-D)",
 };
 
 
@@ -81,6 +84,7 @@ const char *const scene_type_name[NTYPE] = {
 #define GA(f) offsetof(struct scene_gauge, f)
 #define ST(f) offsetof(struct scene_street, f)
 #define GR(f) offsetof(struct scene_grate, f)
+#define GU(f) offsetof(struct scene_gutter, f)
 
 /* Keys of one section are contiguous and in the order written by scene_write_resolved. */
 const struct scene_key scene_keys[] = {
@@ -379,6 +383,37 @@ const struct scene_key scene_keys[] = {
      "start of the window over which the steady capture efficiency is averaged; 0 = t_end / 2"},
     {K_GRATE, "map_margin", T_DBL, U_LEN, OPT, "0", GE, 0, 0, NULL, GR(map_margin), 0,
      "margin around the opening covered by the ponding map (clipped to the street); 0 = the opening's width"},
+    {K_GRATE, "type", T_ENUM, U_NONE, OPT, "custom", 0, 0, 0, GRATE_TYPE_NAMES, GR(type), 0,
+     "custom = the bars of bars, bar_width, bar_spacing and bar_depth; otherwise a standard grate of HEC-22's "
+     "Chart 9B laid out on length x width (docs/inlets.md: each dimension and its source), whose type sets "
+     "those four keys (another value given is refused) and which is refused where dx leaves its gaps under 4 dx"},
+
+    {K_GUTTER, "position", T_DBL, U_LEN, REQ, NULL, 0, 0, 0, NULL, GU(position), 0,
+     "x of the inflow face on the street; the flow enters along +x; the face's buffer (2 h + dx upstream) "
+     "and the fill lie on the street"},
+    {K_GUTTER, "flow", T_DBL, U_FLOW, OPT, "0", GE, 0, 0, NULL, GU(flow), 0,
+     "gutter flow Q (give flow or spread, not both); 0 = from spread by HEC-22 eq. 4-2"},
+    {K_GUTTER, "spread", T_DBL, U_LEN, OPT, "0", GE, 0, 0, NULL, GU(spread), 0,
+     "spread T, the flow's width from the curb face (give flow or spread, not both); 0 = from flow by eq. 4-2"},
+    {K_GUTTER, "n", T_DBL, U_NONE, OPT, "0.016", GT | LE, 0, 0.1, NULL, GU(n), 0,
+     "Manning's n of eq. 4-2 (HEC-22 Table 4-1: 0.016 rough asphalt, 0.013 smooth); the walls' own "
+     "roughness is wall.ks"},
+    {K_GUTTER, "sx", T_DBL, U_NONE, OPT, "0", GE | LE, 0, 0.2, NULL, GU(sx), 0,
+     "cross slope Sx of the section (depth at the curb d = T Sx); 0 = the street's"},
+    {K_GUTTER, "sl", T_DBL, U_NONE, OPT, "0", GE | LE, 0, 0.2, NULL, GU(sl), 0,
+     "longitudinal slope SL of eq. 4-2; 0 = the street's (another value makes a flow the street does not "
+     "carry uniformly)"},
+    {K_GUTTER, "profile", T_ENUM, U_NONE, OPT, "uniform", 0, 0, 0, "uniform|manning|log_law", GU(profile), 0,
+     "velocity over the section, scaled to deliver Q exactly: uniform = one speed, HEC-22's V = Q / A; "
+     "manning = a column of depth h at (1/n) h^(2/3) SL^(1/2), uniform over its depth; log_law = those "
+     "columns with the log law of wall.ks over their depth"},
+    {K_GUTTER, "fill", T_DBL, U_LEN, OPT, "0", GE, 0, 0, NULL, GU(fill), 0,
+     "length of street downstream of the face holding the section at t = 0 (fluid blocks at the slots' "
+     "speeds, hydrostatic); 0 = the street starts dry"},
+    {K_GUTTER, "t_start", T_DBL, U_TIME, OPT, "0", GE, 0, 0, NULL, GU(t_start), 0,
+     "start of the active interval"},
+    {K_GUTTER, "t_end", T_DBL, U_TIME, OPT, "1e30", GT, 0, 0, NULL, GU(t_end), 0,
+     "end of the active interval (> t_start)"},
 };
 const int scene_nkeys = (int)(sizeof scene_keys / sizeof scene_keys[0]);
 

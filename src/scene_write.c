@@ -186,6 +186,8 @@ int scene_write_resolved(const struct scene *sc, const char *path, struct err_ms
     for (int i = 0; i < sc->cnt; i++) {                                                  \
         if (s == K_SINK && sc->sink[i].generated) continue;                              \
         if (s == K_GAUGE && sc->gauge[i].generated) continue;                            \
+        if (s == K_INFLOW && sc->inflow[i].gutter) continue; /* made by a [gutter] */    \
+        if (s == K_FLUID && sc->fluid[i].generated) continue;                            \
         snprintf(label, sizeof label, "%s.%s", scene_sec_name[s], sc->arr[i].name);      \
         write_section(f, s, label, (const char *)&sc->arr[i], sc);                       \
     }
@@ -196,6 +198,7 @@ int scene_write_resolved(const struct scene *sc, const char *path, struct err_ms
     WRITE_OBJS(gauge, ngauge, K_GAUGE)
     WRITE_OBJS(street, nstreet, K_STREET)
     WRITE_OBJS(grate, ngrate, K_GRATE)
+    WRITE_OBJS(gutter, ngutter, K_GUTTER)
 #undef WRITE_OBJS
     int bad = ferror(f);
     if (fclose(f) != 0 || bad) return err_set(e, "%s: cannot write: %s", path, strerror(errno ? errno : EIO));
@@ -271,7 +274,7 @@ static void write_reference_intro(FILE *f)
             "smallest domain extent; no inflow along a periodic axis; dt_min <= dt_max;\n"
             "t_end > t_start for inflows and rain; open faces only on hollow boxes.\n\n"
             "Limits: %d objects of each kind (solids: box, polygon, plane, cylinder and stl together),\n"
-            "%d polygon vertices, %d streets and %d grates.\n\n"
+            "%d polygon vertices, %d streets, %d grates and %d gutters.\n\n"
             "Streets and grates are built from the other objects when the scene is loaded\n"
             "(`src/inlet.c`): the pavement slab, curb, frame, bars, strips and plates become boxes,\n"
             "the tapered entrance a closed mesh, the drop shaft four walls and a floor (one-sided\n"
@@ -283,8 +286,15 @@ static void write_reference_intro(FILE *f)
             "count, gaps, open area and open-area ratio, and blockage. The slab's and the curb's\n"
             "bottom faces are not sampled into boundary points when no water can reach them (every\n"
             "shaft closed, no fluid block, inflow face or rain box below the slab, z not periodic;\n"
-            "`--check` says which): at dx = 4 cm they were 46 %% of the street's points.\n",
-            SCENE_MAX_OBJ, SCENE_MAX_POLY, SCENE_MAX_INLET, SCENE_MAX_INLET);
+            "`--check` says which): at dx = 4 cm they were 46 %% of the street's points.\n\n"
+            "A grate's `type` other than `custom` builds a standard grate's bars from the catalogue\n"
+            "(`src/grate_types.c`; docs/inlets.md lists each dimension and its source): bars, bar_width,\n"
+            "bar_spacing and bar_depth are then the type's, and a scene whose dx leaves its gaps\n"
+            "under 4 dx is refused. A `[gutter.NAME]` becomes an inflow whose face is HEC-22's\n"
+            "triangular gutter section between the street's curb face and its pavement (`src/gutter.c`),\n"
+            "and with `fill` the fluid blocks of the same section downstream of it; `--check` prints its\n"
+            "Q, T, d, A, V and Froude number.\n",
+            SCENE_MAX_OBJ, SCENE_MAX_POLY, SCENE_MAX_INLET, SCENE_MAX_INLET, SCENE_MAX_INLET);
 }
 
 /* One table per section kind: key, type, unit, default, range, meaning. */

@@ -22,6 +22,11 @@ static void slot_position(const struct src_inflow *in, const struct scene_inflow
     transverse_axes(dim, in->axis, t, &nt);
     memset(x, 0, 3 * sizeof *x);
     x[in->axis] = in->face - in->sign * (layer + 0.5) * dx;
+    if (in->slot) { /* a gutter's triangle (its face is across x) */
+        x[1] = in->slot[slot].y;
+        x[2] = in->slot[slot].z;
+        return;
+    }
     int rem = slot;
     for (int q = 0; q < nt; q++) {
         int k = t[q];
@@ -82,13 +87,17 @@ void src_init(struct src_state *st, const struct scene *sc, struct part_store *s
         /* a flow rate is delivered exactly by the lattice: U = Q / lattice area */
         in->U = si->flow_rate > 0.0 ? si->flow_rate / area : si->velocity;
         in->top = st->vert == in->axis ? NAN : si->hi[st->vert];
+        if (si->gutter > 0) { /* the gutter's slots, their speeds delivering its Q exactly */
+            in->nslot = gutter_slots(sc, &sc->gutter[si->gutter - 1], &in->slot);
+            in->U = si->flow_rate / (in->nslot * sc->dx * sc->dx);
+        }
         in->nlayer = (int)ceil(support / sc->dx) + 1;
         for (int layer = 0; layer < in->nlayer; layer++)
             for (int slot = 0; slot < in->nslot; slot++) {
                 double x[3], v[3] = {0, 0, 0};
                 slot_position(in, si, sc->dim, sc->dx, slot, layer, x);
                 if (!owns(st, x)) continue;
-                v[in->axis] = in->sign * in->U;
+                v[in->axis] = in->sign * (in->slot ? in->slot[slot].u : in->U);
                 part_add(s, x, v, rho0, mass, in->id_base + (int64_t)layer * in->nslot + slot,
                          PT_INFLOW);
             }
@@ -115,6 +124,7 @@ void src_init(struct src_state *st, const struct scene *sc, struct part_store *s
 void src_free(struct src_state *st)
 {
     for (int i = 0; i < st->nrain; i++) gsl_rng_free(st->rain[i].rng);
+    for (int i = 0; i < st->ninflow; i++) free(st->inflow[i].slot);
     free(st->inflow);
     free(st->rain);
     free(st->n_sink);
@@ -135,14 +145,18 @@ void src_inflow_step(struct src_state *st, const struct scene *sc, struct part_s
         struct src_inflow *in = &st->inflow[i];
         const int active = t >= in->t_start && t < in->t_end;
         double *x = s->pos + 3 * a, *v = s->vel + 3 * a;
+        /* a gutter's slot: the id's place in its layer (ids run layer by layer) */
+        const struct gutter_slot *gs = in->slot ? &in->slot[(s->id[a] - in->id_base) % in->nslot] : NULL;
         memset(v, 0, 3 * sizeof *v);
         if (active) {
-            v[in->axis] = in->sign * in->U;
+            v[in->axis] = in->sign * (gs ? gs->u : in->U);
             x[in->axis] += v[in->axis] * dt;
         }
-        /* buffer pressure: hydrostatic below the face's top (zero for vertical inflow) */
+        /* buffer pressure: hydrostatic below the face's top (zero for vertical inflow), for a
+         * gutter below its column's top */
         double p = 0.0;
-        if (!isnan(in->top)) p = -rho0 * g[st->vert] * (in->top - x[st->vert]);
+        if (gs) p = -rho0 * g[st->vert] * (gs->top - x[st->vert]);
+        else if (!isnan(in->top)) p = -rho0 * g[st->vert] * (in->top - x[st->vert]);
         if (p < 0.0) p = 0.0;
         s->pres[a] = p;
         s->rho[a] = eos_rho(eos, p);

@@ -7,6 +7,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "grate_types.h"
 #include "scene_internal.h"
 
 /* ---------------------------------------------------------------- values as text */
@@ -152,6 +153,8 @@ static void write_section(FILE *f, int s, const char *label, const char *base, c
     for (int j = 0; j < n; j++) {
         const struct scene_key *k = &scene_keys[first + j];
         if (k->type == T_BASE) continue; /* the resolved scene loads alone */
+        if (s == K_GRATE && !strcmp(k->name, "type") && ((const struct scene_grate *)base)->type == GRATE_CUSTOM)
+            continue; /* the default: the bar keys above are the whole grate */
         if (s == K_INFLOW && k->req == ONEOF) {
             /* exactly one of velocity / flow_rate may be written */
             const struct scene_inflow *o = (const struct scene_inflow *)base;

@@ -57,7 +57,8 @@ static void test_equation_4_2_and_its_inverse(void **state)
 /* A flow of 30 l/s: the section of eq. 4-2 (d = T Sx, A = T^2 Sx / 2, V = Q / A, Froude
  * V / sqrt(g d / 2)), one generated inflow whose slots lie in the triangle, have the
  * lattice's area A within the rounding of each column (half a particle each) and deliver
- * Q exactly; the manning profile's columns go as h^(2/3). */
+ * Q exactly; the manning profile's columns go as h^(2/3), the log law's speed grows up a
+ * column and delivers the same Q. */
 static void test_section_and_face_lattice(void **state)
 {
     (void)state;
@@ -95,6 +96,17 @@ static void test_section_and_face_lattice(void **state)
            gu->T, gu->d, gu->d / dx, n, ncol, n * dx * dx, gu->A);
     assert_true(fabs(q - 0.03) < 1e-14);
     assert_true(fabs(n * dx * dx - gu->A) <= 0.5 * ncol * dx * dx);
+
+    /* log_law: the same Q, faster up each column (slots come column by column, bottom up) */
+    must_load(&other_scene, "position = 0.1\nflow = 30 l/s\nprofile = log_law\n");
+    const int m = gutter_slots(&other_scene, &other_scene.gutter[0], &s);
+    q = 0;
+    for (int i = 0; i < m; i++) {
+        q += s[i].u * dx * dx;
+        if (i > 0 && s[i].y == s[i - 1].y) assert_true(s[i].u > s[i - 1].u);
+    }
+    free(s);
+    assert_true(fabs(q - 0.03) < 1e-14);
 }
 
 /* The fill: fluid blocks inside the triangle from the face on (generated, so not written),

@@ -3,9 +3,9 @@
  * The section (HEC-22, FHWA-NHI-10-009, eq. 4-2 and the definitions beside it; the numbers
  * as scripts/hec22.py codes them): Q = (Ku / n) Sx^1.67 SL^0.5 T^2.67 with Ku = 0.376 (SI),
  * the depth at the curb d = T Sx, the area A = T^2 Sx / 2, V = Q / A. A gutter gives Q (then
- * T from eq. 4-2) or T (then Q); n, and Sx and SL unless given, are the street's. The
- * Froude number of the section is V / sqrt(g A / T) = V / sqrt(g d / 2) (A / T, the
- * hydraulic depth of a triangle).
+ * T from eq. 4-2) or T (then Q); n is its own (0.016 unless given), Sx and SL the street's
+ * unless given. The Froude number of the section is V / sqrt(g A / T) = V / sqrt(g d / 2)
+ * (A / T, the hydraulic depth of a triangle).
  *
  * The face (street frame: x along the street, y across toward the curb face at y_curb, z
  * from the pavement at z_pav): the lattice of spacing dx on the plane x = position, columns
@@ -36,7 +36,6 @@
 #include <string.h>
 
 #define GUTTER_KU 0.376 /* eq. 4-2, SI */
-#define GUTTER_G0 9.81  /* m/s^2, as inlet.c */
 
 #define GUTTER_ERR(gu, ...) err_set_at(e, sc->file, (gu)->line, "gutter", (gu)->name, __VA_ARGS__)
 

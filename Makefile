@@ -65,7 +65,7 @@ build/study_%: studies/%/*.c $(LIB)
 	$(CC) $(CFLAGS) -o $@ $(filter %.c,$^) $(LIB) $(LDLIBS)
 study: $(patsubst studies/%/,build/study_%,$(dir $(wildcard studies/*/*.c)))
 bench: inletsph build/bench
-	@scripts/bench.sh
+	@bench/run.sh
 
 clean:
 	rm -rf build tests/bin inletsph

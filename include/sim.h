@@ -97,7 +97,20 @@ int sim_checkpoint(const struct sim *m, const struct ckpt_run *run, const char *
 int sim_restore(struct sim *m, struct ckpt_run *run, const char *path, struct err_msg *e);
 /* The decomposition as one line (rank 0; empty on the others). Collective. */
 void sim_describe_decomp(const struct sim *m, char *buf, size_t len);
-/* Memory estimate for --check (bytes, this rank). */
+/* Bytes this rank holds in its simulation arrays, by what holds them: the allocated
+ * capacities (what the allocator was asked for), not the process's resident set. */
+struct sim_mem {
+    size_t fields;   /* fields.def per entry (owned and ghost) and the ghost bookkeeping */
+    size_t pairs;    /* neighbour lists: start, neighbour indices, kernel factor, pass scratch */
+    size_t cells;    /* the particles' link cells and their ordered copies of the positions */
+    size_t boundary; /* boundary points and their link cells (near and far stores) */
+    size_t images;   /* wall images' velocity maps */
+    size_t halo;     /* halo and migration buffers */
+    size_t other;    /* decomposition, sources, gauges' scratch */
+    size_t total;
+};
+void sim_memory_parts(const struct sim *m, struct sim_mem *mm);
+/* The total of sim_memory_parts (bytes, this rank; --check's memory estimate). */
 size_t sim_memory(const struct sim *m);
 
 /* Inside-solid test by the primitives of the scene (used to fill fluid blocks). */

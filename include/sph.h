@@ -40,5 +40,8 @@ void sph_pass_density(const struct sph_params *p, const struct kern *k, struct p
  * the ghosts refreshed after pass 1. */
 void sph_pass_force(const struct sph_params *p, const struct kern *k, struct part_store *s,
                     const struct nlist *l);
+/* Floating-point operations per neighbour-list entry of one step: the kernel factor of the
+ * list build and the two passes' pair loops (how they are counted: sph.c). */
+double sph_flop_per_pair(const struct sph_params *p);
 
 #endif

@@ -720,14 +720,33 @@ void sim_describe_decomp(const struct sim *m, char *buf, size_t len)
     snprintf(buf + l, len - l, ", halo %zu entries on rank 0", m->halo.nrecv);
 }
 
+void sim_memory_parts(const struct sim *m, struct sim_mem *mm)
+{
+    const struct part_store *s = &m->s;
+    const struct nlist *nl = &m->nl;
+    const struct cells *c = &m->cells;
+    const struct halo *h = &m->halo;
+    mm->fields = s->cap * part_bytes_per_particle() +
+                 s->ghost_cap * (sizeof *s->ghost_src + sizeof *s->ghost_kind + sizeof *s->ghost_key);
+    mm->pairs = nl->cap_nbr * sizeof *nl->nbr + nl->cap_start * sizeof *nl->start +
+                nl->cap_f * sizeof *nl->f + (nl->tmp ? (nl->cap_tmp + 1) * sizeof *nl->tmp : 0);
+    mm->cells = c->cap_cell * sizeof *c->start + c->cap_order * sizeof *c->order + c->cap_key * sizeof *c->key +
+                c->cap_o * (sizeof *c->oid + 3 * sizeof *c->ox);
+    mm->boundary = bnd_bytes(&m->bp) + bnd_bytes(&m->bp_far);
+    mm->images = m->img.cap * (sizeof *m->img.ghost + 24 * sizeof *m->img.R); /* R, c, Rv, cv */
+    mm->halo = h->cap_sidx * sizeof *h->sidx + h->cap_sbuf + h->cap_rbuf +
+               h->cap_pair * (sizeof *h->pair_e + sizeof *h->pair_r) +
+               (size_t)h->nranks * 5 * sizeof *h->scount + /* scount, sdispl, rcount, rdispl, mark */
+               (size_t)(m->dec.ns + m->dec.nc_max) * sizeof *h->ext_s;
+    mm->other = (size_t)m->dec.ns * (size_t)m->dec.nc_max * sizeof *m->dec.part + 3 * m->old_cap * sizeof *m->old_pos;
+    mm->total = mm->fields + mm->pairs + mm->cells + mm->boundary + mm->images + mm->halo + mm->other;
+}
+
 size_t sim_memory(const struct sim *m)
 {
-    size_t b = m->s.cap * part_bytes_per_particle();
-    b += m->nl.cap_nbr * sizeof *m->nl.nbr + m->nl.cap_start * sizeof *m->nl.start;
-    b += m->nl.cap_f * sizeof *m->nl.f; /* kernel factor stored per pair */
-    b += m->cells.cap_cell * sizeof(size_t) + m->cells.cap_order * sizeof(size_t) * 2;
-    b += bnd_bytes(&m->bp) + bnd_bytes(&m->bp_far);
-    return b;
+    struct sim_mem mm;
+    sim_memory_parts(m, &mm);
+    return mm.total;
 }
 
 /* ---- checkpoints (checkpoint.c) ---- */

@@ -158,3 +158,29 @@ void sph_pass_force(const struct sph_params *p, const struct kern *k, struct par
         s->acc[3 * a + 2] = az + p->gravity[2];
     }
 }
+
+/* Floating-point operations per list entry (pair a-b, a owned) of one step, counted by
+ * reading the pair loops above and the list build's kernel factor (cells.c: kern_factors),
+ * for make bench's share of the compute roof. Each +, -, *, /, sqrt counts 1 (an FMA the
+ * compiler forms counts 2, as the peak does), a sign flip, a compare or a select 0; a
+ * subexpression written twice (w * u_i of the velocity gradient) counts once.
+ *  - kernel factor F, once per pair at the list build: sqrt, q = r/h, 2 - q, the inner
+ *    piece sg(-3 + 2.25 q) (3), the outer -0.75 sg t t / q (3): 9;
+ *  - density pass: r_ab 3, r^2 5, continuity m_b F (v_ab . r_ab) 11, v_a - vvis_b 3,
+ *    w = -V_b F 1, the velocity gradient's 9 terms w u_i r_j 21: 44; delta-SPH adds
+ *    m_b/rho_b (rho_a - rho_b) F r^2/(r^2 + eta^2) and its sum: 8;
+ *  - force pass: r_ab 3, r^2 5, vvis_ab 3, p_a/rho_a^2 + p_b/rho_b^2 1, -m_b pab F 2, its
+ *    3 components 6, nu_ab 3; Morris m_b 2 nu_ab / rho_ab F r^2/(r^2 + eta^2) 9 and its
+ *    3 components 6 (38), or Kajtar-Monaghan's (v_ab . r_ab) form 14 + 6 (43);
+ *  - artificial viscosity (alpha > 0), a second loop: r_ab 3, v_ab . r_ab 8, and for an
+ *    approaching pair r^2 5, the factor 8, its components 6: 30, counted for every pair.
+ * Not counted: the list build's distance test of every candidate (8 per candidate, more
+ * candidates than pairs), the per-particle work outside the loops, the wall queries and
+ * the wall law's sampling. */
+double sph_flop_per_pair(const struct sph_params *p)
+{
+    double f = 9.0 + 44.0 + (p->visc_form == VISC_MORRIS ? 38.0 : 43.0);
+    if (p->diffusion) f += 8.0;
+    if (p->av > 0.0) f += 30.0;
+    return f;
+}

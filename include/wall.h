@@ -49,9 +49,15 @@ struct wall_image_map {
     size_t *ghost; /* entry index of the image */
     double *R;     /* 9 per image, row-major: vel */
     double *c;     /* 3 per image (m/s): vel */
-    double *Rv;    /* 9 per image: vvis */
-    double *cv;    /* 3 per image (m/s): vvis */
+    /* vvis: the map of vel for slip walls (not stored); for no-slip walls R = -I after an
+     * odd number of reflections and I after an even one, so only c is stored, and the
+     * parity */
+    int no_slip;   /* 1: cv and odd are in use */
+    double *cv;    /* 3 per image (m/s): vvis, no-slip walls */
+    uint8_t *odd;  /* 1 per image: reflected through an odd number of planes, no-slip walls */
 };
+/* Bytes held by the map. */
+size_t wall_image_map_bytes(const struct wall_image_map *map);
 void wall_image_map_free(struct wall_image_map *map);
 
 /* Nearest wall of every owned particle into s->wdist, s->wnorm (1e30 and 0 if none within 2h). */

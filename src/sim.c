@@ -733,7 +733,7 @@ void sim_memory_parts(const struct sim *m, struct sim_mem *mm)
     mm->cells = c->cap_cell * sizeof *c->start + c->cap_order * sizeof *c->order + c->cap_key * sizeof *c->key +
                 c->cap_o * (sizeof *c->oid + 3 * sizeof *c->ox);
     mm->boundary = bnd_bytes(&m->bp) + bnd_bytes(&m->bp_far);
-    mm->images = m->img.cap * (sizeof *m->img.ghost + 24 * sizeof *m->img.R); /* R, c, Rv, cv */
+    mm->images = wall_image_map_bytes(&m->img);
     mm->halo = h->cap_sidx * sizeof *h->sidx + h->cap_sbuf + h->cap_rbuf +
                h->cap_pair * (sizeof *h->pair_e + sizeof *h->pair_r) +
                (size_t)h->nranks * 5 * sizeof *h->scount + /* scount, sdispl, rcount, rdispl, mark */

@@ -69,27 +69,40 @@ void wall_image_map_free(struct wall_image_map *map)
     free(map->ghost);
     free(map->R);
     free(map->c);
-    free(map->Rv);
     free(map->cv);
+    free(map->odd);
     memset(map, 0, sizeof *map);
 }
 
-static void map_push(struct wall_image_map *map, size_t g, const double R[9], const double c[3],
-                     const double Rv[9], const double cv[3])
+size_t wall_image_map_bytes(const struct wall_image_map *map)
+{
+    size_t per = sizeof *map->ghost + 12 * sizeof *map->R;
+    if (map->no_slip) per += 3 * sizeof *map->cv + sizeof *map->odd;
+    return map->cap * per;
+}
+
+/* Append image g with its map of vel (R, c) and, for no-slip walls, that of vvis (the
+ * identity negated once per reflection: odd, and cv). */
+static void map_push(struct wall_image_map *map, size_t g, const double R[9], const double c[3], int odd,
+                     const double cv[3])
 {
     if (map->n == map->cap) {
         map->cap = map->cap ? 2 * map->cap : 1024;
         map->ghost = err_realloc(map->ghost, map->cap * sizeof *map->ghost);
         map->R = err_realloc(map->R, 9 * map->cap * sizeof *map->R);
         map->c = err_realloc(map->c, 3 * map->cap * sizeof *map->c);
-        map->Rv = err_realloc(map->Rv, 9 * map->cap * sizeof *map->Rv);
-        map->cv = err_realloc(map->cv, 3 * map->cap * sizeof *map->cv);
+        if (map->no_slip) {
+            map->cv = err_realloc(map->cv, 3 * map->cap * sizeof *map->cv);
+            map->odd = err_realloc(map->odd, map->cap * sizeof *map->odd);
+        }
     }
     map->ghost[map->n] = g;
     memcpy(map->R + 9 * map->n, R, 9 * sizeof *R);
     memcpy(map->c + 3 * map->n, c, 3 * sizeof *c);
-    memcpy(map->Rv + 9 * map->n, Rv, 9 * sizeof *Rv);
-    memcpy(map->cv + 3 * map->n, cv, 3 * sizeof *cv);
+    if (map->no_slip) {
+        memcpy(map->cv + 3 * map->n, cv, 3 * sizeof *cv);
+        map->odd[map->n] = (uint8_t)odd;
+    }
     map->n++;
 }
 
@@ -100,11 +113,18 @@ static inline void apply(const double *R, const double *c, const double *v, doub
 
 void wall_images_refresh(const struct wall_image_map *map, struct part_store *s)
 {
+    /* the no-slip R of vvis as wall_images composes it: the identity negated once per
+     * reflection, its zeros included (so the sums come out as with the matrix stored) */
+    static const double even[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
+    static const double odd[9] = {-1, -0.0, -0.0, -0.0, -1, -0.0, -0.0, -0.0, -1};
     for (size_t q = 0; q < map->n; q++) {
         const size_t g = map->ghost[q];
         const size_t a = (size_t)s->ghost_src[g - s->n];
         apply(map->R + 9 * q, map->c + 3 * q, s->vel + 3 * a, s->vel + 3 * g);
-        apply(map->Rv + 9 * q, map->cv + 3 * q, s->vel + 3 * a, s->vvis + 3 * g);
+        if (map->no_slip)
+            apply(map->odd[q] ? odd : even, map->cv + 3 * q, s->vel + 3 * a, s->vvis + 3 * g);
+        else
+            memcpy(s->vvis + 3 * g, s->vel + 3 * g, 3 * sizeof *s->vel);
     }
 }
 
@@ -123,6 +143,8 @@ void wall_images(const struct wall_params *w, const struct sph_params *sp,
                  const struct bnd_points *bp, struct part_store *s, struct wall_image_map *map)
 {
     map->n = 0;
+    if (map->no_slip != (w->mode == WALL_NO_SLIP)) wall_image_map_free(map);
+    map->no_slip = w->mode == WALL_NO_SLIP;
     if (bp->n == 0) return;
     const size_t nsrc = s->n; /* images of owned particles only; halos bring their own */
     for (size_t a = 0; a < nsrc; a++) {
@@ -177,19 +199,19 @@ void wall_images(const struct wall_params *w, const struct sph_params *sp,
             /* velocity maps v' = R v + c, composed reflection by reflection: the mirror
              * (vel) and, for no-slip walls, the antisymmetric image (vvis) */
             double R[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1}, c[3] = {0, 0, 0};
-            double Rv[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1}, cv[3] = {0, 0, 0};
+            double cv[3] = {0, 0, 0}; /* no-slip: vvis = (-1)^odd v + cv */
+            int odd = 0;
             memcpy(x, s->pos + 3 * a, sizeof x);
             for (int q = 0; q < np; q++) {
                 if (!(mask & (1u << q))) continue;
                 reflect(&pl[q], x);
                 mirror_map(pl[q].n, R, c);
-                if (w->mode == WALL_NO_SLIP) {
+                if (map->no_slip) {
                     /* the velocity is the wall's on the wall plane */
-                    for (int k = 0; k < 9; k++) Rv[k] = -Rv[k];
+                    odd ^= 1;
                     for (int k = 0; k < 3; k++) cv[k] = 2.0 * pl[q].vw[k] - cv[k];
-                } else {
-                    mirror_map(pl[q].n, Rv, cv);
                 }
+                /* slip walls: vvis is the mirror too, the map of vel */
             }
             /* drop an image that lands in the fluid (beyond a bar thinner than its
              * distance): real particles stand there already. The fluid side of the nearest
@@ -210,7 +232,7 @@ void wall_images(const struct wall_params *w, const struct sph_params *sp,
             }
             kept |= 1u << mask;
             size_t g = part_add_ghost(s, a, GK_WALL, (int64_t)mask); /* mask <= 7 */
-            map_push(map, g, R, c, Rv, cv);
+            map_push(map, g, R, c, odd, cv);
             double dz = 0.0;
             for (int k = 0; k < 3; k++) {
                 dz += sp->gravity[k] * (x[k] - s->pos[3 * a + k]);

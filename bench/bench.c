@@ -3,7 +3,8 @@
  * Prints the median over REPEATS runs (each from a fresh set-up) and the bytes per
  * particle (resident field list + neighbour list), so two versions compare as a ratio.
  * On more than one rank it also prints the halo, the exchange shares, the work of each rank
- * and, with BENCH_PHASES=1 in the environment, every rank's time per phase of the step. */
+ * and, with BENCH_PHASES=1 in the environment, every rank's time per phase of the step,
+ * its halo entries and the point-to-point messages it sent per step. */
 #include <mpi.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -57,6 +58,7 @@ int main(int argc, char **argv)
         struct sim_diag d;
         sim_diag(&m, &d);
         npart = d.n_fluid;
+        const long long msgs0 = m.halo.n_msgs;
         MPI_Barrier(MPI_COMM_WORLD);
         const double t0 = now();
         double ps = 0.0;
@@ -93,6 +95,10 @@ int main(int argc, char **argv)
         if (getenv("BENCH_PHASES")) {
             for (int k = 0; k < SIM_NPHASE; k++) printf("rank %d phase %d %.3f\n", rank, k, m.t_phase[k]);
             printf("rank %d halo %.3f migrate %.3f\n", rank, m.halo.t_halo, m.halo.t_migrate);
+            /* the exchanges' messages (counts and data, not the barrier's) and partners */
+            printf("rank %d owned %zu halo entries %zu from %d ranks, sends to %d; messages per step %.2f\n",
+                   rank, m.s.n, m.halo.nrecv, m.halo.nfrom, m.halo.nto,
+                   steps > 0 ? (double)(m.halo.n_msgs - msgs0) / steps : 0.0);
         }
         double nw = 0;
         for (size_t a = 0; a < m.s.n; a++) nw += m.s.wdist[a] < m.kern.support;

@@ -11,7 +11,11 @@
  * walls, how far the wall law's sample point (wall.sample_height along the wall normal)
  * moves across the slab or column boundary: ysample |n_axis| for the normals of the walls
  * in and beside that slab. Along a floor or a side wall parallel to the split axis that
- * is nothing, so the halo stays one support thick where most of the water is. */
+ * is nothing, so the halo stays one support thick where most of the water is.
+ *
+ * A rank exchanges messages only with the ranks it has entries for and those that have
+ * entries for it, plus a non-blocking barrier per count exchange (halo.c), so the cost of
+ * an exchange does not grow with the number of ranks. */
 #include <mpi.h>
 
 #include "decomp.h"
@@ -23,7 +27,15 @@ struct halo {
     double *ext_s, *ext_c; /* per slab / column: largest |n| component along the axis of the
                             * walls in it and its neighbours (1) */
     int nranks;
-    int *scount, *sdispl, *rcount, *rdispl; /* entries per rank, for the last halo build */
+    MPI_Comm comm;       /* a duplicate of the simulation's, for the exchanges alone */
+    int *scount, *sdispl, *rcount, *rdispl; /* entries per rank and block offsets (dense,
+                                             * set for the ranks of to and from only) */
+    int *to, nto;        /* ranks this rank sends to in the last exchange, in rank order */
+    int *from, nfrom;    /* ranks it receives from, in rank order; both lists are those of
+                          * the last halo build when a refresh uses them */
+    int *cur;            /* scratch per rank */
+    MPI_Request *req;    /* one per message of an exchange */
+    unsigned long rounds; /* count exchanges so far (their tags alternate) */
     size_t *sidx;        /* local entries sent, grouped by destination rank */
     size_t nsend, cap_sidx;
     size_t first, nrecv; /* halo entries are [first, first + nrecv) */
@@ -37,6 +49,7 @@ struct halo {
     double t_halo, t_migrate; /* wall-clock (s) */
     long long n_migrated;     /* particles sent to another rank */
     long long n_halo_sum;     /* sum over builds of nrecv, for the mean halo size */
+    long long n_msgs;         /* point-to-point messages sent (counts and data) */
     long builds;
 };
 
@@ -51,6 +64,10 @@ void halo_migrate(struct halo *h, const struct decomp *d, struct part_store *s);
 /* Append the halo of this rank (F_GHOST fields and keys of the other ranks' entries near
  * its columns) after its own ghosts. Collective. */
 void halo_build(struct halo *h, const struct decomp *d, struct part_store *s);
+/* The ranks other than `rank` that own a slab or column within reach of position x (m),
+ * each once, into out (room for d->nranks): where halo_build sends an entry at x that
+ * `rank` holds. Returns their number. */
+size_t halo_targets(const struct halo *h, const struct decomp *d, const double *x, int rank, int *out);
 /* Send again the velocities (vel, vvis) of the entries of the last halo_build, after the
  * owners changed them. Collective. */
 void halo_refresh_velocity(struct halo *h, const struct decomp *d, struct part_store *s);

@@ -1,7 +1,24 @@
 /* halo.c - migration and halo exchange (see halo.h).
  *
  * Messages are packed field by field (one memcpy run per field and rank), in the order
- * of fields.def, and exchanged with MPI_Alltoallv: counts first, then bytes. */
+ * of fields.def, one block per destination rank in rank order. A rank talks only to the
+ * ranks it has entries for and to those that have entries for it (slab neighbours, column
+ * neighbours, the ranks across a periodic face, after a repartition the old owners), so
+ * its cost per exchange does not grow with the rank count:
+ *  1. counts (migration, halo build: who sends is not known to the receiver): each rank
+ *     sends its entry count to every rank it has entries for with a synchronous send
+ *     (MPI_Issend) and receives counts from any rank (MPI_Iprobe) until a non-blocking
+ *     barrier completes, entered once its own sends were all received: then every count
+ *     sent to it has arrived (the NBX algorithm, Hoefler, Siebert & Lumsdaine 2010). The
+ *     counts of two consecutive exchanges go under alternating tags, since a rank may start
+ *     the next one while another still probes for this one's;
+ *  2. data: a receive posted per sending rank at its block of the receive buffer (blocks
+ *     in rank order), a send per receiving rank, then MPI_Waitall;
+ *  3. unpacking in rank order of the senders, so the received entries come in the order
+ *     an all-to-all exchange gives.
+ * A velocity or nut refresh sends to and receives from the ranks of the last halo build,
+ * with its counts: step 2 only. The exchanges use a communicator of their own (a
+ * duplicate), so that no other message can match their tags. */
 #include "halo.h"
 
 #include <limits.h>
@@ -13,6 +30,10 @@
 
 /* pseudo-field index for the global keys of halo messages */
 #define KEY_FIELD (-1)
+
+/* Message tags: the counts of step 1 (two, alternating), the data of step 2. */
+#define TAG_COUNT 1
+#define TAG_DATA 3
 
 void halo_init(struct halo *h, MPI_Comm comm, double support, double ysample)
 {
@@ -26,6 +47,11 @@ void halo_init(struct halo *h, MPI_Comm comm, double support, double ysample)
     h->rcount = err_calloc(P, sizeof *h->rcount);
     h->rdispl = err_calloc(P, sizeof *h->rdispl);
     h->mark = err_calloc(P, sizeof *h->mark);
+    h->to = err_calloc(P, sizeof *h->to);
+    h->from = err_calloc(P, sizeof *h->from);
+    h->cur = err_calloc(P, sizeof *h->cur);
+    h->req = err_calloc(2 * P, sizeof *h->req);
+    MPI_Comm_dup(comm, &h->comm);
 }
 
 void halo_free(struct halo *h)
@@ -42,6 +68,11 @@ void halo_free(struct halo *h)
     free(h->ext_c);
     free(h->pair_e);
     free(h->pair_r);
+    free(h->to);
+    free(h->from);
+    free(h->cur);
+    free(h->req);
+    if (h->comm != MPI_COMM_NULL && h->nranks) MPI_Comm_free(&h->comm);
     memset(h, 0, sizeof *h);
 }
 
@@ -142,29 +173,95 @@ static size_t unpack(struct part_store *s, size_t at, size_t n, unsigned flags, 
     return (size_t)(p - in);
 }
 
-/* Exchange: per-rank entry counts scount (sdispl by prefix), bytes per entry eb; fills
- * rcount/rdispl and h->rbuf. Returns entries received. */
-static size_t exchange(struct halo *h, MPI_Comm comm, size_t eb, size_t nsend, int counts_known)
+static int cmp_int(const void *a, const void *b)
 {
-    const int P = h->nranks;
-    /* a refresh sends the same entries as the build before it: the counts are known */
-    if (!counts_known) MPI_Alltoall(h->scount, 1, MPI_INT, h->rcount, 1, MPI_INT, comm);
+    const int x = *(const int *)a, y = *(const int *)b;
+    return (x > y) - (x < y);
+}
+
+/* Start a send list: the counts of the last one back to 0. */
+static void send_reset(struct halo *h)
+{
+    for (int q = 0; q < h->nto; q++) h->scount[h->to[q]] = 0;
+    h->nto = 0;
+}
+
+/* One more entry for rank r. */
+static void send_add(struct halo *h, int r)
+{
+    if (h->scount[r]++ == 0) h->to[h->nto++] = r;
+}
+
+/* The destinations in rank order and their blocks (sdispl); returns the entries. */
+static size_t send_layout(struct halo *h)
+{
+    qsort(h->to, (size_t)h->nto, sizeof *h->to, cmp_int);
+    size_t off = 0;
+    for (int q = 0; q < h->nto; q++) {
+        h->sdispl[h->to[q]] = (int)off;
+        off += (size_t)h->scount[h->to[q]];
+    }
+    return off;
+}
+
+/* Step 1 of the file comment: h->from and h->rcount from the other ranks' send lists. */
+static void counts_sparse(struct halo *h)
+{
+    const int tag = TAG_COUNT + (int)(h->rounds++ & 1);
+    for (int q = 0; q < h->nfrom; q++) h->rcount[h->from[q]] = 0;
+    h->nfrom = 0;
+    for (int q = 0; q < h->nto; q++)
+        MPI_Issend(&h->scount[h->to[q]], 1, MPI_INT, h->to[q], tag, h->comm, &h->req[q]);
+    h->n_msgs += h->nto;
+    MPI_Request barrier = MPI_REQUEST_NULL;
+    int in_barrier = 0, done = 0;
+    while (!done) {
+        int flag = 0;
+        MPI_Status st;
+        MPI_Iprobe(MPI_ANY_SOURCE, tag, h->comm, &flag, &st);
+        if (flag) {
+            const int r = st.MPI_SOURCE;
+            MPI_Recv(&h->rcount[r], 1, MPI_INT, r, tag, h->comm, MPI_STATUS_IGNORE);
+            h->from[h->nfrom++] = r;
+        }
+        if (in_barrier) {
+            MPI_Test(&barrier, &done, MPI_STATUS_IGNORE);
+        } else {
+            int sent = 0;
+            MPI_Testall(h->nto, h->req, &sent, MPI_STATUSES_IGNORE);
+            if (sent) {
+                MPI_Ibarrier(h->comm, &barrier);
+                in_barrier = 1;
+            }
+        }
+    }
+    qsort(h->from, (size_t)h->nfrom, sizeof *h->from, cmp_int);
+}
+
+/* Step 2: the blocks of h->sbuf (eb bytes per entry) to h->to, those of h->from into
+ * h->rbuf in rank order (rdispl). Returns the entries received. */
+static size_t exchange(struct halo *h, size_t eb, size_t nsend)
+{
     size_t nrecv = 0;
-    for (int r = 0; r < P; r++) {
-        h->rdispl[r] = (int)nrecv;
-        nrecv += (size_t)h->rcount[r];
+    for (int q = 0; q < h->nfrom; q++) {
+        h->rdispl[h->from[q]] = (int)nrecv;
+        nrecv += (size_t)h->rcount[h->from[q]];
     }
     err_assert(nsend * eb < (size_t)INT_MAX && nrecv * eb < (size_t)INT_MAX);
     grow(&h->rbuf, &h->cap_rbuf, nrecv * eb + 1);
-    int *sc = err_malloc(4 * (size_t)P * sizeof *sc), *sd = sc + P, *rc = sd + P, *rd = rc + P;
-    for (int r = 0; r < P; r++) {
-        sc[r] = h->scount[r] * (int)eb;
-        sd[r] = h->sdispl[r] * (int)eb;
-        rc[r] = h->rcount[r] * (int)eb;
-        rd[r] = h->rdispl[r] * (int)eb;
+    MPI_Request *rq = h->req;
+    for (int q = 0; q < h->nfrom; q++) {
+        const int r = h->from[q];
+        MPI_Irecv(h->rbuf + (size_t)h->rdispl[r] * eb, h->rcount[r] * (int)eb, MPI_BYTE, r, TAG_DATA, h->comm,
+                  rq++);
     }
-    MPI_Alltoallv(h->sbuf, sc, sd, MPI_BYTE, h->rbuf, rc, rd, MPI_BYTE, comm);
-    free(sc);
+    for (int q = 0; q < h->nto; q++) {
+        const int r = h->to[q];
+        MPI_Isend(h->sbuf + (size_t)h->sdispl[r] * eb, h->scount[r] * (int)eb, MPI_BYTE, r, TAG_DATA, h->comm,
+                  rq++);
+    }
+    MPI_Waitall((int)(rq - h->req), h->req, MPI_STATUSES_IGNORE);
+    h->n_msgs += h->nto;
     return nrecv;
 }
 
@@ -172,9 +269,10 @@ static size_t exchange(struct halo *h, MPI_Comm comm, size_t eb, size_t nsend, i
 static void pack_blocks(struct halo *h, const struct part_store *s, unsigned flags, int with_key, size_t eb)
 {
     grow(&h->sbuf, &h->cap_sbuf, h->nsend * eb + 1);
-    for (int r = 0; r < h->nranks; r++)
-        pack(s, h->sidx + h->sdispl[r], (size_t)h->scount[r], flags, with_key,
-             h->sbuf + (size_t)h->sdispl[r] * eb);
+    for (int q = 0; q < h->nto; q++) {
+        const int r = h->to[q];
+        pack(s, h->sidx + h->sdispl[r], (size_t)h->scount[r], flags, with_key, h->sbuf + (size_t)h->sdispl[r] * eb);
+    }
 }
 
 static void ensure_sidx(struct halo *h, size_t n)
@@ -184,58 +282,70 @@ static void ensure_sidx(struct halo *h, size_t n)
     h->sidx = err_realloc(h->sidx, h->cap_sidx * sizeof *h->sidx);
 }
 
+/* Unpack the blocks received by the last exchange, in rank order of their senders, into
+ * entries [at, at + received) of s; keys (if key) into key[0..received). */
+static void unpack_blocks(const struct halo *h, struct part_store *s, size_t at, unsigned flags, int64_t *key,
+                          size_t eb)
+{
+    for (int q = 0; q < h->nfrom; q++) {
+        const int r = h->from[q];
+        const size_t o = (size_t)h->rdispl[r];
+        unpack(s, at + o, (size_t)h->rcount[r], flags, key ? key + o : NULL, h->rbuf + o * eb);
+    }
+}
+
+/* Pair np of the send list: entry e to rank r (the list grows as needed). */
+static void pair_put(struct halo *h, size_t np, size_t e, int r)
+{
+    if (np >= h->cap_pair) {
+        h->cap_pair = 2 * np + 1024;
+        h->pair_e = err_realloc(h->pair_e, h->cap_pair * sizeof *h->pair_e);
+        h->pair_r = err_realloc(h->pair_r, h->cap_pair * sizeof *h->pair_r);
+    }
+    h->pair_e[np] = e;
+    h->pair_r[np] = r;
+    send_add(h, r);
+}
+
+/* h->sidx from the np (entry, rank) pairs in entry order: grouped by destination in rank
+ * order, in entry order within a destination. */
+static void send_list(struct halo *h, size_t np)
+{
+    h->nsend = send_layout(h);
+    ensure_sidx(h, h->nsend + 1);
+    for (int q = 0; q < h->nto; q++) h->cur[h->to[q]] = h->sdispl[h->to[q]];
+    for (size_t q = 0; q < np; q++) h->sidx[h->cur[h->pair_r[q]]++] = h->pair_e[q];
+}
+
 void halo_migrate(struct halo *h, const struct decomp *d, struct part_store *s)
 {
     err_assert(s->n_ghost == 0);
     const double t0 = MPI_Wtime();
-    const int P = h->nranks, me = d->rank;
-    if (P == 1) return;
-    int *dest = err_malloc((s->n + 1) * sizeof *dest);
-    memset(h->scount, 0, (size_t)P * sizeof *h->scount);
-    size_t nsend = 0;
-    for (size_t a = 0; a < s->n; a++) {
-        dest[a] = decomp_owner(d, s->pos + 3 * a);
-        if (dest[a] != me) {
-            h->scount[dest[a]]++;
-            nsend++;
-        }
-    }
-    size_t off = 0;
-    for (int r = 0; r < P; r++) {
-        h->sdispl[r] = (int)off;
-        off += (size_t)h->scount[r];
-    }
-    ensure_sidx(h, nsend + 1);
-    int *cur = err_malloc((size_t)P * sizeof *cur);
-    memcpy(cur, h->sdispl, (size_t)P * sizeof *cur);
+    if (h->nranks == 1) return;
     unsigned char *keep = err_malloc(s->n + 1);
+    send_reset(h);
+    size_t np = 0;
     for (size_t a = 0; a < s->n; a++) {
-        keep[a] = dest[a] == me;
-        if (!keep[a]) h->sidx[cur[dest[a]]++] = a;
+        const int r = decomp_owner(d, s->pos + 3 * a);
+        keep[a] = r == d->rank;
+        if (!keep[a]) pair_put(h, np++, a, r);
     }
-    h->nsend = nsend;
+    send_list(h, np);
     const size_t eb = entry_bytes(0, 0);
     pack_blocks(h, s, 0, 0, eb);
-    const size_t nrecv = exchange(h, d->comm, eb, nsend, 0);
-    if (nsend) part_compact(s, keep);
+    counts_sparse(h);
+    const size_t nrecv = exchange(h, eb, h->nsend);
+    if (h->nsend) part_compact(s, keep);
     const size_t at = s->n;
     part_reserve(s, at + nrecv);
-    size_t q = 0;
-    for (int r = 0; r < P; r++) {
-        unpack(s, at + q, (size_t)h->rcount[r], 0, NULL, h->rbuf + (size_t)h->rdispl[r] * eb);
-        q += (size_t)h->rcount[r];
-    }
+    unpack_blocks(h, s, at, 0, NULL, eb);
     s->n = at + nrecv;
-    h->n_migrated += (long long)nsend;
-    free(dest);
-    free(cur);
+    h->n_migrated += (long long)h->nsend;
     free(keep);
     h->t_migrate += MPI_Wtime() - t0;
 }
 
-/* The ranks != this one that own a column within reach of position x, each once, into
- * out (room for nranks); returns their number. */
-static size_t halo_targets(const struct halo *h, const struct decomp *d, const double *x, int *out)
+size_t halo_targets(const struct halo *h, const struct decomp *d, const double *x, int rank, int *out)
 {
     /* candidate cells within the largest reach, each kept if x is within its own reach
      * (support, plus the wall-law sample offset of the walls there), with a margin of
@@ -259,7 +369,7 @@ static size_t halo_targets(const struct halo *h, const struct decomp *d, const d
                 if (cell_gap(xb, lo2, d->w, j, d->nc_max) >= rj) continue;
             }
             const int r = d->part[(size_t)i * (size_t)d->nc + (size_t)j];
-            if (r == d->rank) continue;
+            if (r == rank) continue;
             int seen = 0;
             for (size_t q = 0; q < m; q++) seen |= out[q] == r;
             if (!seen) out[m++] = r;
@@ -271,12 +381,11 @@ static size_t halo_targets(const struct halo *h, const struct decomp *d, const d
 void halo_build(struct halo *h, const struct decomp *d, struct part_store *s)
 {
     const double t0 = MPI_Wtime();
-    const int P = h->nranks;
     h->first = s->n + s->n_ghost;
     h->nrecv = 0;
-    if (P == 1) return;
+    if (h->nranks == 1) return;
     const size_t nloc = s->n + s->n_ghost;
-    memset(h->scount, 0, (size_t)P * sizeof *h->scount);
+    send_reset(h);
     int *tg = h->mark;
     /* slabs with no other rank's slab within reach send nothing: skip their entries
      * without the per-entry search (most of them); with columns every slab is searched */
@@ -290,40 +399,18 @@ void halo_build(struct halo *h, const struct decomp *d, struct part_store *s)
     size_t np = 0;
     for (size_t e = 0; e < nloc; e++) {
         if (!near[decomp_slab(d, s->pos[3 * e + d->axis])]) continue;
-        const size_t m = halo_targets(h, d, s->pos + 3 * e, tg);
-        if (np + m > h->cap_pair) {
-            h->cap_pair = 2 * (np + m) + 1024;
-            h->pair_e = err_realloc(h->pair_e, h->cap_pair * sizeof *h->pair_e);
-            h->pair_r = err_realloc(h->pair_r, h->cap_pair * sizeof *h->pair_r);
-        }
-        for (size_t q = 0; q < m; q++) {
-            h->pair_e[np] = e;
-            h->pair_r[np++] = tg[q];
-            h->scount[tg[q]]++;
-        }
+        const size_t m = halo_targets(h, d, s->pos + 3 * e, d->rank, tg);
+        for (size_t q = 0; q < m; q++) pair_put(h, np++, e, tg[q]);
     }
     free(near);
-    size_t off = 0;
-    for (int r = 0; r < P; r++) {
-        h->sdispl[r] = (int)off;
-        off += (size_t)h->scount[r];
-    }
-    h->nsend = off;
-    ensure_sidx(h, off + 1);
-    int *cur = err_malloc((size_t)P * sizeof *cur);
-    memcpy(cur, h->sdispl, (size_t)P * sizeof *cur);
-    for (size_t q = 0; q < np; q++) h->sidx[cur[h->pair_r[q]]++] = h->pair_e[q];
-    free(cur);
+    send_list(h, np);
     const size_t eb = entry_bytes(F_GHOST, 1);
     pack_blocks(h, s, F_GHOST, 1, eb);
-    const size_t nrecv = exchange(h, d->comm, eb, h->nsend, 0);
+    counts_sparse(h);
+    const size_t nrecv = exchange(h, eb, h->nsend);
     part_reserve(s, nloc + nrecv);
     int64_t *key = err_malloc((nrecv + 1) * sizeof *key);
-    size_t q = 0;
-    for (int r = 0; r < P; r++) {
-        unpack(s, nloc + q, (size_t)h->rcount[r], F_GHOST, key + q, h->rbuf + (size_t)h->rdispl[r] * eb);
-        q += (size_t)h->rcount[r];
-    }
+    unpack_blocks(h, s, nloc, F_GHOST, key, eb);
     for (size_t k = 0; k < nrecv; k++) part_add_ghost_raw(s, GK_HALO, key[k]);
     free(key);
     h->nrecv = nrecv;
@@ -349,7 +436,8 @@ static void refresh(struct halo *h, const struct decomp *d, double *const *arr, 
             o += fb;
         }
     }
-    const size_t nrecv = exchange(h, d->comm, eb, h->nsend, 1);
+    /* the same entries as the build before it: its ranks and counts */
+    const size_t nrecv = exchange(h, eb, h->nsend);
     err_assert(nrecv == h->nrecv);
     for (size_t q = 0; q < nrecv; q++) {
         const unsigned char *in = h->rbuf + q * eb;

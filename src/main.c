@@ -7,6 +7,7 @@
 
 #include "run.h"
 #include "scene.h"
+#include "sizing.h"
 #include "version.h"
 
 #define MAX_OVERRIDES 256
@@ -23,6 +24,7 @@ static void usage(FILE *f)
             "  -V, --version           version and build\n"
             "  --check                 parse and build the scene, print particle and\n"
             "                          boundary-point counts and the memory estimate, run nothing\n"
+            "  --check -n N[,N...]     per rank for N ranks: particles, halo, messages, memory\n"
             "  -o DIR                  output folder (default out/<scene name>)\n"
             "  -P section.key=value    override a scene key (objects: kind.NAME.key=value);\n"
             "                          may be repeated\n"
@@ -54,6 +56,8 @@ struct cli {
     const char *snaps[MAX_OVERRIDES]; /* --render snapshots, in order */
     int nsnap;
     const char *reference; /* --write-reference FILE */
+    int sizes[64];         /* --check -n N,...: rank counts to size for */
+    int nsize;
 };
 
 /* A bad command line: fmt (the whole line) on rank 0's stderr; returns 1 (parsing stops). */
@@ -70,7 +74,21 @@ static int cli_bad(struct cli *c, int rank, const char *fmt, ...)
     return 1;
 }
 
-/* The options with a value (--restart, --render, -o, -P): argv[*i] and its value, *i
+/* -n N[,N...] into c->sizes; returns 1 if parsing stops (a bad list). */
+static int cli_sizes(struct cli *c, const char *v, int rank)
+{
+    for (const char *p = v; *p;) {
+        char *end;
+        const long n = strtol(p, &end, 10);
+        if (end == p || n < 1 || n > 1000000 || (*end && *end != ',') || c->nsize >= 64)
+            return cli_bad(c, rank, "inletsph: -n wants rank counts N[,N...] (1 to 1000000, up to 64): '%s'\n", v);
+        c->sizes[c->nsize++] = (int)n;
+        p = *end ? end + 1 : end;
+    }
+    return 0;
+}
+
+/* The options with a value (--restart, --render, -o, -P, -n): argv[*i] and its value, *i
  * advanced past it. Returns 1 if parsing stops (a bad command line), 0 otherwise. */
 static int cli_value(struct cli *c, int argc, char **argv, int *i, int rank)
 {
@@ -88,6 +106,8 @@ static int cli_value(struct cli *c, int argc, char **argv, int *i, int rank)
         return cli_bad(c, rank, "inletsph: %s needs an argument (see --help)\n", a);
     } else if (a[1] == 'o') {
         c->run.outdir = argv[++*i];
+    } else if (a[1] == 'n') {
+        return cli_sizes(c, argv[++*i], rank);
     } else {
         if (c->nover >= MAX_OVERRIDES)
             return cli_bad(c, rank, "inletsph: more than %d -P overrides\n", MAX_OVERRIDES);
@@ -98,7 +118,8 @@ static int cli_value(struct cli *c, int argc, char **argv, int *i, int rank)
 
 static int is_value_option(const char *a)
 {
-    return !strcmp(a, "--restart") || !strcmp(a, "--render") || !strcmp(a, "-o") || !strcmp(a, "-P");
+    return !strcmp(a, "--restart") || !strcmp(a, "--render") || !strcmp(a, "-o") || !strcmp(a, "-P") ||
+           !strcmp(a, "-n");
 }
 
 /* One word of the command line, argv[*i] (with its value: *i advanced past it). Returns 1
@@ -135,6 +156,10 @@ static void cli_parse(struct cli *c, int argc, char **argv, int rank)
     c->action = CLI_RUN;
     for (int i = 1; i < argc; i++)
         if (cli_word(c, argc, argv, &i, rank)) return;
+    if (c->nsize && !c->run.check) {
+        cli_bad(c, rank, "inletsph: -n is an option of --check\n");
+        return;
+    }
     if (!c->file) {
         if (rank == 0) {
             fprintf(stderr, "inletsph: no scene file given\n");
@@ -154,6 +179,15 @@ static int cli_run(const struct cli *c, int rank)
         return RUN_EXIT_INPUT;
     }
     if (c->nsnap) return run_render_snapshots(&sc, c->snaps, c->nsnap, &c->run, MPI_COMM_WORLD);
+    if (c->nsize) { /* sized on rank 0 alone; every rank returns its status */
+        int rc = RUN_EXIT_OK;
+        if (rank == 0 && sizing_report(&sc, c->sizes, c->nsize, stdout, &e) != ISPH_OK) {
+            fprintf(stderr, "inletsph: %s\n", e.text);
+            rc = RUN_EXIT_INPUT;
+        }
+        MPI_Bcast(&rc, 1, MPI_INT, 0, MPI_COMM_WORLD);
+        return rc;
+    }
     return run_scene(&sc, &c->run, MPI_COMM_WORLD);
 }
 

@@ -106,3 +106,13 @@ clean-asan:
 clean: clean-asan
 .PHONY: asan clean-asan
 -include $(ASAN_OBJ:.o=.d)
+
+# ---- SLURM: make slurmtest brings up a one-node SLURM from Debian's slurm-wlm and munge in
+# a temporary folder (tests/slurm/cluster.sh) and runs the job scripts of scripts/slurm/ on
+# it (tests/slurm/run_slurm_tests.sh: a 2-task job against mpirun, a time limit mid-run
+# with requeue and a bit-identical finish, a movie after it, a sweep array and its table,
+# a bad and an unstable scene); it skips with a message where the packages cannot be
+# installed. A few minutes on 2 cores.
+slurmtest: inletsph
+	@tests/slurm/run_slurm_tests.sh
+.PHONY: slurmtest

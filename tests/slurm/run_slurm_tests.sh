@@ -69,17 +69,22 @@ check() { # WHAT CONDITION...
 # A field of a job (its first array task for arrays): JobState, ExitCode, Restarts, ...
 job_field() { scontrol -o show job "$1" 2> /dev/null | head -n 1 | tr ' ' '\n' | sed -n "s/^$2=//p"; }
 
-# Wait until every task of job $1 has ended, at most $2 s; prints the states. Status 1 on
-# timeout (the job is cancelled).
+# Wait until every task of job $1 is in a final state, at most $2 s; prints the states.
+# Status 1 on timeout (the job is cancelled). Other states (PENDING, RUNNING, REQUEUED,
+# COMPLETING, SIGNALING, ...) pass.
 wait_job() {
-    local id=$1 limit=$2 t0 states
+    local id=$1 limit=$2 t0 states s final
     t0=$(date +%s)
     while :; do
         states=$(scontrol -o show job "$id" 2> /dev/null | tr ' ' '\n' | sed -n 's/^JobState=//p' | sort -u | paste -sd' ')
-        case "$states" in
-            *PENDING* | *RUNNING* | *REQUEUE* | *CONFIGURING* | *COMPLETING* | *SUSPENDED* | "") ;;
-            *) echo "$states"; return 0 ;;
-        esac
+        final=${states:+1}
+        for s in $states; do
+            case "$s" in
+                COMPLETED | FAILED | CANCELLED | TIMEOUT | NODE_FAIL | OUT_OF_MEMORY | BOOT_FAIL | DEADLINE | PREEMPTED) ;;
+                *) final="" ;;
+            esac
+        done
+        [ -n "$final" ] && { echo "$states"; return 0; }
         if [ $(($(date +%s) - t0)) -ge "$limit" ]; then
             echo "TIMEOUT after ${limit}s: $states"
             scancel "$id"
@@ -119,17 +124,13 @@ check "unstable run: FAILED, exit 2, no restart ($s4u, $(job_field "$j4u" ExitCo
 echo "== 2. the time limit: checkpoint, requeue, continue, finish bit for bit"
 # a run of about 70 s here (scaled from test 1's wall time). slurmctld looks at time limits
 # every 30 s and sends the signal at the first look within lead + 30 s of the limit, so
-# 10-40 s into each attempt; the limit itself ends the job 60-90 s in. Output cadences and
-# t_end are binary fractions (1/256, 1/128, k/64 s): run.c finds the next output time by
-# adding the cadence up in a run and by multiplying it after a restart, which agree only
-# where both are exact.
-t_end=$(awk -v w="$wall1" 'BEGIN { k = int(64 * 0.02 * 70 / (w > 1 ? w : 1) + 0.5);
-    print (k < 4 ? 4 : k > 16 ? 16 : k) / 64 }')
-cad=(-P output.csv_dt=0.00390625 -P output.snapshot_dt=0.0078125)
+# 10-40 s into each attempt; the limit itself ends the job 60-90 s in.
+t_end=$(awk -v w="$wall1" 'BEGIN { k = int(100 * 0.02 * 70 / (w > 1 ? w : 1) + 0.5);
+    print (k < 6 ? 6 : k > 25 ? 25 : k) / 100 }')
 echo "  t_end = $t_end s (test 1 took $wall1 s for 0.02 s)"
 t2=$(date +%s)
 j2=$(submit -n 2 -J t2 --time=1 --signal=B:USR1@20 -o "$w/t2.out" scripts/slurm/run.sbatch \
-    tests/scenes/dambreak_2d.ini -q -P time.t_end="$t_end" "${cad[@]}" -o "$w/t2")
+    tests/scenes/dambreak_2d.ini -q -P time.t_end="$t_end" -o "$w/t2")
 movie=$(scripts/slurm/movie.sbatch --after "$j2" --tasks 2 "$w/t2" tests/scenes/dambreak_2d.ini)
 echo "  $movie"
 jenc=$(echo "$movie" | sed -n 's/.*encoded by job \([0-9]*\).*/\1/p')
@@ -137,8 +138,7 @@ jarr=$(echo "$movie" | sed -n 's/.*job array \([0-9]*\).*/\1/p')
 s2=$(wait_job "$j2" 900)
 echo "  job $j2: $s2 after $(($(date +%s) - t2)) s, $(job_field "$j2" Restarts) requeue(s)"
 senc=$(wait_job "${jenc:-0}" 300)
-mpirun -n 2 ./inletsph -q -P time.t_end="$t_end" "${cad[@]}" -o "$w/t2_ref" tests/scenes/dambreak_2d.ini \
-    > "$w/t2_ref.out" 2>&1
+mpirun -n 2 ./inletsph -q -P time.t_end="$t_end" -o "$w/t2_ref" tests/scenes/dambreak_2d.ini > "$w/t2_ref.out" 2>&1
 check "COMPLETED, exit 0 ($s2, $(job_field "$j2" ExitCode))" [ "$s2 $(job_field "$j2" ExitCode)" = "COMPLETED 0:0" ]
 check "requeued at least once ($(job_field "$j2" Restarts))" [ "$(job_field "$j2" Restarts)" -ge 1 ]
 check "every attempt but the last stopped by the signal with a checkpoint" \

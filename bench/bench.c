@@ -7,7 +7,8 @@
  * FMA units), so two versions compare as a ratio. A last line starting with "|" is the
  * row of make bench's table.
  * On more than one rank it also prints the halo, the exchange shares, the work of each rank
- * and, with BENCH_PHASES=1 in the environment, every rank's time per phase of the step. */
+ * and, with BENCH_PHASES=1 in the environment, every rank's time per phase of the step,
+ * its halo entries and the point-to-point messages it sent per step. */
 #include <mpi.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -50,6 +51,7 @@ struct bench {
     double rate[MAX_REPS], pair_rate[MAX_REPS], share_h[MAX_REPS], share_m[MAX_REPS], halo_frac[MAX_REPS];
     double phase[SIM_NPHASE];
     long npart;
+    long long msgs0; /* the halo's point-to-point messages sent before the timed steps */
     double nb, flop_pair;
     /* bytes per owned entry, summed over ranks: total, then by struct sim_mem's parts */
     double bpp, parts[7];
@@ -98,6 +100,10 @@ static void measure_parallel(struct bench *b, const struct sim *m, const char *n
     if (getenv("BENCH_PHASES")) {
         for (int k = 0; k < SIM_NPHASE; k++) printf("rank %d phase %d %.3f\n", b->rank, k, m->t_phase[k]);
         printf("rank %d halo %.3f migrate %.3f\n", b->rank, m->halo.t_halo, m->halo.t_migrate);
+        /* the exchanges' messages (counts and data, not the barrier's) and partners */
+        printf("rank %d owned %zu halo entries %zu from %d ranks, sends to %d; messages per step %.2f\n",
+               b->rank, m->s.n, m->halo.nrecv, m->halo.nfrom, m->halo.nto,
+               b->steps > 0 ? (double)(m->halo.n_msgs - b->msgs0) / b->steps : 0.0);
     }
     double nw = 0;
     for (size_t a = 0; a < m->s.n; a++) nw += m->s.wdist[a] < m->kern.support;
@@ -130,6 +136,7 @@ static void run_repeat(struct bench *b, const struct scene *sc, int r)
     sim_diag(&m, &d);
     b->npart = d.n_fluid;
     b->flop_pair = sph_flop_per_pair(&m.sp);
+    b->msgs0 = m.halo.n_msgs;
     MPI_Barrier(MPI_COMM_WORLD);
     const double t0 = now();
     double ps[2] = {0.0, 0.0}; /* particle-steps, pairs (the list each step's passes read) */

@@ -65,8 +65,10 @@ static void measure_memory(struct bench *b, const struct sim *m, double drss, in
 {
     struct sim_mem mm;
     sim_memory_parts(m, &mm);
-    double loc[10] = {(double)mm.fields, (double)mm.pairs, (double)mm.cells, (double)mm.boundary,
-                      (double)mm.images, (double)mm.halo,  (double)mm.other, (double)mm.total,
+    double loc[10] = {(double)mm.fields, (double)mm.pairs,
+                      (double)mm.cells,  (double)mm.boundary,
+                      (double)mm.images, (double)mm.halo,
+                      (double)mm.other,  (double)mm.total,
                       (double)m->s.n,    drss},
            g[10];
     MPI_Allreduce(loc, g, 10, MPI_DOUBLE, MPI_SUM, MPI_COMM_WORLD);
@@ -182,15 +184,17 @@ static void print_results(struct bench *b, const struct scene *sc)
     const char *pk = getenv("BENCH_PEAK_GFLOPS");
     const double peak = (pk && atof(pk) > 0 ? atof(pk) : 39.2) * 1e9;
     const double gflops = b->flop_pair * b->pair_rate[mid];
-    printf("%-22s pairs %.4g /s per core x %.0f flop/pair = %.3g Gflop/s: %.1f %% of the roof (%.1f Gflop/s)\n",
-           sc->name, b->pair_rate[mid], b->flop_pair, gflops / 1e9, 100 * gflops / peak, peak / 1e9);
+    printf(
+        "%-22s pairs %.4g /s per core x %.0f flop/pair = %.3g Gflop/s: %.1f %% of the roof (%.1f Gflop/s)\n",
+        sc->name, b->pair_rate[mid], b->flop_pair, gflops / 1e9, 100 * gflops / peak, peak / 1e9);
     printf("%-22s %2d-D  h/dx %.3f  particles %8ld  neighbours %6.1f  ranks %d  steps %d x %d:"
            "  median %.4g particle-steps/s per core (min %.4g, max %.4g)  %.0f bytes/particle\n",
-           sc->name, sc->dim, sc->h_factor, b->npart, b->nb, b->nranks, b->steps, reps, b->rate[mid], b->rate[0],
-           b->rate[reps - 1], b->bpp);
-    printf("| %s | %.3g | %ld | %.0f | %d | %.3g | %.0f | %.0f / %.0f / %.0f / %.0f / %.0f / %.0f / %.0f | %.0f | %.1f %% |\n",
-           sc->name, sc->h_factor, b->npart, b->nb, b->nranks, b->rate[mid], b->bpp, p[0], p[1], p[2], p[3], p[4],
-           p[5], p[6], b->flop_pair, 100 * gflops / peak);
+           sc->name, sc->dim, sc->h_factor, b->npart, b->nb, b->nranks, b->steps, reps, b->rate[mid],
+           b->rate[0], b->rate[reps - 1], b->bpp);
+    printf("| %s | %.3g | %ld | %.0f | %d | %.3g | %.0f | %.0f / %.0f / %.0f / %.0f / %.0f / %.0f / %.0f | "
+           "%.0f | %.1f %% |\n",
+           sc->name, sc->h_factor, b->npart, b->nb, b->nranks, b->rate[mid], b->bpp, p[0], p[1], p[2], p[3],
+           p[4], p[5], p[6], b->flop_pair, 100 * gflops / peak);
 }
 
 int main(int argc, char **argv)

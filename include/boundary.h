@@ -18,27 +18,27 @@ struct bnd_points {
      * half[2i+1] along normal x tu (2-D: a segment, the second 0). A particle whose foot
      * (projection on the tangent plane) falls outside it is past the surface's edge
      * (bnd_hit.edge). half[2i] = 0: a point without extent (no edge test). */
-    double *tu;     /* 3 per point, unit */
-    double *half;   /* 2 per point (m) */
-    uint8_t *shut;  /* 1 per point: bits 0-3 = sides +u, -u, +v, -v that do not end the
+    double *tu;       /* 3 per point, unit */
+    double *half;     /* 2 per point (m) */
+    uint8_t *shut;    /* 1 per point: bits 0-3 = sides +u, -u, +v, -v that do not end the
                      * surface at a convex edge (another solid lies beyond: a concave corner
                      * or a contact); the patch reaches one more half-extent past a shut
                      * side (a foot on the line between two patches, or a particle the guard
                      * left in a corner, is not past an edge), no farther */
-    double pmax;    /* largest patch half-diagonal (m): bounds the search by patch distance */
+    double pmax;      /* largest patch half-diagonal (m): bounds the search by patch distance */
     double pmax_shut; /* the same for patches with a shut side, that side reaching on one
                        * half-extent more (m) */
-    int edges;      /* 1: queries use the patches (edge hits, patch-distance ranking);
+    int edges;        /* 1: queries use the patches (edge hits, patch-distance ranking);
                      * 0: the points alone, their planes carried on past the edges */
     /* link cells (built by bnd_build_cells) */
     int dim;
-    double lo[3], cell;  /* grid origin and cell size (m) */
-    int nc[3];           /* cells per axis */
-    int periodic[3];     /* wrap along axis */
-    double period[3];    /* domain length along periodic axes (m) */
-    size_t *cell_start;  /* nc0*nc1*nc2 + 1 */
-    size_t *order;       /* point indices sorted by cell */
-    uint8_t *cell_flag;  /* per cell: whether it holds points, a patch with a shut side, or
+    double lo[3], cell; /* grid origin and cell size (m) */
+    int nc[3];          /* cells per axis */
+    int periodic[3];    /* wrap along axis */
+    double period[3];   /* domain length along periodic axes (m) */
+    size_t *cell_start; /* nc0*nc1*nc2 + 1 */
+    size_t *order;      /* point indices sorted by cell */
+    uint8_t *cell_flag; /* per cell: whether it holds points, a patch with a shut side, or
                           * lies near any point (bits in boundary.c) */
 };
 
@@ -57,8 +57,8 @@ struct bnd_hit {
 void bnd_init(struct bnd_points *b, int dim);
 void bnd_free(struct bnd_points *b);
 /* Append a point (without a patch); returns its index. */
-size_t bnd_add(struct bnd_points *b, const double p[3], const double n[3], const double wv[3],
-               int surf, int solid);
+size_t bnd_add(struct bnd_points *b, const double p[3], const double n[3], const double wv[3], int surf,
+               int solid);
 /* Give point i the patch of half-extents hu along the unit tangent u (normal to its normal)
  * and hv along normal x u (m). */
 void bnd_set_patch(struct bnd_points *b, size_t i, const double u[3], double hu, double hv);
@@ -93,7 +93,7 @@ void bnd_nearest(const struct bnd_points *b, const double x[3], double rmax, str
 /* Nearest point of each distinct surface within rmax, up to `max` (<= BND_MAX_HITS)
  * surfaces, nearest first, ranked as bnd_nearest ranks. Returns the number found. */
 #define BND_MAX_HITS 16
-int bnd_nearest_per_surface(const struct bnd_points *b, const double x[3], double rmax,
-                            struct bnd_hit *hits, int max);
+int bnd_nearest_per_surface(const struct bnd_points *b, const double x[3], double rmax, struct bnd_hit *hits,
+                            int max);
 
 #endif

@@ -11,15 +11,15 @@
 
 struct cells {
     int dim;
-    double lo[3];     /* low corner of cell (0,0,0) (m): off[k] * size */
-    int off[3];       /* cell (0,0,0) is cell off of the global lattice of cells [i size, (i+1) size) */
-    double size;      /* cell edge (m); neighbour searches reach ceil(radius/size) cells */
-    int nc[3];        /* cells per axis */
+    double lo[3]; /* low corner of cell (0,0,0) (m): off[k] * size */
+    int off[3];   /* cell (0,0,0) is cell off of the global lattice of cells [i size, (i+1) size) */
+    double size;  /* cell edge (m); neighbour searches reach ceil(radius/size) cells */
+    int nc[3];    /* cells per axis */
     size_t ncell, cap_cell;
-    size_t *start;    /* ncell + 1: entries of cell c are order[start[c] .. start[c+1]) */
-    size_t *order;    /* entry indices sorted by cell, then by global key (part_key) */
+    size_t *start; /* ncell + 1: entries of cell c are order[start[c] .. start[c+1]) */
+    size_t *order; /* entry indices sorted by cell, then by global key (part_key) */
     size_t cap_order;
-    size_t *key;      /* scratch: cell of each entry */
+    size_t *key; /* scratch: cell of each entry */
     size_t cap_key;
     /* copies in `order`, filled by cells_build: index (int32) and position of entry
      * order[q] at q, so that the candidates of a row of cells are read contiguously */

@@ -15,10 +15,10 @@ struct sim;
  * scene it runs, so that a checkpoint of another scene is refused, and the state at the
  * last row of series.csv, from which the first row after a restart measures its flows. */
 struct ckpt_run {
-    const char *scene;            /* the run's scene as ckpt_scene_text gives it */
-    double row_time;              /* time of the last row (s) */
-    double row_inflow, row_rain;  /* inflow and rain volume up to that row (m^3; 2-D: m^2) */
-    double *row_gauge;            /* volume through every gauge up to that row (the caller's
+    const char *scene;           /* the run's scene as ckpt_scene_text gives it */
+    double row_time;             /* time of the last row (s) */
+    double row_inflow, row_rain; /* inflow and rain volume up to that row (m^3; 2-D: m^2) */
+    double *row_gauge;           /* volume through every gauge up to that row (the caller's
                                    * array of sc->ngauge values) */
 };
 

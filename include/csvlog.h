@@ -17,8 +17,8 @@ struct csv_log {
  * NULLs (empty unit). Column names must be non-empty without ',', '"', '#' or newlines.
  * On is_root = 0 nothing is opened. ISPH_ERR on invalid names or if the file cannot be
  * written. */
-int csv_open(struct csv_log *c, const char *path, const char *const *columns,
-             const char *const *units, int ncol, int is_root, struct err_msg *e);
+int csv_open(struct csv_log *c, const char *path, const char *const *columns, const char *const *units,
+             int ncol, int is_root, struct err_msg *e);
 /* Reopen an existing series (restart at time t_keep, s) to append rows with the same ncol
  * columns. Rows later than t_keep (the first column; those of a run that went on past its
  * last checkpoint and was killed or went unstable, which the restart recomputes) are moved

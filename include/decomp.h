@@ -38,8 +38,8 @@ struct decomp {
 
 /* Slabs over the domain box [lo, hi] (m) across `axis` (0..2), columns along axis2 (-1:
  * none), width w (m); before the first decomp_partition, rank 0 owns everything. */
-void decomp_init(struct decomp *d, MPI_Comm comm, int dim, const double lo[3],
-                 const double hi[3], int axis, int axis2, double w, double threshold);
+void decomp_init(struct decomp *d, MPI_Comm comm, int dim, const double lo[3], const double hi[3], int axis,
+                 int axis2, double w, double threshold);
 void decomp_free(struct decomp *d);
 
 /* Slab / column index of a coordinate, clamped to the grid (beyond the box = the end one). */

@@ -30,15 +30,15 @@ void err_fatal_at(const char *file, int line, const char *func, const char *fmt,
 #define err_fatal(...) err_fatal_at(__FILE__, __LINE__, __func__, __VA_ARGS__)
 
 /* Check an invariant; on failure stop all ranks with the condition text. */
-#define err_assert(cond)                                                       \
-    do {                                                                       \
-        if (!(cond)) err_fatal("invariant broken: %s", #cond);                 \
+#define err_assert(cond)                                       \
+    do {                                                       \
+        if (!(cond)) err_fatal("invariant broken: %s", #cond); \
     } while (0)
 
 /* Check an MPI return code. */
-#define err_mpi(call)                                                          \
-    do {                                                                       \
-        int err_mpi_rc_ = (call);                                              \
+#define err_mpi(call)                                                                    \
+    do {                                                                                 \
+        int err_mpi_rc_ = (call);                                                        \
         if (err_mpi_rc_ != 0) err_fatal("MPI call failed (%d): %s", err_mpi_rc_, #call); \
     } while (0)
 

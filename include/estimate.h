@@ -21,25 +21,25 @@
 
 /* What drives the estimate: its largest term. */
 enum est_driver {
-    EST_DRIVER_FLUID,   /* the fluid blocks: particles.dx */
-    EST_DRIVER_INFLOW,  /* inflow `obj`: its velocity or flow rate, over time.t_end */
-    EST_DRIVER_RAIN,    /* rain `obj`: its intensity, over time.t_end */
-    EST_DRIVER_SOLID,   /* boundary points, most of them on solid `obj`: dx or wall.bp_spacing */
-    EST_DRIVER_GRID,    /* the grids over the domain: particles.dx */
-    EST_DRIVER_MIXING,  /* the mixing length's wall grid: physics.mixing_length_max */
+    EST_DRIVER_FLUID,  /* the fluid blocks: particles.dx */
+    EST_DRIVER_INFLOW, /* inflow `obj`: its velocity or flow rate, over time.t_end */
+    EST_DRIVER_RAIN,   /* rain `obj`: its intensity, over time.t_end */
+    EST_DRIVER_SOLID,  /* boundary points, most of them on solid `obj`: dx or wall.bp_spacing */
+    EST_DRIVER_GRID,   /* the grids over the domain: particles.dx */
+    EST_DRIVER_MIXING, /* the mixing length's wall grid: physics.mixing_length_max */
 };
 
 struct est {
     double n_fluid, n_inflow, n_rain; /* particles the fluid blocks, inflows and rain bring */
-    double n_particles;     /* at most at once: their sum, bounded by the domain's volume / dx^dim */
-    double n_bp;            /* boundary points (sampling grid points of every solid and copy) */
-    double n_cells;         /* link cells of the grids over the domain */
-    double n_columns;       /* columns of the decomposition */
-    double n_ids;           /* largest particle count of one id range (fluid lattice, an inflow, a rain) */
-    double bytes_shared;    /* divided among the ranks: particles, ghosts, neighbour lists */
-    double bytes_rank;      /* held by every rank: boundary points at set-up, the grids over the domain */
-    int driver;             /* enum est_driver */
-    int obj;                /* the object of the driver (index in its array), -1 if none */
+    double n_particles;  /* at most at once: their sum, bounded by the domain's volume / dx^dim */
+    double n_bp;         /* boundary points (sampling grid points of every solid and copy) */
+    double n_cells;      /* link cells of the grids over the domain */
+    double n_columns;    /* columns of the decomposition */
+    double n_ids;        /* largest particle count of one id range (fluid lattice, an inflow, a rain) */
+    double bytes_shared; /* divided among the ranks: particles, ghosts, neighbour lists */
+    double bytes_rank;   /* held by every rank: boundary points at set-up, the grids over the domain */
+    int driver;          /* enum est_driver */
+    int obj;             /* the object of the driver (index in its array), -1 if none */
 };
 
 /* Estimate what scene sc allocates (pure: no MPI, no allocation). */

@@ -13,14 +13,12 @@
  * solid (faces in contact, a box on a tank's wall) are dropped.
  * Does not build the link cells. Returns ISPH_OK, or ISPH_ERR with
  * "file:line: kind.name: what is wrong" in e (bp then holds what it held before). */
-int geom_sample_scene(const struct scene *sc, double spacing, struct bnd_points *bp,
-                      struct err_msg *e);
+int geom_sample_scene(const struct scene *sc, double spacing, struct bnd_points *bp, struct err_msg *e);
 
 /* The last step of geom_sample_scene: drop the points [first, bp->n) of bp that face into
  * another solid of sc (faces in contact; geometry_contact.c) and mark the patch sides of the
  * others past which a solid stands on the fluid side (bnd_shut_sides). spacing: the
  * sampling spacing (m); the fluid side of a point is 0.01 spacing off it. */
-void geom_drop_contact_points(const struct scene *sc, struct bnd_points *bp, size_t first,
-                              double spacing);
+void geom_drop_contact_points(const struct scene *sc, struct bnd_points *bp, size_t first, double spacing);
 
 #endif

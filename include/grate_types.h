@@ -35,18 +35,18 @@ enum grate_cross {
  * size in m. */
 struct grate_layout {
     int type;
-    double ratio;             /* HEC-22 Chart 9B's opening ratio of the type */
-    double span_x, span_y;    /* clear span along and across the flow */
-    int nlong;                /* bars along the flow */
-    double long_w, long_d;    /* their width and depth */
-    double gap_y;             /* clear gap between them (and the frame) */
-    int cross;                /* enum grate_cross */
-    int ncross;               /* members across the flow */
-    double cross_e;           /* their plan footprint along x */
-    double cross_t, cross_d;  /* their thickness and depth */
-    double tilt;              /* CROSS_TILT: angle from the vertical (rad) */
-    double gap_x;             /* clear gap between them along x (in plan) */
-    double open_area;         /* clear plan area of the span */
+    double ratio;            /* HEC-22 Chart 9B's opening ratio of the type */
+    double span_x, span_y;   /* clear span along and across the flow */
+    int nlong;               /* bars along the flow */
+    double long_w, long_d;   /* their width and depth */
+    double gap_y;            /* clear gap between them (and the frame) */
+    int cross;               /* enum grate_cross */
+    int ncross;              /* members across the flow */
+    double cross_e;          /* their plan footprint along x */
+    double cross_t, cross_d; /* their thickness and depth */
+    double tilt;             /* CROSS_TILT: angle from the vertical (rad) */
+    double gap_x;            /* clear gap between them along x (in plan) */
+    double open_area;        /* clear plan area of the span */
 };
 
 /* The catalogue's name of type t ("P-50"), "?" out of range. */

@@ -22,27 +22,27 @@
 #include "particles.h"
 
 struct halo {
-    double support;      /* kernel support (m) */
-    double ysample;      /* wall-law sample height (m); 0 without the wall law */
+    double support;        /* kernel support (m) */
+    double ysample;        /* wall-law sample height (m); 0 without the wall law */
     double *ext_s, *ext_c; /* per slab / column: largest |n| component along the axis of the
                             * walls in it and its neighbours (1) */
     int nranks;
-    MPI_Comm comm;       /* a duplicate of the simulation's, for the exchanges alone */
+    MPI_Comm comm;                          /* a duplicate of the simulation's, for the exchanges alone */
     int *scount, *sdispl, *rcount, *rdispl; /* entries per rank and block offsets (dense,
                                              * set for the ranks of to and from only) */
-    int *to, nto;        /* ranks this rank sends to in the last exchange, in rank order */
-    int *from, nfrom;    /* ranks it receives from, in rank order; both lists are those of
+    int *to, nto;                           /* ranks this rank sends to in the last exchange, in rank order */
+    int *from, nfrom;                       /* ranks it receives from, in rank order; both lists are those of
                           * the last halo build when a refresh uses them */
-    int *cur;            /* scratch per rank */
-    MPI_Request *req;    /* one per message of an exchange */
-    unsigned long rounds; /* count exchanges so far (their tags alternate) */
-    size_t *sidx;        /* local entries sent, grouped by destination rank */
+    int *cur;                               /* scratch per rank */
+    MPI_Request *req;                       /* one per message of an exchange */
+    unsigned long rounds;                   /* count exchanges so far (their tags alternate) */
+    size_t *sidx;                           /* local entries sent, grouped by destination rank */
     size_t nsend, cap_sidx;
     size_t first, nrecv; /* halo entries are [first, first + nrecv) */
     unsigned char *sbuf, *rbuf;
     size_t cap_sbuf, cap_rbuf;
-    int *mark;           /* scratch per rank */
-    size_t *pair_e;      /* scratch: (entry, rank) pairs of a halo build */
+    int *mark;      /* scratch per rank */
+    size_t *pair_e; /* scratch: (entry, rank) pairs of a halo build */
     int *pair_r;
     size_t cap_pair;
     /* costs, accumulated since set-up */

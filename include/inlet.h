@@ -39,12 +39,12 @@ int inlet_write_geometry(const struct scene *sc, const char *path, struct err_ms
  * which over a raised strip or a depressed pavement is its height above the grate top, not
  * its thickness; 0 where the colour stays below 1/2 (dry, or a film too thin for it). */
 struct inlet_pond {
-    int nx, ny;             /* cells along x and y */
-    double x0, y0, cx, cy;  /* grid origin and cell size (m) */
-    int i0, i1, j0, j1;     /* the opening's cells: [i0, i1) x [j0, j1) */
-    double *depth;          /* ny * nx depths, row-major (m); the same on every rank */
-    double mean, max;       /* over the opening's cells (m) */
-    double around;          /* mean over the cells outside the opening (m); 0 if none */
+    int nx, ny;            /* cells along x and y */
+    double x0, y0, cx, cy; /* grid origin and cell size (m) */
+    int i0, i1, j0, j1;    /* the opening's cells: [i0, i1) x [j0, j1) */
+    double *depth;         /* ny * nx depths, row-major (m); the same on every rank */
+    double mean, max;      /* over the opening's cells (m) */
+    double around;         /* mean over the cells outside the opening (m); 0 if none */
 };
 
 /* Fill p from s as a step leaves it (owned particles and their ghosts; the depth array is

@@ -12,7 +12,8 @@
 struct inlet_stats {
     double vin_prev, vrain_prev; /* inflow and rain volume at the last row (m^3) */
     int nwin, capwin;
-    double *win_t, *win_cap; /* per row: its time and the volume each grate captured since the row before (m^3) */
+    double *win_t,
+        *win_cap; /* per row: its time and the volume each grate captured since the row before (m^3) */
 };
 
 /* Number of inlet columns in a row of series.csv: 0 without grates. */
@@ -38,8 +39,8 @@ int inlet_stats_reload(struct inlet_stats *st, const struct sim *m, const char *
  * mass_sink_* and, per grate, Q_captured, E, pond_mean, pond_max, pond_around. dgv: every
  * gauge's volume since the last row (m^3), span: the time since it (s). Returns the number
  * of values written (0 without grates). */
-int inlet_stats_row(struct inlet_stats *st, const struct sim *m, const struct sim_diag *d,
-                    const double *dgv, double span, double *v);
+int inlet_stats_row(struct inlet_stats *st, const struct sim *m, const struct sim_diag *d, const double *dgv,
+                    double span, double *v);
 
 /* Steady capture efficiency of every grate over [steady_from, m->t] (default: the second
  * half) into the CSV file path, and printed. Rank 0 only; a file that cannot be written is

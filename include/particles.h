@@ -29,9 +29,9 @@ struct part_store {
 #define FIELD(name, ctype, ncomp, unit, desc, flags) ctype *name;
 #include "fields.def"
     /* ghost bookkeeping, index g - n for ghost g */
-    int64_t *ghost_src;  /* local source index (periodic, wall) or -1 (halo) */
-    int8_t *ghost_kind;  /* enum ghost_kind */
-    int64_t *ghost_key;  /* global sort key (part_key) */
+    int64_t *ghost_src; /* local source index (periodic, wall) or -1 (halo) */
+    int8_t *ghost_kind; /* enum ghost_kind */
+    int64_t *ghost_key; /* global sort key (part_key) */
     size_t ghost_cap;
 };
 
@@ -74,8 +74,8 @@ void part_free(struct part_store *s);
 /* Ensure capacity for n_total entries (owned + ghosts); contents kept. */
 void part_reserve(struct part_store *s, size_t n_total);
 /* Append one owned particle (ghosts must be cleared first); returns its index. */
-size_t part_add(struct part_store *s, const double pos[3], const double vel[3], double rho,
-                double mass, int64_t id, int type);
+size_t part_add(struct part_store *s, const double pos[3], const double vel[3], double rho, double mass,
+                int64_t id, int type);
 /* Drop all ghost entries. */
 void part_clear_ghosts(struct part_store *s);
 /* Append a ghost copy of entry src (all F_GHOST fields), key part_key(src) + sub;
@@ -92,8 +92,7 @@ void part_permute(struct part_store *s, const size_t *perm);
  * Returns ISPH_OK, or ISPH_ERR with "WHAT: particle id I in row R (allowed: ...)" in e,
  * R counted from `first_row` for entry 0. */
 struct err_msg;
-int part_check_ids(const struct part_store *s, const char *what, int64_t first_row,
-                   struct err_msg *e);
+int part_check_ids(const struct part_store *s, const char *what, int64_t first_row, struct err_msg *e);
 /* Bytes used per allocated entry, over all fields. */
 size_t part_bytes_per_particle(void);
 

@@ -6,9 +6,9 @@
 
 struct periodic {
     int dim;
-    int on[3];        /* periodic along axis */
+    int on[3]; /* periodic along axis */
     double lo[3], hi[3];
-    double support;   /* ghost layer thickness (m) */
+    double support; /* ghost layer thickness (m) */
 };
 
 /* Wrap owned particles into [lo, hi) along periodic axes. */

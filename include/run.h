@@ -14,10 +14,10 @@
 #define RUN_EXIT_UNSTABLE 2 /* the run went unstable; a final snapshot was written */
 
 struct run_opts {
-    const char *outdir; /* output folder; NULL = out/<scene name> */
-    int check;          /* 1: build the scene, print counts and memory, run nothing */
-    int quiet;          /* 1: no progress line */
-    const char *restart;/* checkpoint to continue from, or NULL */
+    const char *outdir;  /* output folder; NULL = out/<scene name> */
+    int check;           /* 1: build the scene, print counts and memory, run nothing */
+    int quiet;           /* 1: no progress line */
+    const char *restart; /* checkpoint to continue from, or NULL */
 };
 
 /* Draw frames of sc's [render] settings from nsnap saved snapshots (collective), in the

@@ -61,28 +61,28 @@ enum render_colormap { RCMAP_VIRIDIS = 0, RCMAP_JET = 1, RCMAP_GRAY = 2 };
 
 struct scene_solid {
     char name[SCENE_NAME_LEN];
-    int line;            /* line of the section header in the scene file (for messages); an
+    int line;                       /* line of the section header in the scene file (for messages); an
                           * object only a base scene has: the line of the file's base key */
-    int kind;            /* enum solid_kind */
-    double lo[3], hi[3]; /* box corners (m) */
-    int hollow;          /* box/cylinder: 1 = fluid inside (tank, pipe), 0 = fluid outside */
-    unsigned open_faces; /* hollow box: bit 2*axis (+0 low, +1 high) set = face omitted */
-    unsigned dry_faces;  /* box, same bits: face not sampled because no water can reach it (the
+    int kind;                       /* enum solid_kind */
+    double lo[3], hi[3];            /* box corners (m) */
+    int hollow;                     /* box/cylinder: 1 = fluid inside (tank, pipe), 0 = fluid outside */
+    unsigned open_faces;            /* hollow box: bit 2*axis (+0 low, +1 high) set = face omitted */
+    unsigned dry_faces;             /* box, same bits: face not sampled because no water can reach it (the
                           * solid stays whole; set by inlet.c for the street slab's underside) */
-    double p0[3], p1[3]; /* cylinder axis end points (m); plane: p0 = point */
-    double radius;       /* cylinder radius (m) */
-    int caps;            /* cylinder: 1 = end discs sampled */
-    double normal[3];    /* polygon/plane: unit normal pointing into the fluid */
-    int nvert;           /* polygon vertices */
+    double p0[3], p1[3];            /* cylinder axis end points (m); plane: p0 = point */
+    double radius;                  /* cylinder radius (m) */
+    int caps;                       /* cylinder: 1 = end discs sampled */
+    double normal[3];               /* polygon/plane: unit normal pointing into the fluid */
+    int nvert;                      /* polygon vertices */
     double vert[SCENE_MAX_POLY][3]; /* polygon vertices (m) */
-    double velocity[3];  /* wall velocity for no-slip images (m/s), e.g. Couette lid */
-    int repeat;          /* copies (>= 1) */
-    double step[3];      /* offset between copies (m) */
-    char path[SCENE_PATH_LEN]; /* mesh: STL file (resolved against the scene's folder) */
-    double scale;        /* mesh: file unit in m (1e-3 for an STL in mm) */
-    double offset[3];    /* mesh: added to every vertex after scaling (m) */
-    int mesh;            /* mesh: handle in the stl.h registry (-1 = none) */
-    int generated;       /* 1 = made by inlet_expand (not written to params.ini) */
+    double velocity[3];             /* wall velocity for no-slip images (m/s), e.g. Couette lid */
+    int repeat;                     /* copies (>= 1) */
+    double step[3];                 /* offset between copies (m) */
+    char path[SCENE_PATH_LEN];      /* mesh: STL file (resolved against the scene's folder) */
+    double scale;                   /* mesh: file unit in m (1e-3 for an STL in mm) */
+    double offset[3];               /* mesh: added to every vertex after scaling (m) */
+    int mesh;                       /* mesh: handle in the stl.h registry (-1 = none) */
+    int generated;                  /* 1 = made by inlet_expand (not written to params.ini) */
 };
 
 /* A street (3-D, z up, x along the street, curb on the +y side). The pavement is
@@ -90,11 +90,11 @@ struct scene_solid {
 struct scene_street {
     char name[SCENE_NAME_LEN];
     int line;
-    double lo[3], hi[3];   /* pavement slab: lo = (x0, y0, slab bottom), hi = (x1, curb face, surface) (m) */
-    double sl, sx;         /* longitudinal slope (down along +x) and cross slope (down toward +y) (m/m) */
-    double curb_height;    /* curb top above the surface (m) */
-    double curb_width;     /* curb thickness along y (m) */
-    int underside_dry;     /* set by inlet_expand: 1 = no water can reach the slab's underside,
+    double lo[3], hi[3]; /* pavement slab: lo = (x0, y0, slab bottom), hi = (x1, curb face, surface) (m) */
+    double sl, sx;       /* longitudinal slope (down along +x) and cross slope (down toward +y) (m/m) */
+    double curb_height;  /* curb top above the surface (m) */
+    double curb_width;   /* curb thickness along y (m) */
+    int underside_dry;   /* set by inlet_expand: 1 = no water can reach the slab's underside,
                             * which is then not sampled */
 };
 
@@ -102,32 +102,33 @@ struct scene_street {
 struct scene_grate {
     char name[SCENE_NAME_LEN];
     int line;
-    double position;       /* x of the opening's upstream edge (m) */
-    double length, width;  /* opening along the curb (x) and across (y, from the curb face) (m) */
-    double frame;          /* solid rim inside the opening (m) */
-    int bars;              /* 0 = perpendicular to the curb (along y), 1 = parallel (along x) */
+    double position;      /* x of the opening's upstream edge (m) */
+    double length, width; /* opening along the curb (x) and across (y, from the curb face) (m) */
+    double frame;         /* solid rim inside the opening (m) */
+    int bars;             /* 0 = perpendicular to the curb (along y), 1 = parallel (along x) */
     double bar_width, bar_depth, bar_spacing; /* (m); spacing = nominal clear gap */
-    double shaft_depth;    /* shaft bottom below the grate top (m) */
-    int shaft_outlet;      /* 0 = floor with a sink, 1 = open (ends into the scene's own solids) */
-    double blockage;       /* fraction of the open area covered by plates (0..0.95) */
-    double plate_size;     /* side of the square blockage plates (m) */
+    double shaft_depth;                       /* shaft bottom below the grate top (m) */
+    int shaft_outlet;                /* 0 = floor with a sink, 1 = open (ends into the scene's own solids) */
+    double blockage;                 /* fraction of the open area covered by plates (0..0.95) */
+    double plate_size;               /* side of the square blockage plates (m) */
     double taper_length, taper_drop; /* inclined entrance in front of the opening (m); 0 = none */
     double strip_height, strip_length; /* raised strips beside the opening along the curb (m) */
-    double steady_from;    /* start of the steady averaging window (s); 0 = t_end / 2 */
-    double map_margin;     /* ponding map margin around the opening (m); 0 = width */
-    int type;              /* enum grate_type (grate_types.h): custom = the bar keys above; a
+    double steady_from;                /* start of the steady averaging window (s); 0 = t_end / 2 */
+    double map_margin;                 /* ponding map margin around the opening (m); 0 = width */
+    int type;                          /* enum grate_type (grate_types.h): custom = the bar keys above; a
                             * catalogue type sets bars, bar_width, bar_spacing, bar_depth */
     /* derived by inlet_expand */
-    int nbars;             /* bar count */
-    double gap;            /* actual clear gap (m) */
-    double open_area;      /* clear area between frame and bars (m^2) */
-    double blocked_area;   /* open area covered by plates (m^2) */
+    int nbars;           /* bar count */
+    double gap;          /* actual clear gap (m) */
+    double open_area;    /* clear area between frame and bars (m^2) */
+    double blocked_area; /* open area covered by plates (m^2) */
     int nplates;
     double z_top;          /* grate top (m) */
     double x0, x1, y0, y1; /* opening footprint (m) */
     int ncross;            /* catalogue grates: members across the flow (rods, vanes, tilt bars) */
     double gap_x;          /* their clear gap along x in plan (m) */
-    int gauge_cap, gauge_front, gauge_back, gauge_carry, sink; /* indices of generated objects; sink -1 = none */
+    int gauge_cap, gauge_front, gauge_back, gauge_carry,
+        sink; /* indices of generated objects; sink -1 = none */
 };
 
 struct scene_fluid {
@@ -145,13 +146,13 @@ enum balance_mode { BALANCE_TIME = 0, BALANCE_COUNT = 1 };
 struct scene_inflow {
     char name[SCENE_NAME_LEN];
     int line;
-    double lo[3], hi[3]; /* inflow face: a box of zero extent along `axis` (m) */
-    int axis;            /* flow axis 0..dim-1 */
-    int sign;            /* +1 or -1: direction of flow along axis */
-    double velocity;     /* inflow speed (m/s); if 0, from flow_rate (a gutter's: its fastest slot) */
-    double flow_rate;    /* volume flow (m^3/s; the INI key is in l/min); 0 = use velocity */
+    double lo[3], hi[3];   /* inflow face: a box of zero extent along `axis` (m) */
+    int axis;              /* flow axis 0..dim-1 */
+    int sign;              /* +1 or -1: direction of flow along axis */
+    double velocity;       /* inflow speed (m/s); if 0, from flow_rate (a gutter's: its fastest slot) */
+    double flow_rate;      /* volume flow (m^3/s; the INI key is in l/min); 0 = use velocity */
     double t_start, t_end; /* active interval (s) */
-    int gutter;          /* 1 + index of the [gutter] that made it (its face is that gutter's
+    int gutter;            /* 1 + index of the [gutter] that made it (its face is that gutter's
                           * triangle, gutter.h); 0 = a face of its own */
 };
 
@@ -187,10 +188,10 @@ struct scene_gutter {
 struct scene_rain {
     char name[SCENE_NAME_LEN];
     int line;
-    double lo[3], hi[3]; /* drops are created at random in this box (m) */
-    double intensity;    /* rainfall rate (m/s; INI key in mm/h or mm/min) */
+    double lo[3], hi[3];  /* drops are created at random in this box (m) */
+    double intensity;     /* rainfall rate (m/s; INI key in mm/h or mm/min) */
     double drop_diameter; /* (m; INI key in mm), used for the terminal velocity */
-    int terminal;        /* 1 = drops start at the terminal velocity, 0 = at rest */
+    int terminal;         /* 1 = drops start at the terminal velocity, 0 = at rest */
     double t_start, t_end;
 };
 
@@ -224,70 +225,71 @@ struct scene_probe {
 };
 
 struct scene {
-    char file[512];                  /* scene file path (for messages) */
-    char name[SCENE_NAME_LEN];       /* [scene] name */
-    int dim;                         /* [scene] dim: 2 or 3 */
-    uint64_t seed;                   /* [scene] seed for rain and other random choices */
+    char file[512];            /* scene file path (for messages) */
+    char name[SCENE_NAME_LEN]; /* [scene] name */
+    int dim;                   /* [scene] dim: 2 or 3 */
+    uint64_t seed;             /* [scene] seed for rain and other random choices */
     /* [domain] */
-    double lo[3], hi[3];             /* domain box (m); particles leaving it are removed */
-    int periodic[3];                 /* 1 = periodic along that axis */
-    int split_axis;                  /* MPI slab axis: 0 = auto, 1 + axis otherwise */
-    double rebalance;                /* imbalance (max/mean - 1) that triggers repartitioning */
-    int balance_mode;                /* enum balance_mode: what a rank's load is */
+    double lo[3], hi[3]; /* domain box (m); particles leaving it are removed */
+    int periodic[3];     /* 1 = periodic along that axis */
+    int split_axis;      /* MPI slab axis: 0 = auto, 1 + axis otherwise */
+    double rebalance;    /* imbalance (max/mean - 1) that triggers repartitioning */
+    int balance_mode;    /* enum balance_mode: what a rank's load is */
     /* [particles] */
-    double dx;                       /* initial particle spacing (m) */
-    double h_factor;                 /* h = h_factor * dx */
+    double dx;       /* initial particle spacing (m) */
+    double h_factor; /* h = h_factor * dx */
     /* [fluid] material */
-    double rho0;                     /* reference density (kg/m^3) */
-    double nu;                       /* kinematic viscosity (m^2/s) */
-    double c0;                       /* numerical speed of sound (m/s); 0 = automatic */
-    double gamma;                    /* Tait exponent */
-    double v_ref;                    /* expected maximum speed for automatic c0 (m/s); 0 = from sqrt(2 g H) */
+    double rho0;  /* reference density (kg/m^3) */
+    double nu;    /* kinematic viscosity (m^2/s) */
+    double c0;    /* numerical speed of sound (m/s); 0 = automatic */
+    double gamma; /* Tait exponent */
+    double v_ref; /* expected maximum speed for automatic c0 (m/s); 0 = from sqrt(2 g H) */
     /* [physics] */
-    double gravity[3];               /* (m/s^2) */
-    int visc_form;                   /* enum visc_form */
-    int eddy_viscosity;              /* Smagorinsky eq. 4 on/off */
-    int eddy_model;                  /* enum eddy_model */
-    double mixing_length_max;        /* reach of the mixing-length wall distance (m) */
-    double cs;                       /* Smagorinsky constant */
-    double delta_factor;             /* filter width Delta = delta_factor * h (paper: 2) */
-    int density_diffusion;           /* delta-SPH on/off */
-    double delta_sph;                /* delta coefficient (Molteni & Colagrossi 2009) */
-    double alpha;                    /* Monaghan artificial viscosity coefficient; 0 = off */
+    double gravity[3];        /* (m/s^2) */
+    int visc_form;            /* enum visc_form */
+    int eddy_viscosity;       /* Smagorinsky eq. 4 on/off */
+    int eddy_model;           /* enum eddy_model */
+    double mixing_length_max; /* reach of the mixing-length wall distance (m) */
+    double cs;                /* Smagorinsky constant */
+    double delta_factor;      /* filter width Delta = delta_factor * h (paper: 2) */
+    int density_diffusion;    /* delta-SPH on/off */
+    double delta_sph;         /* delta coefficient (Molteni & Colagrossi 2009) */
+    double alpha;             /* Monaghan artificial viscosity coefficient; 0 = off */
     /* [wall] */
-    int wall_mode;                   /* enum wall_mode */
-    double hb;                       /* near-wall layer thickness h_b (m); 0 = dx */
-    int film_normal;                 /* enum film_normal: the normal velocity of one-particle films */
-    int wall_edges;                  /* enum wall_edges: the wall past a convex edge */
-    int wall_tension;                /* 0: image pairs repel only (a wall does not pull) */
-    int layer_tension;               /* 0: density within h_b of a wall not below rho0 */
-    double wall_sample;              /* height above the wall where the wall law reads the velocity (m); 0 = 2 dx, < 0 = at the particle */
-    double kappa;                    /* von Karman constant */
-    double log_b;                    /* log-law constant B (smooth wall) */
-    double ks;                       /* equivalent sand roughness (m); 0 = smooth */
-    double bp_spacing;               /* boundary-point spacing (m); 0 = dx/2 */
+    int wall_mode;     /* enum wall_mode */
+    double hb;         /* near-wall layer thickness h_b (m); 0 = dx */
+    int film_normal;   /* enum film_normal: the normal velocity of one-particle films */
+    int wall_edges;    /* enum wall_edges: the wall past a convex edge */
+    int wall_tension;  /* 0: image pairs repel only (a wall does not pull) */
+    int layer_tension; /* 0: density within h_b of a wall not below rho0 */
+    double
+        wall_sample; /* height above the wall where the wall law reads the velocity (m); 0 = 2 dx, < 0 = at the particle */
+    double kappa;      /* von Karman constant */
+    double log_b;      /* log-law constant B (smooth wall) */
+    double ks;         /* equivalent sand roughness (m); 0 = smooth */
+    double bp_spacing; /* boundary-point spacing (m); 0 = dx/2 */
     /* [time] */
-    double t_end;                    /* end time (s) */
-    double cfl;                      /* acoustic CFL number */
-    double dt_max;                   /* upper bound on dt (s) */
-    double dt_min;                   /* the run stops as unstable if dt falls below (s) */
+    double t_end;  /* end time (s) */
+    double cfl;    /* acoustic CFL number */
+    double dt_max; /* upper bound on dt (s) */
+    double dt_min; /* the run stops as unstable if dt falls below (s) */
     /* [output] */
-    double snapshot_dt;              /* simulated time between HDF5 snapshots (s); 0 = only last */
-    double csv_dt;                   /* simulated time between CSV rows (s) */
-    double progress_dt;              /* wall-clock seconds between progress lines */
-    double checkpoint_dt;            /* simulated time between checkpoints (s); 0 = end only */
-    double probe_dt;                 /* simulated time between rows of probes.csv (s) */
+    double snapshot_dt;   /* simulated time between HDF5 snapshots (s); 0 = only last */
+    double csv_dt;        /* simulated time between CSV rows (s) */
+    double progress_dt;   /* wall-clock seconds between progress lines */
+    double checkpoint_dt; /* simulated time between checkpoints (s); 0 = end only */
+    double probe_dt;      /* simulated time between rows of probes.csv (s) */
     /* [render] off-screen frames (src/render.c) */
-    double render_dt;                /* simulated time between frames (s); 0 = no frames */
-    int render_width, render_height; /* image size (px, even: libx264 yuv420p) */
-    unsigned render_cameras;         /* bit set of enum render_camera_kind */
+    double render_dt;                            /* simulated time between frames (s); 0 = no frames */
+    int render_width, render_height;             /* image size (px, even: libx264 yuv420p) */
+    unsigned render_cameras;                     /* bit set of enum render_camera_kind */
     double cam_eye[3], cam_target[3], cam_up[3]; /* custom camera (m; up: direction) */
-    double cam_fov;                  /* vertical field of view (degrees) */
-    int render_color_by;             /* enum render_field */
-    int render_colormap;             /* enum render_colormap */
-    double render_min, render_max;   /* colour range in the field's SI unit; equal = automatic */
-    double render_point_size;        /* particle diameter on screen (px); 0 = automatic */
-    int render_solids;               /* 1 = draw boundary points semi-transparent */
+    double cam_fov;                              /* vertical field of view (degrees) */
+    int render_color_by;                         /* enum render_field */
+    int render_colormap;                         /* enum render_colormap */
+    double render_min, render_max;               /* colour range in the field's SI unit; equal = automatic */
+    double render_point_size;                    /* particle diameter on screen (px); 0 = automatic */
+    int render_solids;                           /* 1 = draw boundary points semi-transparent */
     /* objects */
     int nsolid, nfluid, ninflow, nrain, nsink, ngauge;
     struct scene_solid solid[SCENE_MAX_OBJ];
@@ -316,8 +318,8 @@ int scene_load(struct scene *sc, const char *path, const char *const *overrides,
                struct err_msg *e);
 /* Same from a string (tests); `name` stands for the file in messages and its folder is
  * where a base is read from. */
-int scene_load_string(struct scene *sc, const char *name, const char *text,
-                      const char *const *overrides, int noverride, struct err_msg *e);
+int scene_load_string(struct scene *sc, const char *name, const char *text, const char *const *overrides,
+                      int noverride, struct err_msg *e);
 /* Write the fully resolved parameters, defaults included, as a loadable INI file (a scene
  * built on a base is written whole, without base). */
 int scene_write_resolved(const struct scene *sc, const char *path, struct err_msg *e);
@@ -326,8 +328,8 @@ int scene_write_resolved(const struct scene *sc, const char *path, struct err_ms
 int scene_write_reference(const char *path, struct err_msg *e);
 
 /* Derived quantities. */
-double scene_h(const struct scene *sc);           /* smoothing length (m) */
-int scene_vertical_axis(const struct scene *sc);  /* 1 in 2-D, 2 in 3-D */
-double scene_bp_spacing(const struct scene *sc);  /* boundary-point spacing (m): bp_spacing or dx/2 */
+double scene_h(const struct scene *sc);          /* smoothing length (m) */
+int scene_vertical_axis(const struct scene *sc); /* 1 in 2-D, 2 in 3-D */
+double scene_bp_spacing(const struct scene *sc); /* boundary-point spacing (m): bp_spacing or dx/2 */
 
 #endif

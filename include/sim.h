@@ -21,16 +21,16 @@
 #include "wall_law.h"
 
 struct sim_diag {
-    double time, dt;       /* (s) */
+    double time, dt; /* (s) */
     long step;
-    long n_fluid, n_buffer;/* fluid particles, inflow-buffer particles */
-    double mass;           /* total fluid mass (kg) */
-    double ekin;           /* kinetic energy of the fluid (J; 2-D: J/m) */
-    double vmax;           /* largest fluid speed (m/s) */
+    long n_fluid, n_buffer;  /* fluid particles, inflow-buffer particles */
+    double mass;             /* total fluid mass (kg) */
+    double ekin;             /* kinetic energy of the fluid (J; 2-D: J/m) */
+    double vmax;             /* largest fluid speed (m/s) */
     double rho_min, rho_max; /* (kg/m^3) */
     long near_wall, clamped, penetrations;
     int64_t n_initial, n_inflow, n_rain, n_removed; /* particle counts for the balance */
-    int64_t balance;       /* initial + inflow + rain - present - removed: exactly 0 */
+    int64_t balance; /* initial + inflow + rain - present - removed: exactly 0 */
 };
 
 /* Phases of a step, timed (sim.t_phase) for the benchmark's breakdown. */
@@ -61,17 +61,17 @@ struct sim {
     struct wall_image_map img;
     struct periodic per;
     struct src_state src;
-    struct decomp dec;     /* which rank owns which slabs */
-    struct halo halo;      /* migration and halo exchange */
-    struct balance bal;    /* measured costs and when to repartition (balance.h) */
-    double h, dx, mass;    /* smoothing length (m), spacing (m), particle mass (kg) */
-    double t, dt;          /* time and last step (s) */
+    struct decomp dec;  /* which rank owns which slabs */
+    struct halo halo;   /* migration and halo exchange */
+    struct balance bal; /* measured costs and when to repartition (balance.h) */
+    double h, dx, mass; /* smoothing length (m), spacing (m), particle mass (kg) */
+    double t, dt;       /* time and last step (s) */
     long step;
-    double t_stop;         /* if > t, the next step is shortened to end exactly here (s) */
+    double t_stop; /* if > t, the next step is shortened to end exactly here (s) */
     int64_t n_initial;
-    size_t n_spray;        /* fewer neighbours than this: a spray drop (density kept at rho0) */
-    struct wall_stats ws;  /* of the last step */
-    double *old_pos;       /* scratch for the gauges */
+    size_t n_spray;       /* fewer neighbours than this: a spray drop (density kept at rho0) */
+    struct wall_stats ws; /* of the last step */
+    double *old_pos;      /* scratch for the gauges */
     size_t old_cap;
     double t_phase[SIM_NPHASE]; /* wall-clock per phase since set-up (s) */
     /* set when the run goes unstable */

@@ -15,8 +15,8 @@
 #include "snapshot_xdmf.h"
 
 #define SNAP_MAX_ATTRS 256 /* key/value pairs per file */
-#define SNAP_NAME_LEN 64  /* bytes of a key, with the NUL */
-#define SNAP_UNIT_LEN 32  /* bytes of a unit, with the NUL */
+#define SNAP_NAME_LEN 64   /* bytes of a key, with the NUL */
+#define SNAP_UNIT_LEN 32   /* bytes of a unit, with the NUL */
 
 /* One root attribute: value in SI units, unit as text ("kg", "s", "1"). */
 struct snap_attr {
@@ -34,11 +34,10 @@ struct snap_attrs {
 void snap_attrs_init(struct snap_attrs *a);
 /* Add or replace name = value [unit]. Names are [A-Za-z_][A-Za-z0-9_]*, not ending in
  * "_unit" (that suffix holds units in the file). ISPH_ERR if invalid, too long or full. */
-int snap_attrs_set(struct snap_attrs *a, const char *name, double value, const char *unit,
-                   struct err_msg *e);
+int snap_attrs_set(struct snap_attrs *a, const char *name, double value, const char *unit, struct err_msg *e);
 /* Value (and unit, if unit != NULL) of name; ISPH_ERR if absent. */
-int snap_attrs_get(const struct snap_attrs *a, const char *name, double *value,
-                   const char **unit, struct err_msg *e);
+int snap_attrs_get(const struct snap_attrs *a, const char *name, double *value, const char **unit,
+                   struct err_msg *e);
 
 /* Snapshot of the owned particles [0, s->n) of every rank of comm (collective).
  * Datasets /particles/<field> for each F_OUT field, shape (N) or (N, ncomp), vectors always
@@ -63,8 +62,8 @@ struct snap_grid {
 
 /* snap_write plus ngrid grids (collective; grid may be NULL when ngrid is 0). */
 int snap_write_grids(const char *path, const struct part_store *s, double time, long step,
-                     const struct snap_attrs *attrs, const struct snap_grid *grid, int ngrid,
-                     MPI_Comm comm, struct err_msg *e);
+                     const struct snap_attrs *attrs, const struct snap_grid *grid, int ngrid, MPI_Comm comm,
+                     struct err_msg *e);
 
 /* Read a snapshot back (collective): each rank gets an even contiguous slice of the global
  * arrays (file order). s must be initialised (part_init); its contents are replaced, dim is
@@ -80,24 +79,23 @@ int snap_read_attrs(const char *path, struct snap_attrs *attrs, struct err_msg *
 /* Checkpoint (collective): like snap_write with the F_CKPT fields, in the stored precision,
  * and state as root attributes (dim, n_particles, format, format_version reserved). The
  * file is synced to disk before the rename, so a crash keeps the previous checkpoint. */
-int snap_checkpoint_write(const char *path, const struct part_store *s,
-                          const struct snap_attrs *state, MPI_Comm comm, struct err_msg *e);
+int snap_checkpoint_write(const char *path, const struct part_store *s, const struct snap_attrs *state,
+                          MPI_Comm comm, struct err_msg *e);
 /* Read a checkpoint on any number of ranks (collective): even contiguous slice per rank,
  * as snap_read; state (may be NULL) receives the run state. ISPH_ERR if PATH is not an
  * inletsph checkpoint or a F_CKPT field is missing. */
-int snap_checkpoint_read(const char *path, struct part_store *s, struct snap_attrs *state,
-                         MPI_Comm comm, struct err_msg *e);
+int snap_checkpoint_read(const char *path, struct part_store *s, struct snap_attrs *state, MPI_Comm comm,
+                         struct err_msg *e);
 
 /* A checkpoint with a text: snap_checkpoint_write plus scene (NUL-terminated, the same on
  * every rank) as the string dataset /scene; checkpoint.c stores the scene it was written
  * for there. Collective; ISPH_ERR as snap_checkpoint_write. */
-int snap_checkpoint_write_scene(const char *path, const struct part_store *s,
-                                const struct snap_attrs *state, const char *scene, MPI_Comm comm,
-                                struct err_msg *e);
+int snap_checkpoint_write_scene(const char *path, const struct part_store *s, const struct snap_attrs *state,
+                                const char *scene, MPI_Comm comm, struct err_msg *e);
 /* snap_checkpoint_read plus the text of /scene into *scene (allocated, on every rank; NULL if
  * the file has none). ISPH_ERR (and *scene NULL) as snap_checkpoint_read. */
-int snap_checkpoint_read_scene(const char *path, struct part_store *s, struct snap_attrs *state,
-                               char **scene, MPI_Comm comm, struct err_msg *e);
+int snap_checkpoint_read_scene(const char *path, struct part_store *s, struct snap_attrs *state, char **scene,
+                               MPI_Comm comm, struct err_msg *e);
 
 /* Test hook: when on, writers stop after closing PATH.tmp and before the rename, as a crash
  * there would, and return ISPH_ERR ("simulated crash"). */

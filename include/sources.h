@@ -29,9 +29,9 @@ struct src_inflow {
 
 struct src_rain {
     double lo[3], hi[3];
-    double rate;           /* volume per unit time (m^3/s; 2-D: m^2/s per metre) */
-    double v0;             /* initial fall speed (m/s) */
-    double acc;            /* volume owed but not yet released (m^3) */
+    double rate; /* volume per unit time (m^3/s; 2-D: m^2/s per metre) */
+    double v0;   /* initial fall speed (m/s) */
+    double acc;  /* volume owed but not yet released (m^3) */
     double t_start, t_end;
     gsl_rng *rng;
     int64_t count, id_base;
@@ -39,7 +39,7 @@ struct src_rain {
 
 struct src_state {
     int dim, vert;
-    double dx, vol, mass;  /* spacing (m), particle volume (m^d), mass (kg) */
+    double dx, vol, mass; /* spacing (m), particle volume (m^d), mass (kg) */
     int ninflow, nrain, nsink, ngauge;
     /* ownership: a particle created at x is kept by this rank iff owns(owns_ctx, x)
      * (NULL: every particle); every rank makes the same decisions otherwise */
@@ -51,21 +51,21 @@ struct src_state {
      * through the domain's faces */
     int64_t n_inflow, n_rain, n_left;
     int64_t *n_sink;
-    int64_t *gauge_n;      /* cumulative signed particle crossings of each gauge (x vol = m^3):
+    int64_t *gauge_n; /* cumulative signed particle crossings of each gauge (x vol = m^3):
                             * counted, not summed as volumes, so totals are exact on any rank count */
 };
 
 /* Set up the sources of sc and create the inflow buffer particles this rank owns (ids
  * from the inflow ranges); mass (kg) of one particle. Every rank draws the same rain and
  * keeps the drops it owns. owns may be NULL (one rank). */
-void src_init(struct src_state *st, const struct scene *sc, struct part_store *s, double mass,
-              double rho0, int (*owns)(const void *ctx, const double x[3]), const void *owns_ctx);
+void src_init(struct src_state *st, const struct scene *sc, struct part_store *s, double mass, double rho0,
+              int (*owns)(const void *ctx, const double x[3]), const void *owns_ctx);
 void src_free(struct src_state *st);
 /* Inflow buffer: move at U, become fluid at the plane, refill from behind; set the
  * buffer's hydrostatic pressure with `eos_rho` (density for a pressure). */
-void src_inflow_step(struct src_state *st, const struct scene *sc, struct part_store *s,
-                     double t, double dt, double rho0, const double g[3],
-                     double (*eos_rho)(const void *, double), const void *eos);
+void src_inflow_step(struct src_state *st, const struct scene *sc, struct part_store *s, double t, double dt,
+                     double rho0, const double g[3], double (*eos_rho)(const void *, double),
+                     const void *eos);
 /* Release the rain owed over dt as particles in the rain boxes. */
 void src_rain_step(struct src_state *st, struct part_store *s, double t, double dt, double rho0);
 /* Remove fluid in sinks or outside the domain (non-periodic axes); counts them. */

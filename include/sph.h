@@ -9,21 +9,21 @@
 
 struct sph_params {
     int dim;
-    double rho0;      /* reference density (kg/m^3) */
-    double c0;        /* numerical speed of sound (m/s) */
-    double gamma;     /* Tait exponent */
-    double B;         /* Tait stiffness rho0 c0^2 / gamma (Pa) */
-    double nu;        /* molecular kinematic viscosity (m^2/s) */
-    int visc_form;    /* enum visc_form (scene.h) */
-    int eddy;         /* 1: Smagorinsky eddy viscosity on */
-    double ls2;       /* (Cs Delta)^2, Delta = delta_factor h (m^2) */
-    int mixing;       /* 1: length from s->lmix (mixing_length model) instead of ls2 */
-    int diffusion;    /* 1: delta-SPH on */
-    double delta_hc0; /* delta h c0 (m^2/s) */
-    double eta2;      /* 0.01 h^2 (m^2): keeps the viscous terms finite at r -> 0 */
-    double av;        /* Monaghan artificial viscosity alpha h c0 (m^2/s); 0 = off */
-    int wall_pull;    /* 0: the pressure term of a pair with a wall image is not below 0 */
-    double gravity[3];/* (m/s^2) */
+    double rho0;       /* reference density (kg/m^3) */
+    double c0;         /* numerical speed of sound (m/s) */
+    double gamma;      /* Tait exponent */
+    double B;          /* Tait stiffness rho0 c0^2 / gamma (Pa) */
+    double nu;         /* molecular kinematic viscosity (m^2/s) */
+    int visc_form;     /* enum visc_form (scene.h) */
+    int eddy;          /* 1: Smagorinsky eddy viscosity on */
+    double ls2;        /* (Cs Delta)^2, Delta = delta_factor h (m^2) */
+    int mixing;        /* 1: length from s->lmix (mixing_length model) instead of ls2 */
+    int diffusion;     /* 1: delta-SPH on */
+    double delta_hc0;  /* delta h c0 (m^2/s) */
+    double eta2;       /* 0.01 h^2 (m^2): keeps the viscous terms finite at r -> 0 */
+    double av;         /* Monaghan artificial viscosity alpha h c0 (m^2/s); 0 = off */
+    int wall_pull;     /* 0: the pressure term of a pair with a wall image is not below 0 */
+    double gravity[3]; /* (m/s^2) */
 };
 
 /* Tait equation of state p = B((rho/rho0)^gamma - 1) (Pa). */

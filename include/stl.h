@@ -21,8 +21,7 @@ struct stl_mesh {
  * says "closed, fluid outside", and a file wound inside out or inconsistently is a broken
  * export the user should know about, although the sampler would orient faces by the inside
  * test). */
-int stl_read(const char *path, double scale, const double offset[3], struct stl_mesh *m,
-             struct err_msg *e);
+int stl_read(const char *path, double scale, const double offset[3], struct stl_mesh *m, struct err_msg *e);
 /* Check that m is closed: every edge (between vertices of equal coordinates) shared by
  * exactly two triangles, triangles with a repeated vertex left out. With `outward`, also
  * each edge run once each way and a positive signed volume (the vertex order gives the

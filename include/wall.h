@@ -35,9 +35,9 @@ struct wall_params {
 
 /* Counters of one step. */
 struct wall_stats {
-    long near_wall;   /* owned fluid particles with 0 < distance < h_b */
-    long clamped;     /* particles pushed out by the guard */
-    long penetrations;/* particles inside a solid after the guard (must stay 0) */
+    long near_wall;    /* owned fluid particles with 0 < distance < h_b */
+    long clamped;      /* particles pushed out by the guard */
+    long penetrations; /* particles inside a solid after the guard (must stay 0) */
 };
 
 /* How each wall image's velocities follow its source's: v' = R v + c. The image's `vel`
@@ -52,9 +52,9 @@ struct wall_image_map {
     /* vvis: the map of vel for slip walls (not stored); for no-slip walls R = -I after an
      * odd number of reflections and I after an even one, so only c is stored, and the
      * parity */
-    int no_slip;   /* 1: cv and odd are in use */
-    double *cv;    /* 3 per image (m/s): vvis, no-slip walls */
-    uint8_t *odd;  /* 1 per image: reflected through an odd number of planes, no-slip walls */
+    int no_slip;  /* 1: cv and odd are in use */
+    double *cv;   /* 3 per image (m/s): vvis, no-slip walls */
+    uint8_t *odd; /* 1 per image: reflected through an odd number of planes, no-slip walls */
 };
 /* Bytes held by the map. */
 size_t wall_image_map_bytes(const struct wall_image_map *map);
@@ -63,11 +63,10 @@ void wall_image_map_free(struct wall_image_map *map);
 /* Nearest wall of every owned particle into s->wdist, s->wnorm (1e30 and 0 if none within 2h). */
 void wall_find(const struct wall_params *w, const struct bnd_points *bp, struct part_store *s);
 /* The same for particle a alone. */
-void wall_find_one(const struct wall_params *w, const struct bnd_points *bp, struct part_store *s,
-                   size_t a);
+void wall_find_one(const struct wall_params *w, const struct bnd_points *bp, struct part_store *s, size_t a);
 /* Append wall images of the owned particles (and existing ghosts) as GK_WALL ghosts. */
-void wall_images(const struct wall_params *w, const struct sph_params *sp,
-                 const struct bnd_points *bp, struct part_store *s, struct wall_image_map *map);
+void wall_images(const struct wall_params *w, const struct sph_params *sp, const struct bnd_points *bp,
+                 struct part_store *s, struct wall_image_map *map);
 /* Set the images' velocities from their sources' current velocities. */
 void wall_images_refresh(const struct wall_image_map *map, struct part_store *s);
 /* Velocity of the flow at the height ysample above the wall, under every near-wall particle's
@@ -84,8 +83,8 @@ void wall_layer_thickness(const struct wall_params *w, const struct kern *k, str
 /* Velocity update of owned fluid particle a over dt: eq. 8 (tangential, with the wall
  * shear T_B of eq. 9) and eq. 10 (normal) if it is within h_b of a wall in wall-law mode,
  * otherwise v += dt a. Returns 1 if the near-wall treatment was applied. */
-int wall_update_velocity(const struct wall_params *w, const struct wall_law *law,
-                         struct part_store *s, size_t a, double dt);
+int wall_update_velocity(const struct wall_params *w, const struct wall_law *law, struct part_store *s,
+                         size_t a, double dt);
 /* 1 if owned fluid particle a may not go into tension (its density is not let below rho0
  * by the continuity update): a film one particle thick (s->film, unless wall.film = eq10)
  * or, with wall.layer_tension = off, any particle within h_b of a wall. */

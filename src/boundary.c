@@ -34,7 +34,8 @@
 #define BND_CF_POINTS 1u
 #define BND_CF_SHUT 2u
 #define BND_CF_NEAR 4u
-#define BND_NEAR_CELLS 2 /* a query reading at most this many cells each side that starts in a
+#define BND_NEAR_CELLS \
+    2 /* a query reading at most this many cells each side that starts in a
                           * cell without BND_CF_NEAR has no candidate: it returns at once */
 
 void bnd_init(struct bnd_points *b, int dim)
@@ -76,8 +77,8 @@ static void bnd_reserve(struct bnd_points *b, size_t n)
     b->cap = cap;
 }
 
-size_t bnd_add(struct bnd_points *b, const double p[3], const double n[3], const double wv[3],
-               int surf, int solid)
+size_t bnd_add(struct bnd_points *b, const double p[3], const double n[3], const double wv[3], int surf,
+               int solid)
 {
     bnd_reserve(b, b->n + 1);
     size_t i = b->n++;
@@ -121,7 +122,8 @@ void bnd_shut_sides(struct bnd_points *b, size_t i, unsigned bits)
 
 size_t bnd_add_copy(struct bnd_points *b, const struct bnd_points *src, size_t i)
 {
-    size_t j = bnd_add(b, src->pos + 3 * i, src->normal + 3 * i, src->wvel + 3 * i, src->surf[i], src->solid[i]);
+    size_t j =
+        bnd_add(b, src->pos + 3 * i, src->normal + 3 * i, src->wvel + 3 * i, src->surf[i], src->solid[i]);
     b->shut[j] = src->shut[i];
     bnd_set_patch(b, j, src->tu + 3 * i, src->half[2 * i], src->half[2 * i + 1]);
     return j;
@@ -157,14 +159,10 @@ static inline int cell_coord(const struct bnd_points *b, int a, double x, double
 /* Inverse cell size per axis. */
 static inline void cell_inv(const struct bnd_points *b, double inv[3])
 {
-    for (int a = 0; a < 3; a++)
-        inv[a] = b->periodic[a] ? b->nc[a] / b->period[a] : 1.0 / b->cell;
+    for (int a = 0; a < 3; a++) inv[a] = b->periodic[a] ? b->nc[a] / b->period[a] : 1.0 / b->cell;
 }
 
-static inline int wrap(int i, int n)
-{
-    return i < 0 ? i + n : (i >= n ? i - n : i);
-}
+static inline int wrap(int i, int n) { return i < 0 ? i + n : (i >= n ? i - n : i); }
 
 /* BND_CF_NEAR: the points' cells dilated by BND_NEAR_CELLS along each axis in turn (a box
  * of 2 BND_NEAR_CELLS + 1 cells per axis around every occupied cell; wrapped on periodic
@@ -182,8 +180,10 @@ static void mark_near(struct bnd_points *b)
             uint8_t any = 0;
             for (int j = -BND_NEAR_CELLS; j <= BND_NEAR_CELLS && !any; j++) {
                 int k = i + j;
-                if (b->periodic[a]) k = ((k % nc) + nc) % nc;
-                else if (k < 0 || k >= nc) continue;
+                if (b->periodic[a])
+                    k = ((k % nc) + nc) % nc;
+                else if (k < 0 || k >= nc)
+                    continue;
                 any = cur[c - (size_t)i * stride[a] + (size_t)k * stride[a]];
             }
             next[c] = any;
@@ -263,10 +263,8 @@ void bnd_build_cells(struct bnd_points *b, const double lo[3], const double hi[3
     mark_near(b);
 }
 
-
 /* x - p with the minimum image on periodic axes; returns |x - p|^2. */
-static inline double diff(const struct bnd_points *b, const double x[3], const double *p,
-                          double d[3])
+static inline double diff(const struct bnd_points *b, const double x[3], const double *p, double d[3])
 {
     double r2 = 0;
     for (int a = 0; a < b->dim; a++) {
@@ -285,8 +283,8 @@ static inline double diff(const struct bnd_points *b, const double x[3], const d
 /* Where x (x - p = d) stands against point i's patch: its normal distance dn, and how far
  * its foot lies outside the patch along the tangents u and v = n x u (signed, 0 inside:
  * ou, ov), v returned. 0 if the point has no patch or b->edges is off. */
-static int patch_offset(const struct bnd_points *b, size_t i, const double d[3], double *dn,
-                        double *ou, double *ov, double v[3])
+static int patch_offset(const struct bnd_points *b, size_t i, const double d[3], double *dn, double *ou,
+                        double *ov, double v[3])
 {
     const double *n = b->normal + 3 * i, *u = b->tu + 3 * i, *half = b->half + 2 * i;
     if (!b->edges || !(half[0] > 0.0)) return 0;
@@ -379,7 +377,7 @@ static int near_cells(const struct bnd_points *b, const double x[3], double reac
         const int ic = cell_coord(b, a, x[a], inv[a]);
         ci[a][0] = ic;
         const int k = (int)ceil(reach * inv[a] * (1 - 1e-12)); /* 1e-12: reach = cell stays 1 */
-        err_assert(k >= 0 && k <= BND_MAX_REACH); /* the grid is too fine for this reach */
+        err_assert(k >= 0 && k <= BND_MAX_REACH);              /* the grid is too fine for this reach */
         if (k > kmax) kmax = k;
         if (b->periodic[a] && 2 * k + 1 >= nc) { /* every cell once, no bound */
             for (int j = 1; j < nc; j++) {
@@ -459,10 +457,7 @@ static inline double query_reach(const struct bnd_points *b, double rmax)
     return rmax + (b->edges ? fmax(b->pmax, b->pmax_shut) : 0.0);
 }
 
-double bnd_cell_for(const struct bnd_points *b, double rmax)
-{
-    return query_reach(b, rmax) / BND_CELL_SPLIT;
-}
+double bnd_cell_for(const struct bnd_points *b, double rmax) { return query_reach(b, rmax) / BND_CELL_SPLIT; }
 
 /* Total order of candidates: ranking distance r2 (the patch distance with edges), then the
  * distance to the point itself rc, then the index. The middle key matters where patches tie:
@@ -517,9 +512,8 @@ void bnd_nearest(const struct bnd_points *b, const double x[3], double rmax, str
     if (bi != (size_t)-1) fill_hit(b, bi, bd, hit);
 }
 
-
-int bnd_nearest_per_surface(const struct bnd_points *b, const double x[3], double rmax,
-                            struct bnd_hit *hits, int max)
+int bnd_nearest_per_surface(const struct bnd_points *b, const double x[3], double rmax, struct bnd_hit *hits,
+                            int max)
 {
     if (b->n == 0 || max <= 0) return 0;
     check_query(b);
@@ -536,8 +530,7 @@ int bnd_nearest_per_surface(const struct bnd_points *b, const double x[3], doubl
      * which no point beats it, so that no candidate recomputes them; the hits are filled
      * at the end */
     long hidx[BND_MAX_HITS];
-    double hd[BND_MAX_HITS][3], hr2[BND_MAX_HITS], hrc[BND_MAX_HITS], hlim[BND_MAX_HITS],
-        hlims[BND_MAX_HITS];
+    double hd[BND_MAX_HITS][3], hr2[BND_MAX_HITS], hrc[BND_MAX_HITS], hlim[BND_MAX_HITS], hlims[BND_MAX_HITS];
     int hsurf[BND_MAX_HITS];
     err_assert(max <= BND_MAX_HITS);
     for (int q = 0; q < ncl; q++) {
@@ -578,7 +571,8 @@ int bnd_nearest_per_surface(const struct bnd_points *b, const double x[3], doubl
     int slot[BND_MAX_HITS];
     for (int k = 0; k < nh; k++) {
         int j = k;
-        while (j > 0 && closer(hr2[k], hrc[k], hidx[k], hr2[slot[j - 1]], hrc[slot[j - 1]], hidx[slot[j - 1]])) {
+        while (j > 0 &&
+               closer(hr2[k], hrc[k], hidx[k], hr2[slot[j - 1]], hrc[slot[j - 1]], hidx[slot[j - 1]])) {
             slot[j] = slot[j - 1];
             j--;
         }

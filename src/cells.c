@@ -193,8 +193,10 @@ void nlist_free(struct nlist *l)
 static inline double slab_d2(double x, double lo, double size)
 {
     double d = 0.0;
-    if (x < lo) d = lo - x;
-    else if (x > lo + size) d = x - (lo + size);
+    if (x < lo)
+        d = lo - x;
+    else if (x > lo + size)
+        d = x - (lo + size);
     d -= 1e-9 * size;
     return d > 0.0 ? d * d : 0.0;
 }
@@ -255,28 +257,25 @@ static inline size_t scan_range(struct nlist *l, const struct cands o, size_t a,
 #ifdef __AVX2__
     /* 4 candidates at a time; the kept ones are packed to the front and
      * stored (the lanes beyond are overwritten by the next store) */
-    const __m256d X0 = _mm256_set1_pd(p.x0), X1 = _mm256_set1_pd(p.x1),
-                  X2 = _mm256_set1_pd(p.x2), R2 = _mm256_set1_pd(p.r2max);
+    const __m256d X0 = _mm256_set1_pd(p.x0), X1 = _mm256_set1_pd(p.x1), X2 = _mm256_set1_pd(p.x2),
+                  R2 = _mm256_set1_pd(p.r2max);
     const __m128i S = _mm_set1_epi32(p.self);
     for (size_t q = a; q < b; q += 4) {
         const __m256d d0 = _mm256_sub_pd(X0, _mm256_loadu_pd(ox + q));
         const __m256d d1 = _mm256_sub_pd(X1, _mm256_loadu_pd(oy + q));
         const __m256d d2 = _mm256_sub_pd(X2, _mm256_loadu_pd(oz + q));
-        const __m256d r2 = _mm256_add_pd(
-            _mm256_add_pd(_mm256_mul_pd(d0, d0), _mm256_mul_pd(d1, d1)),
-            _mm256_mul_pd(d2, d2));
+        const __m256d r2 =
+            _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(d0, d0), _mm256_mul_pd(d1, d1)), _mm256_mul_pd(d2, d2));
         const __m128i ids = _mm_loadu_si128((const __m128i *)(oid + q));
         int bits = _mm256_movemask_pd(_mm256_cmp_pd(r2, R2, _CMP_LT_OQ)) &
                    ~_mm_movemask_ps(_mm_castsi128_ps(_mm_cmpeq_epi32(ids, S)));
         if (b - q < 4) bits &= (1 << (b - q)) - 1;
         const __m256i p4 = _mm256_loadu_si256((const __m256i *)perm4[bits]);
-        _mm_storeu_si128((__m128i *)(nbr + m),
-                         _mm256_castsi256_si128(_mm256_permutevar8x32_epi32(
-                             _mm256_castsi128_si256(ids), p4)));
+        _mm_storeu_si128((__m128i *)(nbr + m), _mm256_castsi256_si128(_mm256_permutevar8x32_epi32(
+                                                   _mm256_castsi128_si256(ids), p4)));
         if (with_f) {
             const __m256i p8 = _mm256_loadu_si256((const __m256i *)perm8[bits]);
-            _mm256_storeu_pd(f + m, _mm256_castps_pd(_mm256_permutevar8x32_ps(
-                                        _mm256_castpd_ps(r2), p8)));
+            _mm256_storeu_pd(f + m, _mm256_castps_pd(_mm256_permutevar8x32_ps(_mm256_castpd_ps(r2), p8)));
         }
         m += (size_t)__builtin_popcount((unsigned)bits);
     }
@@ -314,8 +313,7 @@ static inline size_t scan_cells(struct nlist *l, const struct cells *c, const st
     /* squared distances to the x slabs of the cells of a row, relative to ic[0] */
     double dx2[2 * 8 + 1];
     const int rx = reach <= 8 ? reach : 8;
-    for (int d = -rx; d <= rx; d++)
-        dx2[d + rx] = slab_d2(p.x0, c->lo[0] + (ic[0] + d) * size, size);
+    for (int d = -rx; d <= rx; d++) dx2[d + rx] = slab_d2(p.x0, c->lo[0] + (ic[0] + d) * size, size);
     const int z0 = c->dim == 3 ? ic[2] - reach : 0, z1 = c->dim == 3 ? ic[2] + reach : 0;
     for (int cz = z0; cz <= z1; cz++) {
         if (cz < 0 || cz >= c->nc[2]) continue;
@@ -347,9 +345,8 @@ static inline void kern_factors(double *f, size_t q, size_t m, const struct kern
 {
 #ifdef __AVX2__
     const __m256d IH = _mm256_set1_pd(k->inv_h), SG = _mm256_set1_pd(k->sg),
-                  NSG75 = _mm256_set1_pd(-k->sg * 0.75), TWO = _mm256_set1_pd(2.0),
-                  ONE = _mm256_set1_pd(1.0), M3 = _mm256_set1_pd(-3.0),
-                  C225 = _mm256_set1_pd(2.25), ZERO = _mm256_setzero_pd();
+                  NSG75 = _mm256_set1_pd(-k->sg * 0.75), TWO = _mm256_set1_pd(2.0), ONE = _mm256_set1_pd(1.0),
+                  M3 = _mm256_set1_pd(-3.0), C225 = _mm256_set1_pd(2.25), ZERO = _mm256_setzero_pd();
     for (; q + 4 <= m; q += 4) {
         const __m256d qq = _mm256_mul_pd(_mm256_sqrt_pd(_mm256_loadu_pd(f + q)), IH);
         const __m256d t = _mm256_sub_pd(TWO, qq);

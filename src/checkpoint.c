@@ -217,8 +217,10 @@ static int diff_pass(char *const *a, char *const *b, int first, char *out, size_
                      first ? (vb ? vb : "none") : va);
         nd++;
         const size_t len = strlen(out);
-        if (len + strlen(one) + 8 < n) snprintf(out + len, n - len, "%s%s", len ? "; " : "", one);
-        else if (len + 8 < n && !strstr(out, "; ...")) snprintf(out + len, n - len, "; ...");
+        if (len + strlen(one) + 8 < n)
+            snprintf(out + len, n - len, "%s%s", len ? "; " : "", one);
+        else if (len + 8 < n && !strstr(out, "; ..."))
+            snprintf(out + len, n - len, "; ...");
     }
     return nd;
 }
@@ -228,8 +230,10 @@ static int diff_pass(char *const *a, char *const *b, int first, char *out, size_
 static int scene_check(const char *path, const char *ck, const char *now, struct err_msg *e)
 {
     if (!ck)
-        return err_set(e, "%s: the checkpoint does not store the scene it was written for (allowed: a "
-                          "checkpoint written by inletsph)", path);
+        return err_set(e,
+                       "%s: the checkpoint does not store the scene it was written for (allowed: a "
+                       "checkpoint written by inletsph)",
+                       path);
     if (!strcmp(ck, now)) return ISPH_OK;
     char *bc, *bn, d[ERR_MSG_LEN] = "";
     char **lc = scene_lines(ck, &bc), **ln = scene_lines(now, &bn);
@@ -239,8 +243,9 @@ static int scene_check(const char *path, const char *ck, const char *now, struct
     free(ln);
     free(bc);
     free(bn);
-    return err_set(e, "%.300s: written for another scene: %s (%d difference%s; allowed to differ: "
-                      "time.t_end after the checkpoint, output.*, render.*, scene.name)",
+    return err_set(e,
+                   "%.300s: written for another scene: %s (%d difference%s; allowed to differ: "
+                   "time.t_end after the checkpoint, output.*, render.*, scene.name)",
                    path, d, nd, nd == 1 ? "" : "s");
 }
 
@@ -374,8 +379,10 @@ static int ckpt_apply(struct sim *m, const struct snap_attrs *a, const char *sto
     double t = 0;
     if (scene_check(path, stored, scene, e) != ISPH_OK) return ISPH_ERR;
     if (get_attr(a, "time", &t, e) == ISPH_OK && !(m->sc->t_end > t))
-        return err_set(e, "%s: time.t_end = %.9g s is not after the checkpoint's time %.9g s (allowed: a later "
-                          "t_end, e.g. -P time.t_end=%.3g)", path, m->sc->t_end, t, 2 * t);
+        return err_set(e,
+                       "%s: time.t_end = %.9g s is not after the checkpoint's time %.9g s (allowed: a later "
+                       "t_end, e.g. -P time.t_end=%.3g)",
+                       path, m->sc->t_end, t, 2 * t);
     if (state_apply(m, a, e) != ISPH_OK || (run && row_apply(m, a, run, e) != ISPH_OK)) {
         char why[ERR_MSG_LEN / 2]; /* err_set must not read the text it writes */
         snprintf(why, sizeof why, "%.511s", e->text);

@@ -27,8 +27,8 @@ static void csv_attach(struct csv_log *c, int fd, const char *path)
     memcpy(c->path, path, strlen(path) + 1);
 }
 
-int csv_open(struct csv_log *c, const char *path, const char *const *columns,
-             const char *const *units, int ncol, int is_root, struct err_msg *e)
+int csv_open(struct csv_log *c, const char *path, const char *const *columns, const char *const *units,
+             int ncol, int is_root, struct err_msg *e)
 {
     char sp[PATH_SHOWN];
     c->fd = -1;
@@ -57,7 +57,8 @@ int csv_open(struct csv_log *c, const char *path, const char *const *columns,
     fputc('\n', m);
     if (fclose(m) != 0) err_fatal("open_memstream: %s", strerror(errno));
     int fd = open(path, O_WRONLY | O_CREAT | O_TRUNC, 0666), rc = ISPH_OK;
-    if (fd < 0) rc = err_set(e, "%s: cannot create: %s", path_shown(path, sp), strerror(errno));
+    if (fd < 0)
+        rc = err_set(e, "%s: cannot create: %s", path_shown(path, sp), strerror(errno));
     else if (path_write_all(fd, head, n) != 0) {
         rc = err_set(e, "%s: cannot write header: %s", path_shown(path, sp), strerror(errno));
         close(fd);
@@ -70,10 +71,7 @@ int csv_open(struct csv_log *c, const char *path, const char *const *columns,
 
 /* Write f's buffered data to the disk (the rename that follows must not point at data
  * still in the page cache). */
-static int flush_sync(FILE *f)
-{
-    return fflush(f) == 0 && !ferror(f) && fsync(fileno(f)) == 0 ? 0 : -1;
-}
+static int flush_sync(FILE *f) { return fflush(f) == 0 && !ferror(f) && fsync(fileno(f)) == 0 ? 0 : -1; }
 
 /* The split of csv_open_append: rows of path later than t_keep go to superseded, the rest
  * to path.tmp, which then replaces path. Nothing is changed if no row is later. */
@@ -136,8 +134,10 @@ static int csv_split_after(const char *path, double t_keep, const char *supersed
     free(line);
     fclose(in);
     /* the superseded rows are on the disk before the series loses them */
-    if (rc == ISPH_OK && flush_sync(late) != 0) rc = err_set(e, "%s: writing failed: %s", superseded, strerror(errno));
-    if (rc == ISPH_OK && flush_sync(keep) != 0) rc = err_set(e, "%s: writing failed: %s", tmp, strerror(errno));
+    if (rc == ISPH_OK && flush_sync(late) != 0)
+        rc = err_set(e, "%s: writing failed: %s", superseded, strerror(errno));
+    if (rc == ISPH_OK && flush_sync(keep) != 0)
+        rc = err_set(e, "%s: writing failed: %s", tmp, strerror(errno));
     if (late) fclose(late);
     if (keep) fclose(keep);
     if (rc == ISPH_OK && rename(tmp, path) != 0)
@@ -180,8 +180,8 @@ int csv_row(struct csv_log *c, const double *values, struct err_msg *e)
     if (end < 0 || path_write_all(c->fd, row, n) != 0) {
         rc = err_set(e, "%s: writing a row failed: %s", path_shown(c->path, sp), strerror(errno));
         if (end >= 0 && ftruncate(c->fd, end) != 0)
-            rc = err_set(e, "%s: writing a row failed and cutting it off again too: %s", path_shown(c->path, sp),
-                         strerror(errno));
+            rc = err_set(e, "%s: writing a row failed and cutting it off again too: %s",
+                         path_shown(c->path, sp), strerror(errno));
     }
     free(row);
     return rc;
@@ -191,7 +191,9 @@ int csv_close(struct csv_log *c, struct err_msg *e)
 {
     if (c->fd < 0) return ISPH_OK;
     char sp[PATH_SHOWN];
-    int rc = close(c->fd) == 0 ? ISPH_OK : err_set(e, "%s: closing failed: %s", path_shown(c->path, sp), strerror(errno));
+    int rc = close(c->fd) == 0
+                 ? ISPH_OK
+                 : err_set(e, "%s: closing failed: %s", path_shown(c->path, sp), strerror(errno));
     c->fd = -1;
     free(c->path);
     c->path = NULL;

@@ -7,8 +7,8 @@
 #include <stdlib.h>
 #include <string.h>
 
-void decomp_init(struct decomp *d, MPI_Comm comm, int dim, const double lo[3],
-                 const double hi[3], int axis, int axis2, double w, double threshold)
+void decomp_init(struct decomp *d, MPI_Comm comm, int dim, const double lo[3], const double hi[3], int axis,
+                 int axis2, double w, double threshold)
 {
     memset(d, 0, sizeof *d);
     d->comm = comm;
@@ -63,7 +63,8 @@ void decomp_load(const struct decomp *d, const struct part_store *s, const doubl
     for (size_t a = 0; a < s->n; a++) {
         const double *x = s->pos + 3 * a;
         const int j = d->axis2 < 0 ? 0 : decomp_column(d, x[d->axis2]);
-        loc[(size_t)decomp_slab(d, x[d->axis]) * (size_t)d->nc_max + (size_t)j] += scale * (weight ? weight[a] : 1.0);
+        loc[(size_t)decomp_slab(d, x[d->axis]) * (size_t)d->nc_max + (size_t)j] +=
+            scale * (weight ? weight[a] : 1.0);
     }
     MPI_Allreduce(loc, w, (int)nf, MPI_DOUBLE, MPI_SUM, d->comm);
     free(loc);
@@ -109,8 +110,10 @@ static void chain_split(const double *load, size_t nv, int np, int *part)
     }
     for (int it = 0; it < 60 && hi - lo > 1e-9 * (hi + 1.0); it++) {
         const double mid = 0.5 * (lo + hi);
-        if (chain_fill(load, nv, np, mid, NULL) <= np) hi = mid;
-        else lo = mid;
+        if (chain_fill(load, nv, np, mid, NULL) <= np)
+            hi = mid;
+        else
+            lo = mid;
     }
     chain_fill(load, nv, np, hi, part);
 }
@@ -148,8 +151,8 @@ static int metis_grid(const double *load, int ns, int nc, int np, double thresho
      * partition leaves room before the next one is due */
     opt[METIS_OPTION_UFACTOR] = (idx_t)(500.0 * threshold) > 1 ? (idx_t)(500.0 * threshold) : 1;
     idx_t ncon = 1, npart = np, cut = 0;
-    const int rc = METIS_PartGraphKway((idx_t[]){nv}, &ncon, xadj, adj, vw, NULL, NULL, &npart, NULL,
-                                       NULL, opt, &cut, pt);
+    const int rc = METIS_PartGraphKway((idx_t[]){nv}, &ncon, xadj, adj, vw, NULL, NULL, &npart, NULL, NULL,
+                                       opt, &cut, pt);
     for (idx_t v = 0; v < nv; v++) part[v] = (int)pt[v];
     free(xadj);
     free(adj);
@@ -242,9 +245,9 @@ void decomp_describe(const struct decomp *d, size_t n_owned, char *buf, size_t l
         tot += all[r];
         mx = all[r] > mx ? all[r] : mx;
     }
-    int o = snprintf(buf, len, "%d rank%s, %d %s of %.3g m across %c, particles per rank:",
-                     d->nranks, d->nranks > 1 ? "s" : "", d->ns * d->nc,
-                     d->nc > 1 ? "columns" : "slabs", d->w, "xyz"[d->axis]);
+    int o = snprintf(buf, len, "%d rank%s, %d %s of %.3g m across %c, particles per rank:", d->nranks,
+                     d->nranks > 1 ? "s" : "", d->ns * d->nc, d->nc > 1 ? "columns" : "slabs", d->w,
+                     "xyz"[d->axis]);
     for (int r = 0; r < d->nranks && r < 16 && o > 0 && (size_t)o < len; r++)
         o += snprintf(buf + o, len - (size_t)o, " %lld", all[r]);
     if (d->nranks > 16 && o > 0 && (size_t)o < len) o += snprintf(buf + o, len - (size_t)o, " ...");

@@ -94,14 +94,18 @@ static double fluid_lattice(const struct scene *sc)
     double n = 0;
     for (int b = 0; b < sc->nfluid; b++) {
         double m = 1;
-        for (int k = 0; k < sc->dim; k++) m *= floor((sc->fluid[b].hi[k] - sc->fluid[b].lo[k]) / sc->dx + 1e-9);
+        for (int k = 0; k < sc->dim; k++)
+            m *= floor((sc->fluid[b].hi[k] - sc->fluid[b].lo[k]) / sc->dx + 1e-9);
         n += m;
     }
     return n;
 }
 
 /* Active time of an interval t0..t1 within the run. */
-static double active(const struct scene *sc, double t0, double t1) { return fmax(0.0, fmin(t1, sc->t_end) - t0); }
+static double active(const struct scene *sc, double t0, double t1)
+{
+    return fmax(0.0, fmin(t1, sc->t_end) - t0);
+}
 
 /* Particles inflow i brings: its buffer (sources.c: the face lattice, one support and a
  * layer deep) and what enters over the run. */
@@ -170,14 +174,16 @@ static double polygon_points(const struct scene *sc, const struct scene_solid *s
     double n = 0, lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
     for (int i = 0; i < so->nvert; i++) {
         if (sc->dim == 2 && i + 1 < so->nvert)
-            n += intervals(hypot(so->vert[i + 1][0] - so->vert[i][0], so->vert[i + 1][1] - so->vert[i][1]), s);
+            n +=
+                intervals(hypot(so->vert[i + 1][0] - so->vert[i][0], so->vert[i + 1][1] - so->vert[i][1]), s);
         for (int a = 0; a < 3; a++) {
             lo[a] = fmin(lo[a], so->vert[i][a]);
             hi[a] = fmax(hi[a], so->vert[i][a]);
         }
     }
     if (sc->dim == 2) return n;
-    const double d = intervals(sqrt(pow(hi[0] - lo[0], 2) + pow(hi[1] - lo[1], 2) + pow(hi[2] - lo[2], 2)), s);
+    const double d =
+        intervals(sqrt(pow(hi[0] - lo[0], 2) + pow(hi[1] - lo[1], 2) + pow(hi[2] - lo[2], 2)), s);
     return d * d;
 }
 
@@ -205,7 +211,8 @@ static double ring(double r, double s) { return fmax(6.0, intervals(2 * EST_PI *
 static double cylinder_points(const struct scene *sc, const struct scene_solid *so, double s)
 {
     if (sc->dim == 2) return ring(so->radius, s);
-    const double L = sqrt(pow(so->p1[0] - so->p0[0], 2) + pow(so->p1[1] - so->p0[1], 2) + pow(so->p1[2] - so->p0[2], 2));
+    const double L =
+        sqrt(pow(so->p1[0] - so->p0[0], 2) + pow(so->p1[1] - so->p0[1], 2) + pow(so->p1[2] - so->p0[2], 2));
     double n = ring(so->radius, s) * intervals(L, s);
     if (so->caps) {
         const double nr = intervals(so->radius, s);
@@ -250,11 +257,19 @@ static double solid_points(const struct scene *sc, int i)
         }
         return n;
     }
-    case SOLID_POLYGON: one = polygon_points(sc, so, s); break;
-    case SOLID_PLANE: return plane_points(sc, so, s);
-    case SOLID_CYLINDER: one = cylinder_points(sc, so, s); break;
-    case SOLID_MESH: one = mesh_points(so, s); break;
-    default: break;
+    case SOLID_POLYGON:
+        one = polygon_points(sc, so, s);
+        break;
+    case SOLID_PLANE:
+        return plane_points(sc, so, s);
+    case SOLID_CYLINDER:
+        one = cylinder_points(sc, so, s);
+        break;
+    case SOLID_MESH:
+        one = mesh_points(so, s);
+        break;
+    default:
+        break;
     }
     return rep * one;
 }
@@ -333,11 +348,13 @@ void est_scene(const struct scene *sc, struct est *es)
     }
     const double bp_bytes = es->n_bp * (EST_BP_BYTES + (far ? EST_BP_FAR_BYTES : 0.0));
     consider(es, bp_bytes, EST_DRIVER_SOLID, imost, &best);
-    const double bcells = grid_cells(sc, 0.5 * S, 2), fcells = far ? grid_cells(sc, 0.5 * sc->mixing_length_max, 2) : 0;
+    const double bcells = grid_cells(sc, 0.5 * S, 2),
+                 fcells = far ? grid_cells(sc, 0.5 * sc->mixing_length_max, 2) : 0;
     const double cells = grid_cells(sc, h, 3);
     es->n_columns = columns(sc);
     es->n_cells = bcells + fcells + cells;
-    consider(es, (bcells + cells) * EST_BCELL_BYTES + es->n_columns * EST_COLUMN_BYTES, EST_DRIVER_GRID, -1, &best);
+    consider(es, (bcells + cells) * EST_BCELL_BYTES + es->n_columns * EST_COLUMN_BYTES, EST_DRIVER_GRID, -1,
+             &best);
     consider(es, fcells * EST_BCELL_BYTES, EST_DRIVER_MIXING, -1, &best);
     es->bytes_shared = es->n_particles * per + cells * EST_CELL_BYTES;
     es->bytes_rank = bp_bytes + (bcells + fcells) * EST_BCELL_BYTES + es->n_columns * EST_COLUMN_BYTES;
@@ -347,14 +364,20 @@ int est_hard_limit(const struct scene *sc, const struct est *es, char *why, size
 {
     const double cells = grid_cells(sc, scene_h(sc), 3);
     if (es->n_columns > EST_MAX_COLUMNS)
-        snprintf(why, n, "the decomposition needs %.3g columns of one kernel support (allowed: at most %g, a coarser "
-                 "dx or a smaller domain)", es->n_columns, EST_MAX_COLUMNS);
+        snprintf(why, n,
+                 "the decomposition needs %.3g columns of one kernel support (allowed: at most %g, a coarser "
+                 "dx or a smaller domain)",
+                 es->n_columns, EST_MAX_COLUMNS);
     else if (cells > EST_MAX_CELLS)
-        snprintf(why, n, "the domain holds %.3g link cells of h (allowed: at most %.3g, a coarser dx or a smaller "
-                 "domain)", cells, EST_MAX_CELLS);
+        snprintf(why, n,
+                 "the domain holds %.3g link cells of h (allowed: at most %.3g, a coarser dx or a smaller "
+                 "domain)",
+                 cells, EST_MAX_CELLS);
     else if (es->n_ids >= (double)((int64_t)1 << SRC_ID_SHIFT))
-        snprintf(why, n, "%.3g particles of one source over the run (allowed: fewer than 2^%d, the ids of one source)",
-                 es->n_ids, SRC_ID_SHIFT);
+        snprintf(
+            why, n,
+            "%.3g particles of one source over the run (allowed: fewer than 2^%d, the ids of one source)",
+            es->n_ids, SRC_ID_SHIFT);
     else
         return 0;
     return -1;
@@ -388,9 +411,12 @@ int est_parse_bytes(const char *s, double *bytes)
 /* Bytes as "3.0 KiB", "12.3 MiB" or "4.5 GiB". */
 static const char *size_text(double b, char *buf, size_t n)
 {
-    if (b >= 1024.0 * 1048576.0) snprintf(buf, n, "%.1f GiB", b / (1024.0 * 1048576.0));
-    else if (b >= 1048576.0) snprintf(buf, n, "%.1f MiB", b / 1048576.0);
-    else snprintf(buf, n, "%.1f KiB", b / 1024.0);
+    if (b >= 1024.0 * 1048576.0)
+        snprintf(buf, n, "%.1f GiB", b / (1024.0 * 1048576.0));
+    else if (b >= 1048576.0)
+        snprintf(buf, n, "%.1f MiB", b / 1048576.0);
+    else
+        snprintf(buf, n, "%.1f KiB", b / 1024.0);
     return buf;
 }
 
@@ -399,25 +425,36 @@ void est_print(FILE *f, const struct est *es, int nranks, int on_node)
     const char *what;
     char b1[32], b2[32];
     const double lim = est_limit(&what);
-    fprintf(f, "inletsph: estimate before building: %.4g particles at most (fluid %.4g, inflow %.4g, rain %.4g), %.4g "
-            "boundary points, %s on this node (%d of %d rank(s)); limit %s (%s)\n", es->n_particles, es->n_fluid,
-            es->n_inflow, es->n_rain, es->n_bp, size_text(est_node_bytes(es, nranks, on_node), b1, sizeof b1), on_node,
-            nranks, isfinite(lim) ? size_text(lim, b2, sizeof b2) : "none", what);
+    fprintf(f,
+            "inletsph: estimate before building: %.4g particles at most (fluid %.4g, inflow %.4g, rain "
+            "%.4g), %.4g "
+            "boundary points, %s on this node (%d of %d rank(s)); limit %s (%s)\n",
+            es->n_particles, es->n_fluid, es->n_inflow, es->n_rain, es->n_bp,
+            size_text(est_node_bytes(es, nranks, on_node), b1, sizeof b1), on_node, nranks,
+            isfinite(lim) ? size_text(lim, b2, sizeof b2) : "none", what);
 }
 
 void est_driver_key(const struct scene *sc, const struct est *es, char *buf, size_t n)
 {
     switch (es->driver) {
     case EST_DRIVER_INFLOW:
-        snprintf(buf, n, "inflow.%s.%s", sc->inflow[es->obj].name, sc->inflow[es->obj].flow_rate > 0 ? "flow_rate" : "velocity");
+        snprintf(buf, n, "inflow.%s.%s", sc->inflow[es->obj].name,
+                 sc->inflow[es->obj].flow_rate > 0 ? "flow_rate" : "velocity");
         break;
-    case EST_DRIVER_RAIN: snprintf(buf, n, "rain.%s.intensity", sc->rain[es->obj].name); break;
+    case EST_DRIVER_RAIN:
+        snprintf(buf, n, "rain.%s.intensity", sc->rain[es->obj].name);
+        break;
     case EST_DRIVER_SOLID:
-        if (sc->bp_spacing > 0) snprintf(buf, n, "wall.bp_spacing");
-        else snprintf(buf, n, "particles.dx");
+        if (sc->bp_spacing > 0)
+            snprintf(buf, n, "wall.bp_spacing");
+        else
+            snprintf(buf, n, "particles.dx");
         break;
-    case EST_DRIVER_MIXING: snprintf(buf, n, "physics.mixing_length_max"); break;
-    default: snprintf(buf, n, "particles.dx");
+    case EST_DRIVER_MIXING:
+        snprintf(buf, n, "physics.mixing_length_max");
+        break;
+    default:
+        snprintf(buf, n, "particles.dx");
     }
 }
 
@@ -426,11 +463,14 @@ void est_excess_text(const struct est *es, int nranks, int on_node, char *buf, s
     const char *what;
     char b1[32], b2[32];
     const double lim = est_limit(&what);
-    snprintf(buf, n, "the scene needs about %s per node (%.3g particles, %.3g boundary points, %.3g grid cells; %d of "
-             "%d rank(s) on the node), more than %s (%s) (allowed: a scene that fits: a coarser dx, fewer particles, "
-             "fewer ranks per node, or a larger --max-memory)",
-             size_text(est_node_bytes(es, nranks, on_node), b1, sizeof b1), es->n_particles, es->n_bp, es->n_cells,
-             on_node, nranks, size_text(lim, b2, sizeof b2), what);
+    snprintf(
+        buf, n,
+        "the scene needs about %s per node (%.3g particles, %.3g boundary points, %.3g grid cells; %d of "
+        "%d rank(s) on the node), more than %s (%s) (allowed: a scene that fits: a coarser dx, fewer "
+        "particles, "
+        "fewer ranks per node, or a larger --max-memory)",
+        size_text(est_node_bytes(es, nranks, on_node), b1, sizeof b1), es->n_particles, es->n_bp, es->n_cells,
+        on_node, nranks, size_text(lim, b2, sizeof b2), what);
 }
 
 int est_check(const struct scene *sc, MPI_Comm comm, struct err_msg *e)
@@ -443,7 +483,10 @@ int est_check(const struct scene *sc, MPI_Comm comm, struct err_msg *e)
     est_scene(sc, &es);
     char key[SCENE_NAME_LEN + 32], text[ERR_MSG_LEN];
     est_driver_key(sc, &es, key, sizeof key);
-    struct { double ratio; int rank; } mine = {est_node_bytes(&es, nranks, on_node) / est_limit(NULL), rank}, worst;
+    struct {
+        double ratio;
+        int rank;
+    } mine = {est_node_bytes(&es, nranks, on_node) / est_limit(NULL), rank}, worst;
     MPI_Allreduce(&mine, &worst, 1, MPI_DOUBLE_INT, MPI_MAXLOC, comm);
     if (worst.ratio > 1.0) {
         int on = on_node;

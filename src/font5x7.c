@@ -102,10 +102,7 @@ static const unsigned char GLYPH[95][7] = {
     {0x00, 0x00, 0x08, 0x15, 0x02, 0x00, 0x00}, /* ~ */
 };
 
-int font5x7_width(const char *text, int scale)
-{
-    return (int)strlen(text) * FONT5X7_ADVANCE * scale;
-}
+int font5x7_width(const char *text, int scale) { return (int)strlen(text) * FONT5X7_ADVANCE * scale; }
 
 void font5x7_draw(unsigned char *rgb, int w, int h, int x, int y, const char *text, int scale,
                   const unsigned char color[3])

@@ -37,33 +37,36 @@ struct samp {
     double s;              /* requested spacing (m) */
     double clo[3], chi[3]; /* clip box (m) */
     int per[3];
-    int surf;              /* id of the surface being sampled */
-    size_t surf_first;     /* its first point */
+    int surf;          /* id of the surface being sampled */
+    size_t surf_first; /* its first point */
     int solid;
-    double wv[3];          /* wall velocity (m/s) */
-    size_t inside;         /* points generated before clipping (for "too small" checks) */
+    double wv[3];           /* wall velocity (m/s) */
+    size_t inside;          /* points generated before clipping (for "too small" checks) */
     double pu[3], phu, phv; /* patch of the points put next (bnd_set_patch); phu 0 = none */
 };
 
 static const char *kind_name(int kind)
 {
     switch (kind) {
-    case SOLID_BOX: return "box";
-    case SOLID_POLYGON: return "polygon";
-    case SOLID_CYLINDER: return "cylinder";
-    case SOLID_PLANE: return "plane";
-    case SOLID_MESH: return "stl";
-    default: return "solid";
+    case SOLID_BOX:
+        return "box";
+    case SOLID_POLYGON:
+        return "polygon";
+    case SOLID_CYLINDER:
+        return "cylinder";
+    case SOLID_PLANE:
+        return "plane";
+    case SOLID_MESH:
+        return "stl";
+    default:
+        return "solid";
     }
 }
 
-#define GEOM_ERR(m, so, ...)                                                                  \
+#define GEOM_ERR(m, so, ...) \
     err_set_at(e, (m)->sc->file, (so)->line, kind_name((so)->kind), (so)->name, __VA_ARGS__)
 
-static double dot3(const double a[3], const double b[3])
-{
-    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-}
+static double dot3(const double a[3], const double b[3]) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
 
 static void cross3(const double a[3], const double b[3], double c[3])
 {
@@ -72,10 +75,7 @@ static void cross3(const double a[3], const double b[3], double c[3])
     c[2] = a[0] * b[1] - a[1] * b[0];
 }
 
-static double norm3(const double a[3])
-{
-    return sqrt(dot3(a, a));
-}
+static double norm3(const double a[3]) { return sqrt(dot3(a, a)); }
 
 /* Intervals for length L: the fewest that keep the spacing <= s (1e-12: exact multiples). */
 static long intervals(double L, double s)
@@ -130,8 +130,7 @@ static void surf_done(struct samp *m)
 
 /* ---- box ---- */
 
-static int sample_box(struct samp *m, const struct scene_solid *so, const double sh[3],
-                      struct err_msg *e)
+static int sample_box(struct samp *m, const struct scene_solid *so, const double sh[3], struct err_msg *e)
 {
     double lo[3], hi[3];
     for (int a = 0; a < 3; a++) {
@@ -140,8 +139,8 @@ static int sample_box(struct samp *m, const struct scene_solid *so, const double
     }
     for (int a = 0; a < m->dim; a++)
         if (!(hi[a] > lo[a]))
-            return GEOM_ERR(m, so, "zero or negative extent along axis %d (lo %g m, hi %g m)", a,
-                            lo[a], hi[a]);
+            return GEOM_ERR(m, so, "zero or negative extent along axis %d (lo %g m, hi %g m)", a, lo[a],
+                            hi[a]);
     for (int a = 0; a < m->dim; a++) {
         for (int side = 0; side < 2; side++) {
             if (so->hollow && ((so->open_faces >> (2 * a + side)) & 1u)) continue;
@@ -159,8 +158,10 @@ static int sample_box(struct samp *m, const struct scene_solid *so, const double
                 t0[k] = fmax(lo[b], m->clo[b]);
                 double t1 = fmin(hi[b], m->chi[b]);
                 len[k] = t1 - t0[k];
-                if (!(len[k] > 0)) empty = 1;
-                else cnt[k] = intervals(len[k], m->s);
+                if (!(len[k] > 0))
+                    empty = 1;
+                else
+                    cnt[k] = intervals(len[k], m->s);
             }
             if (empty) continue;
             double n[3] = {0, 0, 0}, u[3] = {0, 0, 0};
@@ -260,13 +261,14 @@ static int sample_polygon3(struct samp *m, const struct scene_solid *so, const d
     for (int i = 1; i < nv; i++) {
         double d[3] = {vert[i][0] - vert[0][0], vert[i][1] - vert[0][1], vert[i][2] - vert[0][2]};
         if (fabs(dot3(d, np)) > 1e-6 * size)
-            return GEOM_ERR(m, so, "vertices are not coplanar (vertex %d is %g m off the plane)",
-                            i + 1, fabs(dot3(d, np)));
+            return GEOM_ERR(m, so, "vertices are not coplanar (vertex %d is %g m off the plane)", i + 1,
+                            fabs(dot3(d, np)));
     }
     double g = dot3(so->normal, np), gl = norm3(so->normal);
     if (!(gl > 0) || fabs(g) < 1e-6 * gl)
-        return GEOM_ERR(m, so, "normal (%g, %g, %g) lies in the polygon's plane or is zero "
-                               "(give the fluid side)",
+        return GEOM_ERR(m, so,
+                        "normal (%g, %g, %g) lies in the polygon's plane or is zero "
+                        "(give the fluid side)",
                         so->normal[0], so->normal[1], so->normal[2]);
     double n[3] = {g > 0 ? np[0] : -np[0], g > 0 ? np[1] : -np[1], g > 0 ? np[2] : -np[2]};
     /* u along the first edge of non-zero length. */
@@ -283,8 +285,9 @@ static int sample_polygon3(struct samp *m, const struct scene_solid *so, const d
     }
     cross3(np, u, v);
     if (sample_planar(m, nv, (const double(*)[3])vert, vert[0], u, v, n) == 0)
-        return GEOM_ERR(m, so, "polygon (area %g m^2) smaller than the boundary-point spacing "
-                               "%g m: no sample point inside",
+        return GEOM_ERR(m, so,
+                        "polygon (area %g m^2) smaller than the boundary-point spacing "
+                        "%g m: no sample point inside",
                         area, m->s);
     return ISPH_OK;
 }
@@ -300,14 +303,14 @@ static int sample_polyline(struct samp *m, const struct scene_solid *so, const d
     for (int i = 0; i + 1 < nv; i++) {
         double tx = so->vert[i + 1][0] - so->vert[i][0], ty = so->vert[i + 1][1] - so->vert[i][1];
         double l = hypot(tx, ty);
-        if (!(l > 0))
-            return GEOM_ERR(m, so, "zero-length segment between vertices %d and %d", i + 1, i + 2);
+        if (!(l > 0)) return GEOM_ERR(m, so, "zero-length segment between vertices %d and %d", i + 1, i + 2);
         side += -ty * so->normal[0] + tx * so->normal[1]; /* length * (left normal . normal) */
         total += l;
     }
     if (!(fabs(side) > 1e-6 * total * hypot(so->normal[0], so->normal[1])))
-        return GEOM_ERR(m, so, "normal (%g, %g) does not pick a side of the polyline "
-                               "(give the fluid side)",
+        return GEOM_ERR(m, so,
+                        "normal (%g, %g) does not pick a side of the polyline "
+                        "(give the fluid side)",
                         so->normal[0], so->normal[1]);
     double sg = side > 0 ? 1 : -1;
     for (int i = 0; i + 1 < nv; i++) {
@@ -329,8 +332,7 @@ static int sample_polyline(struct samp *m, const struct scene_solid *so, const d
 
 /* ---- planes ---- */
 
-static int sample_plane(struct samp *m, const struct scene_solid *so, const double sh[3],
-                        struct err_msg *e)
+static int sample_plane(struct samp *m, const struct scene_solid *so, const double sh[3], struct err_msg *e)
 {
     double n[3] = {so->normal[0], so->normal[1], m->dim == 3 ? so->normal[2] : 0};
     double nl = norm3(n);
@@ -429,8 +431,9 @@ static int sample_cylinder(struct samp *m, const struct scene_solid *so, const d
     set_patch(m, NULL, 0.0, 0.0); /* rings, not a grid of cells: no edge test */
     double r = so->radius, sg = so->hollow ? -1.0 : 1.0;
     if (!(r >= 0.25 * m->s))
-        return GEOM_ERR(m, so, "radius %g m too small to sample at spacing %g m (needs >= "
-                               "spacing/4)",
+        return GEOM_ERR(m, so,
+                        "radius %g m too small to sample at spacing %g m (needs >= "
+                        "spacing/4)",
                         r, m->s);
     double p0[3] = {so->p0[0] + sh[0], so->p0[1] + sh[1], m->dim == 3 ? so->p0[2] + sh[2] : 0};
     if (m->dim == 2) {
@@ -478,8 +481,7 @@ static int sample_cylinder(struct samp *m, const struct scene_solid *so, const d
             long kr = intervals(2 * GEOM_PI * rho, dr);
             for (long j = 0; j < kr; j++) {
                 double th = (j + 0.5) * 2 * GEOM_PI / kr, c = cos(th), s = sin(th), p[3];
-                for (int a = 0; a < 3; a++)
-                    p[a] = p0[a] + (end ? L : 0) * w[a] + rho * (c * u[a] + s * v[a]);
+                for (int a = 0; a < 3; a++) p[a] = p0[a] + (end ? L : 0) * w[a] + rho * (c * u[a] + s * v[a]);
                 put(m, p, n);
             }
         }
@@ -497,13 +499,12 @@ static int sample_cylinder(struct samp *m, const struct scene_solid *so, const d
  * triangles. Normals: out of the mesh (fluid outside), into it if hollow; "out" is decided by
  * the inside test, so a file wound the wrong way still gives the right side. */
 
-static int in_tri2(const double p[2], const double a[2], const double b[2], const double c[2],
-                   double tol)
+static int in_tri2(const double p[2], const double a[2], const double b[2], const double c[2], double tol)
 {
     double d1 = (b[0] - a[0]) * (p[1] - a[1]) - (b[1] - a[1]) * (p[0] - a[0]);
     double d2 = (c[0] - b[0]) * (p[1] - b[1]) - (c[1] - b[1]) * (p[0] - b[0]);
     double d3 = (a[0] - c[0]) * (p[1] - c[1]) - (a[1] - c[1]) * (p[0] - c[0]);
-    int neg = d1 < -tol || d2 < -tol || d3 < -tol, pos = d1 > tol || d2 > tol || d3 > tol;
+    int neg = d1 < -tol || d2 < -tol || d3<-tol, pos = d1> tol || d2 > tol || d3 > tol;
     return !(neg && pos);
 }
 
@@ -556,13 +557,13 @@ static int mesh_groups(size_t nt, double (*nrm)[3], const double *off, int *grp,
 /* One plane of a mesh: its triangles in plane coordinates (u, v from origin o; for an axis
  * normal, the tangent axes tb in increasing order) and their bounding box. */
 struct mesh_plane {
-    const double *n;        /* unit normal of the triangles */
-    double nn[3];           /* normal of the points: into the fluid */
-    int ax, tb[2];          /* axis of the normal, -1 if none; tangent axes */
+    const double *n; /* unit normal of the triangles */
+    double nn[3];    /* normal of the points: into the fluid */
+    int ax, tb[2];   /* axis of the normal, -1 if none; tangent axes */
     double u[3], v[3], o[3];
     size_t nl;
-    double (*uv)[3][2];     /* nl triangles */
-    double u0, u1, v0, v1;  /* bounding box, clipped to the clip box when ax >= 0 */
+    double (*uv)[3][2];    /* nl triangles */
+    double u0, u1, v0, v1; /* bounding box, clipped to the clip box when ax >= 0 */
 };
 
 /* The side of the points of the plane of triangle t0: out of the mesh (into it if hollow, sg
@@ -641,14 +642,17 @@ static void mesh_plane_points(struct samp *m, const struct mesh_plane *pl, doubl
     if (!(u1 > u0 && v1 > v0)) return;
     long cu = intervals(u1 - u0, m->s), cv = intervals(v1 - v0, m->s);
     double pu[3] = {0, 0, 0};
-    if (ax >= 0) pu[pl->tb[0]] = 1.0;
-    else memcpy(pu, pl->u, sizeof pu);
+    if (ax >= 0)
+        pu[pl->tb[0]] = 1.0;
+    else
+        memcpy(pu, pl->u, sizeof pu);
     set_patch(m, pu, 0.5 * (u1 - u0) / cu, 0.5 * (v1 - v0) / cv);
     for (long j = 0; j < cv; j++)
         for (long i = 0; i < cu; i++) {
             double q2[2] = {u0 + (i + 0.5) * (u1 - u0) / cu, v0 + (j + 0.5) * (v1 - v0) / cv};
             int in = 0;
-            for (size_t t = 0; t < pl->nl && !in; t++) in = in_tri2(q2, pl->uv[t][0], pl->uv[t][1], pl->uv[t][2], tol);
+            for (size_t t = 0; t < pl->nl && !in; t++)
+                in = in_tri2(q2, pl->uv[t][0], pl->uv[t][1], pl->uv[t][2], tol);
             if (!in) continue;
             double p[3];
             if (ax >= 0) {
@@ -662,8 +666,7 @@ static void mesh_plane_points(struct samp *m, const struct mesh_plane *pl, doubl
         }
 }
 
-static int sample_mesh(struct samp *m, const struct scene_solid *so, const double sh[3],
-                       struct err_msg *e)
+static int sample_mesh(struct samp *m, const struct scene_solid *so, const double sh[3], struct err_msg *e)
 {
     const struct stl_mesh *me = stl_get(so->mesh);
     if (!me || me->ntri == 0) return GEOM_ERR(m, so, "no mesh loaded");
@@ -672,7 +675,7 @@ static int sample_mesh(struct samp *m, const struct scene_solid *so, const doubl
     for (int k = 0; k < 3; k++) size = fmax(size, me->hi[k] - me->lo[k]);
     const double tol = 1e-9 * size;
     size_t nt = me->ntri;
-    double (*nrm)[3] = err_calloc(nt, sizeof *nrm);
+    double(*nrm)[3] = err_calloc(nt, sizeof *nrm);
     double *off = err_calloc(nt, sizeof *off);
     int *grp = err_calloc(nt, sizeof *grp);
     mesh_normals(me, size, nrm, off, grp);
@@ -698,13 +701,10 @@ static int sample_mesh(struct samp *m, const struct scene_solid *so, const doubl
     return ISPH_OK;
 }
 
-int geom_sample_scene(const struct scene *sc, double spacing, struct bnd_points *bp,
-                      struct err_msg *e)
+int geom_sample_scene(const struct scene *sc, double spacing, struct bnd_points *bp, struct err_msg *e)
 {
-    if (sc->dim != 2 && sc->dim != 3)
-        return err_set(e, "%s: dim %d (allowed: 2, 3)", sc->file, sc->dim);
-    if (!(spacing > 0))
-        return err_set(e, "%s: boundary-point spacing %g m (must be > 0)", sc->file, spacing);
+    if (sc->dim != 2 && sc->dim != 3) return err_set(e, "%s: dim %d (allowed: 2, 3)", sc->file, sc->dim);
+    if (!(spacing > 0)) return err_set(e, "%s: boundary-point spacing %g m (must be > 0)", sc->file, spacing);
     err_assert(bp->dim == sc->dim);
     struct samp m = {.sc = sc, .bp = bp, .dim = sc->dim, .s = spacing, .surf = 0};
     size_t first = bp->n;
@@ -730,18 +730,26 @@ int geom_sample_scene(const struct scene *sc, double spacing, struct bnd_points 
         for (int c = 0; c < so->repeat && rc == ISPH_OK; c++) {
             double sh[3] = {c * so->step[0], c * so->step[1], c * so->step[2]};
             switch (so->kind) {
-            case SOLID_BOX: rc = sample_box(&m, so, sh, e); break;
+            case SOLID_BOX:
+                rc = sample_box(&m, so, sh, e);
+                break;
             case SOLID_POLYGON:
                 rc = sc->dim == 3 ? sample_polygon3(&m, so, sh, e) : sample_polyline(&m, so, sh, e);
                 break;
-            case SOLID_CYLINDER: rc = sample_cylinder(&m, so, sh, e); break;
-            case SOLID_PLANE: rc = sample_plane(&m, so, sh, e); break;
-            case SOLID_MESH: rc = sample_mesh(&m, so, sh, e); break;
-            default: rc = GEOM_ERR(&m, so, "unknown solid kind %d", so->kind);
+            case SOLID_CYLINDER:
+                rc = sample_cylinder(&m, so, sh, e);
+                break;
+            case SOLID_PLANE:
+                rc = sample_plane(&m, so, sh, e);
+                break;
+            case SOLID_MESH:
+                rc = sample_mesh(&m, so, sh, e);
+                break;
+            default:
+                rc = GEOM_ERR(&m, so, "unknown solid kind %d", so->kind);
             }
         }
-        if (rc == ISPH_OK && bp->n == n0)
-            rc = GEOM_ERR(&m, so, "no boundary point lies inside the domain");
+        if (rc == ISPH_OK && bp->n == n0) rc = GEOM_ERR(&m, so, "no boundary point lies inside the domain");
     }
     if (rc != ISPH_OK) {
         bp->n = first;

@@ -15,25 +15,21 @@
 #include <stdlib.h>
 #include <string.h>
 
-static double dot3(const double a[3], const double b[3])
-{
-    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-}
+static double dot3(const double a[3], const double b[3]) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
 
 /* Where another solid's material is: the interior of a solid box, cylinder or mesh, or the
  * outside of a tank (hollow box) behind one of its closed faces. */
 struct material {
-    int kind;                 /* SOLID_BOX, SOLID_CYLINDER or SOLID_MESH */
+    int kind;                    /* SOLID_BOX, SOLID_CYLINDER or SOLID_MESH */
     const struct stl_mesh *mesh; /* mesh, shifted by p0 (its copy's offset) */
-    int tank;                 /* hollow box */
-    unsigned open_faces;      /* tank */
-    double lo[3], hi[3];      /* box, or the cylinder's bounding box (m) */
-    double p0[3], w[3], L, r; /* cylinder: start, unit axis, length, radius (m) */
+    int tank;                    /* hollow box */
+    unsigned open_faces;         /* tank */
+    double lo[3], hi[3];         /* box, or the cylinder's bounding box (m) */
+    double p0[3], w[3], L, r;    /* cylinder: start, unit axis, length, radius (m) */
 };
 
 /* Does a point p whose fluid side is at q (= p + eps n) face into the material of s? */
-static int faces_material(const struct material *s, int dim, const double p[3],
-                          const double q[3], double tol)
+static int faces_material(const struct material *s, int dim, const double p[3], const double q[3], double tol)
 {
     if (s->tank) { /* p on the tank's walls, q out through a closed face */
         for (int a = 0; a < dim; a++)
@@ -137,8 +133,7 @@ static int faces_any(const struct scene *sc, const struct material *list, size_t
 
 /* Drop points [first, n) that face into another solid's material. Tank walls are not tested
  * against other tanks: two tanks sharing a wall stay two compartments. */
-void geom_drop_contact_points(const struct scene *sc, struct bnd_points *bp, size_t first,
-                              double spacing)
+void geom_drop_contact_points(const struct scene *sc, struct bnd_points *bp, size_t first, double spacing)
 {
     size_t ns;
     struct material *list = collect_materials(sc, &ns);
@@ -166,13 +161,15 @@ void geom_drop_contact_points(const struct scene *sc, struct bnd_points *bp, siz
          * points just removed): not an edge */
         const double *n = bp->normal + 3 * keep, *u = bp->tu + 3 * keep, *hh = bp->half + 2 * keep;
         if (hh[0] > 0.0) {
-            const double v[3] = {n[1] * u[2] - n[2] * u[1], n[2] * u[0] - n[0] * u[2], n[0] * u[1] - n[1] * u[0]};
+            const double v[3] = {n[1] * u[2] - n[2] * u[1], n[2] * u[0] - n[0] * u[2],
+                                 n[0] * u[1] - n[1] * u[0]};
             for (int side = 0; side < 4; side++) {
                 const double *dir = side < 2 ? u : v, sg = side % 2 ? -1.0 : 1.0, h = hh[side / 2];
                 if (sc->dim == 2 && side >= 2) break;
                 double qs[3];
                 for (int a = 0; a < 3; a++)
-                    qs[a] = bp->pos[3 * keep + a] + sg * 2.0 * h * dir[a] + eps * n[a]; /* where the next point of the grid would stand */
+                    qs[a] = bp->pos[3 * keep + a] + sg * 2.0 * h * dir[a] +
+                            eps * n[a]; /* where the next point of the grid would stand */
                 const int in = faces_any(sc, list, ns, own_tank, bp->pos + 3 * keep, qs, eps);
                 if (in) bnd_shut_sides(bp, keep, 1u << side);
             }

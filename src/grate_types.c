@@ -56,48 +56,55 @@ struct type_def {
 
 /* Every dimension with its source; the bars along the flow are flat bars on edge. */
 static const struct type_def DEFS[GRATE_NTYPE] = {
-    [GRATE_P50] = {.ratio = 0.90, /* [C9B] */
-                   .long_p = 0.048, /* [C9B] 48 mm on centre */
-                   .long_r = 0.90,  /* width DERIVED: Chart 9B's ratio across the bars */
-                   .long_d = 0.05}, /* ASSUMED, as the on-grade study's bars */
+    [GRATE_P50] = {.ratio = 0.90,     /* [C9B] */
+                   .long_p = 0.048,   /* [C9B] 48 mm on centre */
+                   .long_r = 0.90,    /* width DERIVED: Chart 9B's ratio across the bars */
+                   .long_d = 0.05},   /* ASSUMED, as the on-grade study's bars */
     [GRATE_P50X100] = {.ratio = 0.80, /* [C9B] */
-                       .long_p = 0.048, .long_r = 0.90, .long_d = 0.05, /* the P-50's bars */
+                       .long_p = 0.048,
+                       .long_r = 0.90,
+                       .long_d = 0.05, /* the P-50's bars */
                        .cross = CROSS_BAR,
                        .cross_p = 0.102,  /* [C9B] rods 102 mm on centre */
                        .cross_e = 0.010,  /* [C9B] 10 mm diameter; ASSUMED a square rod of that side */
                        .cross_d = 0.010}, /* ASSUMED: the rod's top flush with the grate's */
-    [GRATE_P30] = {.ratio = 0.60, /* [C9B] */
-                   .long_p = 0.029, /* [C9B] 29 mm on centre */
-                   .long_r = 0.60,  /* width DERIVED */
-                   .long_d = 0.05}, /* ASSUMED */
-    [GRATE_RETICULINE] = {.ratio = 0.80, /* [C9B] */
+    [GRATE_P30] = {.ratio = 0.60,         /* [C9B] */
+                   .long_p = 0.029,       /* [C9B] 29 mm on centre */
+                   .long_r = 0.60,        /* width DERIVED */
+                   .long_d = 0.05},       /* ASSUMED */
+    [GRATE_RETICULINE] = {.ratio = 0.80,  /* [C9B] */
                           .long_p = 0.10, /* ASSUMED: 100 mm, bearing bars and lateral bars alike */
-                          .long_r = 0.894427190999916, /* sqrt(0.80) each way (ASSUMED split); widths DERIVED */
-                          .long_d = 0.05, /* ASSUMED */
+                          .long_r =
+                              0.894427190999916, /* sqrt(0.80) each way (ASSUMED split); widths DERIVED */
+                          .long_d = 0.05,        /* ASSUMED */
                           .cross = CROSS_BAR,
                           .cross_p = 0.10,
                           .cross_d = 0.025}, /* ASSUMED: lateral bars half as deep, from the top;
                                               * the honeycomb's zig-zag drawn straight (ASSUMED) */
-    [GRATE_CURVED_VANE] = {.ratio = 0.35, /* [C9B] */
-                           .long_p = 0.082, /* [C9B] 82 mm on centre */
-                           .long_w = 0.010, /* ASSUMED: 10 mm (3/8 in) bearing bars */
+    [GRATE_CURVED_VANE] = {.ratio = 0.35,    /* [C9B] */
+                           .long_p = 0.082,  /* [C9B] 82 mm on centre */
+                           .long_w = 0.010,  /* ASSUMED: 10 mm (3/8 in) bearing bars */
                            .cross = CROSS_VANE,
                            .cross_p = 0.114,  /* [C9B] 114 mm on centre */
                            .cross_t = 0.010}, /* ASSUMED: 10 mm vanes, a quarter circle (ASSUMED)
                                                * whose radius (the vane's depth) is DERIVED */
-    [GRATE_TILT45] = {.ratio = 0.34, /* [C9B] */
-                      .long_p = 0.060, /* [N] */
-                      .long_w = 0.010, /* ASSUMED */
+    [GRATE_TILT45] = {.ratio = 0.34,          /* [C9B] */
+                      .long_p = 0.060,        /* [N] */
+                      .long_w = 0.010,        /* ASSUMED */
                       .cross = CROSS_TILT,
                       .cross_p = 0.102, /* [C9B] 102 mm on centre */
                       .cross_t = 0.010, /* ASSUMED; the bars' depth DERIVED */
                       .tilt = 45},      /* [N]; ASSUMED from the vertical, leaning downstream */
-    [GRATE_TILT30] = {.ratio = 0.34, .long_p = 0.085, /* [C9B], [N] */
-                      .long_w = 0.010, .cross = CROSS_TILT, .cross_p = 0.102, .cross_t = 0.010,
+    [GRATE_TILT30] = {.ratio = 0.34,
+                      .long_p = 0.085, /* [C9B], [N] */
+                      .long_w = 0.010,
+                      .cross = CROSS_TILT,
+                      .cross_p = 0.102,
+                      .cross_t = 0.010,
                       .tilt = 30},
 };
 
-static const char *const NAMES[GRATE_NTYPE] = {"custom", "P-50", "P-50x100", "P-30",
+static const char *const NAMES[GRATE_NTYPE] = {"custom",     "P-50",        "P-50x100",    "P-30",
                                                "reticuline", "curved_vane", "tilt_bar_45", "tilt_bar_30"};
 
 const char *grate_type_name(int t) { return t >= 0 && t < GRATE_NTYPE ? NAMES[t] : "?"; }
@@ -159,15 +166,18 @@ static int lay_out_cross(const struct type_def *d, double r_y, struct grate_layo
     } else if (d->cross == CROSS_VANE) {
         L->cross_d = L->cross_e; /* a quarter circle: its footprint is its radius and depth */
         if (!(L->cross_d > d->cross_t)) {
-            snprintf(why, n, "vanes of %g m footprint are thinner than their %g m thickness (allowed: a longer "
-                     "grate)", L->cross_e, d->cross_t);
+            snprintf(why, n,
+                     "vanes of %g m footprint are thinner than their %g m thickness (allowed: a longer "
+                     "grate)",
+                     L->cross_e, d->cross_t);
             return ISPH_ERR;
         }
     } else {
         /* footprint = t / cos(tilt) + depth tan(tilt) */
         L->cross_d = (L->cross_e - d->cross_t / cos(L->tilt)) / tan(L->tilt);
         if (!(L->cross_d > 0)) {
-            snprintf(why, n, "tilt bars of %g m footprint leave no depth at %g degrees (allowed: a longer grate)",
+            snprintf(why, n,
+                     "tilt bars of %g m footprint leave no depth at %g degrees (allowed: a longer grate)",
                      L->cross_e, d->tilt);
             return ISPH_ERR;
         }
@@ -188,8 +198,10 @@ int grate_type_layout(const struct scene_grate *gr, struct grate_layout *L, char
     L->span_x = gr->length - 2 * gr->frame;
     L->span_y = gr->width - 2 * gr->frame;
     if (!(L->span_x > d->long_p && L->span_y > d->long_p)) {
-        snprintf(why, n, "a clear span of %g x %g m holds no pitch of %g m (allowed: a larger grate or a smaller "
-                 "frame)", L->span_x, L->span_y, d->long_p);
+        snprintf(why, n,
+                 "a clear span of %g x %g m holds no pitch of %g m (allowed: a larger grate or a smaller "
+                 "frame)",
+                 L->span_x, L->span_y, d->long_p);
         return ISPH_ERR;
     }
     const double r_y = lay_out_long(d, L);
@@ -242,7 +254,8 @@ static void band_mesh(struct stl_mesh *m, const double (*o)[2], const double (*i
     double vol = 0; /* signed volume (divergence theorem): negative = wound inward */
     for (size_t t = t0; t < m->ntri; t++) {
         const double(*v)[3] = m->tri[t];
-        vol += v[0][0] * (v[1][1] * v[2][2] - v[1][2] * v[2][1]) - v[0][1] * (v[1][0] * v[2][2] - v[1][2] * v[2][0]) +
+        vol += v[0][0] * (v[1][1] * v[2][2] - v[1][2] * v[2][1]) -
+               v[0][1] * (v[1][0] * v[2][2] - v[1][2] * v[2][0]) +
                v[0][2] * (v[1][0] * v[2][1] - v[1][1] * v[2][0]);
     }
     if (vol < 0)
@@ -326,14 +339,14 @@ void grate_type_report(const struct scene_grate *gr, const struct grate_layout *
     const double area = gr->length * gr->width;
     fprintf(f, "  grate %s: type %s, %g x %g m, frame %g m; Chart 9B opening ratio %.2f\n", gr->name,
             grate_type_name(gr->type), gr->length, gr->width, gr->frame, L->ratio);
-    fprintf(f, "    %d bars along the flow, %.4g m wide (%.2f dx), %.4g m deep; gaps %.4g m (%.2f dx)\n", L->nlong,
-            L->long_w, L->long_w / dx, L->long_d, L->gap_y, L->gap_y / dx);
+    fprintf(f, "    %d bars along the flow, %.4g m wide (%.2f dx), %.4g m deep; gaps %.4g m (%.2f dx)\n",
+            L->nlong, L->long_w, L->long_w / dx, L->long_d, L->gap_y, L->gap_y / dx);
     if (L->ncross > 0) {
-        fprintf(f, "    %d %s across the flow, %.4g m in plan (%.2f dx), %.4g m thick, %.4g m deep", L->ncross,
-                what[L->cross], L->cross_e, L->cross_e / dx, L->cross_t, L->cross_d);
+        fprintf(f, "    %d %s across the flow, %.4g m in plan (%.2f dx), %.4g m thick, %.4g m deep",
+                L->ncross, what[L->cross], L->cross_e, L->cross_e / dx, L->cross_t, L->cross_d);
         if (L->cross == CROSS_TILT) fprintf(f, ", %g degrees from the vertical", L->tilt / DEG);
         fprintf(f, "; gaps %.4g m (%.2f dx) in plan\n", L->gap_x, L->gap_x / dx);
     }
-    fprintf(f, "    open area %.6g m2 of %.6g m2: open-area ratio %.4f (Chart 9B %.2f, %+.1f %%)\n", L->open_area,
-            area, L->open_area / area, L->ratio, 100 * (L->open_area / area / L->ratio - 1));
+    fprintf(f, "    open area %.6g m2 of %.6g m2: open-area ratio %.4f (Chart 9B %.2f, %+.1f %%)\n",
+            L->open_area, area, L->open_area / area, L->ratio, 100 * (L->open_area / area / L->ratio - 1));
 }

@@ -51,7 +51,8 @@ double gutter_spread(double n, double sx, double sl, double Q)
 
 static double gravity_norm(const struct scene *sc)
 {
-    return sqrt(sc->gravity[0] * sc->gravity[0] + sc->gravity[1] * sc->gravity[1] + sc->gravity[2] * sc->gravity[2]);
+    return sqrt(sc->gravity[0] * sc->gravity[0] + sc->gravity[1] * sc->gravity[1] +
+                sc->gravity[2] * sc->gravity[2]);
 }
 
 /* Particles in a column of depth h: the lattice centres (k + 1/2) dx below h. */
@@ -108,10 +109,11 @@ static int resolve_section(const struct scene *sc, const struct scene_street *S,
     gu->sx_used = gu->sx > 0 ? gu->sx : S->sx;
     gu->sl_used = gu->sl > 0 ? gu->sl : S->sl;
     if (!(gu->sx_used > 0))
-        return GUTTER_ERR(gu, "sx: no cross slope (the street's sx is 0; allowed: sx > 0 here or on the street)");
+        return GUTTER_ERR(gu,
+                          "sx: no cross slope (the street's sx is 0; allowed: sx > 0 here or on the street)");
     if (!(gu->sl_used > 0))
         return GUTTER_ERR(gu, "sl: no longitudinal slope, so no uniform gutter flow (the street's sl is 0; "
-                          "allowed: sl > 0 here or on the street)");
+                              "allowed: sl > 0 here or on the street)");
     gu->Q = gu->flow > 0 ? gu->flow : gutter_flow(gu->n, gu->sx_used, gu->sl_used, gu->spread);
     gu->T = gu->spread > 0 ? gu->spread : gutter_spread(gu->n, gu->sx_used, gu->sl_used, gu->flow);
     gu->d = gu->T * gu->sx_used;
@@ -129,22 +131,31 @@ static int check_place(const struct scene *sc, const struct scene_street *S, con
 {
     const double dx = sc->dx, buffer = (ceil(2.0 * scene_h(sc) / dx) + 1) * dx; /* sources.c's layers */
     if (gu->T > S->hi[1] - S->lo[1] + 1e-12)
-        return GUTTER_ERR(gu, "spread T = %.4g m is wider than the street (%.4g m; allowed: a smaller flow or "
-                          "spread, or a wider street)", gu->T, S->hi[1] - S->lo[1]);
+        return GUTTER_ERR(gu,
+                          "spread T = %.4g m is wider than the street (%.4g m; allowed: a smaller flow or "
+                          "spread, or a wider street)",
+                          gu->T, S->hi[1] - S->lo[1]);
     if (!(gu->d < S->curb_height))
-        return GUTTER_ERR(gu, "depth at the curb d = %.4g m reaches the curb top (curb_height %.4g m; allowed: "
-                          "d < curb_height)", gu->d, S->curb_height);
+        return GUTTER_ERR(gu,
+                          "depth at the curb d = %.4g m reaches the curb top (curb_height %.4g m; allowed: "
+                          "d < curb_height)",
+                          gu->d, S->curb_height);
     if (gu->position - buffer < S->lo[0] - 1e-12 || gu->position + gu->fill > S->hi[0] + 1e-12)
-        return GUTTER_ERR(gu, "position %.4g m: the face's buffer (%.4g m upstream) and its fill (%.4g m "
-                          "downstream) must lie on the street, x = %.4g to %.4g m (allowed: %.4g <= position <= %.4g)",
-                          gu->position, buffer, gu->fill, S->lo[0], S->hi[0], S->lo[0] + buffer, S->hi[0] - gu->fill);
+        return GUTTER_ERR(
+            gu,
+            "position %.4g m: the face's buffer (%.4g m upstream) and its fill (%.4g m "
+            "downstream) must lie on the street, x = %.4g to %.4g m (allowed: %.4g <= position <= %.4g)",
+            gu->position, buffer, gu->fill, S->lo[0], S->hi[0], S->lo[0] + buffer, S->hi[0] - gu->fill);
     const double tol = 1e-9; /* as the scene's "inside the domain" checks */
     if (gu->position - buffer < sc->lo[0] - tol || gu->position + gu->fill > sc->hi[0] + tol ||
-        gu->y_curb - gu->T < sc->lo[1] - tol || gu->y_curb > sc->hi[1] + tol || gu->z_pav + gu->d > sc->hi[2] + tol)
-        return GUTTER_ERR(gu, "the section, its buffer or its fill leave the domain (allowed: inside the domain)");
+        gu->y_curb - gu->T < sc->lo[1] - tol || gu->y_curb > sc->hi[1] + tol ||
+        gu->z_pav + gu->d > sc->hi[2] + tol)
+        return GUTTER_ERR(
+            gu, "the section, its buffer or its fill leave the domain (allowed: inside the domain)");
     if (column_count(gu->d, dx) == 0)
-        return GUTTER_ERR(gu, "depth at the curb d = %.4g m holds no particle at dx = %g m (allowed: d >= dx / 2)",
-                          gu->d, dx);
+        return GUTTER_ERR(
+            gu, "depth at the curb d = %.4g m holds no particle at dx = %g m (allowed: d >= dx / 2)", gu->d,
+            dx);
     return ISPH_OK;
 }
 
@@ -173,8 +184,8 @@ static int add_inflow(struct scene *sc, int gi, double umax, struct err_msg *e)
 }
 
 /* One fill block: columns y0..y1, layers z0..z1 of a column whose surface is at top. */
-static int add_fill_block(struct scene *sc, struct scene_gutter *gu, double y0, double y1, double z0, double z1,
-                          double top, double u)
+static int add_fill_block(struct scene *sc, struct scene_gutter *gu, double y0, double y1, double z0,
+                          double z1, double top, double u)
 {
     if (sc->nfluid >= SCENE_MAX_OBJ) return -1;
     struct scene_fluid *f = &sc->fluid[sc->nfluid++];
@@ -244,13 +255,16 @@ void gutter_report(const struct scene *sc, FILE *f)
     for (int i = 0; i < sc->ngutter; i++) {
         const struct scene_gutter *gu = &sc->gutter[i];
         const double lat = gu->nslot * dx * dx;
-        fprintf(f, "  gutter %s: face x = %g m, Sx = %g, SL = %g, n = %g: Q = %.4g m3/s (%.4g l/s), T = %.4g m, "
-                   "d = %.4g m at the curb (%.2f dx), A = %.4g m2, V = %.4g m/s, Froude V/sqrt(g d/2) = %.3f\n",
-                gu->name, gu->position, gu->sx_used, gu->sl_used, gu->n, gu->Q, 1e3 * gu->Q, gu->T, gu->d, gu->d / dx,
-                gu->A, gu->V, gu->froude);
-        fprintf(f, "    face lattice: %d slots, %.4g m2 (%+.1f %% of A), mean speed %.4g m/s; profile %s; the slots "
-                   "deliver Q exactly\n",
-                gu->nslot, lat, 100 * (lat / gu->A - 1), gu->Q / lat, prof[gu->profile]);
+        fprintf(f,
+                "  gutter %s: face x = %g m, Sx = %g, SL = %g, n = %g: Q = %.4g m3/s (%.4g l/s), T = %.4g m, "
+                "d = %.4g m at the curb (%.2f dx), A = %.4g m2, V = %.4g m/s, Froude V/sqrt(g d/2) = %.3f\n",
+                gu->name, gu->position, gu->sx_used, gu->sl_used, gu->n, gu->Q, 1e3 * gu->Q, gu->T, gu->d,
+                gu->d / dx, gu->A, gu->V, gu->froude);
+        fprintf(
+            f,
+            "    face lattice: %d slots, %.4g m2 (%+.1f %% of A), mean speed %.4g m/s; profile %s; the slots "
+            "deliver Q exactly\n",
+            gu->nslot, lat, 100 * (lat / gu->A - 1), gu->Q / lat, prof[gu->profile]);
         if (gu->nfill)
             fprintf(f, "    fill: the section from x = %g to %g m at t = 0 (%d fluid blocks)\n", gu->position,
                     gu->position + gu->fill, gu->nfill);

@@ -43,10 +43,7 @@ void h5u_quiet_begin(struct h5u_quiet *q)
     (void)H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
     h5u_why[0] = '\0';
 }
-void h5u_quiet_end(const struct h5u_quiet *q)
-{
-    (void)H5Eset_auto2(H5E_DEFAULT, q->func, q->data);
-}
+void h5u_quiet_end(const struct h5u_quiet *q) { (void)H5Eset_auto2(H5E_DEFAULT, q->func, q->data); }
 
 /* Make every rank return the same result: ISPH_OK, or ISPH_ERR with the message of the
  * lowest failing rank. Collective. */
@@ -67,20 +64,18 @@ int h5u_agree(int rc, MPI_Comm comm, struct err_msg *e)
 
 hid_t h5u_field_mem_type(const struct part_field_desc *d)
 {
-    if (d->is_int) return d->elem_size == 8 ? H5T_NATIVE_INT64
-                          : d->elem_size == 4 ? H5T_NATIVE_INT32 : H5I_INVALID_HID;
-    return d->elem_size == 8 ? H5T_NATIVE_DOUBLE
-           : d->elem_size == 4 ? H5T_NATIVE_FLOAT : H5I_INVALID_HID;
+    if (d->is_int)
+        return d->elem_size == 8 ? H5T_NATIVE_INT64 : d->elem_size == 4 ? H5T_NATIVE_INT32 : H5I_INVALID_HID;
+    return d->elem_size == 8 ? H5T_NATIVE_DOUBLE : d->elem_size == 4 ? H5T_NATIVE_FLOAT : H5I_INVALID_HID;
 }
 
 /* Little-endian IEEE/two's complement in the file whatever the host, in the stored width
  * (full precision: checkpoints restart bit for bit). */
 hid_t h5u_field_file_type(const struct part_field_desc *d)
 {
-    if (d->is_int) return d->elem_size == 8 ? H5T_STD_I64LE
-                          : d->elem_size == 4 ? H5T_STD_I32LE : H5I_INVALID_HID;
-    return d->elem_size == 8 ? H5T_IEEE_F64LE
-           : d->elem_size == 4 ? H5T_IEEE_F32LE : H5I_INVALID_HID;
+    if (d->is_int)
+        return d->elem_size == 8 ? H5T_STD_I64LE : d->elem_size == 4 ? H5T_STD_I32LE : H5I_INVALID_HID;
+    return d->elem_size == 8 ? H5T_IEEE_F64LE : d->elem_size == 4 ? H5T_IEEE_F32LE : H5I_INVALID_HID;
 }
 
 herr_t h5u_attr_write(hid_t obj, const char *name, hid_t ftype, hid_t mtype, const void *buf)
@@ -196,7 +191,9 @@ herr_t h5u_attr_read_str(hid_t obj, const char *name, char *out, size_t cap)
     hid_t a = H5Aopen(obj, name, H5P_DEFAULT), t = H5I_INVALID_HID, mt = H5I_INVALID_HID;
     out[0] = '\0';
     if (!h5u_ok(a)) return -1;
-    if (h5u_attr_one_value(a) != 0 || !h5u_ok(t = H5Aget_type(a)) || !h5u_ok(mt = h5u_str_mem_type(t, cap, &vl))) goto done;
+    if (h5u_attr_one_value(a) != 0 || !h5u_ok(t = H5Aget_type(a)) ||
+        !h5u_ok(mt = h5u_str_mem_type(t, cap, &vl)))
+        goto done;
     if (vl) {
         char *p = NULL;
         if (h5u_ok(H5Aread(a, mt, &p))) {
@@ -235,8 +232,7 @@ hid_t h5u_fapl_mpio(MPI_Comm comm)
     hid_t fapl = H5Pcreate(H5P_FILE_ACCESS);
     if (!h5u_ok(fapl)) return H5I_INVALID_HID;
     if (!h5u_ok(H5Pset_fapl_mpio(fapl, comm, MPI_INFO_NULL)) ||
-        !h5u_ok(H5Pset_all_coll_metadata_ops(fapl, 1)) ||
-        !h5u_ok(H5Pset_coll_metadata_write(fapl, 1))) {
+        !h5u_ok(H5Pset_all_coll_metadata_ops(fapl, 1)) || !h5u_ok(H5Pset_coll_metadata_write(fapl, 1))) {
         H5Pclose(fapl);
         return H5I_INVALID_HID;
     }

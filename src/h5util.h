@@ -16,19 +16,19 @@
 extern char h5u_why[256];
 
 /* Inside functions with locals rc, e, path, obj and a label done. */
-#define TRY(expr, what)                                                                        \
-    do {                                                                                       \
-        if (!h5u_ok(expr)) {                                                                   \
-            rc = h5u_fail(e, path, obj, what);                                                 \
-            goto done;                                                                         \
-        }                                                                                      \
+#define TRY(expr, what)                        \
+    do {                                       \
+        if (!h5u_ok(expr)) {                   \
+            rc = h5u_fail(e, path, obj, what); \
+            goto done;                         \
+        }                                      \
     } while (0)
 
 /* Close h if open; a failure turns rc into an error unless one is already set. */
-#define CLOSE(h, fn, what)                                                                     \
-    do {                                                                                       \
-        if ((h) >= 0 && !h5u_ok(fn(h)) && rc == ISPH_OK) rc = h5u_fail(e, path, obj, what);    \
-        (h) = H5I_INVALID_HID;                                                                 \
+#define CLOSE(h, fn, what)                                                                  \
+    do {                                                                                    \
+        if ((h) >= 0 && !h5u_ok(fn(h)) && rc == ISPH_OK) rc = h5u_fail(e, path, obj, what); \
+        (h) = H5I_INVALID_HID;                                                              \
     } while (0)
 
 /* HDF5 prints its error stack by default; we turn failures into messages instead. */

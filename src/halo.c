@@ -96,8 +96,7 @@ static double *wall_extent(const double *normal, const double *pos, size_t n, in
     return ext;
 }
 
-void halo_set_walls(struct halo *h, const struct decomp *d, const double *normal, const double *pos,
-                    size_t n)
+void halo_set_walls(struct halo *h, const struct decomp *d, const double *normal, const double *pos, size_t n)
 {
     free(h->ext_s);
     free(h->ext_c);
@@ -135,8 +134,8 @@ static void grow(unsigned char **buf, size_t *cap, size_t need)
 }
 
 /* Pack entries idx[0..n) field by field at out; returns bytes written. */
-static size_t pack(const struct part_store *s, const size_t *idx, size_t n, unsigned flags,
-                   int with_key, unsigned char *out)
+static size_t pack(const struct part_store *s, const size_t *idx, size_t n, unsigned flags, int with_key,
+                   unsigned char *out)
 {
     unsigned char *o = out;
     if (with_key)
@@ -271,7 +270,8 @@ static void pack_blocks(struct halo *h, const struct part_store *s, unsigned fla
     grow(&h->sbuf, &h->cap_sbuf, h->nsend * eb + 1);
     for (int q = 0; q < h->nto; q++) {
         const int r = h->to[q];
-        pack(s, h->sidx + h->sdispl[r], (size_t)h->scount[r], flags, with_key, h->sbuf + (size_t)h->sdispl[r] * eb);
+        pack(s, h->sidx + h->sdispl[r], (size_t)h->scount[r], flags, with_key,
+             h->sbuf + (size_t)h->sdispl[r] * eb);
     }
 }
 

@@ -83,8 +83,8 @@ static struct scene_solid *new_solid(struct scene *sc, const char *owner, const 
     return o;
 }
 
-static int add_box(struct scene *sc, const char *owner, const char *what, int line, double x0,
-                   double x1, double y0, double y1, double z0, double z1)
+static int add_box(struct scene *sc, const char *owner, const char *what, int line, double x0, double x1,
+                   double y0, double y1, double z0, double z1)
 {
     if (!(x1 > x0 && y1 > y0 && z1 > z0)) return 0; /* empty piece: nothing to add */
     struct scene_solid *o = new_solid(sc, owner, what, line);
@@ -116,8 +116,8 @@ static int street_underside_dry(const struct scene *sc, double Z0)
     return 1;
 }
 
-static int add_gauge(struct scene *sc, const char *owner, const char *what, int line, int axis,
-                     double pos, const double lo[3], const double hi[3])
+static int add_gauge(struct scene *sc, const char *owner, const char *what, int line, int axis, double pos,
+                     const double lo[3], const double hi[3])
 {
     if (sc->ngauge >= SCENE_MAX_OBJ) return -1;
     struct scene_gauge *q = &sc->gauge[sc->ngauge];
@@ -153,8 +153,10 @@ static void wedge_mesh(struct stl_mesh *m, double x0, double x1, const double p[
         n[1] = e1[2] * e2[0] - e1[0] * e2[2];
         n[2] = e1[0] * e2[1] - e1[1] * e2[0];
         for (int k = 0; k < 3; k++) s += n[k] * ((a[k] + b[k] + d[k]) / 3 - c[k]);
-        if (s > 0) stl_add_tri(m, a, b, d);
-        else stl_add_tri(m, a, d, b);
+        if (s > 0)
+            stl_add_tri(m, a, b, d);
+        else
+            stl_add_tri(m, a, d, b);
     }
 }
 
@@ -208,8 +210,10 @@ static double plate_length_cross(const struct grate_layout *L, double a_lo, doub
     double lo = 0, hi = sz;
     for (int it = 0; it < 80; it++) {
         const double mid = 0.5 * (lo + hi);
-        if (w * grate_type_clear_x(L, a_lo, a0, a0 + mid) < rest) lo = mid;
-        else hi = mid;
+        if (w * grate_type_clear_x(L, a_lo, a0, a0 + mid) < rest)
+            lo = mid;
+        else
+            hi = mid;
     }
     *cover = rest;
     return hi;
@@ -225,9 +229,11 @@ static int place_plates(struct scene *sc, struct scene_grate *gr, int gi, const 
     const double sz = gr->plate_size, target = gr->blockage * gr->open_area;
     const int across = gr->bars == 0 ? 0 : 1; /* perpendicular bars are spaced along x */
     if (!(sz < c_hi - c_lo && sz < a_hi - a_lo))
-        return GRATE_ERR(gr, "plate_size %g m does not fit inside the frame "
-                         "(clear %g x %g m; allowed: smaller)", sz, c_hi - c_lo, a_hi - a_lo);
-    double (*pl)[4] = err_calloc(SCENE_MAX_OBJ, sizeof *pl); /* across0, across1, along0, along1 */
+        return GRATE_ERR(gr,
+                         "plate_size %g m does not fit inside the frame "
+                         "(clear %g x %g m; allowed: smaller)",
+                         sz, c_hi - c_lo, a_hi - a_lo);
+    double(*pl)[4] = err_calloc(SCENE_MAX_OBJ, sizeof *pl); /* across0, across1, along0, along1 */
     int np = 0;
     double acc = 0;
     uint64_t st = sc->seed ^ (0xD1B54A32D192ED03ull * (uint64_t)(gi + 1));
@@ -238,7 +244,8 @@ static int place_plates(struct scene *sc, struct scene_grate *gr, int gi, const 
         double a0 = a_lo + rng_uniform(&st) * (a_hi - a_lo - sz);
         int hit = 0;
         for (int k = 0; k < np && !hit; k++)
-            hit = overlap(c0, c0 + sz, pl[k][0], pl[k][1]) > 0 && overlap(a0, a0 + sz, pl[k][2], pl[k][3]) > 0;
+            hit =
+                overlap(c0, c0 + sz, pl[k][0], pl[k][1]) > 0 && overlap(a0, a0 + sz, pl[k][2], pl[k][3]) > 0;
         if (hit) continue;
         /* clear width under the plate: the gaps between bars */
         double w = 0;
@@ -262,9 +269,11 @@ static int place_plates(struct scene *sc, struct scene_grate *gr, int gi, const 
     }
     if (acc < target * (1 - 1e-9)) {
         free(pl);
-        return GRATE_ERR(gr, "cannot place plates covering %g of the open area with "
-                         "plate_size %g m (covered %g after %ld tries; allowed: a smaller plate_size or blockage)",
-                         gr->blockage, sz, gr->open_area > 0 ? acc / gr->open_area : 0, tries);
+        return GRATE_ERR(
+            gr,
+            "cannot place plates covering %g of the open area with "
+            "plate_size %g m (covered %g after %ld tries; allowed: a smaller plate_size or blockage)",
+            gr->blockage, sz, gr->open_area > 0 ? acc / gr->open_area : 0, tries);
     }
     for (int k = 0; k < np; k++) {
         char what[32];
@@ -304,9 +313,11 @@ static int street_gravity(struct scene *sc, const struct scene_street *S, int gr
     double d = 0, gl = 0;
     for (int k = 0; k < 3; k++) d += (sc->gravity[k] - g[k]) * (sc->gravity[k] - g[k]), gl += g[k] * g[k];
     if ((S->sl != 0 || S->sx != 0) && sqrt(d) > 1e-9 * sqrt(gl))
-        return STREET_ERR(S, "sl and sx tilt gravity, but physics.gravity is given "
-                          "(%g, %g, %g) (allowed: remove physics.gravity, or give exactly %.17g, %.17g, %.17g)",
-                          sc->gravity[0], sc->gravity[1], sc->gravity[2], g[0], g[1], g[2]);
+        return STREET_ERR(
+            S,
+            "sl and sx tilt gravity, but physics.gravity is given "
+            "(%g, %g, %g) (allowed: remove physics.gravity, or give exactly %.17g, %.17g, %.17g)",
+            sc->gravity[0], sc->gravity[1], sc->gravity[2], g[0], g[1], g[2]);
     return ISPH_OK;
 }
 
@@ -320,33 +331,45 @@ static int check_grate(const struct scene *sc, const struct scene_street *S, str
     const double a = gr->position, b = a + gr->length, yf = Yc - gr->width;
     const double ls = gr->strip_height > 0 ? gr->strip_length : 0;
     if (!(a - ls > *xprev + 1e-12 && b + ls < X1 - 1e-12))
-        return GRATE_ERR(gr, "opening x = %g to %g m (with strips %g m) not inside the "
+        return GRATE_ERR(gr,
+                         "opening x = %g to %g m (with strips %g m) not inside the "
                          "street clear of its ends and of other grates (allowed: %g < x, x + length < %g)",
                          a, b, ls, *xprev, X1);
     if (!(yf - gr->taper_length > Y0 + 1e-12))
-        return GRATE_ERR(gr, "width + taper_length = %g m reaches the street's far edge "
-                         "(allowed: < %g m)", gr->width + gr->taper_length, Yc - Y0);
+        return GRATE_ERR(gr,
+                         "width + taper_length = %g m reaches the street's far edge "
+                         "(allowed: < %g m)",
+                         gr->width + gr->taper_length, Yc - Y0);
     if ((gr->taper_length > 0) != (gr->taper_drop > 0))
-        return GRATE_ERR(gr, "taper_length and taper_drop must both be > 0 or both 0 "
-                         "(got %g m, %g m)", gr->taper_length, gr->taper_drop);
+        return GRATE_ERR(gr,
+                         "taper_length and taper_drop must both be > 0 or both 0 "
+                         "(got %g m, %g m)",
+                         gr->taper_length, gr->taper_drop);
     gr->z_top = Zs - gr->taper_drop;
     if (gr->z_top - gr->bar_depth < Z0 - 1e-12)
-        return GRATE_ERR(gr, "bar_depth + taper_drop = %g m exceeds the slab thickness "
-                         "%g m (allowed: <=)", gr->bar_depth + gr->taper_drop, Zs - Z0);
+        return GRATE_ERR(gr,
+                         "bar_depth + taper_drop = %g m exceeds the slab thickness "
+                         "%g m (allowed: <=)",
+                         gr->bar_depth + gr->taper_drop, Zs - Z0);
     if (!(2 * gr->frame < gr->length && 2 * gr->frame < gr->width))
         return GRATE_ERR(gr, "frame %g m leaves no opening (allowed: < %g m)", gr->frame,
                          0.5 * fmin(gr->length, gr->width));
     const double zbot = gr->z_top - gr->shaft_depth;
     if (gr->shaft_outlet == 0 && !(zbot + INLET_SINK_LAYERS * dx < Z0))
-        return GRATE_ERR(gr, "shaft_depth %g m: the shaft bottom and its sink (%d dx) must "
-                         "lie below the slab bottom (allowed: > %g m)", gr->shaft_depth, INLET_SINK_LAYERS,
-                         gr->z_top - Z0 + INLET_SINK_LAYERS * dx);
+        return GRATE_ERR(gr,
+                         "shaft_depth %g m: the shaft bottom and its sink (%d dx) must "
+                         "lie below the slab bottom (allowed: > %g m)",
+                         gr->shaft_depth, INLET_SINK_LAYERS, gr->z_top - Z0 + INLET_SINK_LAYERS * dx);
     if (gr->shaft_outlet == 1 && !(zbot < Z0 - 1e-12))
-        return GRATE_ERR(gr, "shaft_depth %g m: an open shaft must end below the slab "
-                         "bottom (allowed: > %g m)", gr->shaft_depth, gr->z_top - Z0);
+        return GRATE_ERR(gr,
+                         "shaft_depth %g m: an open shaft must end below the slab "
+                         "bottom (allowed: > %g m)",
+                         gr->shaft_depth, gr->z_top - Z0);
     if (zbot < sc->lo[2] - 1e-9)
-        return GRATE_ERR(gr, "shaft bottom z = %g m is below domain.lo %g m (allowed: "
-                         "a deeper domain or a shorter shaft)", zbot, sc->lo[2]);
+        return GRATE_ERR(gr,
+                         "shaft bottom z = %g m is below domain.lo %g m (allowed: "
+                         "a deeper domain or a shorter shaft)",
+                         zbot, sc->lo[2]);
     *xprev = b + ls;
     return ISPH_OK;
 }
@@ -403,7 +426,8 @@ static int add_curb_gauge(struct scene *sc, const struct scene_street *S, struct
     if (!(S->curb_height > 0 && Zs + S->curb_height < sc->hi[2])) return ISPH_OK;
     const double clo[3] = {S->lo[0], 0, Zs + S->curb_height}, chi[3] = {S->hi[0], 0, sc->hi[2]};
     if (add_gauge(sc, S->name, "curb_overflow", S->line, 1, S->hi[1] + 0.5 * S->curb_width, clo, chi) < 0)
-        return err_set_at(e, sc->file, S->line, "street", NULL, "too many gauges (allowed: %d)", SCENE_MAX_OBJ);
+        return err_set_at(e, sc->file, S->line, "street", NULL, "too many gauges (allowed: %d)",
+                          SCENE_MAX_OBJ);
     return ISPH_OK;
 }
 
@@ -475,12 +499,11 @@ static int add_shaft(struct scene *sc, const struct scene_street *S, const struc
     /* five one-sided polygons facing in, not a hollow box: the fill treats all of a
      * tank's outside as solid, and the street's water lies outside the shaft */
     static const char *wn[5] = {"shaft_up", "shaft_down", "shaft_front", "shaft_back", "shaft_bottom"};
-    const double q[5][4][3] = {
-        {{a, yf, zbot}, {a, Yc, zbot}, {a, Yc, Z0}, {a, yf, Z0}},
-        {{b, yf, zbot}, {b, Yc, zbot}, {b, Yc, Z0}, {b, yf, Z0}},
-        {{a, yf, zbot}, {b, yf, zbot}, {b, yf, Z0}, {a, yf, Z0}},
-        {{a, Yc, zbot}, {b, Yc, zbot}, {b, Yc, Z0}, {a, Yc, Z0}},
-        {{a, yf, zbot}, {b, yf, zbot}, {b, Yc, zbot}, {a, Yc, zbot}}};
+    const double q[5][4][3] = {{{a, yf, zbot}, {a, Yc, zbot}, {a, Yc, Z0}, {a, yf, Z0}},
+                               {{b, yf, zbot}, {b, Yc, zbot}, {b, Yc, Z0}, {b, yf, Z0}},
+                               {{a, yf, zbot}, {b, yf, zbot}, {b, yf, Z0}, {a, yf, Z0}},
+                               {{a, Yc, zbot}, {b, Yc, zbot}, {b, Yc, Z0}, {a, Yc, Z0}},
+                               {{a, yf, zbot}, {b, yf, zbot}, {b, Yc, zbot}, {a, Yc, zbot}}};
     const double nq[5][3] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}};
     /* an open outlet has no floor: the shaft ends into the scene's own solids */
     for (int w = 0; w < (gr->shaft_outlet ? 4 : 5); w++) {
@@ -594,7 +617,9 @@ int inlet_expand(struct scene *sc, int gravity_given, struct err_msg *e)
     const int first_slab = sc->nsolid;
     int rc = add_slab(sc, S, ord);
     rc |= add_curb(sc, S);
-    if (rc) return err_set_at(e, sc->file, S->line, "street", NULL, "too many solids (allowed: %d)", SCENE_MAX_OBJ);
+    if (rc)
+        return err_set_at(e, sc->file, S->line, "street", NULL, "too many solids (allowed: %d)",
+                          SCENE_MAX_OBJ);
     const int end_slab = sc->nsolid; /* the slab pieces, the taper's wedge and the curb */
     if (add_curb_gauge(sc, S, e) != ISPH_OK) return ISPH_ERR;
 
@@ -616,7 +641,9 @@ void inlet_report(const struct scene *sc, FILE *f)
 {
     for (int i = 0; i < sc->nstreet; i++) {
         const struct scene_street *S = &sc->street[i];
-        fprintf(f, "  street %s: %g m long, %g m wide, SL = %g, Sx = %g, curb %g m; gravity (%.6g, %.6g, %.6g) m/s2\n",
+        fprintf(f,
+                "  street %s: %g m long, %g m wide, SL = %g, Sx = %g, curb %g m; gravity (%.6g, %.6g, %.6g) "
+                "m/s2\n",
                 S->name, S->hi[0] - S->lo[0], S->hi[1] - S->lo[1], S->sl, S->sx, S->curb_height,
                 sc->gravity[0], sc->gravity[1], sc->gravity[2]);
         fprintf(f, "    slab underside (z = %g m): %s\n", S->lo[2],
@@ -631,16 +658,20 @@ void inlet_report(const struct scene *sc, FILE *f)
         if (g->type != GRATE_CUSTOM && grate_type_layout(g, &L, why, sizeof why) == ISPH_OK) {
             grate_type_report(g, &L, sc->dx, f);
         } else {
-            fprintf(f, "  grate %s: %g x %g m, frame %g m, %d bar%s %s the curb (width %g m, depth %g m), "
-                       "clear gap %.4g m (nominal %g m)\n",
+            fprintf(f,
+                    "  grate %s: %g x %g m, frame %g m, %d bar%s %s the curb (width %g m, depth %g m), "
+                    "clear gap %.4g m (nominal %g m)\n",
                     g->name, g->length, g->width, g->frame, g->nbars, g->nbars == 1 ? "" : "s",
-                    g->bars == 0 ? "perpendicular to" : "parallel to",
-                    g->bar_width, g->bar_depth, g->gap, g->bar_spacing);
-            fprintf(f, "    open area %.6g m2 of %.6g m2: open-area ratio %.4f; gaps %.2f dx wide, bars %.2f dx\n",
-                    g->open_area, area, g->open_area / area, g->gap / sc->dx, g->bar_width / sc->dx);
+                    g->bars == 0 ? "perpendicular to" : "parallel to", g->bar_width, g->bar_depth, g->gap,
+                    g->bar_spacing);
+            fprintf(
+                f,
+                "    open area %.6g m2 of %.6g m2: open-area ratio %.4f; gaps %.2f dx wide, bars %.2f dx\n",
+                g->open_area, area, g->open_area / area, g->gap / sc->dx, g->bar_width / sc->dx);
         }
         if (g->blockage > 0)
-            fprintf(f, "    blockage: %d plates cover %.6g m2 = %.4f of the open area; effective ratio %.4f\n",
+            fprintf(f,
+                    "    blockage: %d plates cover %.6g m2 = %.4f of the open area; effective ratio %.4f\n",
                     g->nplates, g->blocked_area, g->blocked_area / g->open_area,
                     (g->open_area - g->blocked_area) / area);
         /* where the plates lie, so that a reader can relate a local result to them */
@@ -654,12 +685,18 @@ void inlet_report(const struct scene *sc, FILE *f)
         }
         if (g->taper_length > 0)
             fprintf(f, "    tapered entrance: %g m long, %g m drop (%.2f degrees); grate top at z = %g m\n",
-                    g->taper_length, g->taper_drop, atan2(g->taper_drop, g->taper_length) * 180 / 3.14159265358979,
-                    g->z_top);
+                    g->taper_length, g->taper_drop,
+                    atan2(g->taper_drop, g->taper_length) * 180 / 3.14159265358979, g->z_top);
         if (g->gap < sc->dx)
-            fprintf(f, "    warning: the gaps are narrower than dx (%g m): the flow through them is not resolved\n", sc->dx);
+            fprintf(
+                f,
+                "    warning: the gaps are narrower than dx (%g m): the flow through them is not resolved\n",
+                sc->dx);
         if (g->nbars > 0 && g->bar_width < sc->dx)
-            fprintf(f, "    warning: the bars are thinner than dx (%g m): a known weak point of the wall images\n", sc->dx);
+            fprintf(
+                f,
+                "    warning: the bars are thinner than dx (%g m): a known weak point of the wall images\n",
+                sc->dx);
     }
     gutter_report(sc, f);
 }
@@ -674,9 +711,9 @@ int inlet_write_geometry(const struct scene *sc, const char *path, struct err_ms
                "street_area_m2,dx_m\n");
     for (int g = 0; g < sc->ngrate; g++) {
         const struct scene_grate *gr = &sc->grate[g];
-        fprintf(f, "%s,%.9g,%.9g,%d,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g\n", gr->name, gr->length,
-                gr->width, gr->nbars, gr->gap, gr->open_area, gr->blocked_area, gr->z_top, gr->x0, gr->x1, gr->y0,
-                gr->y1, street_area, sc->dx);
+        fprintf(f, "%s,%.9g,%.9g,%d,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g\n", gr->name,
+                gr->length, gr->width, gr->nbars, gr->gap, gr->open_area, gr->blocked_area, gr->z_top, gr->x0,
+                gr->x1, gr->y0, gr->y1, street_area, sc->dx);
     }
     if (fclose(f) != 0) return err_set(e, "%s: cannot write: %s", path, strerror(errno));
     return ISPH_OK;
@@ -693,7 +730,8 @@ static void pond_levels(struct inlet_pond *p, double z_top, const struct probe_m
     const int bx = p->nx + 2 * mx, by = p->ny + 2 * my;
     size_t *start = err_calloc((size_t)bx * by + 1, sizeof *start), *bin = err_calloc(n + 1, sizeof *bin);
     for (size_t q = 0; q < n; q++) {
-        int i = (int)floor((e[q].x[0] - p->x0) / p->cx) + mx, j = (int)floor((e[q].x[1] - p->y0) / p->cy) + my;
+        int i = (int)floor((e[q].x[0] - p->x0) / p->cx) + mx,
+            j = (int)floor((e[q].x[1] - p->y0) / p->cy) + my;
         i = i < 0 ? 0 : i >= bx ? bx - 1 : i;
         j = j < 0 ? 0 : j >= by ? by - 1 : j;
         bin[q] = (size_t)j * bx + i;
@@ -722,7 +760,8 @@ static void pond_levels(struct inlet_pond *p, double z_top, const struct probe_m
     free(fill);
 }
 
-void inlet_pond_map(const struct scene *sc, int g, const struct part_store *s, MPI_Comm comm, struct inlet_pond *p)
+void inlet_pond_map(const struct scene *sc, int g, const struct part_store *s, MPI_Comm comm,
+                    struct inlet_pond *p)
 {
     const struct scene_grate *gr = &sc->grate[g];
     const struct scene_street *st = &sc->street[0]; /* a grate needs the (single) street */

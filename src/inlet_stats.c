@@ -75,7 +75,8 @@ static int reload_header(const struct scene *sc, char *line, int *col, const cha
     int k = 0;
     for (char *tok = strtok(line, ",\n"); tok; tok = strtok(NULL, ",\n"), k++)
         for (int g = 0; g < sc->ngrate; g++)
-            if (!strncmp(tok, "V_", 2) && !strcmp(tok + 2, sc->gauge[sc->grate[g].gauge_cap].name)) col[g] = k;
+            if (!strncmp(tok, "V_", 2) && !strcmp(tok + 2, sc->gauge[sc->grate[g].gauge_cap].name))
+                col[g] = k;
     for (int g = 0; g < sc->ngrate; g++)
         if (col[g] < 0)
             return err_set(e, "%s:%ld: no column V_%s (allowed: the series this scene wrote)", path, lineno,
@@ -119,7 +120,8 @@ int inlet_stats_reload(struct inlet_stats *st, const struct sim *m, const char *
     FILE *f = fopen(path, "r");
     if (!f) return err_set(e, "%s: cannot read the series to continue: %s", path, strerror(errno));
     int *col = err_calloc((size_t)sc->ngrate, sizeof *col);
-    double *prev = err_calloc((size_t)sc->ngrate, sizeof *prev), *cur = err_calloc((size_t)sc->ngrate, sizeof *cur),
+    double *prev = err_calloc((size_t)sc->ngrate, sizeof *prev),
+           *cur = err_calloc((size_t)sc->ngrate, sizeof *cur),
            *cap = err_calloc((size_t)sc->ngrate, sizeof *cap);
     char *line = NULL;
     size_t cap_line = 0;
@@ -152,8 +154,8 @@ int inlet_stats_reload(struct inlet_stats *st, const struct sim *m, const char *
     return rc;
 }
 
-int inlet_stats_row(struct inlet_stats *st, const struct sim *m, const struct sim_diag *d,
-                    const double *dgv, double span, double *v)
+int inlet_stats_row(struct inlet_stats *st, const struct sim *m, const struct sim_diag *d, const double *dgv,
+                    double span, double *v)
 {
     const struct scene *sc = m->sc;
     if (!sc->ngrate) return 0;
@@ -227,9 +229,11 @@ void inlet_stats_write_summary(const struct inlet_stats *st, const struct sim *m
         fprintf(stderr, "inletsph: %s: cannot write: %s\n", path, strerror(errno));
         return;
     }
-    fprintf(f, "# steady capture efficiency E = captured / (inflow + rain at their prescribed rates) over the window; "
+    fprintf(f, "# steady capture efficiency E = captured / (inflow + rain at their prescribed rates) over "
+               "the window; "
                "err = std of 4 batch means / 2\n");
-    fprintf(f, "grate,t_from_s,t_to_s,E,E_err,Q_captured_m3s,Q_approach_m3s,open_area_m2,open_ratio,blocked_fraction\n");
+    fprintf(f, "grate,t_from_s,t_to_s,E,E_err,Q_captured_m3s,Q_approach_m3s,open_area_m2,open_ratio,blocked_"
+               "fraction\n");
     for (int g = 0; g < sc->ngrate; g++) {
         const struct scene_grate *gr = &sc->grate[g];
         const double t1 = m->t, t0 = gr->steady_from > 0 && gr->steady_from < t1 ? gr->steady_from : 0.5 * t1;
@@ -245,7 +249,8 @@ void inlet_stats_write_summary(const struct inlet_stats *st, const struct sim *m
         /* the approach volume from the prescribed rates, not the counts: the inflow enters
          * whole lattice layers at a time, which makes counted batches lumpy (the counts
          * deliver the rate exactly on average) */
-        for (int k = 0; k < 4; k++) ba[k] = prescribed_volume(sc, t0 + k * (t1 - t0) / 4, t0 + (k + 1) * (t1 - t0) / 4);
+        for (int k = 0; k < 4; k++)
+            ba[k] = prescribed_volume(sc, t0 + k * (t1 - t0) / 4, t0 + (k + 1) * (t1 - t0) / 4);
         const double app = ba[0] + ba[1] + ba[2] + ba[3];
         double E = app > 0 ? cap / app : 0, mean = 0, var = 0;
         int nb = 0;
@@ -260,7 +265,8 @@ void inlet_stats_write_summary(const struct inlet_stats *st, const struct sim *m
                 app / span, gr->open_area, gr->open_area / (gr->length * gr->width),
                 gr->open_area > 0 ? gr->blocked_area / gr->open_area : 0);
         printf("inletsph: grate %s: steady capture efficiency E = %.4f +- %.4f over t = %g..%g s "
-               "(captured %.4g m3/s of %.4g m3/s approaching)\n", gr->name, E, err, t0, t1, cap / span, app / span);
+               "(captured %.4g m3/s of %.4g m3/s approaching)\n",
+               gr->name, E, err, t0, t1, cap / span, app / span);
     }
     fclose(f);
 }

@@ -16,30 +16,29 @@
 
 static void usage(FILE *f)
 {
-    fprintf(f,
-            "usage: inletsph [options] SCENE.ini\n"
-            "       mpirun -n N inletsph [options] SCENE.ini\n"
-            "Storm water over streets and through drain inlets, by SPH (WCSPH + Smagorinsky +\n"
-            "log-law wall function, Nakayama, Tan & Tan).\n\n"
-            "options:\n"
-            "  -h, --help              this text\n"
-            "  -V, --version           version and build\n"
-            "  --check                 parse and build the scene, print particle and\n"
-            "                          boundary-point counts and the memory estimate, run nothing\n"
-            "  --check -n N[,N...]     per rank for N ranks: particles, halo, messages, memory\n"
-            "  --max-memory BYTES      refuse a scene whose estimate exceeds BYTES per node\n"
-            "                          (suffixes k, M, G, T; default: the node's physical memory)\n"
-            "  -o DIR                  output folder (default out/<scene name>)\n"
-            "  -P section.key=value    override a scene key (objects: kind.NAME.key=value);\n"
-            "                          may be repeated\n"
-            "  -q, --quiet             no progress line\n"
-            "  --restart FILE          continue from a checkpoint (DIR/checkpoint.h5), same scene;\n"
-            "                          SIGTERM or SIGUSR1 writes one and stops cleanly\n"
-            "  --render SNAP.h5        run nothing: draw the scene's [render] cameras from a saved\n"
-            "                          snapshot (repeatable: one frame each, in order) into -o DIR\n"
-            "                          (default: SNAP's folder/render)\n\n"
-            "exit status: 0 done, 1 bad input, 2 the run went unstable, 3 internal error\n"
-            "The scene keys are documented in README.md (Scene reference).\n");
+    fprintf(f, "usage: inletsph [options] SCENE.ini\n"
+               "       mpirun -n N inletsph [options] SCENE.ini\n"
+               "Storm water over streets and through drain inlets, by SPH (WCSPH + Smagorinsky +\n"
+               "log-law wall function, Nakayama, Tan & Tan).\n\n"
+               "options:\n"
+               "  -h, --help              this text\n"
+               "  -V, --version           version and build\n"
+               "  --check                 parse and build the scene, print particle and\n"
+               "                          boundary-point counts and the memory estimate, run nothing\n"
+               "  --check -n N[,N...]     per rank for N ranks: particles, halo, messages, memory\n"
+               "  --max-memory BYTES      refuse a scene whose estimate exceeds BYTES per node\n"
+               "                          (suffixes k, M, G, T; default: the node's physical memory)\n"
+               "  -o DIR                  output folder (default out/<scene name>)\n"
+               "  -P section.key=value    override a scene key (objects: kind.NAME.key=value);\n"
+               "                          may be repeated\n"
+               "  -q, --quiet             no progress line\n"
+               "  --restart FILE          continue from a checkpoint (DIR/checkpoint.h5), same scene;\n"
+               "                          SIGTERM or SIGUSR1 writes one and stops cleanly\n"
+               "  --render SNAP.h5        run nothing: draw the scene's [render] cameras from a saved\n"
+               "                          snapshot (repeatable: one frame each, in order) into -o DIR\n"
+               "                          (default: SNAP's folder/render)\n\n"
+               "exit status: 0 done, 1 bad input, 2 the run went unstable, 3 internal error\n"
+               "The scene keys are documented in README.md (Scene reference).\n");
 }
 
 /* What the command line asks for. */
@@ -54,7 +53,7 @@ enum cli_action {
 struct cli {
     enum cli_action action;
     struct run_opts run;
-    const char *file;      /* the scene */
+    const char *file; /* the scene */
     const char *overrides[MAX_OVERRIDES];
     int nover;
     const char *snaps[MAX_OVERRIDES]; /* --render snapshots, in order */
@@ -62,7 +61,7 @@ struct cli {
     const char *reference; /* --write-reference FILE */
     int sizes[64];         /* --check -n N,...: rank counts to size for */
     int nsize;
-    double max_memory;     /* --max-memory (bytes per node), 0 = the node's physical memory */
+    double max_memory; /* --max-memory (bytes per node), 0 = the node's physical memory */
 };
 
 /* A bad command line: fmt (the whole line) on rank 0's stderr; returns 1 (parsing stops). */
@@ -86,7 +85,8 @@ static int cli_sizes(struct cli *c, const char *v, int rank)
         char *end;
         const long n = strtol(p, &end, 10);
         if (end == p || n < 1 || n > 1000000 || (*end && *end != ',') || c->nsize >= 64)
-            return cli_bad(c, rank, "inletsph: -n wants rank counts N[,N...] (1 to 1000000, up to 64): '%s'\n", v);
+            return cli_bad(c, rank,
+                           "inletsph: -n wants rank counts N[,N...] (1 to 1000000, up to 64): '%s'\n", v);
         c->sizes[c->nsize++] = (int)n;
         p = *end ? end + 1 : end;
     }
@@ -111,8 +111,10 @@ static int cli_value(struct cli *c, int argc, char **argv, int *i, int rank)
         return cli_bad(c, rank, "inletsph: %s needs an argument (see --help)\n", a);
     } else if (!strcmp(a, "--max-memory")) {
         if (est_parse_bytes(argv[++*i], &c->max_memory))
-            return cli_bad(c, rank, "inletsph: --max-memory '%s': not a size (allowed: bytes > 0, with an optional "
-                           "suffix k, M, G or T, e.g. 8G)\n", argv[*i]);
+            return cli_bad(c, rank,
+                           "inletsph: --max-memory '%s': not a size (allowed: bytes > 0, with an optional "
+                           "suffix k, M, G or T, e.g. 8G)\n",
+                           argv[*i]);
     } else if (a[1] == 'o') {
         c->run.outdir = argv[++*i];
     } else if (a[1] == 'n') {
@@ -149,12 +151,18 @@ static int cli_word(struct cli *c, int argc, char **argv, int *i, int rank)
         c->action = CLI_REFERENCE;
         return 1;
     }
-    if (!strcmp(a, "--check")) c->run.check = 1;
-    else if (!strcmp(a, "-q") || !strcmp(a, "--quiet")) c->run.quiet = 1;
-    else if (is_value_option(a)) return cli_value(c, argc, argv, i, rank);
-    else if (a[0] == '-' && a[1] != '\0') return cli_bad(c, rank, "inletsph: unknown option '%s' (see --help)\n", a);
-    else if (c->file) return cli_bad(c, rank, "inletsph: one scene file only ('%s' and '%s')\n", c->file, a);
-    else c->file = a;
+    if (!strcmp(a, "--check"))
+        c->run.check = 1;
+    else if (!strcmp(a, "-q") || !strcmp(a, "--quiet"))
+        c->run.quiet = 1;
+    else if (is_value_option(a))
+        return cli_value(c, argc, argv, i, rank);
+    else if (a[0] == '-' && a[1] != '\0')
+        return cli_bad(c, rank, "inletsph: unknown option '%s' (see --help)\n", a);
+    else if (c->file)
+        return cli_bad(c, rank, "inletsph: one scene file only ('%s' and '%s')\n", c->file, a);
+    else
+        c->file = a;
     return 0;
 }
 

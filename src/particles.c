@@ -51,8 +51,8 @@ void part_reserve(struct part_store *s, size_t n_total)
     if (n_total <= s->cap) return;
     size_t cap = s->cap ? s->cap : 1024;
     while (cap < n_total) cap += cap / 2;
-#define FIELD(name, ctype, ncomp, unit, desc, flags)                                  \
-    s->name = err_realloc(s->name, cap * (ncomp) * sizeof(ctype));                    \
+#define FIELD(name, ctype, ncomp, unit, desc, flags)               \
+    s->name = err_realloc(s->name, cap * (ncomp) * sizeof(ctype)); \
     memset(s->name + s->cap * (ncomp), 0, (cap - s->cap) * (ncomp) * sizeof(ctype));
 #include "fields.def"
     s->cap = cap;
@@ -69,8 +69,8 @@ static void ghost_reserve(struct part_store *s, size_t ng)
     s->ghost_cap = cap;
 }
 
-size_t part_add(struct part_store *s, const double pos[3], const double vel[3], double rho,
-                double mass, int64_t id, int type)
+size_t part_add(struct part_store *s, const double pos[3], const double vel[3], double rho, double mass,
+                int64_t id, int type)
 {
     err_assert(s->n_ghost == 0);
     part_reserve(s, s->n + 1);
@@ -97,9 +97,8 @@ size_t part_add_ghost(struct part_store *s, size_t src, int kind, int64_t sub)
     size_t g = s->n + s->n_ghost;
     part_reserve(s, g + 1);
     ghost_reserve(s, s->n_ghost + 1);
-#define FIELD(name, ctype, ncomp, unit, desc, flags)                                 \
-    if ((flags) & F_GHOST)                                                           \
-        memcpy(s->name + g * (ncomp), s->name + src * (ncomp), (ncomp) * sizeof(ctype));
+#define FIELD(name, ctype, ncomp, unit, desc, flags) \
+    if ((flags)&F_GHOST) memcpy(s->name + g * (ncomp), s->name + src * (ncomp), (ncomp) * sizeof(ctype));
 #include "fields.def"
     s->ghost_src[s->n_ghost] = (int64_t)src;
     s->ghost_kind[s->n_ghost] = (int8_t)kind;
@@ -146,25 +145,23 @@ void part_permute(struct part_store *s, const size_t *perm)
     if ((ncomp) * sizeof(ctype) > maxb) maxb = (ncomp) * sizeof(ctype);
 #include "fields.def"
     unsigned char *tmp = err_malloc(n * maxb);
-#define FIELD(name, ctype, ncomp, unit, desc, flags)                                          \
-    {                                                                                         \
-        ctype *t = (ctype *)tmp;                                                              \
-        for (size_t k = 0; k < n; k++)                                                        \
-            memcpy(t + k * (ncomp), s->name + perm[k] * (ncomp), (ncomp) * sizeof(ctype));    \
-        memcpy(s->name, t, n * (ncomp) * sizeof(ctype));                                      \
+#define FIELD(name, ctype, ncomp, unit, desc, flags)                                       \
+    {                                                                                      \
+        ctype *t = (ctype *)tmp;                                                           \
+        for (size_t k = 0; k < n; k++)                                                     \
+            memcpy(t + k * (ncomp), s->name + perm[k] * (ncomp), (ncomp) * sizeof(ctype)); \
+        memcpy(s->name, t, n *(ncomp) * sizeof(ctype));                                    \
     }
 #include "fields.def"
     free(tmp);
 }
 
-int part_check_ids(const struct part_store *s, const char *what, int64_t first_row,
-                   struct err_msg *e)
+int part_check_ids(const struct part_store *s, const char *what, int64_t first_row, struct err_msg *e)
 {
     for (size_t i = 0; i < s->n; i++)
         if (s->id[i] < 0 || s->id[i] > PART_ID_MAX)
             return err_set(e, "%s: particle id %lld in row %lld (allowed: 0 to %lld)", what,
-                           (long long)s->id[i], (long long)(first_row + (int64_t)i),
-                           (long long)PART_ID_MAX);
+                           (long long)s->id[i], (long long)(first_row + (int64_t)i), (long long)PART_ID_MAX);
     return ISPH_OK;
 }
 

@@ -38,8 +38,10 @@ static int sync_file_and_dir(const char *path)
     if (r != 0) return -1;
     char dir[PATH_MAX];
     const char *slash = strrchr(path, '/');
-    if (!slash) snprintf(dir, sizeof dir, ".");
-    else snprintf(dir, sizeof dir, "%.*s", (int)(slash - path) + (slash == path), path);
+    if (!slash)
+        snprintf(dir, sizeof dir, ".");
+    else
+        snprintf(dir, sizeof dir, "%.*s", (int)(slash - path) + (slash == path), path);
     int dfd = open(dir, O_RDONLY);
     if (dfd >= 0) {
         (void)fsync(dfd);
@@ -52,7 +54,8 @@ int path_replace(const char *tmp, const char *path, int sync, struct err_msg *e)
 {
     char sp[PATH_SHOWN], st[PATH_SHOWN];
     if (sync && sync_file_and_dir(tmp) != 0)
-        return err_set(e, "%s: cannot sync %s to disk: %s", path_shown(path, sp), path_shown(tmp, st), strerror(errno));
+        return err_set(e, "%s: cannot sync %s to disk: %s", path_shown(path, sp), path_shown(tmp, st),
+                       strerror(errno));
     if (rename(tmp, path) != 0)
         return err_set(e, "%s: cannot rename %s into place: %s", path_shown(path, sp), path_shown(tmp, st),
                        strerror(errno));
@@ -110,8 +113,8 @@ int path_create_reserved(const char *tmp, const void *head, size_t n, long long 
     if (fd < 0) return err_set(e, "%s: cannot create %s: %s", shown, path_shown(tmp, st), strerror(errno));
     int rc = ISPH_OK;
     if (reserve_blocks(fd, reserve) != 0)
-        rc = err_set(e, "%s: cannot reserve %lld bytes of disk for %s: %s", shown, reserve, path_shown(tmp, st),
-                     strerror(errno));
+        rc = err_set(e, "%s: cannot reserve %lld bytes of disk for %s: %s", shown, reserve,
+                     path_shown(tmp, st), strerror(errno));
     else if (path_write_all(fd, head, n) != 0)
         rc = err_set(e, "%s: cannot write %s: %s", shown, path_shown(tmp, st), strerror(errno));
     if (close(fd) != 0 && rc == ISPH_OK)

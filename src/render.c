@@ -34,11 +34,11 @@
 #include "font5x7.h"
 #include "path.h"
 
-#define SPRITE_TEX 32      /* sprite texture size (texels) */
+#define SPRITE_TEX 32            /* sprite texture size (texels) */
 #define DEG 0.017453292519943295 /* radians per degree */
-#define FRAME_MARGIN 1.08  /* presets: room around the domain box */
-#define BAR_FRACTION 0.2   /* presets: right part of the image kept for the colour bar */
-#define TOP_FRACTION 0.10  /* presets: top part kept for the caption */
+#define FRAME_MARGIN 1.08        /* presets: room around the domain box */
+#define BAR_FRACTION 0.2         /* presets: right part of the image kept for the colour bar */
+#define TOP_FRACTION 0.10        /* presets: top part kept for the caption */
 
 struct render_ctx {
     OSMesaContext ctx;
@@ -143,15 +143,23 @@ int render_view_init(struct render_view *v, const struct scene *sc, double dx, i
     } else {
         v->vmin = 0.0;
         switch (v->field) {
-        case RFIELD_SPEED: v->vmax = U; break;
-        case RFIELD_PRESSURE: v->vmax = sc->rho0 * g * H; break;
+        case RFIELD_SPEED:
+            v->vmax = U;
+            break;
+        case RFIELD_PRESSURE:
+            v->vmax = sc->rho0 * g * H;
+            break;
         case RFIELD_NUT: { /* (Cs Delta)^2 |S| with |S| ~ U / h */
             const double h = sc->h_factor * dx, D = sc->delta_factor * h;
             v->vmax = sc->cs * sc->cs * D * D * U / h;
             break;
         }
-        case RFIELD_HEIGHT: v->vmin = sc->lo[vert], v->vmax = sc->hi[vert]; break;
-        case RFIELD_RANK: v->vmax = nranks > 1 ? nranks - 1 : 1; break;
+        case RFIELD_HEIGHT:
+            v->vmin = sc->lo[vert], v->vmax = sc->hi[vert];
+            break;
+        case RFIELD_RANK:
+            v->vmax = nranks > 1 ? nranks - 1 : 1;
+            break;
         }
         if (!(v->vmax > v->vmin)) v->vmax = v->vmin + 1.0;
     }
@@ -167,7 +175,8 @@ int render_view_init(struct render_view *v, const struct scene *sc, double dx, i
             const double f2[3] = {0, -1, 0}, u2[3] = {0, 0, -1}, f3[3] = {0, 0, -1}, u3[3] = {0, 1, 0};
             frame_preset(c, "top", d3 ? f3 : f2, d3 ? u3 : u2, sc->cam_fov, v);
         } else if (k == RCAM_ISO) {
-            const double f2[3] = {0.45, -0.3, -1}, u2[3] = {0, 1, 0}, f3[3] = {1, 1.2, -0.9}, u3[3] = {0, 0, 1};
+            const double f2[3] = {0.45, -0.3, -1}, u2[3] = {0, 1, 0}, f3[3] = {1, 1.2, -0.9},
+                         u3[3] = {0, 0, 1};
             frame_preset(c, "iso", d3 ? f3 : f2, d3 ? u3 : u2, sc->cam_fov, v);
         } else {
             snprintf(c->name, sizeof c->name, "custom");
@@ -186,7 +195,8 @@ int render_view_init(struct render_view *v, const struct scene *sc, double dx, i
         const double px_per_m = v->height / (2.0 * sqrt(dot3(d, d)) * tan(0.5 * c->fov * DEG));
         v->point_size = fmax(2.0, fmin(64.0, 1.15 * dx * px_per_m));
     }
-    v->solid_size = fmax(1.0, 0.5 * v->point_size); /* boundary points lie dx/2 apart: one veil, not several */
+    v->solid_size =
+        fmax(1.0, 0.5 * v->point_size); /* boundary points lie dx/2 apart: one veil, not several */
     return ISPH_OK;
 }
 
@@ -194,11 +204,16 @@ double render_field_value(const struct part_store *s, size_t i, int field, int r
 {
     const double *vv = s->vel + 3 * i;
     switch (field) {
-    case RFIELD_SPEED: return sqrt(dot3(vv, vv));
-    case RFIELD_PRESSURE: return s->pres[i];
-    case RFIELD_NUT: return s->nut[i];
-    case RFIELD_HEIGHT: return s->pos[3 * i + (s->dim - 1)];
-    default: return rank;
+    case RFIELD_SPEED:
+        return sqrt(dot3(vv, vv));
+    case RFIELD_PRESSURE:
+        return s->pres[i];
+    case RFIELD_NUT:
+        return s->nut[i];
+    case RFIELD_HEIGHT:
+        return s->pos[3 * i + (s->dim - 1)];
+    default:
+        return rank;
     }
 }
 
@@ -206,13 +221,13 @@ double render_field_value(const struct part_store *s, size_t i, int field, int r
 
 /* viridis sampled at 17 points (matplotlib's table, rounded to 8 bits) */
 static const unsigned char VIRIDIS[17][3] = {
-    {68, 1, 84},    {72, 24, 106},  {71, 45, 123},  {66, 64, 134},  {59, 82, 139},   {51, 99, 141},
-    {44, 114, 142}, {38, 130, 142}, {33, 145, 140}, {31, 160, 136}, {40, 174, 128},  {63, 188, 115},
+    {68, 1, 84},    {72, 24, 106},  {71, 45, 123},  {66, 64, 134},  {59, 82, 139},  {51, 99, 141},
+    {44, 114, 142}, {38, 130, 142}, {33, 145, 140}, {31, 160, 136}, {40, 174, 128}, {63, 188, 115},
     {94, 201, 98},  {132, 212, 75}, {173, 220, 48}, {216, 226, 25}, {253, 231, 37},
 };
 static const unsigned char JET[9][3] = {
-    {0, 0, 128}, {0, 0, 255}, {0, 128, 255}, {0, 255, 255}, {128, 255, 128},
-    {255, 255, 0}, {255, 128, 0}, {255, 0, 0}, {128, 0, 0},
+    {0, 0, 128},   {0, 0, 255},   {0, 128, 255}, {0, 255, 255}, {128, 255, 128},
+    {255, 255, 0}, {255, 128, 0}, {255, 0, 0},   {128, 0, 0},
 };
 
 void render_colormap(int cmap, double t, unsigned char rgb[3])
@@ -260,14 +275,14 @@ static int by_id(const void *a, const void *b)
     return (x > y) - (x < y);
 }
 
-
 void render_gather(size_t n, const double *pos, const float *val, const int64_t *id, MPI_Comm comm,
                    struct render_cloud *c)
 {
     int rank, nr;
     MPI_Comm_rank(comm, &rank);
     MPI_Comm_size(comm, &nr);
-    if (n > (size_t)(INT32_MAX / 3)) err_fatal("render: %zu particles on one rank exceed MPI_Gatherv's int counts", n);
+    if (n > (size_t)(INT32_MAX / 3))
+        err_fatal("render: %zu particles on one rank exceed MPI_Gatherv's int counts", n);
     int cnt = (int)n;
     int *counts = NULL, *displ = NULL, *c3 = NULL, *d3 = NULL;
     size_t total = 0;
@@ -396,8 +411,8 @@ static void set_matrices(const struct render_camera *c, double aspect, double zn
     P[14] = 2.0 * zfar * znear / (znear - zfar);
     double e[3];
     for (int k = 0; k < 3; k++) e[k] = c->eye[k] - origin[k];
-    double M[16] = {r[0], u[0], -f[0], 0, r[1], u[1], -f[1], 0, r[2], u[2], -f[2], 0,
-                    -dot3(r, e), -dot3(u, e), dot3(f, e), 1};
+    double M[16] = {r[0], u[0], -f[0], 0, r[1],        u[1],        -f[1],      0,
+                    r[2], u[2], -f[2], 0, -dot3(r, e), -dot3(u, e), dot3(f, e), 1};
     glMatrixMode(GL_PROJECTION);
     glLoadMatrixd(P);
     glMatrixMode(GL_MODELVIEW);
@@ -553,7 +568,8 @@ int render_png_write(const char *path, int w, int h, const unsigned char *rgb, s
         png_destroy_write_struct(&p, &info);
         fclose(f);
         free(buf);
-        return err_set(e, "%s: libpng failed to encode the image%s%s", path_shown(path, sp), why[0] ? ": " : "", why);
+        return err_set(e, "%s: libpng failed to encode the image%s%s", path_shown(path, sp),
+                       why[0] ? ": " : "", why);
     }
     png_init_io(p, f);
     png_set_compression_level(p, 3); /* frames are mostly background: fast levels compress well */
@@ -574,7 +590,8 @@ int render_png_read(const char *path, int *w, int *h, unsigned char **rgb, struc
     png_image im;
     memset(&im, 0, sizeof im);
     im.version = PNG_IMAGE_VERSION;
-    if (!png_image_begin_read_from_file(&im, path)) return err_set(e, "%s: cannot read PNG: %s", path, im.message);
+    if (!png_image_begin_read_from_file(&im, path))
+        return err_set(e, "%s: cannot read PNG: %s", path, im.message);
     im.format = PNG_FORMAT_RGB;
     unsigned char *buf = err_malloc(PNG_IMAGE_SIZE(im));
     if (!png_image_finish_read(&im, NULL, buf, 0, NULL)) {
@@ -596,8 +613,9 @@ static int agree(int rc, MPI_Comm comm)
     return any ? ISPH_ERR : ISPH_OK;
 }
 
-int render_series_open(struct render_series *rs, const struct scene *sc, double dx, const struct bnd_points *bp,
-                       const char *dir, long first_index, MPI_Comm comm, struct err_msg *e)
+int render_series_open(struct render_series *rs, const struct scene *sc, double dx,
+                       const struct bnd_points *bp, const char *dir, long first_index, MPI_Comm comm,
+                       struct err_msg *e)
 {
     int rank, nr;
     MPI_Comm_rank(comm, &rank);
@@ -608,7 +626,8 @@ int render_series_open(struct render_series *rs, const struct scene *sc, double 
     rs->next_index = first_index;
     rs->t_last = -INFINITY;
     int rc = ISPH_OK;
-    if (snprintf(rs->dir, sizeof rs->dir, "%s", dir) >= (int)sizeof rs->dir) rc = err_set(e, "%s: path too long", dir);
+    if (snprintf(rs->dir, sizeof rs->dir, "%s", dir) >= (int)sizeof rs->dir)
+        rc = err_set(e, "%s: path too long", dir);
     if (rank == 0 && rc == ISPH_OK) {
         if (mkdir(dir, 0777) != 0 && errno != EEXIST)
             rc = err_set(e, "%s: cannot create the frame folder: %s", dir, strerror(errno));
@@ -670,10 +689,11 @@ void render_series_report(const struct render_series *rs, int rank)
     if (rank != 0 || rs->nframes == 0) return;
     const int nimg = rs->nframes * rs->view.ncam;
     const double tot = rs->s_gather + rs->s_draw + rs->s_png;
-    printf("inletsph: render: %d image(s) (%d frame time(s) x %d camera(s)) of %d x %d px, %zu particles in the "
-           "last; %.1f ms per image (gather %.1f, draw %.1f, PNG %.1f), %.2f s in all; frames in %s\n",
-           nimg, rs->nframes, rs->view.ncam, rs->view.width, rs->view.height, rs->n_last, 1e3 * tot / nimg,
-           1e3 * rs->s_gather / nimg, 1e3 * rs->s_draw / nimg, 1e3 * rs->s_png / nimg, tot, rs->dir);
+    printf(
+        "inletsph: render: %d image(s) (%d frame time(s) x %d camera(s)) of %d x %d px, %zu particles in the "
+        "last; %.1f ms per image (gather %.1f, draw %.1f, PNG %.1f), %.2f s in all; frames in %s\n",
+        nimg, rs->nframes, rs->view.ncam, rs->view.width, rs->view.height, rs->n_last, 1e3 * tot / nimg,
+        1e3 * rs->s_gather / nimg, 1e3 * rs->s_draw / nimg, 1e3 * rs->s_png / nimg, tot, rs->dir);
     fflush(stdout);
 }
 

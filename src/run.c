@@ -57,11 +57,11 @@
 
 #include "csvlog.h"
 #include "geometry.h"
-#include "render.h"
 #include "inlet.h"
 #include "inlet_stats.h"
 #include "path.h"
 #include "probe.h"
+#include "render.h"
 #include "sim.h"
 #include "snapshot.h"
 
@@ -133,7 +133,7 @@ struct series {
     double *times;
     long *counts;
     int nsnap, capsnap;
-    char xmf[64];       /* XDMF index file name in the output folder */
+    char xmf[64];           /* XDMF index file name in the output folder */
     struct inlet_stats inl; /* the inlet columns and the capture history (runs with grates) */
 };
 
@@ -175,18 +175,19 @@ static int csv_continue(struct csv_log *c, const struct sim *m, const char *dir,
 static int open_series(struct series *se, const struct sim *m, const char *dir, int root,
                        const struct ckpt_run *from, struct err_msg *e)
 {
-    static const char *base[] = {"time", "step", "dt", "n_fluid", "n_buffer", "mass", "ekin",
-                                 "vmax", "rho_min", "rho_max", "near_wall", "clamped",
-                                 "penetrations", "mass_inflow", "mass_rain", "mass_removed",
-                                 "balance_particles"};
-    static const char *bunit[] = {"s", "1", "s", "1", "1", "kg", "J", "m/s", "kg/m3", "kg/m3",
-                                  "1", "1", "1", "kg", "kg", "kg", "1"};
+    static const char *base[] = {
+        "time",         "step",        "dt",        "n_fluid",      "n_buffer",         "mass",
+        "ekin",         "vmax",        "rho_min",   "rho_max",      "near_wall",        "clamped",
+        "penetrations", "mass_inflow", "mass_rain", "mass_removed", "balance_particles"};
+    static const char *bunit[] = {"s",     "1", "s", "1", "1",  "kg", "J",  "m/s", "kg/m3",
+                                  "kg/m3", "1", "1", "1", "kg", "kg", "kg", "1"};
     const int nb = (int)(sizeof base / sizeof base[0]);
     const struct scene *sc = m->sc;
     int ncol = nb + 2 * sc->ngauge + inlet_stats_ncols(sc);
     const char **cols = err_calloc((size_t)ncol, sizeof *cols);
     const char **units = err_calloc((size_t)ncol, sizeof *units);
-    char (*names)[INLET_STATS_NAME] = err_calloc((size_t)(2 * sc->ngauge + inlet_stats_ncols(sc) + 1), sizeof *names);
+    char(*names)[INLET_STATS_NAME] =
+        err_calloc((size_t)(2 * sc->ngauge + inlet_stats_ncols(sc) + 1), sizeof *names);
     for (int i = 0; i < nb; i++) {
         cols[i] = base[i];
         units[i] = bunit[i];
@@ -232,7 +233,7 @@ static int open_probes(struct csv_log *c, const struct sim *m, const char *dir, 
     const int ncol = 1 + probe_ncols(m->sc);
     const char **cols = err_calloc((size_t)ncol, sizeof *cols);
     const char **units = err_calloc((size_t)ncol, sizeof *units);
-    char (*names)[PROBE_NAME] = err_calloc((size_t)ncol, sizeof *names);
+    char(*names)[PROBE_NAME] = err_calloc((size_t)ncol, sizeof *names);
     cols[0] = "time", units[0] = "s";
     probe_columns(m->sc, cols + 1, units + 1, names);
     const int rc = csv_continue(c, m, dir, "probes", cols, units, ncol, root, restart, e);
@@ -253,8 +254,7 @@ static int write_probes(struct csv_log *c, const struct sim *m, struct err_msg *
     return rc;
 }
 
-static int write_row(struct series *se, const struct sim *m, const struct sim_diag *d,
-                     struct err_msg *e)
+static int write_row(struct series *se, const struct sim *m, const struct sim_diag *d, struct err_msg *e)
 {
     const struct scene *sc = m->sc;
     double *v = err_calloc((size_t)se->ncol, sizeof *v);
@@ -294,8 +294,8 @@ static int write_row(struct series *se, const struct sim *m, const struct sim_di
     return rc;
 }
 
-static int write_snapshot(struct series *se, const struct sim *m, const char *dir,
-                          const char *name, struct err_msg *e)
+static int write_snapshot(struct series *se, const struct sim *m, const char *dir, const char *name,
+                          struct err_msg *e)
 {
     char path[RUN_FILE];
     snprintf(path, sizeof path, "%s/%s", dir, name);
@@ -341,8 +341,8 @@ static int write_snapshot(struct series *se, const struct sim *m, const char *di
     if (m->rank == 0) {
         char xmf[RUN_FILE];
         snprintf(xmf, sizeof xmf, "%s/%s", dir, se->xmf);
-        rc = snap_xdmf_write(xmf, (const char *const *)se->h5, se->times, se->counts, se->nsnap,
-                             m->sc->dim, e);
+        rc = snap_xdmf_write(xmf, (const char *const *)se->h5, se->times, se->counts, se->nsnap, m->sc->dim,
+                             e);
     }
     return all_ok(rc, m->comm) ? ISPH_OK : (rc == ISPH_OK ? err_set(e, "XDMF write failed on rank 0") : rc);
 }
@@ -365,8 +365,10 @@ static void fmt_time(double s, char *buf, size_t n)
         return;
     }
     long t = (long)(s + 0.5);
-    if (t >= 3600) snprintf(buf, n, "%ldh%02ldm", t / 3600, (t / 60) % 60);
-    else snprintf(buf, n, "%ldm%02lds", t / 60, t % 60);
+    if (t >= 3600)
+        snprintf(buf, n, "%ldh%02ldm", t / 3600, (t / 60) % 60);
+    else
+        snprintf(buf, n, "%ldm%02lds", t / 60, t % 60);
 }
 
 int run_render_snapshots(const struct scene *sc, const char *const *snaps, int nsnap,
@@ -380,8 +382,10 @@ int run_render_snapshots(const struct scene *sc, const char *const *snaps, int n
         snprintf(dir, sizeof dir, "%s", o->outdir);
     } else {
         const char *sl = strrchr(snaps[0], '/');
-        if (sl) snprintf(dir, sizeof dir, "%.*s/render", (int)(sl - snaps[0]), snaps[0]);
-        else snprintf(dir, sizeof dir, "render");
+        if (sl)
+            snprintf(dir, sizeof dir, "%.*s/render", (int)(sl - snaps[0]), snaps[0]);
+        else
+            snprintf(dir, sizeof dir, "render");
     }
     /* the solids come from the scene (snapshots hold particles only) */
     struct bnd_points bp;
@@ -390,8 +394,10 @@ int run_render_snapshots(const struct scene *sc, const char *const *snaps, int n
     if (rc == ISPH_OK && rank == 0) rc = make_dirs(dir, &e);
     struct render_series rs;
     memset(&rs, 0, sizeof rs);
-    if (all_ok(rc, comm)) rc = render_series_open(&rs, sc, sc->dx, &bp, dir, 0, comm, &e);
-    else rc = ISPH_ERR;
+    if (all_ok(rc, comm))
+        rc = render_series_open(&rs, sc, sc->dx, &bp, dir, 0, comm, &e);
+    else
+        rc = ISPH_ERR;
     int opened = rc == ISPH_OK;
     struct part_store s;
     part_init(&s, sc->dim);
@@ -432,12 +438,14 @@ static int run_check_cadences(const struct scene *sc, struct err_msg *e)
     for (size_t i = 0; i < sizeof c / sizeof c[0]; i++) {
         if (!(c[i].every > 0)) continue;
         if (c[i].every < sc->dt_min)
-            return err_set(e, "%s = %g s: shorter than time.dt_min = %g s, the shortest step (allowed: >= "
-                              "time.dt_min, and at most %ld %s up to time.t_end)",
+            return err_set(e,
+                           "%s = %g s: shorter than time.dt_min = %g s, the shortest step (allowed: >= "
+                           "time.dt_min, and at most %ld %s up to time.t_end)",
                            c[i].key, c[i].every, sc->dt_min, RUN_MAX_OUTPUTS, c[i].what);
         if (sc->t_end / c[i].every > (double)RUN_MAX_OUTPUTS)
-            return err_set(e, "%s = %g s: %.3g %s up to time.t_end = %g s (allowed: at most %ld, an interval "
-                              ">= %g s)",
+            return err_set(e,
+                           "%s = %g s: %.3g %s up to time.t_end = %g s (allowed: at most %ld, an interval "
+                           ">= %g s)",
                            c[i].key, c[i].every, sc->t_end / c[i].every, c[i].what, sc->t_end,
                            RUN_MAX_OUTPUTS, sc->t_end / (double)RUN_MAX_OUTPUTS);
     }
@@ -492,11 +500,11 @@ struct run {
     MPI_Comm comm;
     int rank;
     struct err_msg e;
-    char dir[RUN_PATH];      /* output folder */
+    char dir[RUN_PATH]; /* output folder */
     struct sim *m;
-    struct sim_diag d;       /* the last diagnostics taken */
-    char decomp[1024];       /* the decomposition, as last described */
-    long repartitions;       /* repartitions described so far */
+    struct sim_diag d; /* the last diagnostics taken */
+    char decomp[1024]; /* the decomposition, as last described */
+    long repartitions; /* repartitions described so far */
     /* what run_close releases (each flag set when its part is opened) */
     int have_sim, have_series, have_solids, have_frames, have_probes;
     struct series se;
@@ -506,12 +514,12 @@ struct run {
     char *scene;             /* the scene as checkpoints store it (ckpt_scene_text) */
     struct ckpt_run from;    /* with --restart: the last row before the checkpoint */
     /* the loop */
-    double t0;               /* wall clock at its start (s) */
+    double t0;                                    /* wall clock at its start (s) */
     struct cadence csv, snap, ckpt, frame, probe; /* rows, snapshots, checkpoints, frames, probe rows */
-    double next_progress;    /* wall clock of the next progress line (s) */
-    double psteps;           /* particle-steps on this rank */
-    char ckpt_path[RUN_FILE]; /* checkpoint file */
-    int signalled;           /* 1: stopped by SIGTERM / SIGUSR1 / SIGUSR2 after a checkpoint */
+    double next_progress;                         /* wall clock of the next progress line (s) */
+    double psteps;                                /* particle-steps on this rank */
+    char ckpt_path[RUN_FILE];                     /* checkpoint file */
+    int signalled; /* 1: stopped by SIGTERM / SIGUSR1 / SIGUSR2 after a checkpoint */
 };
 
 /* The message of a failed phase (rank 0); returns RUN_EXIT_INPUT. */
@@ -551,8 +559,8 @@ static void run_print_setup(struct run *r)
     sim_describe_decomp(m, r->decomp, sizeof r->decomp);
     r->repartitions = m->dec.repartitions;
     if (r->rank == 0) {
-        printf("inletsph: scene '%s' (%s), %d-D, dx = %g m, h = %g m, c0 = %g m/s\n", sc->name,
-               sc->file, sc->dim, m->dx, m->h, m->sp.c0);
+        printf("inletsph: scene '%s' (%s), %d-D, dx = %g m, h = %g m, c0 = %g m/s\n", sc->name, sc->file,
+               sc->dim, m->dx, m->h, m->sp.c0);
         printf("  fluid particles %ld, inflow buffer %ld, boundary points %ld, neighbours/particle %.1f\n",
                r->d.n_fluid, r->d.n_buffer, nbp, nlist_mean(&m->nl));
         printf("  memory estimate %.1f MiB (%zu bytes per particle in the field list), %d rank(s)\n",
@@ -599,8 +607,10 @@ static int run_open_series(struct run *r)
      * XDMF index lists the snapshots of this run (snapshots_from_STEP.xmf) */
     char name[64];
     snprintf(name, sizeof name, "snap_%09ld.h5", m->step);
-    if (restart) snprintf(r->se.xmf, sizeof r->se.xmf, "snapshots_from_%ld.xmf", m->step);
-    else snprintf(r->se.xmf, sizeof r->se.xmf, "snapshots.xmf");
+    if (restart)
+        snprintf(r->se.xmf, sizeof r->se.xmf, "snapshots_from_%ld.xmf", m->step);
+    else
+        snprintf(r->se.xmf, sizeof r->se.xmf, "snapshots.xmf");
     if (all_ok(rc, r->comm) && !restart) rc = write_snapshot(&r->se, m, r->dir, name, &r->e);
     return all_ok(rc, r->comm) ? ISPH_OK : ISPH_ERR;
 }
@@ -626,7 +636,8 @@ static int run_open_frames(struct run *r)
     const long first = r->o->restart ? fc.k : 0;
     int rc = r->rank == 0 ? geom_sample_scene(sc, scene_bp_spacing(sc), &r->rbp, &r->e) : ISPH_OK;
     if (all_ok(rc, r->comm))
-        rc = render_series_open(&r->rs, sc, m->dx, r->rank == 0 ? &r->rbp : NULL, fdir, first, r->comm, &r->e);
+        rc =
+            render_series_open(&r->rs, sc, m->dx, r->rank == 0 ? &r->rbp : NULL, fdir, first, r->comm, &r->e);
     else
         rc = ISPH_ERR; /* every rank, or the others would wait in the first frame's gather */
     if (rc == ISPH_OK && !r->o->restart) rc = render_series_frame(&r->rs, &m->s, m->t, r->comm, &r->e);
@@ -711,8 +722,8 @@ static void run_step_report(struct run *r)
     if (!r->o->quiet && r->rank == 0 && now >= r->next_progress) {
         char eta[32];
         fmt_time((now - r->t0) / m->t * (sc->t_end - m->t), eta, sizeof eta);
-        printf("step %7ld  t = %.4f / %g s  dt = %.3g s  particles %zu  left ~%s\n", m->step,
-               m->t, sc->t_end, m->dt, m->s.n, eta);
+        printf("step %7ld  t = %.4f / %g s  dt = %.3g s  particles %zu  left ~%s\n", m->step, m->t, sc->t_end,
+               m->dt, m->s.n, eta);
         fflush(stdout);
         r->next_progress = now + sc->progress_dt;
     }
@@ -728,8 +739,9 @@ static int run_loop(struct run *r)
     while (m->t < sc->t_end) {
         r->psteps += (double)m->s.n;
         /* land exactly on the next output time and on t_end */
-        m->t_stop = fmin(fmin(fmin(fmin(fmin(r->csv.next, r->snap.next), r->ckpt.next), r->frame.next), r->probe.next),
-                         sc->t_end);
+        m->t_stop = fmin(
+            fmin(fmin(fmin(fmin(r->csv.next, r->snap.next), r->ckpt.next), r->frame.next), r->probe.next),
+            sc->t_end);
         if (sim_step(m) != ISPH_OK) return RUN_EXIT_UNSTABLE;
         const int last = m->t >= sc->t_end;
         if (!all_ok(run_step_outputs(r, last), r->comm)) return run_fail(r);
@@ -746,7 +758,8 @@ static int run_loop(struct run *r)
         if (anysig) {
             if (r->rank == 0)
                 printf("inletsph: stopped by signal %d at step %ld, t = %.9g s; checkpoint %s "
-                       "(continue with --restart %s)\n", anysig, m->step, m->t, r->ckpt_path, r->ckpt_path);
+                       "(continue with --restart %s)\n",
+                       anysig, m->step, m->t, r->ckpt_path, r->ckpt_path);
             r->signalled = 1;
             return RUN_EXIT_OK;
         }
@@ -815,8 +828,10 @@ int run_scene(const struct scene *sc, const struct run_opts *o, MPI_Comm comm)
     memset(&r, 0, sizeof r);
     r.sc = sc, r.o = o, r.comm = comm, r.m = &m;
     MPI_Comm_rank(comm, &r.rank);
-    if (o->outdir) snprintf(r.dir, sizeof r.dir, "%s", o->outdir);
-    else snprintf(r.dir, sizeof r.dir, "out/%s", sc->name);
+    if (o->outdir)
+        snprintf(r.dir, sizeof r.dir, "%s", o->outdir);
+    else
+        snprintf(r.dir, sizeof r.dir, "out/%s", sc->name);
     int status = run_open(&r);
     if (status == RUN_EXIT_OK && !o->check) {
         status = run_loop(&r);

@@ -90,8 +90,8 @@ static int read_text(const char *path, char **text, struct err_msg *e)
     }
     if ((uintmax_t)st.st_size > SCENE_MAX_BYTES) {
         fclose(f);
-        return err_set(e, "%s: %jd bytes (allowed: a scene file of at most %u MiB)", path, (intmax_t)st.st_size,
-                       SCENE_MAX_BYTES >> 20);
+        return err_set(e, "%s: %jd bytes (allowed: a scene file of at most %u MiB)", path,
+                       (intmax_t)st.st_size, SCENE_MAX_BYTES >> 20);
     }
     size_t cap = 4096, n = 0;
     char *buf = malloc(cap);
@@ -115,12 +115,14 @@ static int read_text(const char *path, char **text, struct err_msg *e)
     if (!buf) return err_set(e, "%s: out of memory", path);
     const char *nul = memchr(buf, '\0', n);
     if (rerr || n > SCENE_MAX_BYTES || nul) {
-        if (rerr) err_set(e, "%s: cannot read: %s", path, strerror(rerr));
+        if (rerr)
+            err_set(e, "%s: cannot read: %s", path, strerror(rerr));
         else if (nul)
-            err_set(e, "%s:%d: a NUL byte (allowed: a text file without NUL bytes)", path, line_of(buf, (size_t)(nul - buf)));
+            err_set(e, "%s:%d: a NUL byte (allowed: a text file without NUL bytes)", path,
+                    line_of(buf, (size_t)(nul - buf)));
         else /* the file grew past the limit while it was read */
-            err_set(e, "%s: more than %u MiB (allowed: a scene file of at most %u MiB)", path, SCENE_MAX_BYTES >> 20,
-                    SCENE_MAX_BYTES >> 20);
+            err_set(e, "%s: more than %u MiB (allowed: a scene file of at most %u MiB)", path,
+                    SCENE_MAX_BYTES >> 20, SCENE_MAX_BYTES >> 20);
         free(buf);
         return ISPH_ERR;
     }
@@ -149,16 +151,26 @@ static int add_file(struct scene_loader *ld, const char *name)
 static int *object_count(struct scene *sc, int kind)
 {
     switch (kind) {
-    case K_FLUID: return &sc->nfluid;
-    case K_INFLOW: return &sc->ninflow;
-    case K_RAIN: return &sc->nrain;
-    case K_SINK: return &sc->nsink;
-    case K_GAUGE: return &sc->ngauge;
-    case K_STREET: return &sc->nstreet;
-    case K_GRATE: return &sc->ngrate;
-    case K_GUTTER: return &sc->ngutter;
-    case K_PROBE: return &sc->nprobe;
-    default: return &sc->nsolid; /* box, polygon, plane, cylinder, stl */
+    case K_FLUID:
+        return &sc->nfluid;
+    case K_INFLOW:
+        return &sc->ninflow;
+    case K_RAIN:
+        return &sc->nrain;
+    case K_SINK:
+        return &sc->nsink;
+    case K_GAUGE:
+        return &sc->ngauge;
+    case K_STREET:
+        return &sc->nstreet;
+    case K_GRATE:
+        return &sc->ngrate;
+    case K_GUTTER:
+        return &sc->ngutter;
+    case K_PROBE:
+        return &sc->nprobe;
+    default:
+        return &sc->nsolid; /* box, polygon, plane, cylinder, stl */
     }
 }
 
@@ -172,16 +184,26 @@ struct object_ref {
 static struct object_ref object_at(struct scene *sc, int kind, int idx)
 {
     switch (kind) {
-    case K_FLUID: return OBJECT_REF(fluid);
-    case K_INFLOW: return OBJECT_REF(inflow);
-    case K_RAIN: return OBJECT_REF(rain);
-    case K_SINK: return OBJECT_REF(sink);
-    case K_GAUGE: return OBJECT_REF(gauge);
-    case K_STREET: return OBJECT_REF(street);
-    case K_GRATE: return OBJECT_REF(grate);
-    case K_GUTTER: return OBJECT_REF(gutter);
-    case K_PROBE: return OBJECT_REF(probe);
-    default: return OBJECT_REF(solid);
+    case K_FLUID:
+        return OBJECT_REF(fluid);
+    case K_INFLOW:
+        return OBJECT_REF(inflow);
+    case K_RAIN:
+        return OBJECT_REF(rain);
+    case K_SINK:
+        return OBJECT_REF(sink);
+    case K_GAUGE:
+        return OBJECT_REF(gauge);
+    case K_STREET:
+        return OBJECT_REF(street);
+    case K_GRATE:
+        return OBJECT_REF(grate);
+    case K_GUTTER:
+        return OBJECT_REF(gutter);
+    case K_PROBE:
+        return OBJECT_REF(probe);
+    default:
+        return OBJECT_REF(solid);
     }
 }
 #undef OBJECT_REF
@@ -189,11 +211,16 @@ static struct object_ref object_at(struct scene *sc, int kind, int idx)
 static int solid_kind(int kind)
 {
     switch (kind) {
-    case K_BOX: return SOLID_BOX;
-    case K_POLYGON: return SOLID_POLYGON;
-    case K_PLANE: return SOLID_PLANE;
-    case K_STL: return SOLID_MESH;
-    default: return SOLID_CYLINDER;
+    case K_BOX:
+        return SOLID_BOX;
+    case K_POLYGON:
+        return SOLID_POLYGON;
+    case K_PLANE:
+        return SOLID_PLANE;
+    case K_STL:
+        return SOLID_MESH;
+    default:
+        return SOLID_CYLINDER;
     }
 }
 
@@ -296,7 +323,8 @@ static void chain_text(const struct scene_loader *ld, int from, const char *path
 {
     size_t l = 0;
     buf[0] = '\0';
-    for (int i = from; i < ld->nfile && l < n; i++) l += (size_t)snprintf(buf + l, n - l, "%s -> ", ld->file[i]);
+    for (int i = from; i < ld->nfile && l < n; i++)
+        l += (size_t)snprintf(buf + l, n - l, "%s -> ", ld->file[i]);
     if (l < n) snprintf(buf + l, n - l, "%s", path);
 }
 
@@ -318,8 +346,10 @@ static int load_base(struct scene_loader *ld, const struct scene_layer *ly, int 
     struct err_msg e2 = {{0}};
     char *text = NULL, real[4096];
     if (read_text(path, &text, &e2) != ISPH_OK) {
-        scene_fail(ld, at, "scene.base: %s (allowed: a scene file; a relative path is read from the folder of the "
-                   "file that names it)", e2.text);
+        scene_fail(ld, at,
+                   "scene.base: %s (allowed: a scene file; a relative path is read from the folder of the "
+                   "file that names it)",
+                   e2.text);
         return 0;
     }
     const char *id = realpath(path, real) ? real : path;
@@ -327,7 +357,8 @@ static int load_base(struct scene_loader *ld, const struct scene_layer *ly, int 
         if (strcmp(ld->id[i], id) == 0) {
             char chain[4 * ERR_MSG_LEN];
             chain_text(ld, i, path, chain, sizeof chain);
-            scene_fail(ld, at, "scene.base: a cycle of bases: %s (allowed: a chain of bases that ends)", chain);
+            scene_fail(ld, at, "scene.base: a cycle of bases: %s (allowed: a chain of bases that ends)",
+                       chain);
             free(text);
             return 0;
         }
@@ -384,10 +415,13 @@ static void apply_overrides(struct scene_loader *ld, const char *const *ov, int 
         const char *key = dot + 1;
         int si = scene_layer_find(&ld->scene, lhs);
         if (si < 0)
-            scene_fail(ld, at, "%s.%s: unknown section or object '%s' (allowed: a global section or an object "
-                       "of the scene file)", lhs, key, lhs);
+            scene_fail(ld, at,
+                       "%s.%s: unknown section or object '%s' (allowed: a global section or an object "
+                       "of the scene file)",
+                       lhs, key, lhs);
         else if (si == S_SCENE && strcmp(key, "base") == 0)
-            scene_fail(ld, at, "scene.base: not an override (allowed: base in a scene file; -P applies to the "
+            scene_fail(ld, at,
+                       "scene.base: not an override (allowed: base in a scene file; -P applies to the "
                        "merged scene)");
         else
             scene_store_value(ld, &ld->scene.slot[si], key, val, at, 1);
@@ -472,7 +506,8 @@ static void computed_defaults(struct scene_loader *ld)
         if (n > 4 && strcmp(b + n - 4, ".ini") == 0) n -= 4;
         if (n >= SCENE_NAME_LEN) n = SCENE_NAME_LEN - 1;
         memset(sc->name, 0, sizeof sc->name);
-        for (size_t i = 0; i < n; i++) sc->name[i] = (isspace((unsigned char)b[i]) || b[i] == ';') ? '_' : b[i];
+        for (size_t i = 0; i < n; i++)
+            sc->name[i] = (isspace((unsigned char)b[i]) || b[i] == ';') ? '_' : b[i];
         if (!n) snprintf(sc->name, sizeof sc->name, "scene");
     }
 }
@@ -513,8 +548,9 @@ static int load_text(struct scene *sc, const char *fname, const char *text, cons
         inlet_expand(sc, scene_given(&ld.scene.slot[S_PHYSICS], "gravity"), e) != ISPH_OK)
         ld.failed = 1;
     if (!ld.failed && sc->nfluid + sc->ninflow + sc->nrain == 0)
-        scene_fail(&ld, (struct scene_pos){0, 0},
-                   "no fluid: the scene needs at least one [fluid.NAME], [inflow.NAME] or [rain.NAME] section");
+        scene_fail(
+            &ld, (struct scene_pos){0, 0},
+            "no fluid: the scene needs at least one [fluid.NAME], [inflow.NAME] or [rain.NAME] section");
     if (!ld.failed) scene_check_estimate(&ld);
     loader_free(&ld);
     return ld.failed ? ISPH_ERR : ISPH_OK;
@@ -554,4 +590,7 @@ double scene_h(const struct scene *sc) { return sc->h_factor * sc->dx; }
 
 int scene_vertical_axis(const struct scene *sc) { return sc->dim - 1; }
 
-double scene_bp_spacing(const struct scene *sc) { return sc->bp_spacing > 0.0 ? sc->bp_spacing : 0.5 * sc->dx; }
+double scene_bp_spacing(const struct scene *sc)
+{
+    return sc->bp_spacing > 0.0 ? sc->bp_spacing : 0.5 * sc->dx;
+}

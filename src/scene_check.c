@@ -38,8 +38,8 @@ static struct scene_pos obj_pos(const struct scene_slot *sl, const char *key)
 }
 
 /* lo < hi on every axis except `skip`. */
-static void check_box(struct scene_loader *ld, const struct scene_slot *sl, const double *lo, const double *hi,
-                      int skip)
+static void check_box(struct scene_loader *ld, const struct scene_slot *sl, const double *lo,
+                      const double *hi, int skip)
 {
     for (int a = 0; a < ld->sc->dim && !ld->failed; a++)
         if (a != skip && !(lo[a] < hi[a]))
@@ -94,8 +94,8 @@ static void check_reach(struct scene_loader *ld, const struct scene_slot *sl, co
             const char *k = copies ? "repeat" : key[!low];
             scene_fail(ld, obj_pos(sl, k),
                        "%s.%s: %sreaches %s = %g m, too far %s the domain (allowed: %s from %g to %g m, "
-                       "the domain and %g times its extent each side)", sl->label, k,
-                       copies ? "the last copy " : "", scene_axis_name(a), low ? l : h,
+                       "the domain and %g times its extent each side)",
+                       sl->label, k, copies ? "the last copy " : "", scene_axis_name(a), low ? l : h,
                        low ? "below" : "above", scene_axis_name(a), nlo[a], nhi[a], SCENE_NEAR);
         }
 }
@@ -109,14 +109,17 @@ static void check_solid_reach(struct scene_loader *ld, const struct scene_slot *
     const struct scene_solid *o = &sc->solid[sl->idx];
     const double st = sqrt(o->step[0] * o->step[0] + o->step[1] * o->step[1] + o->step[2] * o->step[2]);
     if (o->repeat > 1 && !(st >= scene_bp_spacing(sc)))
-        scene_fail(ld, scene_key_pos(sl, "step"), "%s.step: copies %g m apart (allowed: with repeat > 1, a step of "
-                   "at least the boundary-point spacing %g m)", sl->label, st, scene_bp_spacing(sc));
+        scene_fail(ld, scene_key_pos(sl, "step"),
+                   "%s.step: copies %g m apart (allowed: with repeat > 1, a step of "
+                   "at least the boundary-point spacing %g m)",
+                   sl->label, st, scene_bp_spacing(sc));
     else
         check_reach(ld, sl, key, lo, hi, o->repeat, o->step);
 }
 
 /* A box of an object: lo < hi and inside the domain. */
-static void check_region(struct scene_loader *ld, const struct scene_slot *sl, const double *lo, const double *hi)
+static void check_region(struct scene_loader *ld, const struct scene_slot *sl, const double *lo,
+                         const double *hi)
 {
     check_box(ld, sl, lo, hi, -1);
     check_inside(ld, sl, lo, hi, -1);
@@ -126,8 +129,8 @@ static void check_region(struct scene_loader *ld, const struct scene_slot *sl, c
 static void check_interval(struct scene_loader *ld, const struct scene_slot *sl, double t_start, double t_end)
 {
     if (!ld->failed && !(t_end > t_start))
-        scene_fail(ld, scene_key_pos(sl, "t_end"), "%s.t_end: must be > t_start (got %g <= %g)", sl->label, t_end,
-                   t_start);
+        scene_fail(ld, scene_key_pos(sl, "t_end"), "%s.t_end: must be > t_start (got %g <= %g)", sl->label,
+                   t_end, t_start);
 }
 
 /* Objects that need a 3-D scene; 0 if it is one. */
@@ -164,7 +167,8 @@ static void check_box_object(struct scene_loader *ld, const struct scene_slot *s
 static void check_normal(struct scene_loader *ld, const struct scene_slot *sl)
 {
     if (normalise(ld->sc->solid[sl->idx].normal))
-        scene_fail(ld, scene_key_pos(sl, "normal"), "%s.normal: zero vector (allowed: a nonzero vector)", sl->label);
+        scene_fail(ld, scene_key_pos(sl, "normal"), "%s.normal: zero vector (allowed: a nonzero vector)",
+                   sl->label);
 }
 
 /* A polygon: its normal, and its vertices (every copy) within reach. */
@@ -185,7 +189,8 @@ static void check_cylinder(struct scene_loader *ld, const struct scene_slot *sl)
 {
     const struct scene_solid *o = &ld->sc->solid[sl->idx];
     if (ld->sc->dim == 3 && o->p0[0] == o->p1[0] && o->p0[1] == o->p1[1] && o->p0[2] == o->p1[2])
-        scene_fail(ld, scene_key_pos(sl, "p1"), "%s.p1: equal to p0 (allowed: a point distinct from p0)", sl->label);
+        scene_fail(ld, scene_key_pos(sl, "p1"), "%s.p1: equal to p0 (allowed: a point distinct from p0)",
+                   sl->label);
     double lo[3], hi[3];
     for (int a = 0; a < 3; a++) {
         const double q = ld->sc->dim == 3 ? o->p1[a] : o->p0[a];
@@ -248,8 +253,10 @@ static void check_grate_type(struct scene_loader *ld, const struct scene_slot *s
         return;
     }
     if (scene_given(sl, "bars") && gr->bars != 1) {
-        scene_fail(ld, scene_key_pos(sl, "bars"), "%s.bars: set by type = %s (parallel; allowed: leave it out, "
-                   "or type = custom)", sl->label, type);
+        scene_fail(ld, scene_key_pos(sl, "bars"),
+                   "%s.bars: set by type = %s (parallel; allowed: leave it out, "
+                   "or type = custom)",
+                   sl->label, type);
         return;
     }
     const char *key[3] = {"bar_width", "bar_spacing", "bar_depth"};
@@ -257,8 +264,10 @@ static void check_grate_type(struct scene_loader *ld, const struct scene_slot *s
     const double value[3] = {L.long_w, L.gap_y, L.long_d};
     for (int k = 0; k < 3; k++) {
         if (scene_given(sl, key[k]) && !(fabs(*field[k] - value[k]) <= 1e-9 * value[k])) {
-            scene_fail(ld, scene_key_pos(sl, key[k]), "%s.%s: set by type = %s (%.6g m here; allowed: leave it "
-                       "out, or type = custom)", sl->label, key[k], type, value[k]);
+            scene_fail(ld, scene_key_pos(sl, key[k]),
+                       "%s.%s: set by type = %s (%.6g m here; allowed: leave it "
+                       "out, or type = custom)",
+                       sl->label, key[k], type, value[k]);
             return;
         }
         *field[k] = value[k];
@@ -266,8 +275,10 @@ static void check_grate_type(struct scene_loader *ld, const struct scene_slot *s
     gr->bars = 1;
     const double gap = grate_type_min_gap(&L), dx = ld->sc->dx;
     if (gap < 4 * dx * (1 - 1e-9))
-        scene_fail(ld, scene_key_pos(sl, "type"), "%s.type: gaps of %.2f dx at dx = %g cm; this grate needs dx <= "
-                   "%.3g cm (4 dx per gap, docs/inlets.md)", sl->label, gap / dx, 100 * dx, 100 * gap / 4);
+        scene_fail(ld, scene_key_pos(sl, "type"),
+                   "%s.type: gaps of %.2f dx at dx = %g cm; this grate needs dx <= "
+                   "%.3g cm (4 dx per gap, docs/inlets.md)",
+                   sl->label, gap / dx, 100 * dx, 100 * gap / 4);
 }
 
 /* The grate's own rules need its street: inlet_expand (inlet.c). Here a catalogue type's
@@ -285,8 +296,9 @@ static void check_grate(struct scene_loader *ld, const struct scene_slot *sl)
     if (o->bar_width > 0 && !(pitch * SCENE_MAX_REPEAT >= span))
         scene_fail(ld, scene_key_pos(sl, scene_given(sl, "bar_spacing") ? "bar_spacing" : "bar_width"),
                    "%s.%s: bar_width + bar_spacing = %g m makes more than %d bars across %g m (allowed: "
-                   "bar_width + bar_spacing >= %g m)", sl->label, scene_given(sl, "bar_spacing") ? "bar_spacing" : "bar_width",
-                   pitch, SCENE_MAX_REPEAT, span, span / SCENE_MAX_REPEAT);
+                   "bar_width + bar_spacing >= %g m)",
+                   sl->label, scene_given(sl, "bar_spacing") ? "bar_spacing" : "bar_width", pitch,
+                   SCENE_MAX_REPEAT, span, span / SCENE_MAX_REPEAT);
 }
 
 /* A gutter: 3-D, on a street, exactly one of flow and spread; the section's own rules need
@@ -301,9 +313,11 @@ static void check_gutter(struct scene_loader *ld, const struct scene_slot *sl)
     }
     if ((o->flow > 0) == (o->spread > 0)) {
         const int both = o->flow > 0;
-        scene_fail(ld, both ? scene_key_pos(sl, "spread") : sl->at, "%s.%s: %s (allowed: exactly one of flow, "
-                   "spread > 0)", sl->label, both ? "spread" : "flow", both ? "both flow and spread given"
-                   : "neither flow nor spread given");
+        scene_fail(ld, both ? scene_key_pos(sl, "spread") : sl->at,
+                   "%s.%s: %s (allowed: exactly one of flow, "
+                   "spread > 0)",
+                   sl->label, both ? "spread" : "flow",
+                   both ? "both flow and spread given" : "neither flow nor spread given");
         return;
     }
     check_interval(ld, sl, o->t_start, o->t_end);
@@ -324,7 +338,8 @@ static void check_inflow(struct scene_loader *ld, const struct scene_slot *sl)
     int hv = scene_given(sl, "velocity"), hf = scene_given(sl, "flow_rate");
     if (hv == hf) {
         scene_fail(ld, hv ? scene_key_pos(sl, "flow_rate") : sl->at,
-                   "%s.%s: %s (allowed: exactly one of velocity, flow_rate)", sl->label, hv ? "flow_rate" : "velocity",
+                   "%s.%s: %s (allowed: exactly one of velocity, flow_rate)", sl->label,
+                   hv ? "flow_rate" : "velocity",
                    hv ? "both velocity and flow_rate given" : "neither velocity nor flow_rate given");
         return;
     }
@@ -332,20 +347,23 @@ static void check_inflow(struct scene_loader *ld, const struct scene_slot *sl)
     for (int a = 0; a < sc->dim; a++)
         if (o->lo[a] == o->hi[a]) zero = a, nzero++;
     if (nzero != 1) {
-        scene_fail(ld, obj_pos(sl, "hi"),
-                   "%s.hi: the face must have zero extent along exactly one axis (%d axes with lo = hi; allowed: 1)",
-                   sl->label, nzero);
+        scene_fail(
+            ld, obj_pos(sl, "hi"),
+            "%s.hi: the face must have zero extent along exactly one axis (%d axes with lo = hi; allowed: 1)",
+            sl->label, nzero);
         return;
     }
     const char *ax = scene_axis_name(o->axis);
     if (o->axis != zero) {
-        scene_fail(ld, scene_key_pos(sl, "direction"), "%s.direction: axis %s is not the face normal (allowed: +%s or -%s)",
-                   sl->label, ax, scene_axis_name(zero), scene_axis_name(zero));
+        scene_fail(ld, scene_key_pos(sl, "direction"),
+                   "%s.direction: axis %s is not the face normal (allowed: +%s or -%s)", sl->label, ax,
+                   scene_axis_name(zero), scene_axis_name(zero));
         return;
     }
     if (sc->periodic[o->axis]) {
         scene_fail(ld, scene_key_pos(sl, "direction"),
-                   "%s.direction: inflow along periodic axis %s (allowed: a non-periodic axis)", sl->label, ax);
+                   "%s.direction: inflow along periodic axis %s (allowed: a non-periodic axis)", sl->label,
+                   ax);
         return;
     }
     check_box(ld, sl, o->lo, o->hi, zero);
@@ -356,9 +374,11 @@ static void check_inflow(struct scene_loader *ld, const struct scene_slot *sl)
     for (int a = 0; a < sc->dim; a++)
         if (a != zero) area *= fmax(o->hi[a] - o->lo[a], sc->dx);
     if (!ld->failed && hf && !(o->flow_rate <= SCENE_SPEED_MAX * area))
-        scene_fail(ld, scene_key_pos(sl, "flow_rate"), "%s.flow_rate: %g m3/s through a face of %g m%s enters at "
-                   "%g m/s (allowed: at most %g m/s, %g l/min)", sl->label, o->flow_rate, area, sc->dim == 3 ? "2" : "",
-                   o->flow_rate / area, SCENE_SPEED_MAX, SCENE_SPEED_MAX * area * 6e4);
+        scene_fail(ld, scene_key_pos(sl, "flow_rate"),
+                   "%s.flow_rate: %g m3/s through a face of %g m%s enters at "
+                   "%g m/s (allowed: at most %g m/s, %g l/min)",
+                   sl->label, o->flow_rate, area, sc->dim == 3 ? "2" : "", o->flow_rate / area,
+                   SCENE_SPEED_MAX, SCENE_SPEED_MAX * area * 6e4);
 }
 
 static void check_rain(struct scene_loader *ld, const struct scene_slot *sl)
@@ -389,8 +409,9 @@ static void check_gauge(struct scene_loader *ld, const struct scene_slot *sl)
     if (!scene_given(sl, "hi")) memcpy(o->hi, sc->hi, sizeof o->hi);
     if (o->position < sc->lo[a] - DOMAIN_TOL || o->position > sc->hi[a] + DOMAIN_TOL) {
         int below = o->position < sc->lo[a];
-        scene_fail(ld, obj_pos(sl, "position"), "%s.position: outside the domain (%s = %g %s domain.%s %g)", sl->label,
-                   scene_axis_name(a), o->position, below ? "<" : ">", below ? "lo" : "hi", below ? sc->lo[a] : sc->hi[a]);
+        scene_fail(ld, obj_pos(sl, "position"), "%s.position: outside the domain (%s = %g %s domain.%s %g)",
+                   sl->label, scene_axis_name(a), o->position, below ? "<" : ">", below ? "lo" : "hi",
+                   below ? sc->lo[a] : sc->hi[a]);
         return;
     }
     check_box(ld, sl, o->lo, o->hi, a);
@@ -406,20 +427,19 @@ static void check_probe(struct scene_loader *ld, const struct scene_slot *sl)
     for (int a = 0; a < sc->dim && !ld->failed; a++)
         if (x[a] < sc->lo[a] - DOMAIN_TOL || x[a] > sc->hi[a] + DOMAIN_TOL) {
             const int below = x[a] < sc->lo[a];
-            scene_fail(ld, obj_pos(sl, "point"), "%s.point: outside the domain (%s = %g %s domain.%s %g)", sl->label,
-                       scene_axis_name(a), x[a], below ? "<" : ">", below ? "lo" : "hi",
+            scene_fail(ld, obj_pos(sl, "point"), "%s.point: outside the domain (%s = %g %s domain.%s %g)",
+                       sl->label, scene_axis_name(a), x[a], below ? "<" : ">", below ? "lo" : "hi",
                        below ? sc->lo[a] : sc->hi[a]);
         }
 }
 
 typedef void (*check_fn)(struct scene_loader *ld, const struct scene_slot *sl);
 static const check_fn CHECK[NSEC] = {
-    [K_BOX] = check_box_object, [K_POLYGON] = check_polygon, [K_PLANE] = check_normal,
-    [K_CYLINDER] = check_cylinder, [K_STL] = check_stl,     [K_FLUID] = check_fluid,
-    [K_INFLOW] = check_inflow,  [K_RAIN] = check_rain,      [K_SINK] = check_sink,
-    [K_GAUGE] = check_gauge,    [K_STREET] = check_street,  [K_GRATE] = check_grate,
-    [K_GUTTER] = check_gutter,
-    [K_PROBE] = check_probe,
+    [K_BOX] = check_box_object,    [K_POLYGON] = check_polygon, [K_PLANE] = check_normal,
+    [K_CYLINDER] = check_cylinder, [K_STL] = check_stl,         [K_FLUID] = check_fluid,
+    [K_INFLOW] = check_inflow,     [K_RAIN] = check_rain,       [K_SINK] = check_sink,
+    [K_GAUGE] = check_gauge,       [K_STREET] = check_street,   [K_GRATE] = check_grate,
+    [K_GUTTER] = check_gutter,     [K_PROBE] = check_probe,
 };
 
 void scene_check_objects(struct scene_loader *ld)
@@ -437,16 +457,21 @@ static void check_render_range(struct scene_loader *ld, const struct scene_slot 
 {
     const struct scene *sc = ld->sc;
     if (sc->render_width % 2)
-        scene_fail(ld, scene_key_pos(r, "width"), "render.width: must be even (got %d px; allowed: even 16 to 8192 px, "
-                   "libx264 yuv420p needs even sizes)", sc->render_width);
+        scene_fail(ld, scene_key_pos(r, "width"),
+                   "render.width: must be even (got %d px; allowed: even 16 to 8192 px, "
+                   "libx264 yuv420p needs even sizes)",
+                   sc->render_width);
     else if (sc->render_height % 2)
-        scene_fail(ld, scene_key_pos(r, "height"), "render.height: must be even (got %d px; allowed: even 16 to 8192 px, "
-                   "libx264 yuv420p needs even sizes)", sc->render_height);
-    else if ((scene_given(r, "min") || scene_given(r, "max")) && !(sc->render_min == 0 && sc->render_max == 0) &&
-             !(sc->render_max > sc->render_min))
+        scene_fail(ld, scene_key_pos(r, "height"),
+                   "render.height: must be even (got %d px; allowed: even 16 to 8192 px, "
+                   "libx264 yuv420p needs even sizes)",
+                   sc->render_height);
+    else if ((scene_given(r, "min") || scene_given(r, "max")) &&
+             !(sc->render_min == 0 && sc->render_max == 0) && !(sc->render_max > sc->render_min))
         scene_fail(ld, scene_key_pos(r, scene_given(r, "max") ? "max" : "min"),
                    "render.max: must be > render.min (got max %g <= min %g; "
-                   "allowed: max > min, or both 0 for the automatic range)", sc->render_max, sc->render_min);
+                   "allowed: max > min, or both 0 for the automatic range)",
+                   sc->render_max, sc->render_min);
 }
 
 /* [render] the custom camera: eye and target given and distinct, up not along the view. */
@@ -455,7 +480,8 @@ static void check_render_camera(struct scene_loader *ld, const struct scene_slot
     const struct scene *sc = ld->sc;
     if (!scene_given(r, "eye") || !scene_given(r, "target")) {
         const char *k = !scene_given(r, "eye") ? "eye" : "target";
-        scene_fail(ld, scene_key_pos(r, "camera"), "render.%s: missing, needed by camera = custom (allowed: 3 numbers in m)", k);
+        scene_fail(ld, scene_key_pos(r, "camera"),
+                   "render.%s: missing, needed by camera = custom (allowed: 3 numbers in m)", k);
         return;
     }
     double d[3], l2 = 0, u2 = 0, c2 = 0;
@@ -465,18 +491,21 @@ static void check_render_camera(struct scene_loader *ld, const struct scene_slot
         u2 += sc->cam_up[a] * sc->cam_up[a];
     }
     if (!(l2 > 0)) {
-        scene_fail(ld, scene_key_pos(r, "target"), "render.target: equal to render.eye (allowed: a point distinct from eye)");
+        scene_fail(ld, scene_key_pos(r, "target"),
+                   "render.target: equal to render.eye (allowed: a point distinct from eye)");
         return;
     }
     if (!(u2 > 0)) {
-        scene_fail(ld, scene_key_pos(r, "up"), "render.up: zero vector (allowed: a nonzero direction not parallel to target - eye)");
+        scene_fail(ld, scene_key_pos(r, "up"),
+                   "render.up: zero vector (allowed: a nonzero direction not parallel to target - eye)");
         return;
     }
     const double *u = sc->cam_up;
     double cx = d[1] * u[2] - d[2] * u[1], cy = d[2] * u[0] - d[0] * u[2], cz = d[0] * u[1] - d[1] * u[0];
     c2 = cx * cx + cy * cy + cz * cz;
     if (c2 < 1e-12 * l2 * u2) /* sin(angle) < 1e-6: no right-hand direction for the image */
-        scene_fail(ld, scene_key_pos(r, "up"), "render.up: parallel to the view direction target - eye (allowed: a direction "
+        scene_fail(ld, scene_key_pos(r, "up"),
+                   "render.up: parallel to the view direction target - eye (allowed: a direction "
                    "not parallel to it, e.g. the vertical axis)");
 }
 
@@ -506,15 +535,20 @@ static void check_lengths(struct scene_loader *ld)
     for (int a = 0; a < sc->dim; a++) ext = fmax(ext, sc->hi[a] - sc->lo[a]);
     if (sc->eddy_viscosity && sc->eddy_model == EDDY_MIXING_LENGTH &&
         !(sc->mixing_length_max >= sc->dx && sc->mixing_length_max <= ext))
-        scene_fail(ld, scene_key_pos(phy, "mixing_length_max"), "physics.mixing_length_max: %g m (allowed: with "
-                   "eddy_model = mixing_length, dx = %g m to the domain's largest extent %g m)", sc->mixing_length_max,
-                   sc->dx, ext);
+        scene_fail(ld, scene_key_pos(phy, "mixing_length_max"),
+                   "physics.mixing_length_max: %g m (allowed: with "
+                   "eddy_model = mixing_length, dx = %g m to the domain's largest extent %g m)",
+                   sc->mixing_length_max, sc->dx, ext);
     else if (!(fabs(sc->wall_sample) <= ext))
-        scene_fail(ld, scene_key_pos(wal, "sample_height"), "wall.sample_height: %g m is more than the domain's "
-                   "largest extent (allowed: -%g to %g m)", sc->wall_sample, ext, ext);
+        scene_fail(ld, scene_key_pos(wal, "sample_height"),
+                   "wall.sample_height: %g m is more than the domain's "
+                   "largest extent (allowed: -%g to %g m)",
+                   sc->wall_sample, ext, ext);
     else if (sc->bp_spacing != 0 && !(sc->bp_spacing >= 0.01 * sc->dx && sc->bp_spacing <= 2 * sc->dx))
-        scene_fail(ld, scene_key_pos(wal, "bp_spacing"), "wall.bp_spacing: %g m (allowed: 0 for dx/2, or %g to %g m, "
-                   "dx/100 to 2 dx)", sc->bp_spacing, 0.01 * sc->dx, 2 * sc->dx);
+        scene_fail(ld, scene_key_pos(wal, "bp_spacing"),
+                   "wall.bp_spacing: %g m (allowed: 0 for dx/2, or %g to %g m, "
+                   "dx/100 to 2 dx)",
+                   sc->bp_spacing, 0.01 * sc->dx, 2 * sc->dx);
 }
 
 void scene_check_globals(struct scene_loader *ld)
@@ -524,34 +558,42 @@ void scene_check_globals(struct scene_loader *ld)
                             *tim = &ld->scene.slot[S_TIME];
     for (int a = 0; a < sc->dim && !ld->failed; a++)
         if (!(sc->hi[a] > sc->lo[a]))
-            scene_fail(ld, scene_key_pos(dom, "hi"), "domain.hi: must be > domain.lo along %s (%s = %g <= lo %g)",
-                       scene_axis_name(a), scene_axis_name(a), sc->hi[a], sc->lo[a]);
+            scene_fail(ld, scene_key_pos(dom, "hi"),
+                       "domain.hi: must be > domain.lo along %s (%s = %g <= lo %g)", scene_axis_name(a),
+                       scene_axis_name(a), sc->hi[a], sc->lo[a]);
     if (ld->failed) return;
     double ext = INFINITY;
     int ea = 0;
     for (int a = 0; a < sc->dim; a++)
         if (sc->hi[a] - sc->lo[a] < ext) ext = sc->hi[a] - sc->lo[a], ea = a;
     if (!(sc->dx < ext)) {
-        scene_fail(ld, scene_key_pos(par, "dx"), "particles.dx: must be smaller than the smallest domain extent (got %g m; "
-                   "allowed: < %g m, the extent along %s)", sc->dx, ext, scene_axis_name(ea));
+        scene_fail(ld, scene_key_pos(par, "dx"),
+                   "particles.dx: must be smaller than the smallest domain extent (got %g m; "
+                   "allowed: < %g m, the extent along %s)",
+                   sc->dx, ext, scene_axis_name(ea));
         return;
     }
     if (!(sc->dx >= SCENE_MIN_DX))
-        scene_fail(ld, scene_key_pos(par, "dx"), "particles.dx: must be >= %g m (got %g m; allowed: %g m to the "
-                   "smallest domain extent)", SCENE_MIN_DX, sc->dx, SCENE_MIN_DX);
+        scene_fail(ld, scene_key_pos(par, "dx"),
+                   "particles.dx: must be >= %g m (got %g m; allowed: %g m to the "
+                   "smallest domain extent)",
+                   SCENE_MIN_DX, sc->dx, SCENE_MIN_DX);
     for (int a = 0; a < sc->dim && !ld->failed; a++)
         if (!((sc->hi[a] - sc->lo[a]) / sc->dx <= SCENE_MAX_DOMAIN_DX))
-            scene_fail(ld, scene_key_pos(par, "dx"), "particles.dx: the domain is %.3g dx across along %s (allowed: "
-                       "at most %g dx per axis, dx >= %g m)", (sc->hi[a] - sc->lo[a]) / sc->dx, scene_axis_name(a),
-                       SCENE_MAX_DOMAIN_DX, (sc->hi[a] - sc->lo[a]) / SCENE_MAX_DOMAIN_DX);
+            scene_fail(ld, scene_key_pos(par, "dx"),
+                       "particles.dx: the domain is %.3g dx across along %s (allowed: "
+                       "at most %g dx per axis, dx >= %g m)",
+                       (sc->hi[a] - sc->lo[a]) / sc->dx, scene_axis_name(a), SCENE_MAX_DOMAIN_DX,
+                       (sc->hi[a] - sc->lo[a]) / SCENE_MAX_DOMAIN_DX);
     if (!ld->failed) check_lengths(ld);
     if (ld->failed) return;
     if (sc->split_axis > sc->dim)
-        scene_fail(ld, scene_key_pos(dom, "split_axis"), "domain.split_axis: axis %s in a %d-D scene (allowed: auto, %s)",
+        scene_fail(ld, scene_key_pos(dom, "split_axis"),
+                   "domain.split_axis: axis %s in a %d-D scene (allowed: auto, %s)",
                    scene_axis_name(sc->split_axis - 1), sc->dim, sc->dim == 2 ? "x, y" : "x, y, z");
     if (sc->dt_min > sc->dt_max)
-        scene_fail(ld, scene_key_pos(tim, "dt_min"), "time.dt_min: must be <= dt_max (got %g s > %g s)", sc->dt_min,
-                   sc->dt_max);
+        scene_fail(ld, scene_key_pos(tim, "dt_min"), "time.dt_min: must be <= dt_max (got %g s > %g s)",
+                   sc->dt_min, sc->dt_max);
     if (!ld->failed) check_render(ld);
 }
 
@@ -589,8 +631,10 @@ static struct scene_pos driver_pos(const struct scene_loader *ld, const struct e
         }
         if (sc->bp_spacing > 0) return scene_key_pos(&ld->scene.slot[S_WALL], "bp_spacing");
         break;
-    case EST_DRIVER_MIXING: return scene_key_pos(&ld->scene.slot[S_PHYSICS], "mixing_length_max");
-    default: break;
+    case EST_DRIVER_MIXING:
+        return scene_key_pos(&ld->scene.slot[S_PHYSICS], "mixing_length_max");
+    default:
+        break;
     }
     return scene_key_pos(&ld->scene.slot[S_PARTICLES], "dx");
 }

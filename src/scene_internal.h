@@ -19,22 +19,41 @@
 /* Limits of the values (key table ranges and scene_check.c's relative checks). Why: a value
  * far outside any scene (a coordinate of 1e308 m, a million copies of a box) reached the
  * solver's own invariants or its memory instead of a message naming the key. */
-#define SCENE_COORD_MAX 1e6       /* m: |coordinate| of the domain and of every point */
-#define SCENE_SPEED_MAX 1e3       /* m/s: |velocity| of walls, fluid and inflow */
-#define SCENE_MAX_REPEAT 10000    /* copies of one solid (every test for "inside a solid" reads them all) */
-#define SCENE_MAX_DOMAIN_DX 1e6   /* the domain's extent along each axis, in dx */
-#define SCENE_MIN_DX 1e-6         /* m: particles.dx (the kernel's 1/h^dim stays finite) */
-#define SCENE_NEAR 10.0           /* solids reach at most this many domain extents past the domain */
-#define MAXK 24         /* keys of one section kind at most */
+#define SCENE_COORD_MAX 1e6     /* m: |coordinate| of the domain and of every point */
+#define SCENE_SPEED_MAX 1e3     /* m/s: |velocity| of walls, fluid and inflow */
+#define SCENE_MAX_REPEAT 10000  /* copies of one solid (every test for "inside a solid" reads them all) */
+#define SCENE_MAX_DOMAIN_DX 1e6 /* the domain's extent along each axis, in dx */
+#define SCENE_MIN_DX 1e-6       /* m: particles.dx (the kernel's 1/h^dim stays finite) */
+#define SCENE_NEAR 10.0         /* solids reach at most this many domain extents past the domain */
+#define MAXK 24                 /* keys of one section kind at most */
 #define WHY_LEN 512
 
 /* ---------------------------------------------------------------- sections */
 
 enum sec {
-    S_SCENE, S_DOMAIN, S_PARTICLES, S_MATERIAL, S_PHYSICS, S_WALL, S_TIME, S_OUTPUT, S_RENDER,
+    S_SCENE,
+    S_DOMAIN,
+    S_PARTICLES,
+    S_MATERIAL,
+    S_PHYSICS,
+    S_WALL,
+    S_TIME,
+    S_OUTPUT,
+    S_RENDER,
     NGLOBAL,
-    K_BOX = NGLOBAL, K_POLYGON, K_PLANE, K_CYLINDER, K_STL, K_FLUID, K_INFLOW, K_RAIN, K_SINK,
-    K_GAUGE, K_STREET, K_GRATE, K_GUTTER,
+    K_BOX = NGLOBAL,
+    K_POLYGON,
+    K_PLANE,
+    K_CYLINDER,
+    K_STL,
+    K_FLUID,
+    K_INFLOW,
+    K_RAIN,
+    K_SINK,
+    K_GAUGE,
+    K_STREET,
+    K_GRATE,
+    K_GUTTER,
     K_PROBE,
     NSEC
 };
@@ -51,14 +70,30 @@ struct scene_unit {
 /* First entry = default unit (no suffix); the entry with f == 1 is the SI unit. */
 extern const struct scene_unit scene_units[NUNIT][4];
 
-const char *scene_unit_si(int u);                     /* SI unit's name, NULL for U_NONE */
-void scene_unit_list(int u, char *buf, size_t n);     /* "m, cm, mm" or "no unit" */
+const char *scene_unit_si(int u);                 /* SI unit's name, NULL for U_NONE */
+void scene_unit_list(int u, char *buf, size_t n); /* "m, cm, mm" or "no unit" */
 
 /* ---------------------------------------------------------------- key table */
 
 /* T_BASE is a file path that is not a field of struct scene: the loader reads it (base scene). */
-enum ktype { T_DBL, T_INT, T_U64, T_BOOL, T_ENUM, T_VEC, T_AXES, T_FACES, T_DIR, T_POINTS, T_STR,
-             T_VEC3, T_ENUMSET, T_PATH, T_BASE, NTYPE };
+enum ktype {
+    T_DBL,
+    T_INT,
+    T_U64,
+    T_BOOL,
+    T_ENUM,
+    T_VEC,
+    T_AXES,
+    T_FACES,
+    T_DIR,
+    T_POINTS,
+    T_STR,
+    T_VEC3,
+    T_ENUMSET,
+    T_PATH,
+    T_BASE,
+    NTYPE
+};
 extern const char *const scene_type_name[NTYPE];
 enum req { OPT = 0, REQ = 1, REQ3D = 2, ONEOF = 3 }; /* ONEOF: inflow velocity | flow_rate */
 enum rflag { GE = 1, GT = 2, LE = 4, LT = 8 };
@@ -73,7 +108,8 @@ struct scene_key {
     int rf;            /* range flags (enum rflag) */
     double rlo, rhi;   /* range bounds (default unit) */
     const char *names; /* enum names, '|' separated, index = stored value */
-    size_t off, off2;  /* field offset in struct scene or the object struct; off2: T_DIR sign, T_POINTS nvert */
+    size_t off,
+        off2; /* field offset in struct scene or the object struct; off2: T_DIR sign, T_POINTS nvert */
     const char *desc;
 };
 extern const struct scene_key scene_keys[];
@@ -91,9 +127,9 @@ const char *scene_axis_name(int a);          /* "x", "y", "z" ("?" out of range)
 
 /* Enum names are '|' separated ("a|b|c"), compared without case. */
 int scene_streq_ci(const char *a, const char *b);
-int scene_enum_index(const char *names, const char *v);                        /* or -1 */
-const char *scene_enum_name(const char *names, int idx, char *buf, size_t n);  /* "?" if none */
-void scene_enum_list(const char *names, char *buf, size_t n);                  /* "a, b, c" */
+int scene_enum_index(const char *names, const char *v);                       /* or -1 */
+const char *scene_enum_name(const char *names, int idx, char *buf, size_t n); /* "?" if none */
+void scene_enum_list(const char *names, char *buf, size_t n);                 /* "a, b, c" */
 int scene_edit_distance(const char *a, const char *b); /* Levenshtein, no case, first 63 chars */
 
 /* ---------------------------------------------------------------- values (scene_value.c) */
@@ -101,8 +137,8 @@ int scene_edit_distance(const char *a, const char *b); /* Levenshtein, no case, 
 char *scene_trim(char *s); /* in place; returns the first non-space character */
 /* Convert text `txt` for key k into the field at base + k->off (SI). Range checked if `rc`.
  * Returns 0, or -1 with what is wrong and what is allowed in why. */
-int scene_parse_value(const struct scene_key *k, const char *txt, int dim, int rc, char *base,
-                      char *why, size_t wn);
+int scene_parse_value(const struct scene_key *k, const char *txt, int dim, int rc, char *base, char *why,
+                      size_t wn);
 
 /* ---------------------------------------------------------------- raw scene text */
 
@@ -138,8 +174,8 @@ struct scene_loader {
     char *file[SCENE_MAX_FILES]; /* file names for messages; [0] is sc->file */
     char *id[SCENE_MAX_FILES];   /* the same, as real paths where they exist (cycle check) */
     int nfile;
-    struct scene_layer scene;    /* bases, then the file, then -P, merged */
-    int phase1;                  /* keep the error with the smallest line of a file, else the first */
+    struct scene_layer scene; /* bases, then the file, then -P, merged */
+    int phase1;               /* keep the error with the smallest line of a file, else the first */
     int failed;
     struct scene_pos errat;
 };
@@ -148,7 +184,7 @@ struct scene_loader {
 int scene_layer_init(struct scene_layer *ly, int file);
 void scene_layer_free(struct scene_layer *ly);
 int scene_layer_find(const struct scene_layer *ly, const char *label); /* slot index or -1 */
-struct scene_slot *scene_layer_add(struct scene_layer *ly);           /* zeroed; NULL out of memory */
+struct scene_slot *scene_layer_add(struct scene_layer *ly);            /* zeroed; NULL out of memory */
 int scene_is_solid(int kind); /* box, polygon, plane, cylinder, stl: one array, one limit */
 /* A scene holding `count` objects of kind s may take one more: 0, or -1 after scene_fail
  * ("LABEL: too many objects") at `at`. */

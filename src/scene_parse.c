@@ -73,10 +73,12 @@ int scene_is_solid(int kind) { return kind >= K_BOX && kind <= K_STL; }
 
 int scene_check_count(struct scene_loader *ld, struct scene_pos at, const char *label, int kind, int count)
 {
-    const int maxn = (kind == K_STREET || kind == K_GRATE || kind == K_GUTTER) ? SCENE_MAX_INLET : SCENE_MAX_OBJ;
+    const int maxn =
+        (kind == K_STREET || kind == K_GRATE || kind == K_GUTTER) ? SCENE_MAX_INLET : SCENE_MAX_OBJ;
     if (count < maxn) return 0;
     scene_fail(ld, at, "%s: too many objects (allowed: at most %d %s)", label, maxn,
-               scene_is_solid(kind) ? "solids (box, polygon, plane, cylinder, stl together)" : "of this kind");
+               scene_is_solid(kind) ? "solids (box, polygon, plane, cylinder, stl together)"
+                                    : "of this kind");
     return -1;
 }
 
@@ -96,7 +98,7 @@ struct parse {
     int file;
     struct rec *rec; /* every key = value line, in the order inih calls the handler */
     int nrec, caprec, irec;
-    int nobj[NSEC];  /* objects of this file per limit (solids counted under K_BOX) */
+    int nobj[NSEC]; /* objects of this file per limit (solids counted under K_BOX) */
 };
 
 static struct scene_pos at_line(const struct parse *p, int line) { return (struct scene_pos){p->file, line}; }
@@ -130,19 +132,21 @@ static void unknown_section(struct parse *p, const char *sec, int line)
         int d = scene_edit_distance(dot && s >= NGLOBAL ? kind : sec, scene_sec_name[s]);
         if (d < bd) bd = d, best = scene_sec_name[s];
     }
-    scene_fail(p->ld, at_line(p, line),
-               "[%s]: unknown section; did you mean '%s'? (allowed: scene, domain, particles, fluid, physics, wall, "
-               "time, output, render, box.NAME, polygon.NAME, plane.NAME, cylinder.NAME, stl.NAME, fluid.NAME, "
-               "inflow.NAME, rain.NAME, sink.NAME, gauge.NAME, street.NAME, grate.NAME, probe.NAME)",
-               sec, best);
+    scene_fail(
+        p->ld, at_line(p, line),
+        "[%s]: unknown section; did you mean '%s'? (allowed: scene, domain, particles, fluid, physics, wall, "
+        "time, output, render, box.NAME, polygon.NAME, plane.NAME, cylinder.NAME, stl.NAME, fluid.NAME, "
+        "inflow.NAME, rain.NAME, sink.NAME, gauge.NAME, street.NAME, grate.NAME, probe.NAME)",
+        sec, best);
 }
 
 /* A new object of kind s named by header `sec` at `line`: its slot index, or -1. */
 static int new_object(struct parse *p, int s, const char *sec, const char *name, int line)
 {
     if (!valid_name(name) || strlen(name) >= SCENE_NAME_LEN) {
-        scene_fail(p->ld, at_line(p, line), "[%s]: bad object name '%s' (allowed: 1 to %d letters, digits, _ and -)",
-                   sec, name, SCENE_NAME_LEN - 1);
+        scene_fail(p->ld, at_line(p, line),
+                   "[%s]: bad object name '%s' (allowed: 1 to %d letters, digits, _ and -)", sec, name,
+                   SCENE_NAME_LEN - 1);
         return -1;
     }
     int *cnt = &p->nobj[scene_is_solid(s) ? K_BOX : s];
@@ -223,8 +227,8 @@ static int key_line(struct parse *p, char *s, int cur, int line)
     p->nrec++;
     if (cur == -2) {
         *end = '\0';
-        scene_fail(p->ld, at_line(p, line), "%s: key outside any section (allowed: keys after a [section] header)",
-                   scene_trim(s));
+        scene_fail(p->ld, at_line(p, line),
+                   "%s: key outside any section (allowed: keys after a [section] header)", scene_trim(s));
     }
     return 0;
 }
@@ -245,7 +249,8 @@ static void prescan(struct parse *p, const char *text)
         char *eol = strchr(q, '\n');
         if (eol) *eol = '\0';
         char *s = q;
-        if (line == 1 && (unsigned char)s[0] == 0xEF && (unsigned char)s[1] == 0xBB && (unsigned char)s[2] == 0xBF)
+        if (line == 1 && (unsigned char)s[0] == 0xEF && (unsigned char)s[1] == 0xBB &&
+            (unsigned char)s[2] == 0xBF)
             s += 3;
         s = scene_trim(s);
         if (*s == '[')
@@ -276,13 +281,15 @@ void scene_store_value(struct scene_loader *ld, struct scene_slot *sl, const cha
             if (d < bd) bd = d, best = scene_keys[f + i].name;
             l += (size_t)snprintf(all + l, sizeof all - l, "%s%s", i ? ", " : "", scene_keys[f + i].name);
         }
-        scene_fail(ld, at, "%s.%s: unknown key; did you mean '%s'? (allowed: %s)", sl->label, name, best, all);
+        scene_fail(ld, at, "%s.%s: unknown key; did you mean '%s'? (allowed: %s)", sl->label, name, best,
+                   all);
         return;
     }
     if (sl->val[j] && !is_override) {
         char l0[ERR_MSG_LEN];
         scene_loc(ld, sl->vat[j], l0, sizeof l0);
-        scene_fail(ld, at, "%s.%s: key given twice in one section (first at %s; allowed: once)", sl->label, name, l0);
+        scene_fail(ld, at, "%s.%s: key given twice in one section (first at %s; allowed: once)", sl->label,
+                   name, l0);
         return;
     }
     char *v = strdup(value);
@@ -324,7 +331,9 @@ void scene_parse_text(struct scene_loader *ld, struct scene_layer *ly, int file,
     ini_use_stack = us;
     ini_allow_realloc = ar;
     ini_max_line = mx;
-    if (rc > 0) scene_fail(ld, at_line(&p, rc), "syntax error (allowed: [section], key = value, ; comment)");
-    else if (rc < 0) scene_fail(ld, at_line(&p, 0), "cannot parse (libinih error %d)", rc);
+    if (rc > 0)
+        scene_fail(ld, at_line(&p, rc), "syntax error (allowed: [section], key = value, ; comment)");
+    else if (rc < 0)
+        scene_fail(ld, at_line(&p, 0), "cannot parse (libinih error %d)", rc);
     free(p.rec);
 }

@@ -25,8 +25,7 @@ char *scene_trim(char *s)
 
 /* A number with an optional unit suffix after whitespace. On success *num is the bare
  * number, *f the SI factor of its unit (default unit if none) and *has_unit set. */
-static int parse_scalar(const char *txt, int u, double *num, double *f, int *has_unit, char *why,
-                        size_t wn)
+static int parse_scalar(const char *txt, int u, double *num, double *f, int *has_unit, char *why, size_t wn)
 {
     char ul[128];
     scene_unit_list(u, ul, sizeof ul);
@@ -89,8 +88,8 @@ static int check_range(const struct scene_key *k, double v, const char *txt, cha
 
 /* Check the n components v[i] * f (SI) of a vector against the key's range, each in the
  * default unit; `what` prefixes the component's name in the message ("point 2: "). */
-static int check_components(const struct scene_key *k, const double *v, int n, double f, const char *what, char *why,
-                            size_t wn)
+static int check_components(const struct scene_key *k, const double *v, int n, double f, const char *what,
+                            char *why, size_t wn)
 {
     const double du = k->unit ? scene_units[k->unit][0].f : 1.0;
     for (int i = 0; i < n; i++) {
@@ -117,8 +116,7 @@ static int split(char *s, char c, char **parts, int maxp)
 
 /* Parse `cnt` numbers separated by commas from s; a unit after the last one applies to
  * all. *f returns the factor (caller applies it, so points can share one suffix). */
-static int parse_numbers(char *s, int u, int cnt, int unit_ok, double *out, double *f, char *why,
-                         size_t wn)
+static int parse_numbers(char *s, int u, int cnt, int unit_ok, double *out, double *f, char *why, size_t wn)
 {
     char *parts[4];
     int n = split(s, ',', parts, 3);
@@ -140,7 +138,6 @@ static int parse_numbers(char *s, int u, int cnt, int unit_ok, double *out, doub
     }
     return 0;
 }
-
 
 /* ---------------------------------------------------------------- one parser per type */
 
@@ -243,7 +240,8 @@ static int parse_vec3(const struct scene_key *k, char *s, int dim, int rc, char 
 }
 
 /* A comma list of enum names as a bit set (at most 8 entries, at least one). */
-static int parse_enumset(const struct scene_key *k, char *s, int dim, int rc, char *base, char *why, size_t wn)
+static int parse_enumset(const struct scene_key *k, char *s, int dim, int rc, char *base, char *why,
+                         size_t wn)
 {
     char *parts[9];
     int n = split(s, ',', parts, 8);
@@ -257,8 +255,8 @@ static int parse_enumset(const struct scene_key *k, char *s, int dim, int rc, ch
     if (i < n || !m) {
         char l[128];
         scene_enum_list(k->names, l, sizeof l);
-        snprintf(why, wn, "%s '%s' (allowed: a comma list of %s)", i < 8 ? "unknown value" : "too many entries",
-                 i < n && i < 8 ? parts[i] : s, l);
+        snprintf(why, wn, "%s '%s' (allowed: a comma list of %s)",
+                 i < 8 ? "unknown value" : "too many entries", i < n && i < 8 ? parts[i] : s, l);
         return -1;
     }
     *(unsigned *)(base + k->off) = m;
@@ -289,7 +287,7 @@ static int parse_points(const struct scene_key *k, char *s, int dim, int rc, cha
         snprintf(pt, sizeof pt, "point %d: ", i + 1);
         if (check_components(k, v[i], dim, f, pt, why, wn)) return -1;
     }
-    double (*d)[3] = (double (*)[3])(base + k->off);
+    double(*d)[3] = (double(*)[3])(base + k->off);
     for (int i = 0; i < SCENE_MAX_POLY; i++)
         for (int a = 0; a < 3; a++) d[i][a] = (i < n && a < dim) ? v[i][a] * f : 0.0;
     *(int *)(base + k->off2) = n;
@@ -302,7 +300,7 @@ static int parse_name_list(char *s, int dim, int faces, int set[6], char *why, s
 {
     const int nn = faces ? 6 : 3;
     const char *allowed = !faces ? (dim == 2 ? "x, y or none" : "x, y, z or none")
-                          : (dim == 2 ? "-x, +x, -y, +y or none" : "-x, +x, -y, +y, -z, +z or none");
+                                 : (dim == 2 ? "-x, +x, -y, +y or none" : "-x, +x, -y, +y, -z, +z or none");
     if (scene_streq_ci(s, "none")) return 0;
     char *parts[7];
     int n = split(s, ',', parts, 6);
@@ -316,8 +314,8 @@ static int parse_name_list(char *s, int dim, int faces, int set[6], char *why, s
         set[hit] = 1;
     }
     if (i < n) {
-        snprintf(why, wn, "%s '%s' (allowed: comma list of %s)", i < 6 ? "unknown or unused axis" : "too many entries",
-                 i < 6 ? parts[i] : s, allowed);
+        snprintf(why, wn, "%s '%s' (allowed: comma list of %s)",
+                 i < 6 ? "unknown or unused axis" : "too many entries", i < 6 ? parts[i] : s, allowed);
         return -1;
     }
     return 0;
@@ -351,7 +349,8 @@ static int parse_dir(const struct scene_key *k, char *s, int dim, int rc, char *
     for (int j = 0; j < 2 * dim; j++)
         if (scene_streq_ci(s, scene_face_name[j])) hit = j;
     if (hit < 0) {
-        snprintf(why, wn, "unknown direction '%s' (allowed: %s)", s, dim == 2 ? "+x, -x, +y, -y" : "+x, -x, +y, -y, +z, -z");
+        snprintf(why, wn, "unknown direction '%s' (allowed: %s)", s,
+                 dim == 2 ? "+x, -x, +y, -y" : "+x, -x, +y, -y, +z, -z");
         return -1;
     }
     *(int *)(base + k->off) = hit / 2;
@@ -385,10 +384,10 @@ static int parse_str(const struct scene_key *k, char *s, int dim, int rc, char *
 }
 
 static const parse_fn PARSE[NTYPE] = {
-    [T_DBL] = parse_dbl,     [T_INT] = parse_int,         [T_U64] = parse_u64,   [T_BOOL] = parse_bool,
-    [T_ENUM] = parse_enum,   [T_VEC] = parse_vec,         [T_AXES] = parse_axes, [T_FACES] = parse_faces,
-    [T_DIR] = parse_dir,     [T_POINTS] = parse_points,   [T_STR] = parse_str,   [T_VEC3] = parse_vec3,
-    [T_ENUMSET] = parse_enumset, [T_PATH] = parse_path,   [T_BASE] = parse_path,
+    [T_DBL] = parse_dbl,         [T_INT] = parse_int,       [T_U64] = parse_u64,   [T_BOOL] = parse_bool,
+    [T_ENUM] = parse_enum,       [T_VEC] = parse_vec,       [T_AXES] = parse_axes, [T_FACES] = parse_faces,
+    [T_DIR] = parse_dir,         [T_POINTS] = parse_points, [T_STR] = parse_str,   [T_VEC3] = parse_vec3,
+    [T_ENUMSET] = parse_enumset, [T_PATH] = parse_path,     [T_BASE] = parse_path,
 };
 
 int scene_parse_value(const struct scene_key *k, const char *txt, int dim, int rc, char *base, char *why,

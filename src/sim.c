@@ -138,8 +138,8 @@ static double auto_c0(const struct scene *sc)
     double v = sc->v_ref;
     double zmin = sc->hi[vert], zmax = sc->lo[vert];
     for (int i = 0; i < sc->nfluid; i++) {
-        const double top = sc->fluid[i].surface > sc->fluid[i].lo[vert] ? sc->fluid[i].surface
-                                                                          : sc->fluid[i].hi[vert];
+        const double top =
+            sc->fluid[i].surface > sc->fluid[i].lo[vert] ? sc->fluid[i].surface : sc->fluid[i].hi[vert];
         if (top > zmax) zmax = top;
         if (sc->fluid[i].lo[vert] < zmin) zmin = sc->fluid[i].lo[vert];
         double sp = 0.0;
@@ -214,7 +214,8 @@ static void fill_fluid(struct sim *m, double *count)
                 }
         base += (int64_t)n[0] * n[1] * n[2];
     }
-    if (base >= (int64_t)1 << SRC_ID_SHIFT) err_fatal("%lld lattice points of fluid: more than ids allow", (long long)base);
+    if (base >= (int64_t)1 << SRC_ID_SHIFT)
+        err_fatal("%lld lattice points of fluid: more than ids allow", (long long)base);
     if (!count) m->n_initial = made;
 }
 
@@ -410,8 +411,9 @@ int sim_setup(struct sim *m, const struct scene *sc, MPI_Comm comm, struct err_m
     m->wp.in_primitive = in_primitive_cb;
     m->wp.in_solid_ctx = m->sc;
     m->wp.ysample = sc->wall_sample > 0.0 ? sc->wall_sample : sc->wall_sample < 0.0 ? 0.0 : 2.0 * sc->dx;
-    {   /* gravity direction for the wall treatment under ceilings (wall.c) */
-        const double gl = sqrt(sc->gravity[0] * sc->gravity[0] + sc->gravity[1] * sc->gravity[1] + sc->gravity[2] * sc->gravity[2]);
+    { /* gravity direction for the wall treatment under ceilings (wall.c) */
+        const double gl = sqrt(sc->gravity[0] * sc->gravity[0] + sc->gravity[1] * sc->gravity[1] +
+                               sc->gravity[2] * sc->gravity[2]);
         for (int k = 0; k < 3; k++) m->wp.gdir[k] = gl > 0.0 ? sc->gravity[k] / gl : 0.0;
     }
     wall_law_init(&m->law, sc->kappa, sc->log_b, sc->ks, sc->nu);
@@ -594,8 +596,8 @@ int sim_step(struct sim *m)
     const int truncated = m->t_stop > m->t && dt == m->t_stop - m->t;
     if (dt < m->sc->dt_min && !truncated) {
         snprintf(m->why, sizeof m->why,
-                 "unstable at step %ld, t = %.6g s: time step %.3g s fell below dt_min = %.3g s",
-                 m->step, m->t, dt, m->sc->dt_min);
+                 "unstable at step %ld, t = %.6g s: time step %.3g s fell below dt_min = %.3g s", m->step,
+                 m->t, dt, m->sc->dt_min);
         m->unstable = 1;
         return ISPH_ERR;
     }
@@ -620,8 +622,10 @@ int sim_step(struct sim *m)
             size_t nfluid = 0;
             for (size_t q = m->nl.start[a]; q < m->nl.start[a + 1] && nfluid < m->n_spray; q++)
                 nfluid += !part_is_image(s, (size_t)m->nl.nbr[q]);
-            if (nfluid < m->n_spray) s->rho[a] = m->sp.rho0;
-            else s->rho[a] += dt * s->drho[a];
+            if (nfluid < m->n_spray)
+                s->rho[a] = m->sp.rho0;
+            else
+                s->rho[a] += dt * s->drho[a];
             /* films, and the near-wall layer with wall.layer_tension = off (wall.c) */
             if (s->rho[a] < m->sp.rho0 && wall_no_tension(&m->wp, s, a)) s->rho[a] = m->sp.rho0;
             s->pres[a] = sph_pressure(&m->sp, s->rho[a]);
@@ -734,15 +738,16 @@ void sim_memory_parts(const struct sim *m, struct sim_mem *mm)
                  s->ghost_cap * (sizeof *s->ghost_src + sizeof *s->ghost_kind + sizeof *s->ghost_key);
     mm->pairs = nl->cap_nbr * sizeof *nl->nbr + nl->cap_start * sizeof *nl->start +
                 nl->cap_f * sizeof *nl->f + (nl->tmp ? (nl->cap_tmp + 1) * sizeof *nl->tmp : 0);
-    mm->cells = c->cap_cell * sizeof *c->start + c->cap_order * sizeof *c->order + c->cap_key * sizeof *c->key +
-                c->cap_o * (sizeof *c->oid + 3 * sizeof *c->ox);
+    mm->cells = c->cap_cell * sizeof *c->start + c->cap_order * sizeof *c->order +
+                c->cap_key * sizeof *c->key + c->cap_o * (sizeof *c->oid + 3 * sizeof *c->ox);
     mm->boundary = bnd_bytes(&m->bp) + bnd_bytes(&m->bp_far);
     mm->images = wall_image_map_bytes(&m->img);
     mm->halo = h->cap_sidx * sizeof *h->sidx + h->cap_sbuf + h->cap_rbuf +
                h->cap_pair * (sizeof *h->pair_e + sizeof *h->pair_r) +
                (size_t)h->nranks * 5 * sizeof *h->scount + /* scount, sdispl, rcount, rdispl, mark */
                (size_t)(m->dec.ns + m->dec.nc_max) * sizeof *h->ext_s;
-    mm->other = (size_t)m->dec.ns * (size_t)m->dec.nc_max * sizeof *m->dec.part + 3 * m->old_cap * sizeof *m->old_pos;
+    mm->other =
+        (size_t)m->dec.ns * (size_t)m->dec.nc_max * sizeof *m->dec.part + 3 * m->old_cap * sizeof *m->old_pos;
     mm->total = mm->fields + mm->pairs + mm->cells + mm->boundary + mm->images + mm->halo + mm->other;
 }
 

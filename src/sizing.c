@@ -72,11 +72,13 @@ static void pairs_count(struct pairs *p, int N, int *cnt_a, int *cnt_b)
 static void size_map(const struct sim *m, int N, struct decomp *d)
 {
     const struct scene *sc = m->sc;
-    decomp_init(d, MPI_COMM_SELF, sc->dim, sc->lo, sc->hi, m->dec.axis, m->dec.axis2, m->dec.w, m->dec.threshold);
+    decomp_init(d, MPI_COMM_SELF, sc->dim, sc->lo, sc->hi, m->dec.axis, m->dec.axis2, m->dec.w,
+                m->dec.threshold);
     d->nranks = N; /* partitioned for N parts on this one process */
     const size_t nf = (size_t)d->ns * (size_t)d->nc_max;
     double *w = err_malloc((m->s.n + 1) * sizeof *w), *load = err_malloc(nf * sizeof *load);
-    for (size_t a = 0; a < m->s.n; a++) w[a] = m->s.type[a] == PT_FLUID ? balance_weight(m, m->s.wdist[a]) : 0.0;
+    for (size_t a = 0; a < m->s.n; a++)
+        w[a] = m->s.type[a] == PT_FLUID ? balance_weight(m, m->s.wdist[a]) : 0.0;
     decomp_load(d, &m->s, w, 1.0, load);
     decomp_partition(d, load);
     free(w);
@@ -100,8 +102,10 @@ static void size_halo(const struct sim *m, const struct decomp *d, struct size_r
     struct pairs p = {0};
     for (size_t e = 0; e < s->n + s->n_ghost; e++) {
         const int hold = decomp_owner(d, s->pos + 3 * root_of(s, e));
-        if (e < s->n) r[hold].owned++;
-        else r[hold].ghosts++;
+        if (e < s->n)
+            r[hold].owned++;
+        else
+            r[hold].ghosts++;
         const size_t nt = halo_targets(&m->halo, d, s->pos + 3 * e, hold, tg);
         for (size_t q = 0; q < nt; q++) {
             r[tg[q]].halo++;
@@ -124,7 +128,8 @@ static void size_halo(const struct sim *m, const struct decomp *d, struct size_r
 }
 
 /* Step 4. */
-static void size_migration(const struct sim *m, const struct decomp *d, struct size_rank *r, struct pairs *all)
+static void size_migration(const struct sim *m, const struct decomp *d, struct size_rank *r,
+                           struct pairs *all)
 {
     const int N = d->nranks, ns = d->ns, nc = d->nc, wrap = m->sc->periodic[d->axis];
     int *mig = err_calloc((size_t)N, sizeof *mig);
@@ -133,7 +138,8 @@ static void size_migration(const struct sim *m, const struct decomp *d, struct s
         for (int j = 0; j < nc; j++) {
             const int a = d->part[(size_t)i * nc + j];
             const int in = i + 1 < ns ? i + 1 : wrap ? 0 : -1;
-            const int nb[2] = {in >= 0 ? d->part[(size_t)in * nc + j] : a, j + 1 < nc ? d->part[(size_t)i * nc + j + 1] : a};
+            const int nb[2] = {in >= 0 ? d->part[(size_t)in * nc + j] : a,
+                               j + 1 < nc ? d->part[(size_t)i * nc + j + 1] : a};
             for (int q = 0; q < 2; q++)
                 if (nb[q] != a) {
                     pairs_put(&p, (int64_t)a * N + nb[q]);
@@ -149,15 +155,16 @@ static void size_migration(const struct sim *m, const struct decomp *d, struct s
 
 /* Step 5 for one set of points: each rank's count of points in the columns within
  * `margin` (m) of its own, added to r[].bpts. */
-static void size_points(const struct sim *m, const struct decomp *d, const struct bnd_points *b, double margin,
-                        struct size_rank *r)
+static void size_points(const struct sim *m, const struct decomp *d, const struct bnd_points *b,
+                        double margin, struct size_rank *r)
 {
     const int ns = d->ns, ncm = d->nc_max, nc = d->nc, wrap = m->sc->periodic[d->axis];
     const size_t nf = (size_t)ns * (size_t)ncm;
     long *hist = err_calloc(nf, sizeof *hist);
     for (size_t i = 0; i < b->n; i++) {
         const double *x = b->pos + 3 * i;
-        hist[(size_t)decomp_slab(d, x[d->axis]) * ncm + (size_t)decomp_column(d, x[d->axis2 < 0 ? 0 : d->axis2])]++;
+        hist[(size_t)decomp_slab(d, x[d->axis]) * ncm +
+             (size_t)decomp_column(d, x[d->axis2 < 0 ? 0 : d->axis2])]++;
     }
     /* a slab map keeps every column of the slabs within reach, a column map the columns
      * within reach of its own; stamp[c] = rank + 1 once c is counted for that rank */
@@ -214,16 +221,18 @@ static void size_row(const struct sim *m, const struct size_bytes *by, int N, FI
          * halo destination, the migration's counts and data to each neighbour */
         const int msg = 3 * q->to + 2 * q->mig;
         msgmax = msg > msgmax ? msg : msgmax;
-        const double mem = by->entry * (double)(q->owned + q->ghosts + q->halo) + by->owned * (double)q->owned +
-                           by->bpoint * (double)q->bpts;
+        const double mem = by->entry * (double)(q->owned + q->ghosts + q->halo) +
+                           by->owned * (double)q->owned + by->bpoint * (double)q->bpts;
         memmax = mem > memmax ? mem : memmax;
         memsum += mem;
     }
     const double mean = (double)osum / N;
     char map[48];
     snprintf(map, sizeof map, "%d %s", d.ns * d.nc, d.nc > 1 ? "columns" : "slabs");
-    fprintf(out, "  %5d  %-13s %8ld %9.0f %8ld  %6.1f %%  %9.0f %8ld  %6.2f %% %6.2f %%  %8d  %9d  %10ld  %10.1f %9.2f\n", N,
-            map, omin, mean, omax, mean > 0 ? 100.0 * (omax / mean - 1.0) : 0.0, (double)hsum / N, hmax,
+    fprintf(out,
+            "  %5d  %-13s %8ld %9.0f %8ld  %6.1f %%  %9.0f %8ld  %6.2f %% %6.2f %%  %8d  %9d  %10ld  %10.1f "
+            "%9.2f\n",
+            N, map, omin, mean, omax, mean > 0 ? 100.0 * (omax / mean - 1.0) : 0.0, (double)hsum / N, hmax,
             osum > 0 ? 100.0 * hsum / osum : 0.0, 100.0 * fmax, pmax, msgmax, bmax, memmax / 1048576.0,
             memsum / 1073741824.0);
     if (N <= 16) {
@@ -248,22 +257,26 @@ int sizing_report(const struct scene *sc, const int *nranks, int n, FILE *out, s
      * the neighbour list and cells per owned particle, the boundary points */
     const size_t nbp = m.bp.n + m.bp_far.n;
     struct size_bytes by = {(double)part_bytes_per_particle(), 0.0, 0.0};
-    if (s->n) by.owned = (double)(sim_memory(&m) - s->cap * part_bytes_per_particle() - bnd_bytes(&m.bp) - bnd_bytes(&m.bp_far)) /
-                         (double)s->n;
+    if (s->n)
+        by.owned = (double)(sim_memory(&m) - s->cap * part_bytes_per_particle() - bnd_bytes(&m.bp) -
+                            bnd_bytes(&m.bp_far)) /
+                   (double)s->n;
     if (nbp) by.bpoint = (double)(bnd_bytes(&m.bp) + bnd_bytes(&m.bp_far)) / (double)nbp;
     fprintf(out,
             "inletsph: sizing '%s' (%s): %zu particles (%ld fluid), %zu ghosts, %zu boundary points, "
             "neighbours/particle %.1f\n"
             "  per rank at set-up, from the map a run on N ranks makes; memory from %.0f bytes per entry, "
             "%.0f per owned particle (neighbour list, cells), %.0f per boundary point:\n",
-            sc->name, sc->file, s->n, nfluid, s->n_ghost, m.bp.n, nlist_mean(&m.nl), by.entry, by.owned, by.bpoint);
-    fprintf(out, "  %5s  %-13s %8s %9s %8s  %8s  %9s %8s  %8s %8s  %8s  %9s  %10s  %10s %9s\n", "ranks", "map",
-            "min", "mean", "max", "imbal.", "halo mean", "max", "halo %", "max %", "partners", "msgs/step",
-            "bpoints max", "MiB max", "GiB all");
+            sc->name, sc->file, s->n, nfluid, s->n_ghost, m.bp.n, nlist_mean(&m.nl), by.entry, by.owned,
+            by.bpoint);
+    fprintf(out, "  %5s  %-13s %8s %9s %8s  %8s  %9s %8s  %8s %8s  %8s  %9s  %10s  %10s %9s\n", "ranks",
+            "map", "min", "mean", "max", "imbal.", "halo mean", "max", "halo %", "max %", "partners",
+            "msgs/step", "bpoints max", "MiB max", "GiB all");
     for (int k = 0; k < n; k++) size_row(&m, &by, nranks[k], out);
-    fprintf(out, "  particles and halo entries per rank; halo %% = all halo entries / all particles, max %% the "
-                 "highest rank's; partners, msgs/step (sent; halo build and refresh, migration) and boundary "
-                 "points: the highest rank's\n");
+    fprintf(out,
+            "  particles and halo entries per rank; halo %% = all halo entries / all particles, max %% the "
+            "highest rank's; partners, msgs/step (sent; halo build and refresh, migration) and boundary "
+            "points: the highest rank's\n");
     sim_free(&m);
     return ISPH_OK;
 }

@@ -69,23 +69,22 @@ static int name_valid(const char *name)
     return !(len >= 5 && strcmp(name + len - 5, "_unit") == 0);
 }
 
-int snap_attrs_set(struct snap_attrs *a, const char *name, double value, const char *unit,
-                   struct err_msg *e)
+int snap_attrs_set(struct snap_attrs *a, const char *name, double value, const char *unit, struct err_msg *e)
 {
     if (!name_valid(name))
-        return err_set(e, "snapshot attribute '%s': invalid name ([A-Za-z_][A-Za-z0-9_]*, "
-                          "at most %d characters, not ending in _unit)",
+        return err_set(e,
+                       "snapshot attribute '%s': invalid name ([A-Za-z_][A-Za-z0-9_]*, "
+                       "at most %d characters, not ending in _unit)",
                        name, SNAP_NAME_LEN - 1);
     if (!unit) unit = "";
     if (strlen(unit) >= SNAP_UNIT_LEN)
-        return err_set(e, "snapshot attribute '%s': unit '%s' too long (at most %d characters)",
-                       name, unit, SNAP_UNIT_LEN - 1);
+        return err_set(e, "snapshot attribute '%s': unit '%s' too long (at most %d characters)", name, unit,
+                       SNAP_UNIT_LEN - 1);
     int k = 0;
     while (k < a->n && strcmp(a->a[k].name, name) != 0) k++;
     if (k == a->n) {
         if (a->n == SNAP_MAX_ATTRS)
-            return err_set(e, "snapshot attribute '%s': table full (at most %d)", name,
-                           SNAP_MAX_ATTRS);
+            return err_set(e, "snapshot attribute '%s': table full (at most %d)", name, SNAP_MAX_ATTRS);
         a->n++;
     }
     snprintf(a->a[k].name, sizeof a->a[k].name, "%s", name);
@@ -94,8 +93,8 @@ int snap_attrs_set(struct snap_attrs *a, const char *name, double value, const c
     return ISPH_OK;
 }
 
-int snap_attrs_get(const struct snap_attrs *a, const char *name, double *value,
-                   const char **unit, struct err_msg *e)
+int snap_attrs_get(const struct snap_attrs *a, const char *name, double *value, const char **unit,
+                   struct err_msg *e)
 {
     for (int k = 0; k < a->n; k++)
         if (strcmp(a->a[k].name, name) == 0) {
@@ -115,28 +114,26 @@ static int name_reserved(const char *name, enum snap_kind kind)
     return kind == SK_SNAP && (strcmp(name, "time") == 0 || strcmp(name, "step") == 0);
 }
 
-static int attrs_check(const struct snap_attrs *a, enum snap_kind kind, const char *path,
-                       struct err_msg *e)
+static int attrs_check(const struct snap_attrs *a, enum snap_kind kind, const char *path, struct err_msg *e)
 {
     if (!a) return ISPH_OK;
     if (a->n < 0 || a->n > SNAP_MAX_ATTRS)
-        return err_set(e, "%s: attribute count %d out of range (0..%d)", path, a->n,
-                       SNAP_MAX_ATTRS);
+        return err_set(e, "%s: attribute count %d out of range (0..%d)", path, a->n, SNAP_MAX_ATTRS);
     for (int k = 0; k < a->n; k++) {
         if (!name_valid(a->a[k].name))
             return err_set(e, "%s: attribute '%s': invalid name", path, a->a[k].name);
         if (name_reserved(a->a[k].name, kind))
-            return err_set(e, "%s: attribute '%s': name reserved for the file's own metadata",
-                           path, a->a[k].name);
+            return err_set(e, "%s: attribute '%s': name reserved for the file's own metadata", path,
+                           a->a[k].name);
     }
     return ISPH_OK;
 }
 
 /* ---------------------------------------------------------------- writing */
 
-static int write_root_attrs(hid_t fid, enum snap_kind kind, const struct part_store *s,
-                            int64_t ntot, double time, long step, const struct snap_attrs *attrs,
-                            const char *path, struct err_msg *e)
+static int write_root_attrs(hid_t fid, enum snap_kind kind, const struct part_store *s, int64_t ntot,
+                            double time, long step, const struct snap_attrs *attrs, const char *path,
+                            struct err_msg *e)
 {
     int rc = ISPH_OK;
     const char *obj = "/";
@@ -154,7 +151,8 @@ static int write_root_attrs(hid_t fid, enum snap_kind kind, const struct part_st
     TRY(h5u_attr_i64(fid, "n_particles", ntot), "write");
     obj = "attribute format";
     TRY(h5u_attr_str(fid, "format", kind == SK_SNAP ? SNAP_FORMAT : CKPT_FORMAT), "write");
-    TRY(h5u_attr_i64(fid, "format_version", kind == SK_SNAP ? SNAP_FORMAT_VERSION : CKPT_FORMAT_VERSION), "write");
+    TRY(h5u_attr_i64(fid, "format_version", kind == SK_SNAP ? SNAP_FORMAT_VERSION : CKPT_FORMAT_VERSION),
+        "write");
     for (int k = 0; attrs && k < attrs->n; k++) {
         obj = attrs->a[k].name;
         TRY(h5u_attr_double(fid, attrs->a[k].name, attrs->a[k].value), "write attribute");
@@ -178,8 +176,8 @@ static hsize_t chunk_rows(hsize_t ntot, size_t row)
 /* Datasets with checksum: chunked, with HDF5's Fletcher32 filter, which HDF5 checks on every
  * read, so that damaged data are refused instead of loaded (parallel filtered writes need
  * collective transfers, which these are). Every file but an empty one. */
-static int write_field(hid_t grp, hid_t dxpl, const struct part_store *s, int f, hsize_t ntot,
-                       hsize_t off, int checksum, const char *path, struct err_msg *e)
+static int write_field(hid_t grp, hid_t dxpl, const struct part_store *s, int f, hsize_t ntot, hsize_t off,
+                       int checksum, const char *path, struct err_msg *e)
 {
     const struct part_field_desc *d = &part_fields[f];
     int rc = ISPH_OK, ndims = d->ncomp == 1 ? 1 : 2;
@@ -189,8 +187,8 @@ static int write_field(hid_t grp, hid_t dxpl, const struct part_store *s, int f,
     hid_t fs = H5I_INVALID_HID, ms = H5I_INVALID_HID, ds = H5I_INVALID_HID;
     hid_t dcpl = H5I_INVALID_HID, ftype = h5u_field_file_type(d), mtype = h5u_field_mem_type(d);
     if (ftype < 0 || mtype < 0) {
-        rc = err_set(e, "%s: %s: unsupported element type (%zu bytes, %s)", path, obj,
-                     d->elem_size, d->is_int ? "integer" : "float");
+        rc = err_set(e, "%s: %s: unsupported element type (%zu bytes, %s)", path, obj, d->elem_size,
+                     d->is_int ? "integer" : "float");
         goto done;
     }
     TRY(fs = H5Screate_simple(ndims, dims, NULL), "create dataspace");
@@ -220,8 +218,8 @@ done:
 }
 
 /* One grid dataset under grp, written whole by rank 0 (the others select nothing). */
-static int write_grid(hid_t grp, hid_t dxpl, const struct snap_grid *g, int rank,
-                      const char *path, struct err_msg *e)
+static int write_grid(hid_t grp, hid_t dxpl, const struct snap_grid *g, int rank, const char *path,
+                      struct err_msg *e)
 {
     int rc = ISPH_OK;
     char obj[96];
@@ -302,8 +300,7 @@ done:
 
 /* The text of a checkpoint as the scalar string dataset /scene, written by rank 0 (the
  * others select nothing; the same text on every rank, as the dataset's size must h5u_agree). */
-static int write_text(hid_t fid, hid_t dxpl, const char *text, int rank, const char *path,
-                      struct err_msg *e)
+static int write_text(hid_t fid, hid_t dxpl, const char *text, int rank, const char *path, struct err_msg *e)
 {
     int rc = ISPH_OK;
     const char *obj = "/scene";
@@ -337,7 +334,8 @@ static int write_datasets(hid_t fid, const struct part_store *s, unsigned flag, 
     hid_t grp = H5I_INVALID_HID, dxpl = H5I_INVALID_HID, gg = H5I_INVALID_HID;
     if (!h5u_ok(grp = H5Gcreate2(fid, "particles", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT)))
         rc = h5u_fail(e, path, obj, "create group");
-    if (rc == ISPH_OK && !h5u_ok(dxpl = h5u_dxpl_collective())) rc = h5u_fail(e, path, obj, "set up collective transfer");
+    if (rc == ISPH_OK && !h5u_ok(dxpl = h5u_dxpl_collective()))
+        rc = h5u_fail(e, path, obj, "set up collective transfer");
     rc = h5u_agree(rc, comm, e);
     for (int f = 0; f < part_nfields && rc == ISPH_OK; f++) {
         if (!(part_fields[f].flags & flag)) continue;
@@ -373,10 +371,9 @@ static int put_in_place(int rc, const char *tmp, const char *file, enum snap_kin
     return rc;
 }
 
-static int write_file(const char *file, const struct part_store *s, enum snap_kind kind,
-                      double time, long step, const struct snap_attrs *attrs,
-                      const struct snap_grid *grid, int ngrid, const char *text, MPI_Comm comm,
-                      struct err_msg *e)
+static int write_file(const char *file, const struct part_store *s, enum snap_kind kind, double time,
+                      long step, const struct snap_attrs *attrs, const struct snap_grid *grid, int ngrid,
+                      const char *text, MPI_Comm comm, struct err_msg *e)
 {
     struct err_msg local;
     struct h5u_quiet q;
@@ -405,9 +402,11 @@ static int write_file(const char *file, const struct part_store *s, enum snap_ki
     char *tmp = path_tmp_name(file);
     const char *obj = "file";
     hid_t fapl = H5I_INVALID_HID, fid = H5I_INVALID_HID;
-    if (rank == 0) rc = create_reserved(tmp, file_bound(flag, ntot, checksum, attrs, grid, ngrid, text), path, e);
+    if (rank == 0)
+        rc = create_reserved(tmp, file_bound(flag, ntot, checksum, attrs, grid, ngrid, text), path, e);
     rc = h5u_agree(rc, comm, e);
-    if (rc == ISPH_OK && !h5u_ok(fapl = h5u_fapl_mpio(comm))) rc = h5u_fail(e, path, obj, "set up MPI-IO access");
+    if (rc == ISPH_OK && !h5u_ok(fapl = h5u_fapl_mpio(comm)))
+        rc = h5u_fail(e, path, obj, "set up MPI-IO access");
     if (rc == ISPH_OK && !h5u_ok(fid = H5Fopen(tmp, H5F_ACC_RDWR, fapl)))
         rc = h5u_fail(e, path, obj, "open temporary file");
     if (rc == ISPH_OK) rc = write_root_attrs(fid, kind, s, ntot, time, step, attrs, path, e);
@@ -436,21 +435,20 @@ int snap_write(const char *path, const struct part_store *s, double time, long s
 }
 
 int snap_write_grids(const char *path, const struct part_store *s, double time, long step,
-                     const struct snap_attrs *attrs, const struct snap_grid *grid, int ngrid,
-                     MPI_Comm comm, struct err_msg *e)
+                     const struct snap_attrs *attrs, const struct snap_grid *grid, int ngrid, MPI_Comm comm,
+                     struct err_msg *e)
 {
     return write_file(path, s, SK_SNAP, time, step, attrs, grid, ngrid, NULL, comm, e);
 }
 
-int snap_checkpoint_write(const char *path, const struct part_store *s,
-                          const struct snap_attrs *state, MPI_Comm comm, struct err_msg *e)
+int snap_checkpoint_write(const char *path, const struct part_store *s, const struct snap_attrs *state,
+                          MPI_Comm comm, struct err_msg *e)
 {
     return write_file(path, s, SK_CKPT, 0.0, 0, state, NULL, 0, NULL, comm, e);
 }
 
-int snap_checkpoint_write_scene(const char *path, const struct part_store *s,
-                                const struct snap_attrs *state, const char *scene, MPI_Comm comm,
-                                struct err_msg *e)
+int snap_checkpoint_write_scene(const char *path, const struct part_store *s, const struct snap_attrs *state,
+                                const char *scene, MPI_Comm comm, struct err_msg *e)
 {
     return write_file(path, s, SK_CKPT, 0.0, 0, state, NULL, 0, scene, comm, e);
 }
@@ -502,23 +500,22 @@ static herr_t attr_iter_cb(hid_t loc, const char *name, const H5A_info_t *info, 
     return 0;
 }
 
-static int read_user_attrs(hid_t fid, enum snap_kind kind, struct snap_attrs *out,
-                           const char *path, struct err_msg *e)
+static int read_user_attrs(hid_t fid, enum snap_kind kind, struct snap_attrs *out, const char *path,
+                           struct err_msg *e)
 {
     int rc = ISPH_OK;
     const char *obj = "root attributes";
     struct attr_iter it = {out, kind, 0};
     snap_attrs_init(out);
     TRY(H5Aiterate2(fid, H5_INDEX_NAME, H5_ITER_INC, NULL, attr_iter_cb, &it), "read");
-    if (it.full)
-        rc = err_set(e, "%s: more than %d key/value attributes", path, SNAP_MAX_ATTRS);
+    if (it.full) rc = err_set(e, "%s: more than %d key/value attributes", path, SNAP_MAX_ATTRS);
 done:
     return rc;
 }
 
 /* Check the format attribute and read dim, n_particles (and time, step, user attributes). */
-static int read_root(hid_t fid, enum snap_kind kind, int *dim, int64_t *ntot, double *time,
-                     long *step, struct snap_attrs *attrs, const char *path, struct err_msg *e)
+static int read_root(hid_t fid, enum snap_kind kind, int *dim, int64_t *ntot, double *time, long *step,
+                     struct snap_attrs *attrs, const char *path, struct err_msg *e)
 {
     int rc = ISPH_OK;
     const char *obj = "attribute format";
@@ -528,29 +525,27 @@ static int read_root(hid_t fid, enum snap_kind kind, int *dim, int64_t *ntot, do
     TRY(has = H5Aexists(fid, "format"), "look up");
     if (!has) return err_set(e, "%s: not an %s (no format attribute)", path, want);
     TRY(h5u_attr_read_str(fid, "format", fmt, sizeof fmt), "read");
-    if (strcmp(fmt, want) != 0)
-        return err_set(e, "%s: is a '%s' file, expected '%s'", path, fmt, want);
+    if (strcmp(fmt, want) != 0) return err_set(e, "%s: is a '%s' file, expected '%s'", path, fmt, want);
     int64_t v;
     obj = "attribute format_version";
     TRY(h5u_attr_read_i64(fid, "format_version", &v), "read");
     const int version = kind == SK_SNAP ? SNAP_FORMAT_VERSION : CKPT_FORMAT_VERSION;
     if (kind == SK_CKPT && v >= 1 && v < version)
-        return err_set(e, "%s: checkpoint format_version %lld: written by an older inletsph, which does "
-                          "not store the scene a checkpoint belongs to, so it cannot be checked against "
-                          "this scene (this build reads version %d; run the scene again from t = 0)",
+        return err_set(e,
+                       "%s: checkpoint format_version %lld: written by an older inletsph, which does "
+                       "not store the scene a checkpoint belongs to, so it cannot be checked against "
+                       "this scene (this build reads version %d; run the scene again from t = 0)",
                        path, (long long)v, version);
     if (v != version)
         return err_set(e, "%s: format_version %lld (this build reads %d)", path, (long long)v, version);
     obj = "attribute dim";
     TRY(h5u_attr_read_i64(fid, "dim", &v), "read");
-    if (v != 2 && v != 3)
-        return err_set(e, "%s: attribute dim = %lld (allowed: 2 or 3)", path, (long long)v);
+    if (v != 2 && v != 3) return err_set(e, "%s: attribute dim = %lld (allowed: 2 or 3)", path, (long long)v);
     *dim = (int)v;
     obj = "attribute n_particles";
     TRY(h5u_attr_read_i64(fid, "n_particles", ntot), "read");
     if (*ntot < 0)
-        return err_set(e, "%s: attribute n_particles = %lld (must be >= 0)", path,
-                       (long long)*ntot);
+        return err_set(e, "%s: attribute n_particles = %lld (must be >= 0)", path, (long long)*ntot);
     if (kind == SK_SNAP) {
         double t;
         obj = "attribute time";
@@ -565,8 +560,8 @@ done:
     return rc;
 }
 
-static int read_field(hid_t grp, hid_t dxpl, struct part_store *s, int f, hsize_t ntot,
-                      hsize_t off, const char *path, struct err_msg *e)
+static int read_field(hid_t grp, hid_t dxpl, struct part_store *s, int f, hsize_t ntot, hsize_t off,
+                      const char *path, struct err_msg *e)
 {
     const struct part_field_desc *d = &part_fields[f];
     int rc = ISPH_OK, want_nd = d->ncomp == 1 ? 1 : 2;
@@ -595,10 +590,9 @@ static int read_field(hid_t grp, hid_t dxpl, struct part_store *s, int f, hsize_
     }
     TRY(H5Sget_simple_extent_dims(fs, dims, NULL), "get shape");
     if (dims[0] != ntot || (nd == 2 && dims[1] != (hsize_t)d->ncomp)) {
-        rc = err_set(e, "%s: %s: shape (%llu, %llu), expected (%llu, %d) (n_particles, ncomp)",
-                     path, obj, (unsigned long long)dims[0],
-                     (unsigned long long)(nd == 2 ? dims[1] : 1), (unsigned long long)ntot,
-                     d->ncomp);
+        rc = err_set(e, "%s: %s: shape (%llu, %llu), expected (%llu, %d) (n_particles, ncomp)", path, obj,
+                     (unsigned long long)dims[0], (unsigned long long)(nd == 2 ? dims[1] : 1),
+                     (unsigned long long)ntot, d->ncomp);
         goto done;
     }
     if (ntot > 0) {
@@ -631,8 +625,10 @@ static int read_text(hid_t fid, hid_t dxpl, char **text, const char *path, struc
     size_t n = H5Tget_size(t);
     if (H5Tget_class(t) != H5T_STRING || H5Tis_variable_str(t) != 0 || n == 0 || n > SNAP_TEXT_MAX ||
         H5Sget_simple_extent_type(fs) != H5S_SCALAR) {
-        rc = err_set(e, "%s: %s: not a fixed-length string of at most %d bytes (allowed: what inletsph "
-                        "writes)", path, obj, SNAP_TEXT_MAX);
+        rc = err_set(e,
+                     "%s: %s: not a fixed-length string of at most %d bytes (allowed: what inletsph "
+                     "writes)",
+                     path, obj, SNAP_TEXT_MAX);
         goto done;
     }
     *text = err_calloc(n + 1, 1);
@@ -648,9 +644,8 @@ done:
     return rc;
 }
 
-static int read_file(const char *file, struct part_store *s, enum snap_kind kind, double *time,
-                     long *step, struct snap_attrs *attrs, char **text, MPI_Comm comm,
-                     struct err_msg *e)
+static int read_file(const char *file, struct part_store *s, enum snap_kind kind, double *time, long *step,
+                     struct snap_attrs *attrs, char **text, MPI_Comm comm, struct err_msg *e)
 {
     struct err_msg local;
     struct h5u_quiet q;
@@ -715,14 +710,14 @@ int snap_read(const char *path, struct part_store *s, double *time, long *step, 
     return read_file(path, s, SK_SNAP, time, step, NULL, NULL, comm, e);
 }
 
-int snap_checkpoint_read(const char *path, struct part_store *s, struct snap_attrs *state,
-                         MPI_Comm comm, struct err_msg *e)
+int snap_checkpoint_read(const char *path, struct part_store *s, struct snap_attrs *state, MPI_Comm comm,
+                         struct err_msg *e)
 {
     return read_file(path, s, SK_CKPT, NULL, NULL, state, NULL, comm, e);
 }
 
-int snap_checkpoint_read_scene(const char *path, struct part_store *s, struct snap_attrs *state,
-                               char **scene, MPI_Comm comm, struct err_msg *e)
+int snap_checkpoint_read_scene(const char *path, struct part_store *s, struct snap_attrs *state, char **scene,
+                               MPI_Comm comm, struct err_msg *e)
 {
     *scene = NULL;
     const int rc = read_file(path, s, SK_CKPT, NULL, NULL, state, scene, comm, e);

@@ -20,19 +20,30 @@ static void xml_put(FILE *f, const char *s)
 {
     for (; *s; s++) {
         switch (*s) {
-        case '&': fputs("&amp;", f); break;
-        case '<': fputs("&lt;", f); break;
-        case '>': fputs("&gt;", f); break;
-        case '"': fputs("&quot;", f); break;
-        default: fputc(*s, f);
+        case '&':
+            fputs("&amp;", f);
+            break;
+        case '<':
+            fputs("&lt;", f);
+            break;
+        case '>':
+            fputs("&gt;", f);
+            break;
+        case '"':
+            fputs("&quot;", f);
+            break;
+        default:
+            fputc(*s, f);
         }
     }
 }
 
 static void xdmf_data_item(FILE *f, const struct part_field_desc *d, long n, const char *rel)
 {
-    if (d->ncomp == 1) fprintf(f, "          <DataItem Dimensions=\"%ld\"", n);
-    else fprintf(f, "          <DataItem Dimensions=\"%ld %d\"", n, d->ncomp);
+    if (d->ncomp == 1)
+        fprintf(f, "          <DataItem Dimensions=\"%ld\"", n);
+    else
+        fprintf(f, "          <DataItem Dimensions=\"%ld %d\"", n, d->ncomp);
     fprintf(f, " NumberType=\"%s\" Precision=\"%zu\" Format=\"HDF\">", d->is_int ? "Int" : "Float",
             d->elem_size);
     xml_put(f, rel);

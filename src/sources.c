@@ -15,8 +15,8 @@ static void transverse_axes(int dim, int axis, int t[2], int *nt)
 }
 
 /* Position of buffer slot `slot`, layer `layer` (0 = next to the face). */
-static void slot_position(const struct src_inflow *in, const struct scene_inflow *si, int dim,
-                          double dx, int slot, int layer, double x[3])
+static void slot_position(const struct src_inflow *in, const struct scene_inflow *si, int dim, double dx,
+                          int slot, int layer, double x[3])
 {
     int t[2], nt;
     transverse_axes(dim, in->axis, t, &nt);
@@ -45,8 +45,8 @@ static int owns(const struct src_state *st, const double x[3])
     return !st->owns || st->owns(st->owns_ctx, x);
 }
 
-void src_init(struct src_state *st, const struct scene *sc, struct part_store *s, double mass,
-              double rho0, int (*owns_fn)(const void *ctx, const double x[3]), const void *owns_ctx)
+void src_init(struct src_state *st, const struct scene *sc, struct part_store *s, double mass, double rho0,
+              int (*owns_fn)(const void *ctx, const double x[3]), const void *owns_ctx)
 {
     memset(st, 0, sizeof *st);
     st->owns = owns_fn;
@@ -98,8 +98,7 @@ void src_init(struct src_state *st, const struct scene *sc, struct part_store *s
                 slot_position(in, si, sc->dim, sc->dx, slot, layer, x);
                 if (!owns(st, x)) continue;
                 v[in->axis] = in->sign * (in->slot ? in->slot[slot].u : in->U);
-                part_add(s, x, v, rho0, mass, in->id_base + (int64_t)layer * in->nslot + slot,
-                         PT_INFLOW);
+                part_add(s, x, v, rho0, mass, in->id_base + (int64_t)layer * in->nslot + slot, PT_INFLOW);
             }
     }
     for (int i = 0; i < sc->nrain; i++) {
@@ -132,9 +131,8 @@ void src_free(struct src_state *st)
     memset(st, 0, sizeof *st);
 }
 
-void src_inflow_step(struct src_state *st, const struct scene *sc, struct part_store *s,
-                     double t, double dt, double rho0, const double g[3],
-                     double (*eos_rho)(const void *, double), const void *eos)
+void src_inflow_step(struct src_state *st, const struct scene *sc, struct part_store *s, double t, double dt,
+                     double rho0, const double g[3], double (*eos_rho)(const void *, double), const void *eos)
 {
     if (st->ninflow == 0) return;
     const size_t n0 = s->n;
@@ -155,8 +153,10 @@ void src_inflow_step(struct src_state *st, const struct scene *sc, struct part_s
         /* buffer pressure: hydrostatic below the face's top (zero for vertical inflow), for a
          * gutter below its column's top */
         double p = 0.0;
-        if (gs) p = -rho0 * g[st->vert] * (gs->top - x[st->vert]);
-        else if (!isnan(in->top)) p = -rho0 * g[st->vert] * (in->top - x[st->vert]);
+        if (gs)
+            p = -rho0 * g[st->vert] * (gs->top - x[st->vert]);
+        else if (!isnan(in->top))
+            p = -rho0 * g[st->vert] * (in->top - x[st->vert]);
         if (p < 0.0) p = 0.0;
         s->pres[a] = p;
         s->rho[a] = eos_rho(eos, p);

@@ -54,14 +54,21 @@ void sph_pass_density(const struct sph_params *p, const struct kern *k, struct p
             const double F = fl ? fl[q] : kern_f(k, sqrt(rr));
             const double mb = mass[b];
             /* eq. 5 in the velocity-difference form: drho_a/dt = sum m_b v_ab . grad W */
-            drho += mb * F * ((va0 - vel[3 * b]) * r0 + (va1 - vel[3 * b + 1]) * r1 + (va2 - vel[3 * b + 2]) * r2);
+            drho += mb * F *
+                    ((va0 - vel[3 * b]) * r0 + (va1 - vel[3 * b + 1]) * r1 + (va2 - vel[3 * b + 2]) * r2);
             /* velocity gradient from differences (eq. 4), with the wall's no-slip images:
              * dv_i/dx_j = -sum V_b v_ab,i F r_ab,j */
             const double u0 = va0 - vvis[3 * b], u1 = va1 - vvis[3 * b + 1], u2 = va2 - vvis[3 * b + 2];
             const double w = (nvol ? nvol[b] : -mb / rho[b]) * F;
-            g[0] += w * u0 * r0; g[1] += w * u0 * r1; g[2] += w * u0 * r2;
-            g[3] += w * u1 * r0; g[4] += w * u1 * r1; g[5] += w * u1 * r2;
-            g[6] += w * u2 * r0; g[7] += w * u2 * r1; g[8] += w * u2 * r2;
+            g[0] += w * u0 * r0;
+            g[1] += w * u0 * r1;
+            g[2] += w * u0 * r2;
+            g[3] += w * u1 * r0;
+            g[4] += w * u1 * r1;
+            g[5] += w * u1 * r2;
+            g[6] += w * u2 * r0;
+            g[7] += w * u2 * r1;
+            g[8] += w * u2 * r2;
             /* delta-SPH (Molteni & Colagrossi 2009): 2 sum V_b (rho_a - rho_b) r.gradW / (r^2+eta^2) */
             if (p->diffusion) diff += mb / rho[b] * (rhoa - rho[b]) * F * rr / (rr + p->eta2);
         }
@@ -125,18 +132,24 @@ void sph_pass_force(const struct sph_params *p, const struct kern *k, struct par
              * crowded on the corner line of a bar and the shaft wall (docs/method.md) */
             if (pab < 0.0 && !p->wall_pull && part_is_image(s, b)) pab = 0.0;
             const double fp = -mb * pab * F;
-            ax += fp * r0; ay += fp * r1; az += fp * r2;
+            ax += fp * r0;
+            ay += fp * r1;
+            az += fp * r2;
             /* molecular (eq. 2) plus eddy (eq. 3) viscosity, arithmetic mean of nut */
             const double nuab = p->nu + 0.5 * (nuta + nut[b]);
             if (morris) {
                 /* Morris et al. 1997: sum m_b (mu_a + mu_b)/(rho_a rho_b) (r.gradW)/(r^2+eta^2) v_ab */
                 const double fv = mb * 2.0 * nuab / (0.5 * (rhoa + rhob)) * F * rr / (rr + p->eta2);
-                ax += fv * u0; ay += fv * u1; az += fv * u2;
+                ax += fv * u0;
+                ay += fv * u1;
+                az += fv * u2;
             } else {
                 /* Kajtar & Monaghan: 2(d+2) sum m_b nu_ab (v_ab.r_ab)/(rho_ab (r^2+eta^2)) gradW */
                 const double fv = mb * kfac * nuab * (u0 * r0 + u1 * r1 + u2 * r2) /
                                   (0.5 * (rhoa + rhob) * (rr + p->eta2)) * F;
-                ax += fv * r0; ay += fv * r1; az += fv * r2;
+                ax += fv * r0;
+                ay += fv * r1;
+                az += fv * r2;
             }
         }
         if (p->av > 0.0) {
@@ -145,12 +158,15 @@ void sph_pass_force(const struct sph_params *p, const struct kern *k, struct par
             for (size_t q = l->start[a]; q < l->start[a + 1]; q++) {
                 const size_t b = (size_t)l->nbr[q];
                 const double r0 = xa0 - pos[3 * b], r1 = xa1 - pos[3 * b + 1], r2 = xa2 - pos[3 * b + 2];
-                const double vr = (va0 - vel[3 * b]) * r0 + (va1 - vel[3 * b + 1]) * r1 + (va2 - vel[3 * b + 2]) * r2;
+                const double vr =
+                    (va0 - vel[3 * b]) * r0 + (va1 - vel[3 * b + 1]) * r1 + (va2 - vel[3 * b + 2]) * r2;
                 if (vr >= 0.0) continue;
                 const double rr = r0 * r0 + r1 * r1 + r2 * r2;
                 const double F = fl ? fl[q] : kern_f(k, sqrt(rr));
                 const double fa = mass[b] * p->av * vr / ((rr + p->eta2) * 0.5 * (rhoa + rho[b])) * F;
-                ax += fa * r0; ay += fa * r1; az += fa * r2;
+                ax += fa * r0;
+                ay += fa * r1;
+                az += fa * r2;
             }
         }
         s->acc[3 * a] = ax + p->gravity[0];

@@ -71,11 +71,11 @@ static uint32_t le_u32(const unsigned char *p)
 }
 
 /* A coordinate finite in the file but not after scale and offset (both readers). */
-static int scaled_bad(const char *path, size_t t, double x, double scale, double off,
-                      struct err_msg *e)
+static int scaled_bad(const char *path, size_t t, double x, double scale, double off, struct err_msg *e)
 {
-    return err_set(e, "%s: triangle %zu: vertex coordinate %g times scale %g plus offset %g is not "
-                      "a finite number (allowed: a scale and offset that keep it finite)",
+    return err_set(e,
+                   "%s: triangle %zu: vertex coordinate %g times scale %g plus offset %g is not "
+                   "a finite number (allowed: a scale and offset that keep it finite)",
                    path, t, x, scale, off);
 }
 
@@ -88,8 +88,10 @@ static int binary_record(const unsigned char *p, uint32_t t, double scale, const
         for (int k = 0; k < 3; k++) {
             const double x = (double)le_float(p + 12 * i + 4 * k);
             if (!isfinite(x))
-                return err_set(e, "%s: triangle %" PRIu32 ": vertex coordinate %g is not a finite "
-                                  "number (allowed: finite numbers)", path, t, x);
+                return err_set(e,
+                               "%s: triangle %" PRIu32 ": vertex coordinate %g is not a finite "
+                               "number (allowed: finite numbers)",
+                               path, t, x);
             v[i][k] = x * scale + off[k];
             if (!isfinite(v[i][k])) return scaled_bad(path, t, x, scale, off[k], e);
         }
@@ -99,15 +101,16 @@ static int binary_record(const unsigned char *p, uint32_t t, double scale, const
 /* Binary: cnt records after the 84-byte header, at f's position; the triangles are
  * allocated at once (cnt was checked against the file size, and is checked here against
  * the memory), then filled block by block. */
-static int read_binary(FILE *f, uint32_t cnt, double scale, const double off[3],
-                       struct stl_mesh *m, const char *path, struct err_msg *e)
+static int read_binary(FILE *f, uint32_t cnt, double scale, const double off[3], struct stl_mesh *m,
+                       const char *path, struct err_msg *e)
 {
     const double need = (double)cnt * sizeof *m->tri;
     const long pages = sysconf(_SC_PHYS_PAGES), page = sysconf(_SC_PAGESIZE);
     if (pages > 0 && page > 0 && need > (double)pages * (double)page)
-        return err_set(e, "%s: %" PRIu32 " triangles need %.1f GB, more than this machine's %.1f GB "
-                          "of memory (allowed: a mesh that fits)", path, cnt, need * 1e-9,
-                       (double)pages * (double)page * 1e-9);
+        return err_set(e,
+                       "%s: %" PRIu32 " triangles need %.1f GB, more than this machine's %.1f GB "
+                       "of memory (allowed: a mesh that fits)",
+                       path, cnt, need * 1e-9, (double)pages * (double)page * 1e-9);
     m->tri = malloc(cnt ? (size_t)cnt * sizeof *m->tri : 1);
     if (!m->tri)
         return err_set(e, "%s: cannot allocate %.1f GB for %" PRIu32 " triangles", path, need * 1e-9, cnt);
@@ -129,8 +132,8 @@ static int read_binary(FILE *f, uint32_t cnt, double scale, const double off[3],
 }
 
 /* ASCII: every "vertex x y z" in order; three make a triangle. */
-static int read_ascii(char *buf, double scale, const double off[3], struct stl_mesh *m,
-                      const char *path, struct err_msg *e)
+static int read_ascii(char *buf, double scale, const double off[3], struct stl_mesh *m, const char *path,
+                      struct err_msg *e)
 {
     double v[3][3];
     int nv = 0;
@@ -150,8 +153,10 @@ static int read_ascii(char *buf, double scale, const double off[3], struct stl_m
                 errno = 0;
                 double x = strtod(p, &end);
                 if (end == p || !isfinite(x))
-                    return err_set(e, "%s:%ld: bad vertex coordinate (allowed: three numbers after "
-                                      "'vertex')", path, line);
+                    return err_set(e,
+                                   "%s:%ld: bad vertex coordinate (allowed: three numbers after "
+                                   "'vertex')",
+                                   path, line);
                 v[nv][k] = x * scale + off[k];
                 if (!isfinite(v[nv][k])) return scaled_bad(path, m->ntri + 1, x, scale, off[k], e);
                 p = end;
@@ -166,8 +171,7 @@ static int read_ascii(char *buf, double scale, const double off[3], struct stl_m
     return ISPH_OK;
 }
 
-int stl_read(const char *path, double scale, const double offset[3], struct stl_mesh *m,
-             struct err_msg *e)
+int stl_read(const char *path, double scale, const double offset[3], struct stl_mesh *m, struct err_msg *e)
 {
     memset(m, 0, sizeof *m);
     FILE *f = fopen(path, "rb");
@@ -194,7 +198,8 @@ int stl_read(const char *path, double scale, const double offset[3], struct stl_
         rc = read_binary(f, cnt, scale, offset, m, path, e);
     } else if (nhead >= 5 && strncmp((const char *)head, "solid", 5) == 0) {
         char *buf = sz < SIZE_MAX ? malloc((size_t)sz + 1) : NULL;
-        if (!buf) rc = err_set(e, "%s: cannot allocate %.1f GB for the ASCII STL file", path, (double)sz * 1e-9);
+        if (!buf)
+            rc = err_set(e, "%s: cannot allocate %.1f GB for the ASCII STL file", path, (double)sz * 1e-9);
         else if (fseek(f, 0, SEEK_SET) != 0 || fread(buf, 1, (size_t)sz, f) != (size_t)sz)
             rc = err_set(e, "%s: cannot read STL file (short read)", path);
         if (rc == ISPH_OK) {
@@ -203,8 +208,10 @@ int stl_read(const char *path, double scale, const double offset[3], struct stl_
         }
         free(buf);
     } else {
-        rc = err_set(e, "%s: not an STL file (binary size %" PRIu64 " does not match 84 + 50 x count, "
-                        "and no ASCII 'solid' header)", path, sz);
+        rc = err_set(e,
+                     "%s: not an STL file (binary size %" PRIu64 " does not match 84 + 50 x count, "
+                     "and no ASCII 'solid' header)",
+                     path, sz);
     }
     fclose(f);
     if (rc == ISPH_OK && m->ntri == 0) rc = err_set(e, "%s: STL file has no triangles", path);
@@ -316,23 +323,27 @@ int stl_check(const struct stl_mesh *m, int outward, const char *what, struct er
         for (j = i + 1; j < ne && ed[j].lo == ed[i].lo && ed[j].hi == ed[i].hi; j++) continue;
         const double *p = m->tri[ed[i].tri][ed[i].corner], *q = m->tri[ed[i].tri][(ed[i].corner + 1) % 3];
         if (j - i != 2)
-            rc = err_set(e, "%s: mesh not closed: the edge (%g, %g, %g)-(%g, %g, %g) m belongs to %zu "
-                            "triangle%s, triangle %zu among them (allowed: a closed surface, every edge "
-                            "shared by exactly two triangles)", what, p[0], p[1], p[2], q[0], q[1], q[2],
-                         j - i, j - i == 1 ? "" : "s", ed[i].tri + 1);
+            rc = err_set(e,
+                         "%s: mesh not closed: the edge (%g, %g, %g)-(%g, %g, %g) m belongs to %zu "
+                         "triangle%s, triangle %zu among them (allowed: a closed surface, every edge "
+                         "shared by exactly two triangles)",
+                         what, p[0], p[1], p[2], q[0], q[1], q[2], j - i, j - i == 1 ? "" : "s",
+                         ed[i].tri + 1);
         else if (outward && ed[i].up == ed[i + 1].up)
-            rc = err_set(e, "%s: mesh not consistently oriented: the edge (%g, %g, %g)-(%g, %g, %g) m runs "
-                            "the same way in triangles %zu and %zu (allowed: each edge run once each way, "
-                            "the vertex order giving the outward normal)", what, p[0], p[1], p[2], q[0],
-                         q[1], q[2], ed[i].tri + 1, ed[i + 1].tri + 1);
+            rc = err_set(e,
+                         "%s: mesh not consistently oriented: the edge (%g, %g, %g)-(%g, %g, %g) m runs "
+                         "the same way in triangles %zu and %zu (allowed: each edge run once each way, "
+                         "the vertex order giving the outward normal)",
+                         what, p[0], p[1], p[2], q[0], q[1], q[2], ed[i].tri + 1, ed[i + 1].tri + 1);
     }
     free(ed);
     if (rc != ISPH_OK || !outward) return rc;
     const double vol = signed_volume(m);
     if (vol < 0)
-        return err_set(e, "%s: mesh inside out: signed volume %.4g m^3 (the vertex order of each "
-                          "triangle gives its outward normal by the right-hand rule, counterclockwise "
-                          "seen from outside; allowed: every triangle's vertices in the other order)",
+        return err_set(e,
+                       "%s: mesh inside out: signed volume %.4g m^3 (the vertex order of each "
+                       "triangle gives its outward normal by the right-hand rule, counterclockwise "
+                       "seen from outside; allowed: every triangle's vertices in the other order)",
                        what, vol);
     if (!(vol > 0)) return err_set(e, "%s: mesh encloses no volume (signed volume %g m^3)", what, vol);
     return ISPH_OK;
@@ -349,10 +360,7 @@ int stl_register(struct stl_mesh *m)
     return nreg++;
 }
 
-const struct stl_mesh *stl_get(int handle)
-{
-    return handle >= 0 && handle < nreg ? &registry[handle] : NULL;
-}
+const struct stl_mesh *stl_get(int handle) { return handle >= 0 && handle < nreg ? &registry[handle] : NULL; }
 
 /* Moller-Trumbore: does the ray o + t d (t > 0) cross triangle v? */
 static int ray_hits(const double o[3], const double d[3], const double v[3][3])

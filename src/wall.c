@@ -39,8 +39,7 @@ static void set_wall(struct part_store *s, size_t a, const struct bnd_hit *hit)
     }
 }
 
-void wall_find_one(const struct wall_params *w, const struct bnd_points *bp, struct part_store *s,
-                   size_t a)
+void wall_find_one(const struct wall_params *w, const struct bnd_points *bp, struct part_store *s, size_t a)
 {
     struct bnd_hit hit;
     bnd_nearest(bp, s->pos + 3 * a, w->support, &hit);
@@ -59,8 +58,7 @@ struct plane {
 
 static void reflect(const struct plane *pl, double x[3])
 {
-    double d = (x[0] - pl->p[0]) * pl->n[0] + (x[1] - pl->p[1]) * pl->n[1] +
-               (x[2] - pl->p[2]) * pl->n[2];
+    double d = (x[0] - pl->p[0]) * pl->n[0] + (x[1] - pl->p[1]) * pl->n[1] + (x[2] - pl->p[2]) * pl->n[2];
     for (int k = 0; k < 3; k++) x[k] -= 2.0 * d * pl->n[k];
 }
 
@@ -139,8 +137,8 @@ static void mirror_map(const double n[3], double R[9], double c[3])
     for (int k = 0; k < 3; k++) c[k] -= 2.0 * dc * n[k];
 }
 
-void wall_images(const struct wall_params *w, const struct sph_params *sp,
-                 const struct bnd_points *bp, struct part_store *s, struct wall_image_map *map)
+void wall_images(const struct wall_params *w, const struct sph_params *sp, const struct bnd_points *bp,
+                 struct part_store *s, struct wall_image_map *map)
 {
     map->n = 0;
     if (map->no_slip != (w->mode == WALL_NO_SLIP)) wall_image_map_free(map);
@@ -270,7 +268,8 @@ void wall_sample_velocity(const struct wall_params *w, const struct kern *k, con
                 if (cy < 0 || cy >= c->nc[1]) continue;
                 for (int cx = ic[0] - reach; cx <= ic[0] + reach; cx++) {
                     if (cx < 0 || cx >= c->nc[0]) continue;
-                    const size_t cell = ((size_t)cz * (size_t)c->nc[1] + (size_t)cy) * (size_t)c->nc[0] + (size_t)cx;
+                    const size_t cell =
+                        ((size_t)cz * (size_t)c->nc[1] + (size_t)cy) * (size_t)c->nc[0] + (size_t)cx;
                     for (size_t q = c->start[cell]; q < c->start[cell + 1]; q++) {
                         const size_t b = c->order[q];
                         if (part_is_image(s, b)) continue;
@@ -291,8 +290,8 @@ void wall_sample_velocity(const struct wall_params *w, const struct kern *k, con
     }
 }
 
-int wall_update_velocity(const struct wall_params *w, const struct wall_law *law,
-                         struct part_store *s, size_t a, double dt)
+int wall_update_velocity(const struct wall_params *w, const struct wall_law *law, struct part_store *s,
+                         size_t a, double dt)
 {
     double *v = s->vel + 3 * a;
     const double *acc = s->acc + 3 * a;

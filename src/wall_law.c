@@ -123,12 +123,13 @@ int wall_law_params_check(double kappa, double B, double ks, double nu, struct e
     if (!(isfinite(kappa) && kappa > 0))
         return err_set(e, "wall law: kappa = %g (allowed: finite, > 0)", kappa);
     if (!(isfinite(B) && B > (1.0 + log(kappa)) / kappa))
-        return err_set(e, "wall law: B = %g (allowed: finite, > (1 + ln kappa)/kappa = %g, so that "
-                          "the sublayer meets the log law)", B, (1.0 + log(kappa)) / kappa);
+        return err_set(e,
+                       "wall law: B = %g (allowed: finite, > (1 + ln kappa)/kappa = %g, so that "
+                       "the sublayer meets the log law)",
+                       B, (1.0 + log(kappa)) / kappa);
     if (!(isfinite(ks) && ks >= 0))
         return err_set(e, "wall law: ks = %g m (allowed: finite, >= 0; 0 = smooth)", ks);
-    if (!(isfinite(nu) && nu > 0))
-        return err_set(e, "wall law: nu = %g m^2/s (allowed: finite, > 0)", nu);
+    if (!(isfinite(nu) && nu > 0)) return err_set(e, "wall law: nu = %g m^2/s (allowed: finite, > 0)", nu);
     return ISPH_OK;
 }
 

@@ -68,8 +68,10 @@ static long long used_under(const char *p, int depth)
         struct stat st;
         snprintf(sub, sizeof sub, "%s/%s", p, de->d_name);
         if (lstat(sub, &st) != 0) continue;
-        if (S_ISREG(st.st_mode)) sum += (long long)st.st_blocks * 512;
-        else if (S_ISDIR(st.st_mode) && depth < 8) sum += used_under(sub, depth + 1);
+        if (S_ISREG(st.st_mode))
+            sum += (long long)st.st_blocks * 512;
+        else if (S_ISDIR(st.st_mode) && depth < 8)
+            sum += used_under(sub, depth + 1);
     }
     if (dp) closedir(dp);
     return sum;
@@ -92,8 +94,8 @@ static long long fits(const struct stat *st, long long off, long long len)
     return end > off ? (end - off < len ? end - off : len) : 0;
 }
 
-#define REAL(ret, name, ...)                                                                   \
-    static ret (*real)(__VA_ARGS__);                                                           \
+#define REAL(ret, name, ...)         \
+    static ret (*real)(__VA_ARGS__); \
     if (!real) real = (ret(*)(__VA_ARGS__))dlsym(RTLD_NEXT, name)
 
 static long long fd_offset(int fd, const struct stat *st)
@@ -127,8 +129,14 @@ static ssize_t shim_pwrite(const char *name, int fd, const void *buf, size_t n, 
     }
     return real(fd, buf, n, off);
 }
-ssize_t pwrite(int fd, const void *buf, size_t n, off_t off) { return shim_pwrite("pwrite", fd, buf, n, off); }
-ssize_t pwrite64(int fd, const void *buf, size_t n, off_t off) { return shim_pwrite("pwrite64", fd, buf, n, off); }
+ssize_t pwrite(int fd, const void *buf, size_t n, off_t off)
+{
+    return shim_pwrite("pwrite", fd, buf, n, off);
+}
+ssize_t pwrite64(int fd, const void *buf, size_t n, off_t off)
+{
+    return shim_pwrite("pwrite64", fd, buf, n, off);
+}
 
 static long long iov_len(const struct iovec *v, int cnt)
 {
@@ -155,8 +163,14 @@ static ssize_t shim_pwritev(const char *name, int fd, const struct iovec *v, int
     if (n && fd_watched(fd, &st) && fits(&st, (long long)off, n) < n) return errno = ENOSPC, -1;
     return real(fd, v, cnt, off);
 }
-ssize_t pwritev(int fd, const struct iovec *v, int cnt, off_t off) { return shim_pwritev("pwritev", fd, v, cnt, off); }
-ssize_t pwritev64(int fd, const struct iovec *v, int cnt, off_t off) { return shim_pwritev("pwritev64", fd, v, cnt, off); }
+ssize_t pwritev(int fd, const struct iovec *v, int cnt, off_t off)
+{
+    return shim_pwritev("pwritev", fd, v, cnt, off);
+}
+ssize_t pwritev64(int fd, const struct iovec *v, int cnt, off_t off)
+{
+    return shim_pwritev("pwritev64", fd, v, cnt, off);
+}
 
 static int shim_fallocate(const char *name, int fd, int mode, off_t off, off_t len)
 {
@@ -166,15 +180,28 @@ static int shim_fallocate(const char *name, int fd, int mode, off_t off, off_t l
         return errno = ENOSPC, -1;
     return real(fd, mode, off, len);
 }
-int fallocate(int fd, int mode, off_t off, off_t len) { return shim_fallocate("fallocate", fd, mode, off, len); }
-int fallocate64(int fd, int mode, off_t off, off_t len) { return shim_fallocate("fallocate64", fd, mode, off, len); }
+int fallocate(int fd, int mode, off_t off, off_t len)
+{
+    return shim_fallocate("fallocate", fd, mode, off, len);
+}
+int fallocate64(int fd, int mode, off_t off, off_t len)
+{
+    return shim_fallocate("fallocate64", fd, mode, off, len);
+}
 
 static int shim_posix_fallocate(const char *name, int fd, off_t off, off_t len)
 {
     REAL(int, name, int, off_t, off_t);
     struct stat st;
-    if (len > 0 && fd_watched(fd, &st) && fits(&st, (long long)off, (long long)len) < (long long)len) return ENOSPC;
+    if (len > 0 && fd_watched(fd, &st) && fits(&st, (long long)off, (long long)len) < (long long)len)
+        return ENOSPC;
     return real(fd, off, len);
 }
-int posix_fallocate(int fd, off_t off, off_t len) { return shim_posix_fallocate("posix_fallocate", fd, off, len); }
-int posix_fallocate64(int fd, off_t off, off_t len) { return shim_posix_fallocate("posix_fallocate64", fd, off, len); }
+int posix_fallocate(int fd, off_t off, off_t len)
+{
+    return shim_posix_fallocate("posix_fallocate", fd, off, len);
+}
+int posix_fallocate64(int fd, off_t off, off_t len)
+{
+    return shim_posix_fallocate("posix_fallocate64", fd, off, len);
+}

@@ -138,8 +138,8 @@ static void check_same_state(const char *what, const struct sim *par, const stru
               dp.mass, ds.mass, dp.ekin, ds.ekin);
         CHECK(dp.balance == 0 && ds.balance == 0, "%s: mass balance %lld / %lld particles", what,
               (long long)dp.balance, (long long)ds.balance);
-        printf("  %s: step %ld, %zu particles (inflow %lld, rain %lld, removed %lld), balance %lld: %s\n", what,
-               par->step, all.n, (long long)dp.n_inflow, (long long)dp.n_rain, (long long)dp.n_removed,
+        printf("  %s: step %ld, %zu particles (inflow %lld, rain %lld, removed %lld), balance %lld: %s\n",
+               what, par->step, all.n, (long long)dp.n_inflow, (long long)dp.n_rain, (long long)dp.n_removed,
                (long long)dp.balance, bad_f ? "DIFFERENT" : "every field bit-identical to one rank");
         part_free(&one);
     }
@@ -198,9 +198,13 @@ static void test_invariance(void)
         setup(&m, &sc, MPI_COMM_WORLD);
         long kept = (long)m.bp.n, least;
         MPI_Allreduce(&kept, &least, 1, MPI_LONG, MPI_MIN, MPI_COMM_WORLD);
-        if (rank == 0) printf("  3-D dam break: the smallest share is %ld of %ld boundary points\n", least, m.n_bp_scene);
-        if (size > 1) CHECK(least < m.n_bp_scene, "every rank holds all %ld boundary points", m.n_bp_scene);
-        else CHECK(least == m.n_bp_scene, "one rank holds %ld of %ld boundary points", least, m.n_bp_scene);
+        if (rank == 0)
+            printf("  3-D dam break: the smallest share is %ld of %ld boundary points\n", least,
+                   m.n_bp_scene);
+        if (size > 1)
+            CHECK(least < m.n_bp_scene, "every rank holds all %ld boundary points", m.n_bp_scene);
+        else
+            CHECK(least == m.n_bp_scene, "one rank holds %ld of %ld boundary points", least, m.n_bp_scene);
         sim_free(&m);
     }
     load(&sc, "tests/scenes/open_channel.ini", NULL, 0);
@@ -255,7 +259,8 @@ static void restart_across(const char *what, const struct scene *sc, const char 
     static struct sim a, b;
     const int k = 300, m = 300;
     struct err_msg e = {{0}};
-    MPI_Comm from = from_world ? MPI_COMM_WORLD : MPI_COMM_SELF, to = from_world ? MPI_COMM_SELF : MPI_COMM_WORLD;
+    MPI_Comm from = from_world ? MPI_COMM_WORLD : MPI_COMM_SELF,
+             to = from_world ? MPI_COMM_SELF : MPI_COMM_WORLD;
     const int in_from = from_world || rank == 0, in_to = !from_world || rank == 0;
     if (in_from) {
         setup(&a, sc, from);
@@ -318,7 +323,8 @@ static void test_rebalancing_follows_the_water(void)
                n, m.t, m.dec.repartitions, 100 * worst, worst_step, 100 * sc.rebalance, d.n_fluid);
     CHECK(worst <= sc.rebalance + 1e-12, "imbalance %.3f above the threshold %.3f at step %ld", worst,
           sc.rebalance, worst_step);
-    if (size > 1) CHECK(m.dec.repartitions > 1, "the load moved but no repartition (%ld)", m.dec.repartitions);
+    if (size > 1)
+        CHECK(m.dec.repartitions > 1, "the load moved but no repartition (%ld)", m.dec.repartitions);
     CHECK(d.balance == 0, "mass balance %lld", (long long)d.balance);
     sim_free(&m);
 }

@@ -12,9 +12,9 @@
 #include <unistd.h>
 
 #include "errors.h"
+#include "mpiutil.h"
 #include "particles.h"
 #include "snapshot.h"
-#include "mpiutil.h"
 
 static int rank, size;
 
@@ -51,7 +51,8 @@ static void refused_everywhere(const char *path, const char *want)
     part_init(&r, 3);
     int rc = snap_checkpoint_read(path, &r, &st, MPI_COMM_WORLD, &e);
     CHECK(rc == ISPH_ERR, "%s read without error", path);
-    CHECK(strstr(e.text, path) && strstr(e.text, want), "message does not name %s and %s: %s", path, want, e.text);
+    CHECK(strstr(e.text, path) && strstr(e.text, want), "message does not name %s and %s: %s", path, want,
+          e.text);
     char first[ERR_MSG_LEN];
     memcpy(first, e.text, sizeof first);
     err_mpi(MPI_Bcast(first, ERR_MSG_LEN, MPI_CHAR, 0, MPI_COMM_WORLD));
@@ -101,7 +102,8 @@ int main(int argc, char **argv)
         hsize_t n = 1000;
         H5Tset_size(t, H5T_VARIABLE);
         H5Adelete(fl, "format");
-        hid_t sp = H5Screate_simple(1, &n, NULL), a = H5Acreate2(fl, "format", t, sp, H5P_DEFAULT, H5P_DEFAULT);
+        hid_t sp = H5Screate_simple(1, &n, NULL),
+              a = H5Acreate2(fl, "format", t, sp, H5P_DEFAULT, H5P_DEFAULT);
         const char **v = malloc(n * sizeof *v);
         for (hsize_t i = 0; i < n; i++) v[i] = "inletsph checkpoint";
         CHECK(H5Awrite(a, t, v) >= 0, "crafting format");

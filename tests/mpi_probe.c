@@ -31,15 +31,14 @@ static int rank, size;
 #define NSTEPS 300
 #define MAXB 8 /* probe sites: the boundaries between ranks and one slab's middle */
 
-static const char *SCENE =
-    "[scene]\nname = mpi_probe\ndim = 2\n"
-    "[domain]\nlo = 0, 0\nhi = 0.8, 0.2\nbalance = count\n"
-    "[particles]\ndx = 0.005\n"
-    "[box.tank]\nlo = 0, 0\nhi = 0.8, 0.2\nmode = hollow\nopen = +y\n"
-    "[fluid.column]\nlo = 0, 0\nhi = 0.4, 0.08\n"
-    "[wall]\nmode = no_slip\n"
-    "[time]\nt_end = 0.03\n"
-    "[output]\ncsv_dt = 0.01\nprobe_dt = 0.005\nsnapshot_dt = 0\n";
+static const char *SCENE = "[scene]\nname = mpi_probe\ndim = 2\n"
+                           "[domain]\nlo = 0, 0\nhi = 0.8, 0.2\nbalance = count\n"
+                           "[particles]\ndx = 0.005\n"
+                           "[box.tank]\nlo = 0, 0\nhi = 0.8, 0.2\nmode = hollow\nopen = +y\n"
+                           "[fluid.column]\nlo = 0, 0\nhi = 0.4, 0.08\n"
+                           "[wall]\nmode = no_slip\n"
+                           "[time]\nt_end = 0.03\n"
+                           "[output]\ncsv_dt = 0.01\nprobe_dt = 0.005\nsnapshot_dt = 0\n";
 
 static void load_text(struct scene *sc, const char *text)
 {
@@ -113,15 +112,18 @@ static void test_samples_match_one_rank(const struct scene *sc, int nsites)
         const int two = ranks_within_reach(&par, sc->probe[q].point) > 1;
         shared += two;
         if (rank == 0)
-            printf("  probe %s at x = %.4f m: fluid of %s within 2h\n", sc->probe[q].name, sc->probe[q].point[0],
-                   two ? "two ranks" : "one rank");
+            printf("  probe %s at x = %.4f m: fluid of %s within 2h\n", sc->probe[q].name,
+                   sc->probe[q].point[0], two ? "two ranks" : "one rank");
     }
     if (rank == 0) {
-        CHECK(memcmp(vp, vs, (size_t)nc * sizeof *vp) == 0, "the probes on %d ranks differ from one rank's", size);
+        CHECK(memcmp(vp, vs, (size_t)nc * sizeof *vp) == 0, "the probes on %d ranks differ from one rank's",
+              size);
         for (int c = 0; c < nc; c++)
-            if (memcmp(&vp[c], &vs[c], sizeof *vp) != 0) printf("    column %d: %.17g vs %.17g\n", c, vp[c], vs[c]);
-        printf("  t = %.4f s after %d steps: %d probes (%d columns), %d of them reach two ranks' fluid: %s\n", par.t,
-               NSTEPS, sc->nprobe, nc, shared, memcmp(vp, vs, (size_t)nc * sizeof *vp) ? "DIFFERENT" : "bit-identical");
+            if (memcmp(&vp[c], &vs[c], sizeof *vp) != 0)
+                printf("    column %d: %.17g vs %.17g\n", c, vp[c], vs[c]);
+        printf("  t = %.4f s after %d steps: %d probes (%d columns), %d of them reach two ranks' fluid: %s\n",
+               par.t, NSTEPS, sc->nprobe, nc, shared,
+               memcmp(vp, vs, (size_t)nc * sizeof *vp) ? "DIFFERENT" : "bit-identical");
     }
     /* 3 probes per boundary site; the last site is inside one slab */
     if (size > 1) CHECK(shared >= 3 * (nsites - 1), "only %d probes reach fluid of two ranks", shared);
@@ -174,10 +176,13 @@ static void test_ponding_map_matches_one_rank(void)
     if (rank == 0) {
         inlet_pond_map(&sc, 0, &ser.s, MPI_COMM_SELF, &ps);
         const size_t nc = (size_t)pp.nx * pp.ny;
-        const int same = pp.nx == ps.nx && pp.ny == ps.ny && memcmp(pp.depth, ps.depth, nc * sizeof *pp.depth) == 0;
+        const int same =
+            pp.nx == ps.nx && pp.ny == ps.ny && memcmp(pp.depth, ps.depth, nc * sizeof *pp.depth) == 0;
         CHECK(same, "the ponding map on %d ranks differs from one rank's", size);
-        printf("  ponding map of the coarse inlet, %d x %d cells, at t = %.4f s: mean %.4f m, max %.4f m over the "
-               "opening, %.4f m around: %s\n", pp.nx, pp.ny, par.t, pp.mean, pp.max, pp.around,
+        printf("  ponding map of the coarse inlet, %d x %d cells, at t = %.4f s: mean %.4f m, max %.4f m "
+               "over the "
+               "opening, %.4f m around: %s\n",
+               pp.nx, pp.ny, par.t, pp.mean, pp.max, pp.around,
                same ? "bit-identical to one rank's" : "DIFFERENT");
         CHECK(pp.mean > 0.0, "no water on the grate");
         inlet_pond_free(&ps);

@@ -15,9 +15,9 @@
 #include <unistd.h>
 
 #include "errors.h"
+#include "mpiutil.h"
 #include "particles.h"
 #include "render.h"
-#include "mpiutil.h"
 #include "scene.h"
 
 static int rank, size;

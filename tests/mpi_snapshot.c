@@ -4,8 +4,8 @@
  * rank order, and the content read back (gathered to rank 0, sorted by id) must equal the
  * content written, bit for bit. Exit status: number of failed checks (same on all ranks). */
 #include <dirent.h>
-#include <math.h>
 #include <hdf5.h>
+#include <math.h>
 #include <mpi.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -14,9 +14,9 @@
 #include <unistd.h>
 
 #include "errors.h"
+#include "mpiutil.h"
 #include "particles.h"
 #include "snapshot.h"
-#include "mpiutil.h"
 
 static int rank, size;
 
@@ -52,8 +52,7 @@ static void fill_store(struct part_store *s, size_t n, int dim)
 }
 
 /* On rank 0: fields with flag equal byte for byte. */
-static void compare(const struct part_store *a, const struct part_store *b, unsigned flag,
-                    const char *what)
+static void compare(const struct part_store *a, const struct part_store *b, unsigned flag, const char *what)
 {
     if (rank != 0) return;
     CHECK(a->n == b->n, "%s: %zu particles read, %zu written", what, b->n, a->n);
@@ -69,8 +68,7 @@ static void compare(const struct part_store *a, const struct part_store *b, unsi
 }
 
 /* Even contiguous slices: rank r of p holds N / p particles, one more for r < N % p. */
-static void check_even_slice(const struct part_store *s, long long ntot, MPI_Comm comm,
-                             const char *what)
+static void check_even_slice(const struct part_store *s, long long ntot, MPI_Comm comm, const char *what)
 {
     int r, p;
     err_mpi(MPI_Comm_rank(comm, &r));
@@ -299,8 +297,8 @@ int main(int argc, char **argv)
     err_mpi(MPI_Barrier(MPI_COMM_WORLD));
     if (rank == 0) {
         rm_dir(dir);
-        printf("mpi_snapshot on %d rank(s): %s (%d failed checks)\n", size,
-               total ? "FAILED" : "passed", total);
+        printf("mpi_snapshot on %d rank(s): %s (%d failed checks)\n", size, total ? "FAILED" : "passed",
+               total);
     }
     err_mpi(MPI_Finalize());
     return total > 100 ? 100 : total;

@@ -11,17 +11,17 @@
 
 static int failures;
 
-#define CHECK(cond, ...)                                                                       \
-    do {                                                                                       \
-        if (!(cond)) {                                                                         \
-            failures++;                                                                        \
-            int r_;                                                                            \
-            MPI_Comm_rank(MPI_COMM_WORLD, &r_);                                                \
-            printf("[rank %d] FAIL %s:%d: %s: ", r_, __FILE__, __LINE__, #cond);               \
-            printf(__VA_ARGS__);                                                               \
-            printf("\n");                                                                      \
-            fflush(stdout);                                                                    \
-        }                                                                                      \
+#define CHECK(cond, ...)                                                         \
+    do {                                                                         \
+        if (!(cond)) {                                                           \
+            failures++;                                                          \
+            int r_;                                                              \
+            MPI_Comm_rank(MPI_COMM_WORLD, &r_);                                  \
+            printf("[rank %d] FAIL %s:%d: %s: ", r_, __FILE__, __LINE__, #cond); \
+            printf(__VA_ARGS__);                                                 \
+            printf("\n");                                                        \
+            fflush(stdout);                                                      \
+        }                                                                        \
     } while (0)
 
 struct mu_pair {

@@ -8,10 +8,7 @@
 
 static uint64_t rng_state = 88172645463325252ull;
 static double urand(void) { return tu_urand(&rng_state); }
-static double urange(double a, double b)
-{
-    return a + (b - a) * urand();
-}
+static double urange(double a, double b) { return a + (b - a) * urand(); }
 
 static void random_unit(int dim, double n[3])
 {
@@ -27,8 +24,8 @@ static void random_unit(int dim, double n[3])
 }
 
 /* Brute-force x - p with the minimum image; returns |x - p|^2. */
-static double brute_diff(int dim, const int per[3], const double L[3], const double x[3],
-                         const double *p, double d[3])
+static double brute_diff(int dim, const int per[3], const double L[3], const double x[3], const double *p,
+                         double d[3])
 {
     double r2 = 0;
     for (int a = 0; a < 3; a++) {
@@ -39,8 +36,8 @@ static double brute_diff(int dim, const int per[3], const double L[3], const dou
     return r2;
 }
 
-static long brute_nearest(const struct bnd_points *b, const int per[3], const double L[3],
-                          const double x[3], double rmax, double *r2out)
+static long brute_nearest(const struct bnd_points *b, const int per[3], const double L[3], const double x[3],
+                          double rmax, double *r2out)
 {
     long best = -1;
     double br2 = rmax * rmax, d[3];
@@ -56,8 +53,7 @@ static long brute_nearest(const struct bnd_points *b, const int per[3], const do
 }
 
 /* Fill b with npt random points in [plo, phi] (some outside the grid box on purpose). */
-static void fill_random(struct bnd_points *b, size_t npt, const double plo[3],
-                        const double phi[3], int nsurf)
+static void fill_random(struct bnd_points *b, size_t npt, const double plo[3], const double phi[3], int nsurf)
 {
     for (size_t i = 0; i < npt; i++) {
         double p[3] = {0, 0, 0}, n[3], w[3] = {0, 0, 0};
@@ -68,8 +64,8 @@ static void fill_random(struct bnd_points *b, size_t npt, const double plo[3],
 }
 
 /* Compare bnd_nearest with brute force on nq random queries in [qlo, qhi]. */
-static void check_nearest(struct bnd_points *b, const int per[3], const double L[3],
-                          const double qlo[3], const double qhi[3], size_t nq, double rmax)
+static void check_nearest(struct bnd_points *b, const int per[3], const double L[3], const double qlo[3],
+                          const double qhi[3], size_t nq, double rmax)
 {
     size_t found = 0;
     for (size_t q = 0; q < nq; q++) {
@@ -164,8 +160,10 @@ static void test_bnd_sparse_points_far_queries_match_brute_force(void **state)
                 double r2;
                 bnd_nearest(&b, x, rmax, &h);
                 assert_int_equal(h.idx, brute_nearest(&b, per, L, x, rmax, &r2));
-                if (h.idx >= 0) found++;
-                else none++;
+                if (h.idx >= 0)
+                    found++;
+                else
+                    none++;
             }
         }
         report("sparse points (periodic %d): %d queries found a point, %d none", p, found, none);
@@ -384,8 +382,10 @@ static void test_bnd_signed_distance_negative_inside_positive_outside_box(void *
         struct bnd_hit h;
         bnd_nearest(&b, x, cell, &h);
         assert_true(h.idx >= 0);
-        if (sd < 0) assert_true(h.dist < 0);
-        else assert_true(h.dist > 0);
+        if (sd < 0)
+            assert_true(h.dist < 0);
+        else
+            assert_true(h.dist > 0);
         tested++;
     }
     bnd_free(&b);
@@ -478,7 +478,8 @@ static void test_bnd_edges_ranking_matches_brute_force(void **state)
             multi += nh > 1;
         }
     }
-    report("edges ranking: %d of 2 x 3000 queries hit, %d with several surfaces, pmax %.4f m", found, multi, b.pmax);
+    report("edges ranking: %d of 2 x 3000 queries hit, %d with several surfaces, pmax %.4f m", found, multi,
+           b.pmax);
     assert_true(found > 4000 && multi > 2000);
     bnd_free(&b);
 }
@@ -577,8 +578,8 @@ static void test_bnd_edge_distance_is_euclidean_outside_a_cube(void **state)
         for (int a = 0; a < 3; a++) assert_true(fabs(h.normal[a] - nx[a] / sqrt(r)) < 1e-9);
         tested++;
     }
-    report("cube, spacing %.2f m: worst |distance - Euclidean| = %.1e m (%d over faces, %d past edges)",
-           s, worst, faces, edges);
+    report("cube, spacing %.2f m: worst |distance - Euclidean| = %.1e m (%d over faces, %d past edges)", s,
+           worst, faces, edges);
     assert_true(faces > 500 && edges > 500);
     bnd_free(&b);
 }
@@ -704,8 +705,8 @@ static void test_bnd_query_speed(void **state)
     }
     clock_gettime(CLOCK_MONOTONIC, &t1);
     double sec = (t1.tv_sec - t0.tv_sec) + 1e-9 * (t1.tv_nsec - t0.tv_nsec);
-    report("bnd_nearest: %.2f M queries/s near a floor of %zu points (checksum %.3f)",
-           nq / sec * 1e-6, b.n, sum);
+    report("bnd_nearest: %.2f M queries/s near a floor of %zu points (checksum %.3f)", nq / sec * 1e-6, b.n,
+           sum);
     bnd_free(&b);
 }
 

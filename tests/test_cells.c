@@ -53,8 +53,8 @@ static void check_lists(int dim)
         assert_int_equal((long)(l.start[i + 1] - l.start[i]), cnt);
         total += cnt;
     }
-    report("%d-D: %zu owned + %zu ghosts, %ld pairs, %.1f neighbours each: equal to O(N^2)", dim,
-           s.n, s.n_ghost, total, nlist_mean(&l));
+    report("%d-D: %zu owned + %zu ghosts, %ld pairs, %.1f neighbours each: equal to O(N^2)", dim, s.n,
+           s.n_ghost, total, nlist_mean(&l));
     cells_free(&c);
     nlist_free(&l);
     part_free(&s);

@@ -112,15 +112,21 @@ static void test_two_ranks_give_the_serial_result(void **st)
     const char *base = "-q -P time.t_end=0.02 -P output.csv_dt=0.005 tests/scenes/inflow_channel.ini";
     char cmd[512];
     /* fresh folders: a snapshot left by an earlier run must not stand in for this one's */
-    snprintf(cmd, sizeof cmd, "rm -rf $ISPH_TMP/isph_cli_n1 $ISPH_TMP/isph_cli_n2 && ./inletsph -o $ISPH_TMP/isph_cli_n1 %s", base);
+    snprintf(cmd, sizeof cmd,
+             "rm -rf $ISPH_TMP/isph_cli_n1 $ISPH_TMP/isph_cli_n2 && ./inletsph -o $ISPH_TMP/isph_cli_n1 %s",
+             base);
     assert_int_equal(tu_run(cmd, out, sizeof out), 0);
-    snprintf(cmd, sizeof cmd, "timeout 120 mpirun -n 2 --oversubscribe ./inletsph -o $ISPH_TMP/isph_cli_n2 %s", base);
+    snprintf(cmd, sizeof cmd,
+             "timeout 120 mpirun -n 2 --oversubscribe ./inletsph -o $ISPH_TMP/isph_cli_n2 %s", base);
     assert_int_equal(tu_run(cmd, out, sizeof out), 0);
-    assert_int_equal(tu_run("cmp $ISPH_TMP/isph_cli_n1/series.csv $ISPH_TMP/isph_cli_n2/series.csv", out, sizeof out), 0);
+    assert_int_equal(
+        tu_run("cmp $ISPH_TMP/isph_cli_n1/series.csv $ISPH_TMP/isph_cli_n2/series.csv", out, sizeof out), 0);
     /* snapshots are named by step: check the last one the two ranks wrote */
-    assert_int_equal(tu_run("s=$(ls $ISPH_TMP/isph_cli_n2/snap_*.h5 | tail -1) && test -n \"$s\" && "
-                            "/usr/bin/python3 scripts/check_snapshot.py $s $ISPH_TMP/isph_cli_n2/snapshots.xmf",
-                            out, sizeof out), 0);
+    assert_int_equal(
+        tu_run("s=$(ls $ISPH_TMP/isph_cli_n2/snap_*.h5 | tail -1) && test -n \"$s\" && "
+               "/usr/bin/python3 scripts/check_snapshot.py $s $ISPH_TMP/isph_cli_n2/snapshots.xmf",
+               out, sizeof out),
+        0);
 }
 
 /* A run stopped at t1 and restarted from its checkpoint ends where the uninterrupted run
@@ -131,17 +137,23 @@ static void restart_matches(const char *scene, double t1, double t2, int rel)
 {
     char out[8192], cmd[1024];
     const char *P = "-q -P output.csv_dt=0.005";
-    snprintf(cmd, sizeof cmd,
-             "rm -rf $ISPH_TMP/isph_rA $ISPH_TMP/isph_rC && ./inletsph %s -o $ISPH_TMP/isph_rA -P time.t_end=%g %s && "
-             "./inletsph %s -o $ISPH_TMP/isph_rA --restart $ISPH_TMP/isph_rA/checkpoint.h5 -P time.t_end=%g %s && "
-             "./inletsph %s -o $ISPH_TMP/isph_rC -P time.t_end=%g %s", P, t1, scene, P, t2, scene, P, t2, scene);
+    snprintf(
+        cmd, sizeof cmd,
+        "rm -rf $ISPH_TMP/isph_rA $ISPH_TMP/isph_rC && ./inletsph %s -o $ISPH_TMP/isph_rA -P time.t_end=%g "
+        "%s && "
+        "./inletsph %s -o $ISPH_TMP/isph_rA --restart $ISPH_TMP/isph_rA/checkpoint.h5 -P time.t_end=%g %s && "
+        "./inletsph %s -o $ISPH_TMP/isph_rC -P time.t_end=%g %s",
+        P, t1, scene, P, t2, scene, P, t2, scene);
     assert_int_equal(tu_run(cmd, out, sizeof out), 0);
     snprintf(cmd, sizeof cmd,
              "cmp $ISPH_TMP/isph_rA/series.csv $ISPH_TMP/isph_rC/series.csv && "
-             "{ test ! -f $ISPH_TMP/isph_rC/inlet_summary.csv || cmp $ISPH_TMP/isph_rA/inlet_summary.csv $ISPH_TMP/isph_rC/inlet_summary.csv; } && "
+             "{ test ! -f $ISPH_TMP/isph_rC/inlet_summary.csv || cmp $ISPH_TMP/isph_rA/inlet_summary.csv "
+             "$ISPH_TMP/isph_rC/inlet_summary.csv; } && "
              "f=$(cd $ISPH_TMP/isph_rC && ls snap_*.h5 | tail -1) && "
-             "h5diff -r %s $ISPH_TMP/isph_rA/$f $ISPH_TMP/isph_rC/$f /particles && h5diff %s $ISPH_TMP/isph_rA/$f $ISPH_TMP/isph_rC/$f "
-             "/particles/pos", rel ? "-p 1e-9" : "", rel ? "-p 1e-9" : "");
+             "h5diff -r %s $ISPH_TMP/isph_rA/$f $ISPH_TMP/isph_rC/$f /particles && h5diff %s "
+             "$ISPH_TMP/isph_rA/$f $ISPH_TMP/isph_rC/$f "
+             "/particles/pos",
+             rel ? "-p 1e-9" : "", rel ? "-p 1e-9" : "");
     int rc = tu_run(cmd, out, sizeof out);
     printf("    %s: restart vs uninterrupted: %s", scene, rc == 0 ? "identical\n" : out);
     assert_int_equal(rc, 0);
@@ -168,9 +180,11 @@ static void test_restart_moves_rows_past_the_checkpoint_aside(void **st)
     const char *P = "-q -P output.csv_dt=0.005", *scene = "tests/scenes/rain_box.ini";
     char cmd[1024];
     snprintf(cmd, sizeof cmd,
-             "rm -rf $ISPH_TMP/isph_rK $ISPH_TMP/isph_rU && ./inletsph %s -o $ISPH_TMP/isph_rK -P time.t_end=0.01 %s && "
+             "rm -rf $ISPH_TMP/isph_rK $ISPH_TMP/isph_rU && ./inletsph %s -o $ISPH_TMP/isph_rK -P "
+             "time.t_end=0.01 %s && "
              "cp $ISPH_TMP/isph_rK/checkpoint.h5 $ISPH_TMP/isph_rK/ck1.h5 && "
-             "./inletsph %s -o $ISPH_TMP/isph_rK --restart $ISPH_TMP/isph_rK/checkpoint.h5 -P time.t_end=0.02 %s && "
+             "./inletsph %s -o $ISPH_TMP/isph_rK --restart $ISPH_TMP/isph_rK/checkpoint.h5 -P "
+             "time.t_end=0.02 %s && "
              "./inletsph %s -o $ISPH_TMP/isph_rK --restart $ISPH_TMP/isph_rK/ck1.h5 -P time.t_end=0.02 %s && "
              "./inletsph %s -o $ISPH_TMP/isph_rU -P time.t_end=0.02 %s",
              P, scene, P, scene, P, scene, P, scene);
@@ -180,11 +194,13 @@ static void test_restart_moves_rows_past_the_checkpoint_aside(void **st)
     assert_non_null(strstr(out, "later than the checkpoint"));
     /* the series as if never interrupted; the moved rows are the uninterrupted run's rows
      * after 0.01 s (the dead run was the same trajectory), under the same three header lines */
-    assert_int_equal(tu_run("cmp $ISPH_TMP/isph_rK/series.csv $ISPH_TMP/isph_rU/series.csv", out, sizeof out), 0);
+    assert_int_equal(tu_run("cmp $ISPH_TMP/isph_rK/series.csv $ISPH_TMP/isph_rU/series.csv", out, sizeof out),
+                     0);
     assert_int_equal(tu_run("f=$(ls $ISPH_TMP/isph_rK/series_past_checkpoint_*.csv) && "
                             "test $(grep -vc '^#' $f) -gt 2 && "
                             "awk -F, 'FNR<=3 || $1 > 0.01 + 1e-9' $ISPH_TMP/isph_rU/series.csv | cmp - $f",
-                            out, sizeof out), 0);
+                            out, sizeof out),
+                     0);
 }
 
 /* SIGTERM (what SLURM sends before the limit) ends the step, writes a checkpoint that
@@ -192,13 +208,16 @@ static void test_restart_moves_rows_past_the_checkpoint_aside(void **st)
 static void test_sigterm_writes_checkpoint_and_stops(void **st)
 {
     char out[8192];
-    int rc = tu_run("rm -rf $ISPH_TMP/isph_sig && (./inletsph -q -o $ISPH_TMP/isph_sig tests/scenes/rain_box.ini & pid=$!; "
-                 "sleep 2; kill -TERM $pid; wait $pid)", out, sizeof out);
+    int rc = tu_run("rm -rf $ISPH_TMP/isph_sig && (./inletsph -q -o $ISPH_TMP/isph_sig "
+                    "tests/scenes/rain_box.ini & pid=$!; "
+                    "sleep 2; kill -TERM $pid; wait $pid)",
+                    out, sizeof out);
     printf("    %s", out);
     assert_int_equal(rc, 0);
     assert_non_null(strstr(out, "stopped by signal 15"));
     rc = tu_run("./inletsph -q -o $ISPH_TMP/isph_sig --restart $ISPH_TMP/isph_sig/checkpoint.h5 "
-             "tests/scenes/rain_box.ini", out, sizeof out);
+                "tests/scenes/rain_box.ini",
+                out, sizeof out);
     assert_int_equal(rc, 0);
     assert_non_null(strstr(out, "restarted from"));
 }
@@ -206,8 +225,9 @@ static void test_sigterm_writes_checkpoint_and_stops(void **st)
 static void test_restart_from_garbage_is_clean_error(void **st)
 {
     char out[8192];
-    int rc = tu_run("./inletsph -q -o $ISPH_TMP/isph_bad --restart tests/scenes/rain_box.ini tests/scenes/rain_box.ini",
-                 out, sizeof out);
+    int rc = tu_run(
+        "./inletsph -q -o $ISPH_TMP/isph_bad --restart tests/scenes/rain_box.ini tests/scenes/rain_box.ini",
+        out, sizeof out);
     printf("    %s", out);
     assert_int_equal(rc, 1);
     assert_non_null(strstr(out, "tests/scenes/rain_box.ini"));

@@ -39,7 +39,8 @@ static int sh(const char *fmt, ...)
 static void first_run(const char *name)
 {
     int rc = sh("rm -rf $ISPH_TMP/%s && ./inletsph -o $ISPH_TMP/%s " FIRST " && cd $ISPH_TMP/%s && "
-                "find . -type f ! -name series.csv ! -name params.ini | sort | xargs md5sum > ../%s.md5 && cp series.csv ../%s.csv",
+                "find . -type f ! -name series.csv ! -name params.ini | sort | xargs md5sum > ../%s.md5 && "
+                "cp series.csv ../%s.csv",
                 name, name, name, name, name);
     if (rc != 0) printf("%s", out);
     assert_int_equal(rc, 0);
@@ -55,9 +56,10 @@ static void fails_cleanly(const char *name, int ranks, const char *env, const ch
     if (ranks > 0)
         snprintf(launch, sizeof launch, "timeout 60 mpirun -n %d --oversubscribe%s", ranks,
                  env[0] ? " -x LD_PRELOAD -x ISPH_FULL_DIR -x ISPH_FULL_BYTES" : "");
-    int rc = sh("%s %s sh -c './inletsph -q -o $ISPH_TMP/%s --restart $ISPH_TMP/%s/checkpoint.h5 -P time.t_end=0.05 "
-                "%s " SCENE "; echo \"rank ${OMPI_COMM_WORLD_RANK:-0} exit $?\"'",
-                env, launch, name, name, more);
+    int rc = sh(
+        "%s %s sh -c './inletsph -q -o $ISPH_TMP/%s --restart $ISPH_TMP/%s/checkpoint.h5 -P time.t_end=0.05 "
+        "%s " SCENE "; echo \"rank ${OMPI_COMM_WORLD_RANK:-0} exit $?\"'",
+        env, launch, name, name, more);
     printf("    %s on %d rank(s), %s:\n%s", name, ranks, more, out);
     assert_int_equal(rc, 0); /* the shell ran (each rank's status is in its line) */
     for (int r = 0; r < (ranks ? ranks : 1); r++) {
@@ -68,8 +70,11 @@ static void fails_cleanly(const char *name, int ranks, const char *env, const ch
     if (!strstr(out, needle)) fail_msg("'%s' not in the output", needle);
     assert_int_equal(sh("test -z \"$(find $ISPH_TMP/%s/ -name '*.tmp')\"", name), 0);
     assert_int_equal(sh("cd $ISPH_TMP/%s && md5sum --quiet -c ../%s.md5", name, name), 0);
-    assert_int_equal(sh("cmp -n $(stat -c %%s $ISPH_TMP/%s.csv) $ISPH_TMP/%s.csv $ISPH_TMP/%s/series.csv", name, name, name), 0);
-    assert_int_equal(sh("test \"$(tail -c 1 $ISPH_TMP/%s/series.csv | od -An -c | tr -d ' ')\" = '\\n'", name), 0);
+    assert_int_equal(sh("cmp -n $(stat -c %%s $ISPH_TMP/%s.csv) $ISPH_TMP/%s.csv $ISPH_TMP/%s/series.csv",
+                        name, name, name),
+                     0);
+    assert_int_equal(
+        sh("test \"$(tail -c 1 $ISPH_TMP/%s/series.csv | od -An -c | tr -d ' ')\" = '\\n'", name), 0);
 }
 
 /* The shim's disk: what the first run left plus `room` bytes. */
@@ -78,8 +83,8 @@ static void shim_env(char *env, size_t cap, const char *name, long room)
     char cwd[256];
     assert_non_null(getcwd(cwd, sizeof cwd));
     assert_int_equal(sh("du -B1 -s $ISPH_TMP/%s | cut -f1", name), 0);
-    snprintf(env, cap, "LD_PRELOAD=%s/tests/bin/libfullfs.so ISPH_FULL_DIR=$ISPH_TMP/%s ISPH_FULL_BYTES=%ld", cwd,
-             name, atol(out) + room);
+    snprintf(env, cap, "LD_PRELOAD=%s/tests/bin/libfullfs.so ISPH_FULL_DIR=$ISPH_TMP/%s ISPH_FULL_BYTES=%ld",
+             cwd, name, atol(out) + room);
 }
 
 /* One fault on 1 and 2 ranks: the disk full `room` bytes after the first run's files. */
@@ -102,7 +107,8 @@ static void test_full_disk_on_a_snapshot_ends_every_rank_cleanly(void **st)
 
 static void test_full_disk_on_a_checkpoint_keeps_the_previous_one(void **st)
 {
-    full_disk("isph_fd_ckpt", 225000, "-P output.snapshot_dt=0 -P output.checkpoint_dt=0.005", "No space left on device");
+    full_disk("isph_fd_ckpt", 225000, "-P output.snapshot_dt=0 -P output.checkpoint_dt=0.005",
+              "No space left on device");
 }
 
 static void test_full_disk_on_the_series_leaves_no_half_row(void **st)
@@ -141,8 +147,9 @@ static void tmpfs_full(const char *name, long room, const char *more, const char
             mounted[0] = '\0';
             skip();
         }
-        assert_int_equal(sh("cp -a $ISPH_TMP/%s/. %s/ && rm -rf $ISPH_TMP/%s && ln -s %s $ISPH_TMP/%s", name, mounted,
-                            name, mounted, name), 0);
+        assert_int_equal(sh("cp -a $ISPH_TMP/%s/. %s/ && rm -rf $ISPH_TMP/%s && ln -s %s $ISPH_TMP/%s", name,
+                            mounted, name, mounted, name),
+                         0);
         fails_cleanly(name, ranks, "", more, needle);
         assert_int_equal(sh("rm -f $ISPH_TMP/%s", name), 0);
         tmpfs_teardown(NULL);
@@ -190,7 +197,7 @@ static void flip_data_byte(const char *p, const char *ds)
 
 static herr_t list_cb(hid_t g, const char *name, const H5L_info_t *info, void *data)
 {
-    char (*names)[64] = data;
+    char(*names)[64] = data;
     int k = 0;
     while (names[k][0]) k++;
     if (k < 31) snprintf(names[k], sizeof names[k], "%s", name);
@@ -205,7 +212,8 @@ static void test_damaged_checkpoint_data_is_refused(void **st)
     snprintf(ck, sizeof ck, "%s/isph_bad_data/checkpoint.h5", tu_tmpdir());
     hid_t f = H5Fopen(ck, H5F_ACC_RDONLY, H5P_DEFAULT);
     assert_true(f >= 0);
-    assert_true(H5Literate_by_name(f, "/particles", H5_INDEX_NAME, H5_ITER_INC, NULL, list_cb, names, H5P_DEFAULT) >= 0);
+    assert_true(H5Literate_by_name(f, "/particles", H5_INDEX_NAME, H5_ITER_INC, NULL, list_cb, names,
+                                   H5P_DEFAULT) >= 0);
     H5Fclose(f);
     int refused = 0, n = 0;
     for (; n < 32 && names[n][0]; n++) {
@@ -214,7 +222,8 @@ static void test_damaged_checkpoint_data_is_refused(void **st)
         snprintf(ds, sizeof ds, "/particles/%.63s", names[n]);
         assert_int_equal(sh("cp %s %s", ck, bad), 0);
         flip_data_byte(bad, ds);
-        int rc = sh("timeout 60 ./inletsph -q -o $ISPH_TMP/isph_bad_run --restart %s -P time.t_end=0.01 " SCENE, bad);
+        int rc = sh(
+            "timeout 60 ./inletsph -q -o $ISPH_TMP/isph_bad_run --restart %s -P time.t_end=0.01 " SCENE, bad);
         const int ok = rc == 1 && strstr(out, bad) && strstr(out, ds);
         printf("    %-22s exit %d%s", ds, rc, ok ? ": refused\n" : "\n");
         if (!ok) printf("%s", out);
@@ -241,9 +250,12 @@ static void craft_attr(const char *p, const char *name, hid_t t, hsize_t nel, co
     const int vl = H5Tis_variable_str(t) > 0, str = H5Tget_class(t) == H5T_STRING;
     char *buf = calloc(n, vl ? sizeof(char *) : sz);
     for (size_t i = 0; i < n; i++) {
-        if (vl) ((const char **)buf)[i] = s;
-        else if (str) strncpy(buf + i * sz, s, sz);
-        else ((int *)buf)[i] = 7;
+        if (vl)
+            ((const char **)buf)[i] = s;
+        else if (str)
+            strncpy(buf + i * sz, s, sz);
+        else
+            ((int *)buf)[i] = 7;
     }
     assert_true(H5Awrite(a, t, buf) >= 0);
     free(buf);
@@ -276,8 +288,8 @@ static void test_crafted_attributes_are_refused(void **st)
     } c[] = {
         {"format", str_type(H5T_VARIABLE), 1000, fmt}, /* many strings where one is read */
         {"format", str_type(32), 500, fmt},
-        {"format", H5T_NATIVE_INT, 0, NULL},           /* not a string */
-        {"format", str_type(16384), 0, fmt},           /* longer than any format name */
+        {"format", H5T_NATIVE_INT, 0, NULL}, /* not a string */
+        {"format", str_type(16384), 0, fmt}, /* longer than any format name */
         {"time_unit", str_type(H5T_VARIABLE), 1000, "s"},
         {"time_unit", str_type(64), 16, "s"},
     };
@@ -291,7 +303,8 @@ static void test_crafted_attributes_are_refused(void **st)
         assert_int_equal(rc, ISPH_ERR);
         assert_non_null(strstr(e.text, bad));
         assert_non_null(strstr(e.text, c[k].attr));
-        rc = sh("timeout 60 ./inletsph -q -o $ISPH_TMP/isph_craft_run --restart %s -P time.t_end=0.01 " SCENE, bad);
+        rc = sh("timeout 60 ./inletsph -q -o $ISPH_TMP/isph_craft_run --restart %s -P time.t_end=0.01 " SCENE,
+                bad);
         printf("    restart: exit %d\n%s", rc, out);
         assert_int_equal(rc, 1);
         assert_non_null(strstr(out, c[k].attr));
@@ -311,7 +324,8 @@ static void test_checkpoint_of_another_scene_names_what_is_missing(void **st)
     assert_true(f >= 0 && H5Adelete(f, "n_left") >= 0 && H5Adelete(f, "n_left_unit") >= 0);
     H5Fclose(f);
     /* t_end after the checkpoint's time, so that the state is what the restart refuses */
-    int rc = sh("timeout 60 ./inletsph -q -o $ISPH_TMP/isph_other_run --restart %s -P time.t_end=0.02 " SCENE, bad);
+    int rc = sh("timeout 60 ./inletsph -q -o $ISPH_TMP/isph_other_run --restart %s -P time.t_end=0.02 " SCENE,
+                bad);
     printf("    exit %d\n%s", rc, out);
     assert_int_equal(rc, 1);
     char want[700];
@@ -323,13 +337,14 @@ static void test_checkpoint_of_another_scene_names_what_is_missing(void **st)
 static void test_long_output_path_keeps_the_reason(void **st)
 {
     int rc = sh("p=$ISPH_TMP/long; for i in $(seq 18); do p=$p/$(printf '%%060d' $i); done; "
-            "./inletsph -q -o $p -P time.t_end=0.001 " SCENE);
+                "./inletsph -q -o $p -P time.t_end=0.001 " SCENE);
     printf("    exit %d\n%s", rc, out);
     assert_int_equal(rc, 1);
     assert_non_null(strstr(out, "too long"));
     assert_non_null(strstr(out, "000018"));
     /* about 1 000 characters under a file, not a folder: the reason is the system's */
-    rc = sh("touch $ISPH_TMP/plain && p=$ISPH_TMP/plain; for i in $(seq 16); do p=$p/$(printf '%%060d' $i); done; "
+    rc = sh("touch $ISPH_TMP/plain && p=$ISPH_TMP/plain; for i in $(seq 16); do p=$p/$(printf '%%060d' $i); "
+            "done; "
             "./inletsph -q -o $p -P time.t_end=0.001 " SCENE);
     printf("    exit %d\n%s", rc, out);
     assert_int_equal(rc, 1);

@@ -11,10 +11,10 @@
 
 static struct err_msg E;
 
-
 /* 0.03 s of the 2-D dam break, frames every 0.01 s (4 frames: t = 0, 0.01, 0.02, 0.03) */
-#define ARGS "-q -P time.t_end=0.03 -P output.snapshot_dt=0.01 -P render.dt=0.01 -P render.width=320 " \
-             "-P render.height=180 tests/scenes/dambreak_2d.ini"
+#define ARGS                                                                                  \
+    "-q -P time.t_end=0.03 -P output.snapshot_dt=0.01 -P render.dt=0.01 -P render.width=320 " \
+    "-P render.height=180 tests/scenes/dambreak_2d.ini"
 
 /* Decoded pixels of two PNG files: number of differing bytes (-1 if sizes differ). */
 static long png_diff(const char *a, const char *b)
@@ -24,7 +24,8 @@ static long png_diff(const char *a, const char *b)
     if (render_png_read(a, &wa, &ha, &pa, &E) != ISPH_OK) fail_msg("%s", E.text);
     if (render_png_read(b, &wb, &hb, &pb, &E) != ISPH_OK) fail_msg("%s", E.text);
     long d = 0;
-    if (wa != wb || ha != hb) d = -1;
+    if (wa != wb || ha != hb)
+        d = -1;
     else
         for (long i = 0; i < 3L * wa * ha; i++) d += pa[i] != pb[i];
     free(pa);
@@ -35,12 +36,14 @@ static long png_diff(const char *a, const char *b)
 static void test_run_writes_frames_identical_on_one_and_two_ranks(void **st)
 {
     char out[8192];
-    int rc = tu_run("rm -rf $ISPH_TMP/isph_fr1 $ISPH_TMP/isph_fr2 && ./inletsph -o $ISPH_TMP/isph_fr1 " ARGS, out, sizeof out);
+    int rc = tu_run("rm -rf $ISPH_TMP/isph_fr1 $ISPH_TMP/isph_fr2 && ./inletsph -o $ISPH_TMP/isph_fr1 " ARGS,
+                    out, sizeof out);
     printf("    %s", out);
     assert_int_equal(rc, 0);
     assert_non_null(strstr(out, "inletsph: render: 4 image(s)"));
     assert_non_null(strstr(out, "ms per image"));
-    rc = tu_run("timeout 120 mpirun -n 2 --oversubscribe ./inletsph -o $ISPH_TMP/isph_fr2 " ARGS, out, sizeof out);
+    rc = tu_run("timeout 120 mpirun -n 2 --oversubscribe ./inletsph -o $ISPH_TMP/isph_fr2 " ARGS, out,
+                sizeof out);
     assert_int_equal(rc, 0);
     for (int k = 0; k < 4; k++) {
         char a[512], b[512];
@@ -51,7 +54,8 @@ static void test_run_writes_frames_identical_on_one_and_two_ranks(void **st)
         assert_int_equal(d, 0);
     }
     /* consecutive frames differ: the water moved (the frames are not a still image) */
-    assert_true(png_diff(tu_tmp("isph_fr1/frames/side_000000.png"), tu_tmp("isph_fr1/frames/side_000003.png")) > 100);
+    assert_true(
+        png_diff(tu_tmp("isph_fr1/frames/side_000000.png"), tu_tmp("isph_fr1/frames/side_000003.png")) > 100);
     assert_int_equal(tu_run("test ! -e $ISPH_TMP/isph_fr1/frames/side_000004.png", out, sizeof out), 0);
 }
 
@@ -60,22 +64,28 @@ static void test_render_from_snapshot_matches_the_run_frame(void **st)
     char out[8192];
     /* the second snapshot is the state at t = 0.01 s, where frame 1 was drawn */
     int rc = tu_run("rm -rf $ISPH_TMP/isph_frR && s=$(ls $ISPH_TMP/isph_fr1/snap_*.h5 | sed -n 2p) && "
-                 "./inletsph --render $s -o $ISPH_TMP/isph_frR -P render.width=320 -P render.height=180 "
-                 "tests/scenes/dambreak_2d.ini", out, sizeof out);
+                    "./inletsph --render $s -o $ISPH_TMP/isph_frR -P render.width=320 -P render.height=180 "
+                    "tests/scenes/dambreak_2d.ini",
+                    out, sizeof out);
     printf("    %s", out);
     assert_int_equal(rc, 0);
     long d = png_diff(tu_tmp("isph_frR/side_000000.png"), tu_tmp("isph_fr1/frames/side_000001.png"));
     printf("    --render vs in-run frame at t = 0.01 s: %ld bytes differ\n", d);
     assert_int_equal(d, 0);
     /* on 2 ranks each reads half the snapshot: a real split of the particles, same pixels */
-    rc = tu_run("rm -rf $ISPH_TMP/isph_frR2 && s=$(ls $ISPH_TMP/isph_fr1/snap_*.h5 | sed -n 2p) && timeout 120 mpirun -n 2 "
-             "--oversubscribe ./inletsph --render $s -o $ISPH_TMP/isph_frR2 -P render.width=320 -P render.height=180 "
-             "tests/scenes/dambreak_2d.ini", out, sizeof out);
+    rc = tu_run("rm -rf $ISPH_TMP/isph_frR2 && s=$(ls $ISPH_TMP/isph_fr1/snap_*.h5 | sed -n 2p) && timeout "
+                "120 mpirun -n 2 "
+                "--oversubscribe ./inletsph --render $s -o $ISPH_TMP/isph_frR2 -P render.width=320 -P "
+                "render.height=180 "
+                "tests/scenes/dambreak_2d.ini",
+                out, sizeof out);
     assert_int_equal(rc, 0);
     d = png_diff(tu_tmp("isph_frR2/side_000000.png"), tu_tmp("isph_frR/side_000000.png"));
     printf("    --render on 2 ranks (snapshot split between them) vs 1 rank: %ld bytes differ\n", d);
     assert_int_equal(d, 0);
-    rc = tu_run("./inletsph --render $ISPH_TMP/isph_no_such.h5 -o $ISPH_TMP/isph_frR tests/scenes/dambreak_2d.ini", out, sizeof out);
+    rc = tu_run(
+        "./inletsph --render $ISPH_TMP/isph_no_such.h5 -o $ISPH_TMP/isph_frR tests/scenes/dambreak_2d.ini",
+        out, sizeof out);
     printf("    %s", out);
     assert_int_equal(rc, 1);
     assert_non_null(strstr(out, "isph_no_such.h5"));
@@ -84,12 +94,14 @@ static void test_render_from_snapshot_matches_the_run_frame(void **st)
 static void test_make_movie_encodes_every_frame(void **st)
 {
     char out[8192];
-    int rc = tu_run("rm -f $ISPH_TMP/isph_fr1/side.mp4 && scripts/make_movie.sh $ISPH_TMP/isph_fr1 10", out, sizeof out);
+    int rc = tu_run("rm -f $ISPH_TMP/isph_fr1/side.mp4 && scripts/make_movie.sh $ISPH_TMP/isph_fr1 10", out,
+                    sizeof out);
     printf("    %s", out);
     assert_int_equal(rc, 0);
-    rc = tu_run("ffprobe -v error -count_frames -select_streams v:0 -show_entries "
-             "stream=codec_name,pix_fmt,width,height,nb_read_frames -of csv=p=0 $ISPH_TMP/isph_fr1/side.mp4",
-             out, sizeof out);
+    rc = tu_run(
+        "ffprobe -v error -count_frames -select_streams v:0 -show_entries "
+        "stream=codec_name,pix_fmt,width,height,nb_read_frames -of csv=p=0 $ISPH_TMP/isph_fr1/side.mp4",
+        out, sizeof out);
     printf("    ffprobe: %s", out);
     assert_int_equal(rc, 0);
     assert_non_null(strstr(out, "h264,320,180,yuv420p,4"));
@@ -101,8 +113,10 @@ static void test_make_movie_encodes_every_frame(void **st)
 static void test_fig5_script_draws_vectors(void **st)
 {
     char out[8192];
-    int rc = tu_run("s=$(ls $ISPH_TMP/isph_fr1/snap_*.h5 | tail -1) && /usr/bin/python3 scripts/fig5_vectors.py $s "
-                 "-o $ISPH_TMP/isph_fr1/fig5.png", out, sizeof out);
+    int rc = tu_run(
+        "s=$(ls $ISPH_TMP/isph_fr1/snap_*.h5 | tail -1) && /usr/bin/python3 scripts/fig5_vectors.py $s "
+        "-o $ISPH_TMP/isph_fr1/fig5.png",
+        out, sizeof out);
     printf("    %s", out);
     assert_int_equal(rc, 0);
     assert_non_null(strstr(out, "1250 arrows"));
@@ -121,8 +135,9 @@ static void test_fig5_script_draws_vectors(void **st)
 static void test_no_render_section_no_frames(void **st)
 {
     char out[8192];
-    int rc = tu_run("rm -rf $ISPH_TMP/isph_fr0 && ./inletsph -q -o $ISPH_TMP/isph_fr0 -P time.t_end=0.01 tests/scenes/dambreak_2d.ini",
-                 out, sizeof out);
+    int rc = tu_run("rm -rf $ISPH_TMP/isph_fr0 && ./inletsph -q -o $ISPH_TMP/isph_fr0 -P time.t_end=0.01 "
+                    "tests/scenes/dambreak_2d.ini",
+                    out, sizeof out);
     assert_int_equal(rc, 0);
     assert_null(strstr(out, "render:"));
     assert_int_equal(tu_run("test ! -e $ISPH_TMP/isph_fr0/frames", out, sizeof out), 0);

@@ -11,10 +11,7 @@
 
 static uint64_t rng_state = 0x9E3779B97F4A7C15ull;
 static double urand(void) { return tu_urand(&rng_state); }
-static double urange(double a, double b)
-{
-    return a + (b - a) * urand();
-}
+static double urange(double a, double b) { return a + (b - a) * urand(); }
 
 /* Scenes are large; one static instance, reset by each test (scene.c is not used). */
 static struct scene the_scene;
@@ -51,10 +48,7 @@ static void set3(double v[3], double x, double y, double z)
     v[2] = z;
 }
 
-static double vnorm(const double *v)
-{
-    return sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
-}
+static double vnorm(const double *v) { return sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]); }
 
 static int count_surfaces(const struct bnd_points *bp)
 {
@@ -68,10 +62,7 @@ static int count_surfaces(const struct bnd_points *bp)
     return n;
 }
 
-static long cnt(double L, double s)
-{
-    return (long)ceil(L / s - 1e-9);
-}
+static long cnt(double L, double s) { return (long)ceil(L / s - 1e-9); }
 
 /* Largest gap between sorted neighbours of coordinate `a` among points of surface `surf`. */
 static double max_gap(const struct bnd_points *bp, int surf, int a, double lo, double hi)
@@ -134,8 +125,7 @@ static void test_geom_2d_hollow_box_open_top_gives_three_sides_inward(void **sta
     /* Spacing along each side (and twice the end gap) never exceeds the request. */
     for (size_t i = 0; i < bp.n; i++) {
         int vertical = fabs(bp.normal[3 * i]) > 0.5; /* a side wall: points along y */
-        double g = vertical ? max_gap(&bp, bp.surf[i], 1, 0.1, 0.7)
-                            : max_gap(&bp, bp.surf[i], 0, 0.1, 0.9);
+        double g = vertical ? max_gap(&bp, bp.surf[i], 1, 0.1, 0.7) : max_gap(&bp, bp.surf[i], 0, 0.1, 0.9);
         assert_true(g <= s * (1 + 1e-9));
     }
     report("2-D tank 0.8 x 0.6 m open top, spacing %.3f m: %zu points (3 sides)", s, bp.n);
@@ -267,8 +257,7 @@ static void test_geom_cylinder_normals_radial_and_unit(void **state)
                 nside++;
                 assert_true(fabs(vnorm(rad) - so->radius) < 1e-12);
                 double sg = hollow ? -1 : 1;
-                for (int a = 0; a < 3; a++)
-                    assert_true(fabs(n[a] - sg * rad[a] / so->radius) < 1e-12);
+                for (int a = 0; a < 3; a++) assert_true(fabs(n[a] - sg * rad[a] / so->radius) < 1e-12);
                 assert_true(t > 0 && t < L);
             } else { /* cap: axial, solid points away from the cylinder */
                 ncap++;
@@ -496,8 +485,10 @@ static void test_geom_2d_polyline_normals_stay_on_the_fluid_side(void **state)
     assert_int_equal((long)bp.n, 2 * cnt(0.5, 0.02) + cnt(0.15, 0.02));
     for (size_t i = 0; i < bp.n; i++) {
         const double *p = bp.pos + 3 * i, *n = bp.normal + 3 * i;
-        if (fabs(p[0] - 0.5) < 1e-12) assert_true(n[0] == -1 && n[1] == 0);
-        else assert_true(n[0] == 0 && n[1] == 1);
+        if (fabs(p[0] - 0.5) < 1e-12)
+            assert_true(n[0] == -1 && n[1] == 0);
+        else
+            assert_true(n[0] == 0 && n[1] == 1);
     }
     bnd_free(&bp);
 }
@@ -576,11 +567,14 @@ static void test_geom_box_spanning_a_periodic_axis_has_no_seam_face(void **state
         assert_int_equal(geom_sample_scene(sc, s, &bp, &e), ISPH_OK);
         size_t seam = 0, top = 0;
         for (size_t i = 0; i < bp.n; i++) {
-            if (fabs(bp.normal[3 * i]) > 0.5 && (bp.pos[3 * i] < 1e-12 || bp.pos[3 * i] > 0.1 - 1e-12)) seam++;
+            if (fabs(bp.normal[3 * i]) > 0.5 && (bp.pos[3 * i] < 1e-12 || bp.pos[3 * i] > 0.1 - 1e-12))
+                seam++;
             if (bp.normal[3 * i + 2] > 0.5) top++;
         }
-        if (reach) assert_int_equal(seam, 0);
-        else assert_int_equal(seam, cnt(0.1, s) * cnt(0.02, s)); /* the end face at x = 0 */
+        if (reach)
+            assert_int_equal(seam, 0);
+        else
+            assert_int_equal(seam, cnt(0.1, s) * cnt(0.02, s)); /* the end face at x = 0 */
         assert_int_equal(top, cnt(reach ? 0.1 : 0.07, s) * cnt(0.1, s));
         bnd_free(&bp);
     }
@@ -660,8 +654,10 @@ static void test_geom_faces_in_contact_are_removed(void **state)
     assert_int_equal(geom_sample_scene(sc, s, &bp, &e), ISPH_OK);
     for (size_t i = 0; i < bp.n; i++) {
         const double *p = bp.pos + 3 * i, *n = bp.normal + 3 * i;
-        if (bp.solid[i] == 0) assert_false(p[0] > 0.3 && p[0] < 0.5); /* floor under the curb */
-        else assert_false(n[2] < 0); /* curb bottom */
+        if (bp.solid[i] == 0)
+            assert_false(p[0] > 0.3 && p[0] < 0.5); /* floor under the curb */
+        else
+            assert_false(n[2] < 0); /* curb bottom */
     }
     /* Signed distance right next to the foot of the curb is positive. */
     double lo[3] = {0, 0, 0}, hi[3] = {1, 1, 1};
@@ -726,7 +722,7 @@ static void test_geom_box_on_tank_bottom_and_wall_loses_contact_faces(void **sta
     for (int k = 0; k < 4000; k++) {
         double x[3] = {urange(0.6, 0.999), urange(0.001, 0.3), 0};
         if (x[0] > 0.8 - s && x[1] < 0.15 + s) continue; /* in or within a spacing of the curb */
-        if (x[0] > 1 - s || x[1] < s) continue;           /* within a spacing of the tank */
+        if (x[0] > 1 - s || x[1] < s) continue;          /* within a spacing of the tank */
         struct bnd_hit h;
         bnd_nearest(&bp, x, 0.05, &h);
         if (h.idx >= 0) assert_true(h.dist > 0);
@@ -766,8 +762,10 @@ static void check_signed_distance(int dim)
             }
             continue;
         }
-        if (sd < 0) assert_true(h.dist < 0);
-        else assert_true(h.dist > 0);
+        if (sd < 0)
+            assert_true(h.dist < 0);
+        else
+            assert_true(h.dist > 0);
         tested++;
     }
     report("%d-D box: sign right for all %d samples beyond one spacing; within one spacing "
@@ -818,8 +816,7 @@ static void test_geom_point_counts_small_example(void **state)
     for (size_t i = 0; i < bp.n; i++) per_solid[bp.solid[i]]++;
     report("spacing 0.05 m: box 0.2x0.3x0.1 %zu, tank 1x1x0.5 open top %zu, triangle legs 0.4 "
            "%zu, 3 bars r 0.02 x 0.6 with caps %zu, plane %zu; %d surfaces",
-           per_solid[0], per_solid[1], per_solid[2], per_solid[3], per_solid[4],
-           count_surfaces(&bp));
+           per_solid[0], per_solid[1], per_solid[2], per_solid[3], per_solid[4], count_surfaces(&bp));
     assert_int_equal(per_solid[0], 2 * (4 * 6 + 6 * 2 + 4 * 2));
     bnd_free(&bp);
 }

@@ -134,8 +134,8 @@ static void test_built_solids_have_the_layout_open_area(void **state)
         double tol;
         const double got = measured_ratio(&the_scene, &L, 1e-3, &tol);
         const double want = L.open_area / (the_scene.grate[0].length * the_scene.grate[0].width);
-        report("%-11s built: open-area ratio on a 1 mm grid %.4f, layout %.4f (tolerance %.4f)", types[i], got,
-               want, tol);
+        report("%-11s built: open-area ratio on a 1 mm grid %.4f, layout %.4f (tolerance %.4f)", types[i],
+               got, want, tol);
         assert_true(fabs(got - want) <= tol);
     }
 }
@@ -160,8 +160,8 @@ static void test_unresolved_gaps_are_refused_with_the_dx_needed(void **state)
 static void test_type_sets_the_bar_keys(void **state)
 {
     (void)state;
-    must_fail("P-50", 0.01, "bar_width = 2 cm\n", (const char *[]){"grates.ini:14:", "grate.g.bar_width",
-                                                                   "set by type = P-50"}, 3);
+    must_fail("P-50", 0.01, "bar_width = 2 cm\n",
+              (const char *[]){"grates.ini:14:", "grate.g.bar_width", "set by type = P-50"}, 3);
     must_fail("P-50", 0.01, "bars = perpendicular\n", (const char *[]){"grates.ini:14:", "grate.g.bars"}, 2);
     must_load(&the_scene, "custom", 0.01, "bars = parallel\nbar_width = 2 cm\nbar_spacing = 4 cm\n");
     const struct scene_grate *g = &the_scene.grate[0];

@@ -50,8 +50,8 @@ static void test_equation_4_2_and_its_inverse(void **state)
     assert_true(fabs(Q - 0.376 / 0.016 * pow(0.04, 1.67) * 0.1 * pow(2.0, 2.67)) < 1e-15);
     assert_true(fabs(Q - 0.0692) < 5e-5);
     assert_true(fabs(gutter_spread(0.016, 0.04, 0.01, Q) - 2.0) < 1e-12);
-    assert_true(fabs(gutter_spread(0.013, 0.02, 0.03, 0.05) - pow(0.05 * 0.013 / (0.376 * pow(0.02, 1.67) *
-                                                                                     sqrt(0.03)), 1 / 2.67)) < 1e-12);
+    assert_true(fabs(gutter_spread(0.013, 0.02, 0.03, 0.05) -
+                     pow(0.05 * 0.013 / (0.376 * pow(0.02, 1.67) * sqrt(0.03)), 1 / 2.67)) < 1e-12);
 }
 
 /* A flow of 30 l/s: the section of eq. 4-2 (d = T Sx, A = T^2 Sx / 2, V = Q / A, Froude
@@ -88,12 +88,14 @@ static void test_section_and_face_lattice(void **state)
         q += s[i].u * dx * dx;
         if (i == 0 || s[i].y != s[i - 1].y) ncol++;
         /* manning: u / h^(2/3) the same in every column (h = Sx (T - y) at the column's centre) */
-        const double c = s[i].u / pow(0.04 * (gu->T - y), 2.0 / 3.0), c0 = s[0].u / pow(0.04 * (gu->T - 0.5 * dx), 2.0 / 3.0);
+        const double c = s[i].u / pow(0.04 * (gu->T - y), 2.0 / 3.0),
+                     c0 = s[0].u / pow(0.04 * (gu->T - 0.5 * dx), 2.0 / 3.0);
         assert_true(fabs(c / c0 - 1) < 1e-12);
     }
     free(s);
-    report("30 l/s: T = %.4g m, d = %.4g m (%.1f dx), %d slots in %d columns, lattice %.5g m2 for A = %.5g m2",
-           gu->T, gu->d, gu->d / dx, n, ncol, n * dx * dx, gu->A);
+    report(
+        "30 l/s: T = %.4g m, d = %.4g m (%.1f dx), %d slots in %d columns, lattice %.5g m2 for A = %.5g m2",
+        gu->T, gu->d, gu->d / dx, n, ncol, n * dx * dx, gu->A);
     assert_true(fabs(q - 0.03) < 1e-14);
     assert_true(fabs(n * dx * dx - gu->A) <= 0.5 * ncol * dx * dx);
 
@@ -143,12 +145,16 @@ static void test_gutter_errors(void **state)
     (void)state;
     must_fail("position = 0.1\nflow = 30 l/s\nspread = 1\n",
               (const char *[]){"gutter.ini:16:", "gutter.g.spread", "exactly one of flow, spread"}, 3);
-    must_fail("position = 0.1\n", (const char *[]){"gutter.ini:13:", "gutter.g", "neither flow nor spread"}, 3);
-    must_fail("position = 0.02\nflow = 30 l/s\n", (const char *[]){"gutter.ini:13:", "gutter.g", "buffer"}, 3);
+    must_fail("position = 0.1\n", (const char *[]){"gutter.ini:13:", "gutter.g", "neither flow nor spread"},
+              3);
+    must_fail("position = 0.02\nflow = 30 l/s\n", (const char *[]){"gutter.ini:13:", "gutter.g", "buffer"},
+              3);
     must_fail("position = 0.1\nspread = 1.6\n", (const char *[]){"gutter.g", "wider than the street"}, 2);
-    must_fail("position = 0.1\nspread = 1.4\nsx = 0.15\n", (const char *[]){"gutter.g", "reaches the curb top"}, 2);
+    must_fail("position = 0.1\nspread = 1.4\nsx = 0.15\n",
+              (const char *[]){"gutter.g", "reaches the curb top"}, 2);
     must_fail("position = 0.1\nspread = 0.1\n", (const char *[]){"gutter.g", "holds no particle"}, 2);
-    must_fail("position = 0.1\nflow = 30 l/s\nt_start = 2\nt_end = 1\n", (const char *[]){"gutter.g", "t_end"}, 2);
+    must_fail("position = 0.1\nflow = 30 l/s\nt_start = 2\nt_end = 1\n",
+              (const char *[]){"gutter.g", "t_end"}, 2);
     struct err_msg e = {{0}};
     assert_int_equal(scene_load_string(&other_scene, "g2.ini",
                                        "[scene]\ndim = 3\n[domain]\nlo = 0, 0, 0\nhi = 1, 1, 1\n[particles]\n"

@@ -35,22 +35,26 @@ static void test_astronomical_coordinates_refused_by_range(void **st)
             "allowed: -1e+06 to 1e+06 m");
     REFUSED("-P domain.lo=0,-1e308 tests/scenes/dambreak_2d.ini", "-P:1: domain.lo: must be >= -1e+06");
     REFUSED("tests/bad/street_far.ini", "tests/bad/street_far.ini:11: street.main.hi: must be <= 1e+06");
-    REFUSED("tests/bad/polygon_far.ini", "tests/bad/polygon_far.ini:9: polygon.floor.vertices: reaches x = 1e+06 m",
+    REFUSED("tests/bad/polygon_far.ini",
+            "tests/bad/polygon_far.ini:9: polygon.floor.vertices: reaches x = 1e+06 m",
             "allowed: x from -5 to 5.5 m");
 }
 
 static void test_objects_far_beyond_the_domain_refused(void **st)
 {
-    REFUSED("tests/bad/street_beyond.ini", "tests/bad/street_beyond.ini:10: street.main.hi: reaches x = 100000 m",
+    REFUSED("tests/bad/street_beyond.ini",
+            "tests/bad/street_beyond.ini:10: street.main.hi: reaches x = 100000 m",
             "too far above the domain");
-    REFUSED("tests/bad/repeat_far.ini", "tests/bad/repeat_far.ini:10: box.bar.repeat: the last copy reaches x = 50.2");
+    REFUSED("tests/bad/repeat_far.ini",
+            "tests/bad/repeat_far.ini:10: box.bar.repeat: the last copy reaches x = 50.2");
     REFUSED("-P box.tank.repeat=2 tests/scenes/dambreak_2d.ini", "box.tank.step: copies 0 m apart");
 }
 
 static void test_repeat_bounded(void **st)
 {
     REFUSED("tests/bad/repeat_huge.ini", "tests/bad/repeat_huge.ini:14: box.tank.repeat: must be <= 10000");
-    REFUSED("-P box.tank.repeat=1000000000 tests/scenes/dambreak_2d.ini", "-P:1: box.tank.repeat: must be <= 10000");
+    REFUSED("-P box.tank.repeat=1000000000 tests/scenes/dambreak_2d.ini",
+            "-P:1: box.tank.repeat: must be <= 10000");
 }
 
 static void test_tiny_lengths_that_size_grids_refused(void **st)
@@ -59,18 +63,25 @@ static void test_tiny_lengths_that_size_grids_refused(void **st)
             "allowed: with eddy_model = mixing_length, dx = 0.004 m to the domain's largest extent 0.6 m");
     REFUSED("-P particles.dx=1e-9 tests/scenes/dambreak_2d.ini", "-P:1: particles.dx: must be >= 1e-06 m");
     REFUSED("-P wall.bp_spacing=1e-9 tests/scenes/dambreak_2d.ini", "-P:1: wall.bp_spacing: 1e-09 m");
-    REFUSED("-P wall.sample_height=1e300 tests/scenes/dambreak_2d.ini", "-P:1: wall.sample_height: must be <= 1000");
+    REFUSED("-P wall.sample_height=1e300 tests/scenes/dambreak_2d.ini",
+            "-P:1: wall.sample_height: must be <= 1000");
 }
 
 static void test_scene_over_memory_refused_before_allocating(void **st)
 {
-    REFUSED("-P particles.dx=1e-5 tests/scenes/dambreak_2d.ini", "-P:1: particles.dx: "
-            "the scene needs about", "more than", "this node's physical memory");
+    REFUSED("-P particles.dx=1e-5 tests/scenes/dambreak_2d.ini",
+            "-P:1: particles.dx: "
+            "the scene needs about",
+            "more than", "this node's physical memory");
     REFUSED("-P particles.dx=0.001 runs/street.ini", "-P:1: particles.dx: the scene needs about");
-    REFUSED("tests/bad/rain_flood.ini", "tests/bad/rain_flood.ini:17: rain.storm.intensity: must be <= 1e+06");
-    REFUSED("--max-memory 1G tests/bad/rain_long.ini", "tests/bad/rain_long.ini:18: rain.storm.intensity: the scene "
-            "needs about", "(--max-memory)");
-    REFUSED("--max-memory 1k tests/scenes/dambreak_2d.ini", "tests/scenes/dambreak_2d.ini:10: particles.dx: the scene "
+    REFUSED("tests/bad/rain_flood.ini",
+            "tests/bad/rain_flood.ini:17: rain.storm.intensity: must be <= 1e+06");
+    REFUSED("--max-memory 1G tests/bad/rain_long.ini",
+            "tests/bad/rain_long.ini:18: rain.storm.intensity: the scene "
+            "needs about",
+            "(--max-memory)");
+    REFUSED("--max-memory 1k tests/scenes/dambreak_2d.ini",
+            "tests/scenes/dambreak_2d.ini:10: particles.dx: the scene "
             "needs about");
 }
 
@@ -78,7 +89,8 @@ static void test_max_memory_option(void **st)
 {
     REFUSED("--max-memory lots tests/scenes/dambreak_2d.ini", "--max-memory 'lots': not a size");
     char out[8192];
-    assert_int_equal(tu_run("./inletsph --check --max-memory 8G tests/scenes/dambreak_2d.ini", out, sizeof out), 0);
+    assert_int_equal(
+        tu_run("./inletsph --check --max-memory 8G tests/scenes/dambreak_2d.ini", out, sizeof out), 0);
     if (!strstr(out, "estimate before building") || !strstr(out, "limit 8.0 GiB (--max-memory)"))
         fail_msg("no estimate before building: %s", out);
 }
@@ -92,9 +104,10 @@ static void test_nul_byte_and_non_files_refused(void **st)
 
 static void test_missing_section_and_key_named(void **st)
 {
-    REFUSED("tests/bad/no_particles.ini",
-            "tests/bad/no_particles.ini: particles.dx: missing required key: the scene has no [particles] section");
-    REFUSED("tests/bad/fluid_no_hi.ini", "tests/bad/fluid_no_hi.ini:9: fluid.column.hi: missing required key");
+    REFUSED("tests/bad/no_particles.ini", "tests/bad/no_particles.ini: particles.dx: missing required key: "
+                                          "the scene has no [particles] section");
+    REFUSED("tests/bad/fluid_no_hi.ini",
+            "tests/bad/fluid_no_hi.ini:9: fluid.column.hi: missing required key");
 }
 
 int main(void)

@@ -86,8 +86,8 @@ static void test_grate_bar_count_and_open_area_ratio(void **state)
         }
     const double ratio = (double)open / all, want = g->open_area / (g->length * g->width);
     const double tol = (14 * 0.10 + 2 * 0.23 + 2 * 0.10) * 0.5 * q / (g->length * g->width);
-    report("open-area ratio: reported %.5f, measured on a %.1f mm grid %.5f (tolerance %.5f)", want,
-           q * 1e3, ratio, tol);
+    report("open-area ratio: reported %.5f, measured on a %.1f mm grid %.5f (tolerance %.5f)", want, q * 1e3,
+           ratio, tol);
     assert_true(fabs(ratio - want) <= tol);
     /* parallel bars: spaced across the 10 cm clear width */
     const char *ov2[] = {"grate.g.bars=parallel"};
@@ -164,7 +164,8 @@ static void test_taper_angle_and_surface(void **state)
         assert_true(fabs(p[2] - zplane) < 1e-9);
         n++;
     }
-    report("taper: %ld points on the slope, angle %.4f deg (drop/length %.3f)", n, want * 180 / 3.14159265358979, D / L);
+    report("taper: %ld points on the slope, angle %.4f deg (drop/length %.3f)", n,
+           want * 180 / 3.14159265358979, D / L);
     /* slope area / spacing^2 points, to the rounding of the grid */
     const double area = 0.25 * hypot(L, D);
     assert_true(n > 0.8 * area / (0.005 * 0.005) && n < 1.2 * area / (0.005 * 0.005));
@@ -180,7 +181,9 @@ static void test_taper_angle_and_surface(void **state)
 static void test_inlet_normals_point_into_fluid(void **state)
 {
     (void)state;
-    const char *extra[3] = {NULL, "blockage = 0.2\n", "taper_length = 8 cm\ntaper_drop = 2 cm\nstrip_height = 5 cm\nstrip_length = 5 cm\n"};
+    const char *extra[3] = {
+        NULL, "blockage = 0.2\n",
+        "taper_length = 8 cm\ntaper_drop = 2 cm\nstrip_height = 5 cm\nstrip_length = 5 cm\n"};
     for (int c = 0; c < 3; c++) {
         struct scene *sc = &the_scene;
         load_inlet(sc, extra[c], NULL, 0);
@@ -220,7 +223,8 @@ static void box_mesh(struct stl_mesh *m, const double lo[3], const double hi[3])
         for (int k = 0; k < 3; k++) v[i][k] = (i >> k) & 1 ? hi[k] : lo[k];
     /* faces as quads, counterclockwise seen from outside (outward normals, as the reader
      * requires) */
-    static const int Q[6][4] = {{0, 4, 6, 2}, {1, 3, 7, 5}, {0, 1, 5, 4}, {2, 6, 7, 3}, {0, 2, 3, 1}, {4, 5, 7, 6}};
+    static const int Q[6][4] = {{0, 4, 6, 2}, {1, 3, 7, 5}, {0, 1, 5, 4},
+                                {2, 6, 7, 3}, {0, 2, 3, 1}, {4, 5, 7, 6}};
     for (int f = 0; f < 6; f++) {
         stl_add_tri(m, v[Q[f][0]], v[Q[f][1]], v[Q[f][2]]);
         stl_add_tri(m, v[Q[f][0]], v[Q[f][2]], v[Q[f][3]]);
@@ -297,7 +301,8 @@ static void test_stl_box_equals_box_primitive(void **state)
     char t1[2048], t2[2048], t3[2048];
     snprintf(t1, sizeof t1, "%s[box.b]\nlo = 0.25, 0.125, 0.0625\nhi = 0.5, 0.4375, 0.3125\n", head);
     snprintf(t2, sizeof t2, "%s[stl.b]\nfile = %s\n", head, tu_tmp("inlet_test_box.stl"));
-    snprintf(t3, sizeof t3, "%s[stl.b]\nfile = inlet_test_box_ascii.stl\n", head); /* relative to the scene file's folder, the scratch folder */
+    snprintf(t3, sizeof t3, "%s[stl.b]\nfile = inlet_test_box_ascii.stl\n",
+             head); /* relative to the scene file's folder, the scratch folder */
     struct bnd_points a, b, c;
     sample_text(&the_scene, t1, &a);
     sample_text(&other_scene, t2, &b);
@@ -316,7 +321,8 @@ static void test_stl_box_equals_box_primitive(void **state)
     /* and the same patches (grid cells): the same edges (bnd_hit.edge). The tangent may
      * differ in sign only */
     for (size_t i = 0; i < a.n; i++) {
-        assert_true(fabs(a.half[2 * i] - b.half[2 * i]) < 1e-12 && fabs(a.half[2 * i + 1] - b.half[2 * i + 1]) < 1e-12);
+        assert_true(fabs(a.half[2 * i] - b.half[2 * i]) < 1e-12 &&
+                    fabs(a.half[2 * i + 1] - b.half[2 * i + 1]) < 1e-12);
         double dot = 0;
         for (int k = 0; k < 3; k++) dot += a.tu[3 * i + k] * b.tu[3 * i + k];
         assert_true(fabs(fabs(dot) - 1) < 1e-12);
@@ -390,23 +396,29 @@ static void expect_error(const char *text, const char *const *parts, int nparts)
 static void test_inlet_and_stl_errors_name_file_line_key(void **state)
 {
     (void)state;
-    const char *head = "[scene]\ndim = 3\n[domain]\nlo = 0, 0, -0.3\nhi = 0.45, 0.47, 0.34\n[particles]\ndx = 0.01\n"
-                       "[time]\nt_end = 1\n[fluid.w]\nlo = 0, 0, 0\nhi = 0.1, 0.1, 0.01\n";
+    const char *head =
+        "[scene]\ndim = 3\n[domain]\nlo = 0, 0, -0.3\nhi = 0.45, 0.47, 0.34\n[particles]\ndx = 0.01\n"
+        "[time]\nt_end = 1\n[fluid.w]\nlo = 0, 0, 0\nhi = 0.1, 0.1, 0.01\n";
     char t[2048];
     snprintf(t, sizeof t, "%s[stl.part]\nfile = /nonexistent/kerb.stl\n", head);
-    expect_error(t, (const char *[]){"bad_inlet.ini:14:", "stl.part.file", "/nonexistent/kerb.stl", "cannot open"}, 4);
+    expect_error(
+        t, (const char *[]){"bad_inlet.ini:14:", "stl.part.file", "/nonexistent/kerb.stl", "cannot open"}, 4);
     snprintf(t, sizeof t, "%s[grate.g]\nposition = 0.1\nlength = 0.2\nwidth = 0.1\n", head);
     expect_error(t, (const char *[]){"bad_inlet.ini:13:", "grate", "needs a [street.NAME]"}, 3);
     snprintf(t, sizeof t,
              "%s[street.s]\nlo = 0, 0, -0.05\nhi = 0.45, 0.32, 0\n[grate.g]\nposition = 0.1\nlength = 0.2\n"
-             "width = 0.1\nbar_depth = 0.08\n", head);
+             "width = 0.1\nbar_depth = 0.08\n",
+             head);
     expect_error(t, (const char *[]){"bad_inlet.ini:16:", "grate.g", "exceeds the slab thickness"}, 3);
     snprintf(t, sizeof t,
              "%s[street.s]\nlo = 0, 0, -0.05\nhi = 0.45, 0.32, 0\n[grate.g]\nposition = 0.4\nlength = 0.2\n"
-             "width = 0.1\n", head);
+             "width = 0.1\n",
+             head);
     expect_error(t, (const char *[]){"grate.g", "not inside the street"}, 2);
-    snprintf(t, sizeof t,
-             "%s[physics]\ngravity = 0, 0, -9.81\n[street.s]\nlo = 0, 0, -0.05\nhi = 0.45, 0.32, 0\nsx = 0.02\n", head);
+    snprintf(
+        t, sizeof t,
+        "%s[physics]\ngravity = 0, 0, -9.81\n[street.s]\nlo = 0, 0, -0.05\nhi = 0.45, 0.32, 0\nsx = 0.02\n",
+        head);
     expect_error(t, (const char *[]){"street.s", "tilt gravity"}, 2);
     snprintf(t, sizeof t, "%s[grate.g]\nposition = 0.1\nlength = 0.2\nwidth = 0.1\nblockage = 1.5\n", head);
     expect_error(t, (const char *[]){"bad_inlet.ini:17:", "grate.g.blockage"}, 2);
@@ -417,9 +429,10 @@ static void test_inlet_and_stl_errors_name_file_line_key(void **state)
     snprintf(t, sizeof t, "%s[stl.part]\nfile = %s\n", head, tu_tmp("inlet_test_junk.stl"));
     expect_error(t, (const char *[]){"stl.part.file", "not an STL file"}, 2);
     /* 2-D */
-    expect_error("[scene]\ndim = 2\n[domain]\nlo = 0, 0\nhi = 1, 1\n[particles]\ndx = 0.1\n[time]\nt_end = 1\n"
-                 "[fluid.w]\nlo = 0, 0\nhi = 0.5, 0.5\n[street.s]\nlo = 0, 0\nhi = 1, 0.5\n",
-                 (const char *[]){"street.s", "dim = 3"}, 2);
+    expect_error(
+        "[scene]\ndim = 2\n[domain]\nlo = 0, 0\nhi = 1, 1\n[particles]\ndx = 0.1\n[time]\nt_end = 1\n"
+        "[fluid.w]\nlo = 0, 0\nhi = 0.5, 0.5\n[street.s]\nlo = 0, 0\nhi = 1, 0.5\n",
+        (const char *[]){"street.s", "dim = 3"}, 2);
 }
 
 /* Slopes tilt gravity to |g| = 9.81 with the pavement normal along the frame's z, and the
@@ -432,7 +445,8 @@ static void test_street_gravity_and_resolved_round_trip(void **state)
     const double *g = the_scene.gravity;
     assert_true(fabs(sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]) - 9.81) < 1e-12);
     /* tan of the gravity's angle in the x-z plane is SL, in y it is Sx / sqrt(1 + SL^2) */
-    assert_true(fabs(g[0] / -g[2] - 0.01 * sqrt(1 + 0.01 * 0.01 + 0.02 * 0.02) / sqrt(1 + 0.01 * 0.01)) < 1e-12);
+    assert_true(fabs(g[0] / -g[2] - 0.01 * sqrt(1 + 0.01 * 0.01 + 0.02 * 0.02) / sqrt(1 + 0.01 * 0.01)) <
+                1e-12);
     assert_true(g[1] > 0 && g[0] > 0);
     struct err_msg e = {{0}};
     assert_int_equal(scene_write_resolved(&the_scene, tu_tmp("inlet_resolved.ini"), &e), ISPH_OK);
@@ -451,14 +465,15 @@ static void test_street_gravity_and_resolved_round_trip(void **state)
 /* Layers of particles over the plan box [x0, x1] x [y0, y1]: nk of them above the height
  * z (k + 1/2 dx over it) and their mirror images below it (what the wall images of the
  * grate top and the pavement make of them); ids from *id on. */
-static void pond_layers(struct part_store *s, double x0, double x1, double y0, double y1, double z, int nk, double dx,
-                        long *id)
+static void pond_layers(struct part_store *s, double x0, double x1, double y0, double y1, double z, int nk,
+                        double dx, long *id)
 {
     const double v0[3] = {0, 0, 0};
     for (int k = -nk; k < nk; k++)
         for (double y = y0 + 0.5 * dx; y < y1; y += dx)
             for (double x = x0 + 0.5 * dx; x < x1; x += dx)
-                part_add(s, (double[3]){x, y, z + (k + 0.5) * dx}, v0, 1000, 1000 * dx * dx * dx, (*id)++, PT_FLUID);
+                part_add(s, (double[3]){x, y, z + (k + 0.5) * dx}, v0, 1000, 1000 * dx * dx * dx, (*id)++,
+                         PT_FLUID);
 }
 
 /* Ponding depth: a layer 6 dx deep over the whole map reads 6 dx in every cell (the
@@ -488,8 +503,10 @@ static void test_ponding_depth_is_the_level_above_the_grate(void **state)
     inlet_pond_map(sc, 0, &s, MPI_COMM_WORLD, &p);
     double lo = 1e30, hi = -1e30;
     for (int c = 0; c < p.nx * p.ny; c++) lo = fmin(lo, p.depth[c]), hi = fmax(hi, p.depth[c]);
-    report("a layer 6 dx deep: map %d x %d cells of %.4g x %.4g m, depths %.6f to %.6f m (6 dx = %g m); mean %.6f, "
-           "max %.6f, around %.6f m", p.nx, p.ny, p.cx, p.cy, lo, hi, D, p.mean, p.max, p.around);
+    report("a layer 6 dx deep: map %d x %d cells of %.4g x %.4g m, depths %.6f to %.6f m (6 dx = %g m); mean "
+           "%.6f, "
+           "max %.6f, around %.6f m",
+           p.nx, p.ny, p.cx, p.cy, lo, hi, D, p.mean, p.max, p.around);
     assert_true(fabs(lo - D) < 0.05 * dx && fabs(hi - D) < 0.05 * dx);
     assert_true(fabs(p.mean - D) < 0.05 * dx && fabs(p.around - D) < 0.05 * dx);
     const double *before = p.depth;
@@ -507,8 +524,10 @@ static void test_ponding_depth_is_the_level_above_the_grate(void **state)
     pond_layers(&s, g->x0, g->x1, g->y0, g->y1, g->z_top, 6, dx, &id);
     inlet_pond_map(sc, 0, &s, MPI_COMM_WORLD, &p2);
     const double mid = p2.depth[(size_t)((p2.j0 + p2.j1) / 2) * p2.nx + (p2.i0 + p2.i1) / 2];
-    report("the layer over the opening alone: %.6f m at its middle, %.6f m in the map's corner; mean %.6f, around "
-           "%.6f m", mid, p2.depth[0], p2.mean, p2.around);
+    report("the layer over the opening alone: %.6f m at its middle, %.6f m in the map's corner; mean %.6f, "
+           "around "
+           "%.6f m",
+           mid, p2.depth[0], p2.mean, p2.around);
     assert_true(fabs(mid - D) < 0.05 * dx);
     assert_true(p2.depth[0] == 0.0 && p2.around < p2.mean);
     inlet_pond_free(&p2);
@@ -555,7 +574,8 @@ static void test_open_shaft_has_no_floor_or_sink(void **state)
              "[time]\nt_end = 1\n[fluid.w]\nlo = 0, 0, 0\nhi = 0.1, 0.1, 0.01\n"
              "[street.s]\nlo = 0, 0, -0.05\nhi = 0.45, 0.32, 0\n[grate.g]\nposition = 0.1\nlength = 0.2\n"
              "width = 0.1\nshaft_depth = 0.04\nshaft_outlet = open\n");
-    expect_error(t, (const char *[]){"bad_inlet.ini:16:", "grate.g", "open shaft must end below the slab"}, 3);
+    expect_error(t, (const char *[]){"bad_inlet.ini:16:", "grate.g", "open shaft must end below the slab"},
+                 3);
 }
 
 /* Points on the slab's underside z = Z0 with their normal down, and the area they stand for. */
@@ -600,7 +620,8 @@ static void test_slab_underside_sampled_only_where_water_can_reach(void **state)
     const struct scene_grate *g = &the_scene.grate[0];
     const double area = (S->hi[0] - S->lo[0]) * (S->hi[1] - S->lo[1] + S->curb_width) - g->length * g->width;
     report("slab underside: %ld points closed, %ld with an open shaft, %ld with fluid below (area %.4f m2 "
-           "= %.0f points at %g m)", dry, open, below, area, area / (s * s), s);
+           "= %.0f points at %g m)",
+           dry, open, below, area, area / (s * s), s);
     assert_int_equal(dry, 0);
     /* each piece's grid rounds its intervals up (n = ceil(L / s)): at most one extra row and
      * column per piece, a few per cent here */

@@ -51,7 +51,7 @@ static void check_gradient(int dim)
         const double e = 1e-7 * h;
         const double fd = (kern_w(&k, r + e) - kern_w(&k, r - e)) / (2 * e);
         const double an = kern_f(&k, r) * r; /* dW/dr = F r */
-        const double scale = k.sg * h; /* magnitude of dW/dr */
+        const double scale = k.sg * h;       /* magnitude of dW/dr */
         const double err = fabs(fd - an) / scale;
         if (err > worst) worst = err;
     }

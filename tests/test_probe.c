@@ -231,9 +231,9 @@ static void test_sample_reads_fluid_and_own_images_only(void **state)
 static void test_probes_csv_has_a_row_every_probe_dt(void **state)
 {
     char out[8192];
-    tu_sh("rm -rf $ISPH_TMP/pA && ./inletsph -q -o $ISPH_TMP/pA -P time.t_end=0.1 -P output.probe_dt=0.025 " TANK
-       " >/dev/null && cat $ISPH_TMP/pA/probes.csv",
-       0, out, sizeof out);
+    tu_sh("rm -rf $ISPH_TMP/pA && ./inletsph -q -o $ISPH_TMP/pA -P time.t_end=0.1 -P "
+          "output.probe_dt=0.025 " TANK " >/dev/null && cat $ISPH_TMP/pA/probes.csv",
+          0, out, sizeof out);
     printf("%s", out);
     assert_non_null(strstr(out, "# units: s,Pa,Pa,Pa,Pa,m,m,m/s,m/s,m/s,m/s\n"));
     assert_non_null(strstr(out,
@@ -243,8 +243,8 @@ static void test_probes_csv_has_a_row_every_probe_dt(void **state)
     assert_string_equal(out, "0 0.025 0.05 0.075 0.1 ");
     /* the level of the still water at t = 0: its depth, 0.3 m */
     tu_sh("awk -F, 'NR == 4 { print ($6 > 0.295 && $6 < 0.305 && $7 > 0.295 && $7 < 0.305) }' "
-       "$ISPH_TMP/pA/probes.csv",
-       0, out, sizeof out);
+          "$ISPH_TMP/pA/probes.csv",
+          0, out, sizeof out);
     assert_string_equal(out, "1\n");
 }
 
@@ -254,25 +254,25 @@ static void test_restart_continues_probes_csv(void **state)
 {
     char out[8192];
     tu_sh("rm -rf $ISPH_TMP/pB $ISPH_TMP/pC && P='-q -P output.probe_dt=0.02 -P output.csv_dt=0.02' && "
-       "./inletsph $P -o $ISPH_TMP/pC -P time.t_end=0.1 " TANK " >/dev/null && "
-       "./inletsph $P -o $ISPH_TMP/pB -P time.t_end=0.04 " TANK " >/dev/null && "
-       "cp $ISPH_TMP/pB/checkpoint.h5 $ISPH_TMP/pB/early.h5 && "
-       "./inletsph $P -o $ISPH_TMP/pB --restart $ISPH_TMP/pB/checkpoint.h5 -P time.t_end=0.08 " TANK
-       " >/dev/null && "
-       "./inletsph $P -o $ISPH_TMP/pB --restart $ISPH_TMP/pB/early.h5 -P time.t_end=0.1 " TANK,
-       0, out, sizeof out);
+          "./inletsph $P -o $ISPH_TMP/pC -P time.t_end=0.1 " TANK " >/dev/null && "
+          "./inletsph $P -o $ISPH_TMP/pB -P time.t_end=0.04 " TANK " >/dev/null && "
+          "cp $ISPH_TMP/pB/checkpoint.h5 $ISPH_TMP/pB/early.h5 && "
+          "./inletsph $P -o $ISPH_TMP/pB --restart $ISPH_TMP/pB/checkpoint.h5 -P time.t_end=0.08 " TANK
+          " >/dev/null && "
+          "./inletsph $P -o $ISPH_TMP/pB --restart $ISPH_TMP/pB/early.h5 -P time.t_end=0.1 " TANK,
+          0, out, sizeof out);
     printf("%s", out);
     assert_non_null(strstr(out, "2 rows of "));
     assert_non_null(strstr(out, "probes.csv were later than the checkpoint (t = 0.04 s), moved to "));
     tu_sh("cmp $ISPH_TMP/pB/probes.csv $ISPH_TMP/pC/probes.csv && cmp $ISPH_TMP/pB/series.csv "
-       "$ISPH_TMP/pC/series.csv "
-       "&& tail -n +4 $ISPH_TMP/pB/probes_past_checkpoint_*.csv | cut -d, -f1 | tr '\\n' ' '",
-       0, out, sizeof out);
+          "$ISPH_TMP/pC/series.csv "
+          "&& tail -n +4 $ISPH_TMP/pB/probes_past_checkpoint_*.csv | cut -d, -f1 | tr '\\n' ' '",
+          0, out, sizeof out);
     assert_string_equal(out, "0.06 0.08 ");
     /* another probe is another scene: the checkpoint refuses it, naming the key */
     tu_sh("./inletsph -q -o $ISPH_TMP/pB --restart $ISPH_TMP/pB/checkpoint.h5 -P time.t_end=0.2 "
-       "-P probe.floor.point=0.3,0 " TANK,
-       1, out, sizeof out);
+          "-P probe.floor.point=0.3,0 " TANK,
+          1, out, sizeof out);
     assert_non_null(strstr(out, "probe.floor.point 0.25, 0 m (checkpoint) vs 0.3, 0 m (scene)"));
 }
 
@@ -280,15 +280,16 @@ static void test_no_probes_no_file_and_short_interval_refused(void **state)
 {
     char out[8192];
     tu_sh("rm -rf $ISPH_TMP/pD && ./inletsph -q -o $ISPH_TMP/pD -P time.t_end=0.01 "
-       "tests/scenes/hydrostatic_2d.ini "
-       ">/dev/null && ls $ISPH_TMP/pD && grep -c probe $ISPH_TMP/pD/params.ini",
-       1, out, sizeof out);
+          "tests/scenes/hydrostatic_2d.ini "
+          ">/dev/null && ls $ISPH_TMP/pD && grep -c probe $ISPH_TMP/pD/params.ini",
+          1, out, sizeof out);
     assert_null(strstr(out, "probes.csv"));
     assert_non_null(strstr(out, "series.csv"));
     tu_sh("./inletsph -q -o $ISPH_TMP/pE -P output.probe_dt=1e-12 " TANK, 1, out, sizeof out);
     assert_non_null(strstr(out, "output.probe_dt = 1e-12 s: shorter than time.dt_min"));
     /* without probes the interval is not used, so not checked */
-    tu_sh("./inletsph -q --check -P output.probe_dt=1e-12 tests/scenes/hydrostatic_2d.ini", 0, out, sizeof out);
+    tu_sh("./inletsph -q --check -P output.probe_dt=1e-12 tests/scenes/hydrostatic_2d.ini", 0, out,
+          sizeof out);
 }
 
 int main(void)

@@ -30,9 +30,8 @@ static void read_csv(struct gk_rows *r)
         }
         assert_true(r->n < MAXROWS);
         int k = r->n;
-        assert_int_equal(sscanf(line, "%lf,%lf,%lf,%lf", &r->d_mm[k], &r->vt_cm_s[k], &r->vt_m_s[k],
-                                &r->atlas[k]),
-                         4);
+        assert_int_equal(
+            sscanf(line, "%lf,%lf,%lf,%lf", &r->d_mm[k], &r->vt_cm_s[k], &r->vt_m_s[k], &r->atlas[k]), 4);
         r->n++;
     }
     fclose(f);
@@ -119,7 +118,8 @@ static void test_interpolant_near_atlas_fit(void **state)
         }
     }
     report("Atlas et al. (1973) fit differs from the interpolated table by at most %.3f m/s "
-           "(D = %.2f mm) on 0.5-5.8 mm", worst, at);
+           "(D = %.2f mm) on 0.5-5.8 mm",
+           worst, at);
     assert_true(worst < 0.2);
 }
 

@@ -35,17 +35,24 @@ static void point_at_pixel(int col, int row, double z, double p[3])
     p[2] = z;
 }
 
-static const unsigned char *px(const unsigned char *rgb, int col, int row) { return rgb + 3 * (row * W + col); }
+static const unsigned char *px(const unsigned char *rgb, int col, int row)
+{
+    return rgb + 3 * (row * W + col);
+}
 
 static void expect_rgb(const unsigned char *rgb, int col, int row, int r, int g, int b, const char *what)
 {
     const unsigned char *p = px(rgb, col, row);
-    printf("    %s at (%d, %d): %d %d %d (expected %d %d %d +- %d)\n", what, col, row, p[0], p[1], p[2], r, g, b, TOL);
+    printf("    %s at (%d, %d): %d %d %d (expected %d %d %d +- %d)\n", what, col, row, p[0], p[1], p[2], r, g,
+           b, TOL);
     if (abs(p[0] - r) > TOL || abs(p[1] - g) > TOL || abs(p[2] - b) > TOL)
         fail_msg("%s at (%d, %d) is %d %d %d, expected %d %d %d", what, col, row, p[0], p[1], p[2], r, g, b);
 }
 
-static int is_bg(const unsigned char *p) { return p[0] == RENDER_BG_R && p[1] == RENDER_BG_G && p[2] == RENDER_BG_B; }
+static int is_bg(const unsigned char *p)
+{
+    return p[0] == RENDER_BG_R && p[1] == RENDER_BG_G && p[2] == RENDER_BG_B;
+}
 
 static void setup_view(struct render_view *v, const char *extra)
 {
@@ -162,8 +169,8 @@ static void test_sprites_shrink_with_distance(void **st)
     assert_int_equal(render_draw(r, &v, 0, &c, 0, NULL, 0.0, rgb, &E), ISPH_OK);
     int far_in = !is_bg(px(rgb, 102, 120)), far_out = is_bg(px(rgb, 104, 120));
     int near_in = !is_bg(px(rgb, 205, 120)), near_out = is_bg(px(rgb, 208, 120));
-    printf("    far sprite covers +2 px: %d, not +4 px: %d; near sprite covers +5 px: %d, not +8 px: %d\n", far_in,
-           far_out, near_in, near_out);
+    printf("    far sprite covers +2 px: %d, not +4 px: %d; near sprite covers +5 px: %d, not +8 px: %d\n",
+           far_in, far_out, near_in, near_out);
     assert_true(far_in && far_out && near_in && near_out);
     render_cloud_free(&c);
     render_close(r);
@@ -181,8 +188,8 @@ static void test_solids_are_semi_transparent_and_can_be_switched_off(void **st)
     assert_int_equal(render_draw(r, &v, 0, NULL, 1, bp, 0.0, rgb, &E), ISPH_OK);
     const double a = RENDER_SOLID_ALPHA;
     expect_rgb(rgb, 120, 140, (int)lrint(a * RENDER_SOLID_R + (1 - a) * RENDER_BG_R),
-               (int)lrint(a * RENDER_SOLID_G + (1 - a) * RENDER_BG_G), (int)lrint(a * RENDER_SOLID_B + (1 - a) * RENDER_BG_B),
-               "boundary point over the background");
+               (int)lrint(a * RENDER_SOLID_G + (1 - a) * RENDER_BG_G),
+               (int)lrint(a * RENDER_SOLID_B + (1 - a) * RENDER_BG_B), "boundary point over the background");
     v.solids = 0;
     assert_int_equal(render_draw(r, &v, 0, NULL, 1, bp, 0.0, rgb, &E), ISPH_OK);
     assert_true(is_bg(px(rgb, 120, 140)));
@@ -206,7 +213,8 @@ static void check_corners_inside(const struct render_view *v, int cam, int dim)
     u[0] = r[1] * f[2] - r[2] * f[1];
     u[1] = r[2] * f[0] - r[0] * f[2];
     u[2] = r[0] * f[1] - r[1] * f[0];
-    const double t = tan(0.5 * c->fov * 3.14159265358979323846 / 180.0), aspect = (double)v->width / v->height;
+    const double t = tan(0.5 * c->fov * 3.14159265358979323846 / 180.0),
+                 aspect = (double)v->width / v->height;
     for (int m = 0; m < (dim == 3 ? 8 : 4); m++) {
         double p[3], q[3];
         for (int k = 0; k < 3; k++) p[k] = ((m >> k) & 1) ? v->hi[k] : v->lo[k];
@@ -283,7 +291,8 @@ static void test_render_keys_checked_with_file_line_and_key(void **st)
     assert_non_null(strstr(E.text, "t.ini:28: render.camera: key given twice"));
     const char *ov[][2] = {
         {"render.camera=sideways", "-P:1: render.camera: unknown value 'sideways'"},
-        {"render.color_by=velocity", "-P:1: render.color_by: unknown value 'velocity' (allowed: speed, pressure, nut, height, rank)"},
+        {"render.color_by=velocity",
+         "-P:1: render.color_by: unknown value 'velocity' (allowed: speed, pressure, nut, height, rank)"},
         {"render.colormap=rainbow", "-P:1: render.colormap: unknown value 'rainbow'"},
         {"render.up=0,0,-3", "-P:1: render.up: parallel to the view direction"},
         {"render.target=0,0,2", "-P:1: render.target: equal to render.eye"},
@@ -299,8 +308,9 @@ static void test_render_keys_checked_with_file_line_and_key(void **st)
         if (!strstr(E.text, ov[i][1])) fail_msg("'%s' not in '%s'", ov[i][1], E.text);
     }
     /* custom camera without eye: named, on the camera line of the file */
-    const char *noeye = "[scene]\ndim = 3\n[domain]\nlo = 0, 0, 0\nhi = 1, 1, 1\n[particles]\ndx = 0.1\n"
-                        "[fluid.a]\nlo = 0, 0, 0\nhi = 0.5, 0.5, 0.5\n[time]\nt_end = 1\n[render]\ncamera = iso, custom\n";
+    const char *noeye =
+        "[scene]\ndim = 3\n[domain]\nlo = 0, 0, 0\nhi = 1, 1, 1\n[particles]\ndx = 0.1\n"
+        "[fluid.a]\nlo = 0, 0, 0\nhi = 0.5, 0.5, 0.5\n[time]\nt_end = 1\n[render]\ncamera = iso, custom\n";
     assert_int_equal(scene_load_string(&sc, "n.ini", noeye, NULL, 0, &E), ISPH_ERR);
     printf("    %s\n", E.text);
     assert_non_null(strstr(E.text, "n.ini:14: render.eye: missing, needed by camera = custom"));

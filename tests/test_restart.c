@@ -37,23 +37,22 @@ static void write_tmp(const char *name, const char *text)
  * into one of format 1 (no stored scene). */
 static void write_h5_helper(void)
 {
-    static const char *py =
-        "import sys, h5py, numpy as np\n"
-        "c = sys.argv[1]\n"
-        "if c == 'time':\n"
-        "    print(repr(float(h5py.File(sys.argv[2], 'r').attrs['time'])))\n"
-        "elif c == 'old':\n"
-        "    f = h5py.File(sys.argv[2], 'r+')\n"
-        "    f.attrs['format_version'] = np.int64(1)\n"
-        "    if 'scene' in f: del f['scene']\n"
-        "    for k in [k for k in f.attrs if k.startswith('row_')]: del f.attrs[k]\n"
-        "else:\n"
-        "    a, b = (h5py.File(p, 'r')['particles'] for p in sys.argv[2:4])\n"
-        "    oa, ob = np.argsort(a['id'][()]), np.argsort(b['id'][()])\n"
-        "    bad = [k for k in a if a[k].shape != b[k].shape or\n"
-        "           not np.array_equal(a[k][()][oa], b[k][()][ob])]\n"
-        "    print('differ: ' + ' '.join(bad) if bad else 'identical')\n"
-        "    sys.exit(1 if bad else 0)\n";
+    static const char *py = "import sys, h5py, numpy as np\n"
+                            "c = sys.argv[1]\n"
+                            "if c == 'time':\n"
+                            "    print(repr(float(h5py.File(sys.argv[2], 'r').attrs['time'])))\n"
+                            "elif c == 'old':\n"
+                            "    f = h5py.File(sys.argv[2], 'r+')\n"
+                            "    f.attrs['format_version'] = np.int64(1)\n"
+                            "    if 'scene' in f: del f['scene']\n"
+                            "    for k in [k for k in f.attrs if k.startswith('row_')]: del f.attrs[k]\n"
+                            "else:\n"
+                            "    a, b = (h5py.File(p, 'r')['particles'] for p in sys.argv[2:4])\n"
+                            "    oa, ob = np.argsort(a['id'][()]), np.argsort(b['id'][()])\n"
+                            "    bad = [k for k in a if a[k].shape != b[k].shape or\n"
+                            "           not np.array_equal(a[k][()][oa], b[k][()][ob])]\n"
+                            "    print('differ: ' + ' '.join(bad) if bad else 'identical')\n"
+                            "    sys.exit(1 if bad else 0)\n";
     write_tmp("isph_h5.py", py);
 }
 
@@ -65,7 +64,8 @@ static void same_as_uninterrupted(const char *A, const char *C)
     snprintf(cmd, sizeof cmd, "cmp $ISPH_TMP/%s/series.csv $ISPH_TMP/%s/series.csv", A, C);
     const int rc = tu_run(cmd, out, sizeof out);
     if (rc != 0) {
-        snprintf(cmd, sizeof cmd, "diff $ISPH_TMP/%s/series.csv $ISPH_TMP/%s/series.csv | cut -c1-160 | head -8", A, C);
+        snprintf(cmd, sizeof cmd,
+                 "diff $ISPH_TMP/%s/series.csv $ISPH_TMP/%s/series.csv | cut -c1-160 | head -8", A, C);
         tu_run(cmd, out, sizeof out);
         printf("    series.csv of the restarted run (<) and the uninterrupted run (>):\n%s", out);
         fail_msg("%s/series.csv differs from %s/series.csv", A, C);
@@ -73,9 +73,11 @@ static void same_as_uninterrupted(const char *A, const char *C)
     snprintf(cmd, sizeof cmd,
              "f=$(cd $ISPH_TMP/%s && ls snap_*.h5 | tail -1) && /usr/bin/python3 $ISPH_TMP/isph_h5.py same "
              "$ISPH_TMP/%s/$f $ISPH_TMP/%s/$f && /usr/bin/python3 $ISPH_TMP/isph_h5.py same "
-             "$ISPH_TMP/%s/checkpoint.h5 $ISPH_TMP/%s/checkpoint.h5", C, A, C, A, C);
+             "$ISPH_TMP/%s/checkpoint.h5 $ISPH_TMP/%s/checkpoint.h5",
+             C, A, C, A, C);
     tu_sh(cmd, 0, NULL, 0);
-    printf("    %s (restarted) and %s (uninterrupted): series, last snapshot and checkpoint identical\n", A, C);
+    printf("    %s (restarted) and %s (uninterrupted): series, last snapshot and checkpoint identical\n", A,
+           C);
 }
 
 /* Output times are k x interval wherever they are computed: a run to t1 restarted to t2
@@ -113,11 +115,13 @@ static void test_first_row_after_restart_has_the_flow_since_the_last_row(void **
     write_h5_helper();
     char cmd[1024], out[8192];
     const char *P = "-q -P output.csv_dt=0.015625 -P output.checkpoint_dt=0.015380859375";
-    snprintf(cmd, sizeof cmd,
-             "rm -rf $ISPH_TMP/gA $ISPH_TMP/gC && (./inletsph %s -o $ISPH_TMP/gA -P time.t_end=0.98 %s & p=$!; "
-             "for i in $(seq 1500); do awk -F, '!/^#/ && $1 + 0 >= 0.1 {f = 1} END {exit !f}' $ISPH_TMP/gA/series.csv "
-             "2>/dev/null && break; sleep 0.02; done; kill -KILL $p; wait $p; exit 0)",
-             P, SCENE);
+    snprintf(
+        cmd, sizeof cmd,
+        "rm -rf $ISPH_TMP/gA $ISPH_TMP/gC && (./inletsph %s -o $ISPH_TMP/gA -P time.t_end=0.98 %s & p=$!; "
+        "for i in $(seq 1500); do awk -F, '!/^#/ && $1 + 0 >= 0.1 {f = 1} END {exit !f}' "
+        "$ISPH_TMP/gA/series.csv "
+        "2>/dev/null && break; sleep 0.02; done; kill -KILL $p; wait $p; exit 0)",
+        P, SCENE);
     tu_sh(cmd, 0, NULL, 0);
     tu_sh("/usr/bin/python3 $ISPH_TMP/isph_h5.py time $ISPH_TMP/gA/checkpoint.h5", 0, out, sizeof out);
     const double tc = atof(out), t2 = tc + 0.05;
@@ -125,12 +129,15 @@ static void test_first_row_after_restart_has_the_flow_since_the_last_row(void **
     assert_true(tc > 0.05 && tc < 0.9);
     snprintf(cmd, sizeof cmd,
              "./inletsph %s -o $ISPH_TMP/gA --restart $ISPH_TMP/gA/checkpoint.h5 -P time.t_end=%.17g %s && "
-             "./inletsph %s -o $ISPH_TMP/gC -P time.t_end=%.17g %s", P, t2, SCENE, P, t2, SCENE);
+             "./inletsph %s -o $ISPH_TMP/gC -P time.t_end=%.17g %s",
+             P, t2, SCENE, P, t2, SCENE);
     tu_sh(cmd, 0, NULL, 0);
     /* water crossed the gauge between the last row and the checkpoint */
     snprintf(cmd, sizeof cmd,
-             "awk -F, '/^time/ {for (i = 1; i <= NF; i++) if ($i == \"V_mid\") c = i; next} !/^#/ && $1 + 0 <= %.17g "
-             "{v = $c} !/^#/ && $1 + 0 > %.17g && !d {d = 1; exit !($c != v)}' $ISPH_TMP/gC/series.csv", tc, tc);
+             "awk -F, '/^time/ {for (i = 1; i <= NF; i++) if ($i == \"V_mid\") c = i; next} !/^#/ && $1 + 0 "
+             "<= %.17g "
+             "{v = $c} !/^#/ && $1 + 0 > %.17g && !d {d = 1; exit !($c != v)}' $ISPH_TMP/gC/series.csv",
+             tc, tc);
     tu_sh(cmd, 0, NULL, 0);
     same_as_uninterrupted("gA", "gC");
 }
@@ -142,59 +149,78 @@ static void test_first_row_after_restart_has_the_flow_since_the_last_row(void **
 static void test_checkpoint_of_another_scene_is_refused(void **st)
 {
     tu_sh("rm -rf $ISPH_TMP/sA $ISPH_TMP/sB && ./inletsph -q -o $ISPH_TMP/sA -P time.t_end=0.001 "
-       "tests/scenes/dambreak_2d.ini && ./inletsph -q -o $ISPH_TMP/sB -P time.t_end=0.001 "
-       "tests/scenes/inflow_channel.ini", 0, NULL, 0);
-    const char *tank[] = {"checkpoint.h5: written for another scene:", "particles.dx 0.004 m (checkpoint) vs 0.01 m (scene)",
-                          NULL};
+          "tests/scenes/dambreak_2d.ini && ./inletsph -q -o $ISPH_TMP/sB -P time.t_end=0.001 "
+          "tests/scenes/inflow_channel.ini",
+          0, NULL, 0);
+    const char *tank[] = {"checkpoint.h5: written for another scene:",
+                          "particles.dx 0.004 m (checkpoint) vs 0.01 m (scene)", NULL};
     expect("./inletsph -q -o $ISPH_TMP/sX --restart $ISPH_TMP/sA/checkpoint.h5 -P time.t_end=0.01 "
-           "tests/scenes/hydrostatic_2d.ini", 1, tank);
-    const char *dx[] = {"written for another scene: particles.dx 0.004 m (checkpoint) vs 0.008 m (scene)", NULL};
+           "tests/scenes/hydrostatic_2d.ini",
+           1, tank);
+    const char *dx[] = {"written for another scene: particles.dx 0.004 m (checkpoint) vs 0.008 m (scene)",
+                        NULL};
     expect("./inletsph -q -o $ISPH_TMP/sA --restart $ISPH_TMP/sA/checkpoint.h5 -P time.t_end=0.01 "
-           "-P particles.dx=0.008 tests/scenes/dambreak_2d.ini", 1, dx);
+           "-P particles.dx=0.008 tests/scenes/dambreak_2d.ini",
+           1, dx);
     const char *inflow[] = {"written for another scene:", "inflow.street", NULL};
     expect("./inletsph -q -o $ISPH_TMP/sX --restart $ISPH_TMP/sB/checkpoint.h5 -P time.t_end=0.01 "
-           "tests/scenes/dambreak_2d.ini", 1, inflow);
+           "tests/scenes/dambreak_2d.ini",
+           1, inflow);
     const char *tend[] = {"time.t_end", "0.0005", "not after the checkpoint's time", NULL};
     expect("./inletsph -q -o $ISPH_TMP/sA --restart $ISPH_TMP/sA/checkpoint.h5 -P time.t_end=0.0005 "
-           "tests/scenes/dambreak_2d.ini", 1, tend);
+           "tests/scenes/dambreak_2d.ini",
+           1, tend);
     const char *tsame[] = {"time.t_end", NULL};
     expect("./inletsph -q -o $ISPH_TMP/sA --restart $ISPH_TMP/sA/checkpoint.h5 -P time.t_end=0.001 "
-           "tests/scenes/dambreak_2d.ini", 1, tsame);
+           "tests/scenes/dambreak_2d.ini",
+           1, tsame);
     const char *ok[] = {"restarted from", NULL};
     expect("./inletsph -q -o $ISPH_TMP/sA --restart $ISPH_TMP/sA/checkpoint.h5 -P time.t_end=0.0015 "
-           "-P output.csv_dt=0.0005 -P output.snapshot_dt=0 -P render.width=320 tests/scenes/dambreak_2d.ini", 0, ok);
+           "-P output.csv_dt=0.0005 -P output.snapshot_dt=0 -P render.width=320 tests/scenes/dambreak_2d.ini",
+           0, ok);
 }
 
 /* A checkpoint of the format before the stored scene cannot be checked: refused, saying why. */
 static void test_old_checkpoint_is_refused_clearly(void **st)
 {
     write_h5_helper();
-    tu_sh("rm -rf $ISPH_TMP/oA && ./inletsph -q -o $ISPH_TMP/oA -P time.t_end=0.001 tests/scenes/dambreak_2d.ini && "
-       "/usr/bin/python3 $ISPH_TMP/isph_h5.py old $ISPH_TMP/oA/checkpoint.h5", 0, NULL, 0);
+    tu_sh("rm -rf $ISPH_TMP/oA && ./inletsph -q -o $ISPH_TMP/oA -P time.t_end=0.001 "
+          "tests/scenes/dambreak_2d.ini && "
+          "/usr/bin/python3 $ISPH_TMP/isph_h5.py old $ISPH_TMP/oA/checkpoint.h5",
+          0, NULL, 0);
     const char *n[] = {"checkpoint.h5: checkpoint format_version 1", "does not store the scene", NULL};
     expect("./inletsph -q -o $ISPH_TMP/oA --restart $ISPH_TMP/oA/checkpoint.h5 -P time.t_end=0.002 "
-           "tests/scenes/dambreak_2d.ini", 1, n);
+           "tests/scenes/dambreak_2d.ini",
+           1, n);
 }
 
 /* An output interval shorter than the shortest step, or one that makes more outputs than a
  * run can write, is bad input (it ran for ever), with or without --restart. */
 static void test_output_interval_too_short_is_refused(void **st)
 {
-    tu_sh("rm -rf $ISPH_TMP/iA && ./inletsph -q -o $ISPH_TMP/iA -P time.t_end=0.001 tests/scenes/dambreak_2d.ini",
-       0, NULL, 0);
+    tu_sh("rm -rf $ISPH_TMP/iA && ./inletsph -q -o $ISPH_TMP/iA -P time.t_end=0.001 "
+          "tests/scenes/dambreak_2d.ini",
+          0, NULL, 0);
     const char *csv[] = {"output.csv_dt", "1e-17", "time.dt_min", NULL};
     expect("timeout 20 ./inletsph -q -o $ISPH_TMP/iA -P time.t_end=0.01 -P output.csv_dt=1e-17 "
-           "tests/scenes/dambreak_2d.ini", 1, csv);
+           "tests/scenes/dambreak_2d.ini",
+           1, csv);
     expect("timeout 20 ./inletsph -q -o $ISPH_TMP/iA --restart $ISPH_TMP/iA/checkpoint.h5 -P time.t_end=0.01 "
-           "-P output.csv_dt=1e-17 tests/scenes/dambreak_2d.ini", 1, csv);
+           "-P output.csv_dt=1e-17 tests/scenes/dambreak_2d.ini",
+           1, csv);
     const char *snap[] = {"output.snapshot_dt", NULL}, *ck[] = {"output.checkpoint_dt", NULL},
                *fr[] = {"render.dt", NULL};
-    expect("timeout 20 ./inletsph -q -o $ISPH_TMP/iA -P output.snapshot_dt=1e-12 tests/scenes/dambreak_2d.ini", 1, snap);
-    expect("timeout 20 ./inletsph -q -o $ISPH_TMP/iA -P output.checkpoint_dt=1e-12 tests/scenes/dambreak_2d.ini", 1, ck);
+    expect(
+        "timeout 20 ./inletsph -q -o $ISPH_TMP/iA -P output.snapshot_dt=1e-12 tests/scenes/dambreak_2d.ini",
+        1, snap);
+    expect(
+        "timeout 20 ./inletsph -q -o $ISPH_TMP/iA -P output.checkpoint_dt=1e-12 tests/scenes/dambreak_2d.ini",
+        1, ck);
     expect("timeout 20 ./inletsph -q -o $ISPH_TMP/iA -P render.dt=1e-12 tests/scenes/dambreak_2d.ini", 1, fr);
     const char *many[] = {"output.csv_dt", "rows", "time.t_end", NULL};
     expect("timeout 20 ./inletsph -q -o $ISPH_TMP/iA -P time.t_end=1000 -P output.csv_dt=1e-6 "
-           "tests/scenes/dambreak_2d.ini", 1, many);
+           "tests/scenes/dambreak_2d.ini",
+           1, many);
 }
 
 /* A helper script in the scratch folder: "stop.sh DIR MODE ARGS..." starts
@@ -244,8 +270,10 @@ static void stop_and_restart(const char *dir, const char *mode, const char *sig)
     if (!strstr(out, want)) fail_msg("'%s' not in the output", want);
     if (!strstr(out, "(continue with --restart")) fail_msg("no restart hint in the output");
     if (strstr(out, "inletsph: done")) fail_msg("the run reached t_end before the signal");
-    snprintf(cmd, sizeof cmd, "test -s $ISPH_TMP/%s/checkpoint.h5 && timeout 120 mpirun -n 2 --oversubscribe "
-             "./inletsph %s -o $ISPH_TMP/%s --restart $ISPH_TMP/%s/checkpoint.h5 %s", dir, P, dir, dir, SCENE);
+    snprintf(cmd, sizeof cmd,
+             "test -s $ISPH_TMP/%s/checkpoint.h5 && timeout 120 mpirun -n 2 --oversubscribe "
+             "./inletsph %s -o $ISPH_TMP/%s --restart $ISPH_TMP/%s/checkpoint.h5 %s",
+             dir, P, dir, dir, SCENE);
     tu_sh(cmd, 0, out, sizeof out);
     same_as_uninterrupted(dir, "sC");
 }
@@ -254,8 +282,9 @@ static void test_signals_under_mpirun_stop_with_a_checkpoint(void **st)
 {
     write_h5_helper();
     write_stop_helper();
-    tu_sh("rm -rf $ISPH_TMP/sC && ./inletsph -q -P output.csv_dt=0.01 -P time.t_end=0.35 -o $ISPH_TMP/sC " SCENE, 0,
-       NULL, 0);
+    tu_sh("rm -rf $ISPH_TMP/sC && ./inletsph -q -P output.csv_dt=0.01 -P time.t_end=0.35 -o "
+          "$ISPH_TMP/sC " SCENE,
+          0, NULL, 0);
     stop_and_restart("u1", "usr1", "10");   /* Open MPI forwards SIGUSR1 to every rank */
     stop_and_restart("t1", "ranks", "15");  /* SIGTERM straight to the ranks */
     stop_and_restart("w1", "script", "10"); /* SIGTERM to the job script */

@@ -43,21 +43,27 @@ static void fill_store(struct part_store *s, size_t n, int dim, int64_t id0)
             int64_t id = id0 + (int64_t)i;
             for (int c = 0; c < d->ncomp; c++) {
                 size_t k = i * (size_t)d->ncomp + (size_t)c;
-                if (strcmp(d->name, "id") == 0) ((int64_t *)p)[k] = id + ((int64_t)1 << 40);
-                else if (strcmp(d->name, "type") == 0) ((int32_t *)p)[k] = (int32_t)(id % 2);
-                else if (strcmp(d->name, "film") == 0) ((int32_t *)p)[k] = (int32_t)((id / 2) % 2); /* a 0/1 flag */
-                else if (strcmp(d->name, "wedge") == 0) ((int32_t *)p)[k] = (int32_t)((id / 3) % 2); /* a 0/1 flag */
-                else if (d->is_int) fail_msg("new integer field %s: extend the test", d->name);
-                else if (d->ncomp == 3 && c >= dim) ((double *)p)[k] = 0.0;
-                else ((double *)p)[k] = pattern(f, id, c);
+                if (strcmp(d->name, "id") == 0)
+                    ((int64_t *)p)[k] = id + ((int64_t)1 << 40);
+                else if (strcmp(d->name, "type") == 0)
+                    ((int32_t *)p)[k] = (int32_t)(id % 2);
+                else if (strcmp(d->name, "film") == 0)
+                    ((int32_t *)p)[k] = (int32_t)((id / 2) % 2); /* a 0/1 flag */
+                else if (strcmp(d->name, "wedge") == 0)
+                    ((int32_t *)p)[k] = (int32_t)((id / 3) % 2); /* a 0/1 flag */
+                else if (d->is_int)
+                    fail_msg("new integer field %s: extend the test", d->name);
+                else if (d->ncomp == 3 && c >= dim)
+                    ((double *)p)[k] = 0.0;
+                else
+                    ((double *)p)[k] = pattern(f, id, c);
             }
         }
     }
 }
 
 /* Every field with flag equal byte for byte over the n owned particles. */
-static void assert_fields_equal(const struct part_store *a, const struct part_store *b,
-                                unsigned flag)
+static void assert_fields_equal(const struct part_store *a, const struct part_store *b, unsigned flag)
 {
     assert_int_equal(a->n, b->n);
     assert_int_equal(a->dim, b->dim);
@@ -468,8 +474,7 @@ static void test_xdmf_references_datasets_that_exist(void **state)
         assert_int_equal(snap_write(files[i], &s, times[i], i, NULL, MPI_COMM_WORLD, &e), ISPH_OK);
         part_free(&s);
         /* rewritten after every snapshot, as the run does */
-        if (snap_xdmf_write(xmf, names, times, counts, i + 1, 3, &e) != ISPH_OK)
-            fail_msg("%s", e.text);
+        if (snap_xdmf_write(xmf, names, times, counts, i + 1, 3, &e) != ISPH_OK) fail_msg("%s", e.text);
     }
     assert_int_equal(count_tmp_files(), 0);
     char *x = slurp(xmf);
@@ -581,8 +586,10 @@ static int setup(void **state)
 static int teardown(void **state)
 {
     (void)state;
-    if (getenv("ISPH_KEEP_TEST_OUTPUT")) printf("output kept in %s\n", dir);
-    else rm_tree(dir);
+    if (getenv("ISPH_KEEP_TEST_OUTPUT"))
+        printf("output kept in %s\n", dir);
+    else
+        rm_tree(dir);
     return 0;
 }
 

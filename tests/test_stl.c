@@ -19,7 +19,8 @@ static void box(struct stl_mesh *m, const double lo[3], const double hi[3], int 
     for (int i = 0; i < 8; i++)
         for (int k = 0; k < 3; k++) v[i][k] = (i >> k) & 1 ? hi[k] : lo[k];
     /* vertex i has bit k set where coordinate k is at hi; quads counterclockwise from outside */
-    static const int Q[6][4] = {{0, 4, 6, 2}, {1, 3, 7, 5}, {0, 1, 5, 4}, {2, 6, 7, 3}, {0, 2, 3, 1}, {4, 5, 7, 6}};
+    static const int Q[6][4] = {{0, 4, 6, 2}, {1, 3, 7, 5}, {0, 1, 5, 4},
+                                {2, 6, 7, 3}, {0, 2, 3, 1}, {4, 5, 7, 6}};
     for (int f = 0; f < 6; f++) {
         const double *a = v[Q[f][0]], *b = v[Q[f][1]], *c = v[Q[f][2]], *d = v[Q[f][3]];
         if (outward) {
@@ -57,7 +58,8 @@ static int check_stl_scene(const char *ini_name, const char *file, char *out, si
     snprintf(scene, sizeof scene,
              "[scene]\ndim = 3\n[domain]\nlo = 0, 0, 0\nhi = 1, 1, 1\n[particles]\ndx = 0.05\n"
              "[time]\nt_end = 1\n[fluid.w]\nlo = 0.6, 0.6, 0.6\nhi = 0.7, 0.7, 0.7\n"
-             "[stl.part]\nfile = %s\n", file);
+             "[stl.part]\nfile = %s\n",
+             file);
     write_text(tu_tmp(ini_name), scene);
     snprintf(cmd, sizeof cmd, "./inletsph --check %s", tu_tmp(ini_name));
     int st = tu_run(cmd, out, n);
@@ -129,7 +131,8 @@ static void test_stl_binary_non_finite_vertex_is_refused(void **state)
         assert_int_equal(fseek(f, 84 + 50 * 4 + 12 + 12 + 4, SEEK_SET), 0);
         assert_int_equal((int)fwrite(&bad[b], 4, 1, f), 1);
         fclose(f);
-        expect_refused(tu_tmp("nan.stl"), (const char *[]){"nan.stl", "triangle 5", "not a finite number"}, 3);
+        expect_refused(tu_tmp("nan.stl"), (const char *[]){"nan.stl", "triangle 5", "not a finite number"},
+                       3);
     }
     /* finite in the file, infinite after scale and offset: 0.25e308 + 1.7e308 */
     const double far[3] = {1.7e308, 0, 0};
@@ -164,7 +167,8 @@ static void test_stl_open_meshes_are_refused(void **state)
     unit_box(&m, 1);
     m.ntri = 11; /* the last triangle dropped */
     assert_int_equal(stl_write_binary(tu_tmp("holed.stl"), &m, &e), ISPH_OK);
-    expect_refused(tu_tmp("holed.stl"), (const char *[]){"holed.stl", "not closed", "belongs to 1 triangle"}, 3);
+    expect_refused(tu_tmp("holed.stl"), (const char *[]){"holed.stl", "not closed", "belongs to 1 triangle"},
+                   3);
     m.ntri = 12;
     stl_add_tri(&m, m.tri[0][0], m.tri[0][1], m.tri[0][2]);
     assert_int_equal(stl_write_binary(tu_tmp("tripled.stl"), &m, &e), ISPH_OK);
@@ -189,7 +193,8 @@ static void test_stl_check_closed_and_outward(void **state)
     expect_refused(tu_tmp("inside_out.stl"), (const char *[]){"inside_out.stl", "mesh inside out"}, 2);
     assert_int_equal(stl_check(&m, 1, "box", &e), ISPH_ERR);
     report("%s", e.text);
-    const char *io[] = {"box: mesh inside out", "signed volume -0.01953 m^3", "vertex order", "outward normal"};
+    const char *io[] = {"box: mesh inside out", "signed volume -0.01953 m^3", "vertex order",
+                        "outward normal"};
     for (int i = 0; i < 4; i++)
         if (!strstr(e.text, io[i])) fail_msg("message '%s' lacks '%s'", e.text, io[i]);
     /* one triangle turned: closed, not consistently oriented */

@@ -72,7 +72,8 @@ static void test_guard_keeps_particles_in_a_concave_corner_apart(void **state)
             closest = fmin(closest, hypot(x[0] - s.pos[3 * c], x[1] - s.pos[3 * c + 1]));
     }
     print_message("    [measure] %d particles within dmin of a corner: %ld pushes, closest pair after "
-                  "the guard %.3g dmin (clamping to dmin: 0)\n", N, st.clamped, closest / dmin);
+                  "the guard %.3g dmin (clamping to dmin: 0)\n",
+                  N, st.clamped, closest / dmin);
     /* 40 uniform points in a square of side 1.6 dmin: the closest pair is ~0.01 dmin apart;
      * the reflection keeps distances, so anything above round-off shows they stay apart */
     assert_true(closest > 1e-6 * dmin);
@@ -105,8 +106,8 @@ static size_t images_at(const struct bnd_points *b, double x0, double x, double 
 {
     const double dx = 0.01;
     struct sph_params sp = {.dim = 2, .rho0 = 1000.0, .gamma = 7.0, .B = 1e5};
-    struct wall_params w = {.mode = WALL_FREE_SLIP, .support = 2.6 * dx, .hb = dx, .dmin = 0.25 * dx,
-                            .in_solid = in_solid};
+    struct wall_params w = {
+        .mode = WALL_FREE_SLIP, .support = 2.6 * dx, .hb = dx, .dmin = 0.25 * dx, .in_solid = in_solid};
     struct part_store s;
     part_init(&s, 2);
     const double p[3] = {x0 + x * dx, y * dx, 0}, v[3] = {3.0, 0, 0};
@@ -140,7 +141,7 @@ static void test_no_corner_image_past_a_convex_edge(void **state)
     brink_2d(&b, 0.005);
     assert_int_equal(images_of(&b, -0.5, 0.4), 1); /* on the pavement: the pavement's */
     assert_int_equal(images_of(&b, 0.4, -0.3), 1); /* below the brink: the shaft wall's */
-    assert_int_equal(images_of(&b, 0.3, 0.4), 0); /* just past it: none */
+    assert_int_equal(images_of(&b, 0.3, 0.4), 0);  /* just past it: none */
     bnd_free(&b);
 }
 
@@ -190,7 +191,7 @@ static void test_curb_images_stand_inside_the_curb(void **state)
     struct bnd_points b;
     curb_2d(&b, 0.005);
     assert_int_equal(images_at(&b, 0.5, -2.0, 0.5, curb_solid), 3);
-    assert_int_equal(images_at(&b, 0.5, -2.0, 0.5, NULL), 1); /* the points' test alone */
+    assert_int_equal(images_at(&b, 0.5, -2.0, 0.5, NULL), 1);       /* the points' test alone */
     assert_int_equal(images_at(&b, 0.5, -0.5, 0.5, curb_solid), 3); /* in the corner */
     assert_int_equal(images_at(&b, 0.5, -5.0, 0.5, curb_solid), 1); /* beyond the curb's reach */
     bnd_free(&b);
@@ -243,8 +244,10 @@ static double image_pull(int wall_pull)
 static void test_wall_images_pull_only_with_wall_tension_on(void **state)
 {
     const double on = image_pull(1), off = image_pull(0);
-    print_message("    [measure] particle at p = -10 kPa, 0.5 dx above a floor: a_y = %.4g m/s^2 (wall.tension "
-                  "on), %.4g (off)\n", on, off);
+    print_message(
+        "    [measure] particle at p = -10 kPa, 0.5 dx above a floor: a_y = %.4g m/s^2 (wall.tension "
+        "on), %.4g (off)\n",
+        on, off);
     assert_true(on < -1.0); /* pulled down, toward the wall */
     assert_true(off == 0.0);
 }
@@ -260,11 +263,16 @@ static int wall_flags(double height, double lateral, double up, int layer_floor,
     corner_2d(&b, 0.5 * dx);
     struct kern k;
     kern_init(&k, 2, 1.3 * dx);
-    struct wall_params w = {.mode = WALL_LAW, .support = k.support, .hb = 1.3 * dx, .dmin = 0.25 * dx,
-                            .layer = dx, .layer_floor = layer_floor};
+    struct wall_params w = {.mode = WALL_LAW,
+                            .support = k.support,
+                            .hb = 1.3 * dx,
+                            .dmin = 0.25 * dx,
+                            .layer = dx,
+                            .layer_floor = layer_floor};
     struct part_store s;
     part_init(&s, 2);
-    const double xa[3] = {0.5, height * dx, 0}, xb[3] = {0.5 + lateral * dx, (height + up) * dx, 0}, v[3] = {0, 0, 0};
+    const double xa[3] = {0.5, height * dx, 0}, xb[3] = {0.5 + lateral * dx, (height + up) * dx, 0},
+                 v[3] = {0, 0, 0};
     const size_t a = part_add(&s, xa, v, 1000.0, 0.1, 0, PT_FLUID);
     if (up > -1.0) part_add(&s, xb, v, 1000.0, 0.1, 1, PT_FLUID);
     struct wall_stats st = {0};
@@ -287,14 +295,11 @@ static int wall_flags(double height, double lateral, double up, int layer_floor,
  * leaves it a film; one 1 dx higher within dx of its normal (a second layer) does not.
  * Taking the rules away for any fluid neighbour dx/2 higher lets Case 2's sheet implode and
  * eq. 10 launch it off the pavement (wall.c). */
-static int film_flag(double lateral, double up)
-{
-    return wall_flags(0.5, lateral, up, 0, NULL);
-}
+static int film_flag(double lateral, double up) { return wall_flags(0.5, lateral, up, 0, NULL); }
 
 static void test_film_is_lost_only_under_stacked_fluid(void **state)
 {
-    assert_int_equal(film_flag(0, -2), 1);   /* alone */
+    assert_int_equal(film_flag(0, -2), 1);    /* alone */
     assert_int_equal(film_flag(1.5, 0.8), 1); /* beside the column */
     assert_int_equal(film_flag(1.0, 0.0), 1); /* in the same layer */
     assert_int_equal(film_flag(0.5, 1.0), 0); /* stacked: a second layer */
@@ -310,13 +315,13 @@ static void test_near_wall_layer_tension_switch(void **state)
     int nt;
     assert_int_equal(wall_flags(0.5, 0, -2, 0, &nt), 1); /* a film: never in tension */
     assert_int_equal(nt, 1);
-    assert_int_equal(wall_flags(0.5, 0, 1, 0, &nt), 0);  /* stacked, layer_tension = on */
+    assert_int_equal(wall_flags(0.5, 0, 1, 0, &nt), 0); /* stacked, layer_tension = on */
     assert_int_equal(nt, 0);
-    assert_int_equal(wall_flags(0.5, 0, 1, 1, &nt), 0);  /* stacked, off: inside h_b */
+    assert_int_equal(wall_flags(0.5, 0, 1, 1, &nt), 0); /* stacked, off: inside h_b */
     assert_int_equal(nt, 1);
-    assert_int_equal(wall_flags(1.2, 0, 1, 1, &nt), 0);  /* still inside h_b */
+    assert_int_equal(wall_flags(1.2, 0, 1, 1, &nt), 0); /* still inside h_b */
     assert_int_equal(nt, 1);
-    assert_int_equal(wall_flags(1.5, 0, 1, 1, &nt), 0);  /* beyond h_b: free to go into tension */
+    assert_int_equal(wall_flags(1.5, 0, 1, 1, &nt), 0); /* beyond h_b: free to go into tension */
     assert_int_equal(nt, 0);
 }
 

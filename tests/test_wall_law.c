@@ -19,8 +19,10 @@ static double yplus_c_bisect(double kappa, double B)
     double lo = 1.0 / kappa, hi = 1000.0;
     for (int i = 0; i < 200; i++) {
         double m = 0.5 * (lo + hi);
-        if (m - log(m) / kappa - B < 0) lo = m;
-        else hi = m;
+        if (m - log(m) / kappa - B < 0)
+            lo = m;
+        else
+            hi = m;
     }
     return 0.5 * (lo + hi);
 }
@@ -78,8 +80,7 @@ static void test_u_tau_recovered_in_log_region(void **state)
  * d ln u_tau / d ln U in (0, 1): 1/2 in the sublayer, kappa U+/(kappa U+ + 1) in the log
  * region (0.82 at y+_c), 1 - O(1/U+) on the fully rough branch. With steps of ~7e-4 in ln U a
  * jump of relative size 1e-3 at a switch would show as a slope above 1. */
-static double sweep_max_slope(struct wall_law *w, double y, double U0, double U1, int n,
-                              double *min_slope)
+static double sweep_max_slope(struct wall_law *w, double y, double U0, double U1, int n, double *min_slope)
 {
     double q = pow(U1 / U0, 1.0 / n), U = U0, u = wall_law_u_tau(w, U, y), smax = 0, smin = 1e300;
     for (int i = 0; i < n; i++) {
@@ -163,7 +164,8 @@ static void test_u_tau_finite_for_extreme_inputs(void **state)
         wall_law_free(&w);
     }
     report("%d of 324 extreme (U, y, ks) combinations finite and > 0 (the rest under/overflow "
-           "legitimately); %d smooth ones on the law to %.1e", n, checked, worst);
+           "legitimately); %d smooth ones on the law to %.1e",
+           n, checked, worst);
     assert_true(n > 300);
     assert_true(checked > 20);
     assert_true(worst < 1e-9);
@@ -199,7 +201,8 @@ static void test_u_tau_recovered_on_fully_rough_wall(void **state)
             assert_true(fabs(en - b) <= 0.01 * b);
         }
     report("rough ks = 2 mm, ks+ = 100-600: blend recovered to %.2e; Nikuradse U+ = ln(30y/ks)/kappa "
-           "recovered to %.2e (viscous part of y0 allows %.2e)", worst, worst_nik, bound);
+           "recovered to %.2e (viscous part of y0 allows %.2e)",
+           worst, worst_nik, bound);
     assert_true(worst < 1e-8);
     assert_true(worst_nik < 0.02);
     wall_law_free(&w);
@@ -243,7 +246,8 @@ static void test_u_tau_rough_continuous_and_above_smooth(void **state)
         }
     }
     report("rough sweeps U 1e-9..1e2 m/s: d ln u_tau / d ln U in [%.6f, %.6f]; smooth exceeds "
-           "rough by at most %.1e", gmin, gmax, below);
+           "rough by at most %.1e",
+           gmin, gmax, below);
     assert_true(gmin > 0.0);
     assert_true(gmax <= 1.0 + 1e-6);
     assert_true(below < 1e-12);
@@ -287,8 +291,8 @@ static void test_channel_mean_speed_is_depth_average_of_log_profile(void **state
         double num = log_profile_mean(H, u, y0, 200000);
         /* From y0 rather than 0 the integral misses the negative part: + u y0/(kappa H). */
         double tail = u * y0 / (KAPPA * H);
-        report("ks = %g: closed %.10f m/s, trapezoid from y0 %.10f, y0 tail %.2e, rest %.2e",
-               kss[k], closed, num, tail, fabs(num - closed - tail));
+        report("ks = %g: closed %.10f m/s, trapezoid from y0 %.10f, y0 tail %.2e, rest %.2e", kss[k], closed,
+               num, tail, fabs(num - closed - tail));
         assert_true(fabs(num - (closed + tail)) < 1e-9 * closed);
         assert_true(tail < 1e-3 * closed);
         wall_law_free(&w);

@@ -17,12 +17,12 @@
 #define TEST_DATA_DIR "tests/data"
 
 /* Print a measured error against a reference so that a reader sees how close it is. */
-#define report(...)                                                                            \
-    do {                                                                                       \
-        printf("    [measure] ");                                                              \
-        printf(__VA_ARGS__);                                                                   \
-        printf("\n");                                                                          \
-        fflush(stdout);                                                                        \
+#define report(...)               \
+    do {                          \
+        printf("    [measure] "); \
+        printf(__VA_ARGS__);      \
+        printf("\n");             \
+        fflush(stdout);           \
     } while (0)
 
 /* Deterministic uniform numbers in [0, 1) (xorshift64*), state kept by the caller. */

@@ -33,8 +33,8 @@ static void test_dambreak_front_and_column_match_martin_moyce(void **st)
     static struct scene sc;
     static struct sim m;
     double ref[64 * 3];
-    int nref = vu_read_csv(TEST_DATA_DIR "/martin_moyce_1952_surge_front_n2eq2.csv",
-                           "MM_table_a2.25in", 3, ref, 64);
+    int nref =
+        vu_read_csv(TEST_DATA_DIR "/martin_moyce_1952_surge_front_n2eq2.csv", "MM_table_a2.25in", 3, ref, 64);
     assert_true(nref >= 10);
     double col[32 * 2];
     int ncol = vu_read_csv(TEST_DATA_DIR "/martin_moyce_1952_column_height_n2eq2.csv", NULL, 2, col, 32);
@@ -82,7 +82,8 @@ static void test_dambreak_front_and_column_match_martin_moyce(void **st)
         const double T = ref[3 * r], Z = ref[3 * r + 1];
         if (T > 3.0) continue;
         report("T = %.2f: measured Z = %.3f; simulated %.3f (%+.1f %%), with the delay %.3f (%+.1f %%)", T, Z,
-               sampled(Zs, T), 100 * (sampled(Zs, T) - Z) / Z, sampled(Zs, T - best_dt), 100 * (sampled(Zs, T - best_dt) - Z) / Z);
+               sampled(Zs, T), 100 * (sampled(Zs, T) - Z) / Z, sampled(Zs, T - best_dt),
+               100 * (sampled(Zs, T - best_dt) - Z) / Z);
     }
     /* the column height, unshifted: within half a reading step of the table (its H are
      * multiples of 1/18, 0.5 in of the 9-in column, so a reading is good to 1/36) */
@@ -92,14 +93,16 @@ static void test_dambreak_front_and_column_match_martin_moyce(void **st)
         const double tau = col[2 * r], H = col[2 * r + 1], T = sqrt(2.0) * tau;
         if (T > 0.01 * (ns - 2)) continue; /* beyond the run */
         const double Hsim = sampled(Hs, T), Hdel = sampled(Hs, T - best_dt);
-        report("tau = %.2f: measured H = %.3f; simulated %.3f (%+.3f), with the front's delay %.3f (%+.3f)", tau,
-               H, Hsim, Hsim - H, Hdel, Hdel - H);
+        report("tau = %.2f: measured H = %.3f; simulated %.3f (%+.3f), with the front's delay %.3f (%+.3f)",
+               tau, H, Hsim, Hsim - H, Hdel, Hdel - H);
         hworst = fmax(hworst, fabs(Hsim - H));
         hworst_d = fmax(hworst_d, fabs(Hdel - H));
         nh++;
     }
-    report("column height at the back wall, %d readings: worst |H error| %.3f unshifted, %.3f with the front's "
-           "delay (tolerance 1/36 = %.3f, unshifted)", nh, hworst, hworst_d, 1.0 / 36.0);
+    report(
+        "column height at the back wall, %d readings: worst |H error| %.3f unshifted, %.3f with the front's "
+        "delay (tolerance 1/36 = %.3f, unshifted)",
+        nh, hworst, hworst_d, 1.0 / 36.0);
     vu_reported(hworst_d, "-", "column_delayed_max");
     assert_true(vu_check(nh, VU_GE, 10, "-", "column_readings"));
     assert_true(vu_check(hworst, VU_LT, 1.0 / 36.0, "-", "column_unshifted_max"));

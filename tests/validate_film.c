@@ -21,7 +21,7 @@
  *    tells the two apart; it also keeps the criteria above from holding vacuously. */
 #include "validate_util.h"
 
-#define RHO_TOL 0.01     /* |rho/rho0 - 1| */
+#define RHO_TOL 0.01    /* |rho/rho0 - 1| */
 #define DRAIN_MIN 10e-6 /* m^3 down through the grate plane by t_end */
 
 static void test_film_over_grate_edge_density_in_eos_range(void **st)
@@ -45,16 +45,19 @@ static void test_film_over_grate_edge_density_in_eos_range(void **st)
         if (dev > worst) {
             worst = dev;
             t_worst = m.t;
-            rho_worst = fabs(d.rho_min / sc.rho0 - 1.0) > fabs(d.rho_max / sc.rho0 - 1.0) ? d.rho_min : d.rho_max;
+            rho_worst =
+                fabs(d.rho_min / sc.rho0 - 1.0) > fabs(d.rho_max / sc.rho0 - 1.0) ? d.rho_min : d.rho_max;
         }
         if (dev > RHO_TOL && t_out < 0.0) t_out = m.t;
         steps++;
     }
     const double down = -(double)m.src.gauge_n[0] * m.src.vol;
-    report("%ld steps to t = %g s: worst density %.2f kg/m^3 (%.3f %% of rho0) at t = %.4g s; first beyond %g %%: "
-           "%s%.4g s; penetrations %ld; steps with a nonzero balance %ld; %.0f cm^3 down through the grate plane",
-           steps, m.t, rho_worst, 100.0 * worst, t_worst, 100.0 * RHO_TOL, t_out < 0.0 ? "never " : "t = ",
-           t_out < 0.0 ? 0.0 : t_out, pen, bad_balance, down * 1e6);
+    report("%ld steps to t = %g s: worst density %.2f kg/m^3 (%.3f %% of rho0) at t = %.4g s; first beyond "
+           "%g %%: "
+           "%s%.4g s; penetrations %ld; steps with a nonzero balance %ld; %.0f cm^3 down through the grate "
+           "plane",
+           steps, m.t, rho_worst, 100.0 * worst, t_worst, 100.0 * RHO_TOL,
+           t_out < 0.0 ? "never " : "t = ", t_out < 0.0 ? 0.0 : t_out, pen, bad_balance, down * 1e6);
     vu_reported(rho_worst, "kg/m3", "density_worst");
     vu_reported(t_worst, "s", "density_worst_time");
     assert_true(vu_check(worst, VU_LE, RHO_TOL, "-", "density_deviation_max"));

@@ -32,10 +32,11 @@ static void check_tank(const char *path, double H)
     }
     const double vscale = sqrt(g * H);
     report("%s: %ld interior particles, pressure error vs rho g (H - z): max %.2f %%, rms %.2f %% "
-           "(tolerance 5 %%)", sc.name, n, 100 * err_max, 100 * sqrt(err2 / (n ? n : 1)));
+           "(tolerance 5 %%)",
+           sc.name, n, 100 * err_max, 100 * sqrt(err2 / (n ? n : 1)));
     report("%s: max speed %.3g m/s = %.3f %% of sqrt(gH) (tolerance 1 %%); penetrations %ld; "
-           "mass %.17g -> %.17g kg; %ld steps", sc.name, d1.vmax, 100 * d1.vmax / vscale, pen,
-           d0.mass, d1.mass, m.step);
+           "mass %.17g -> %.17g kg; %ld steps",
+           sc.name, d1.vmax, 100 * d1.vmax / vscale, pen, d0.mass, d1.mass, m.step);
     const char *q = sc.name;
     vu_reported(sqrt(err2 / (n ? n : 1)), "-", "%s_pressure_error_rms", q);
     assert_true(vu_check(n, VU_GT, 0, "-", "%s_interior_particles", q));

@@ -47,8 +47,10 @@ static void test_coarse_inlet_balance_gauges_no_penetration(void **st)
            "open faces %lld (balance %lld, steps with a nonzero balance %ld)",
            steps, m.t, (long long)d.n_initial, (long long)d.n_inflow, (long long)d.n_rain, d.n_fluid,
            (long long)n_sink, (long long)n_left, (long long)d.balance, bad_balance);
-    report("grate gauge %.0f particles down; counted below the grate %ld + sunk %lld - below at t = 0 %ld = %lld; "
-           "front + back %.0f", cap / vol, below, (long long)n_sink, below0, (long long)(below + n_sink - below0), fb / vol);
+    report("grate gauge %.0f particles down; counted below the grate %ld + sunk %lld - below at t = 0 %ld = "
+           "%lld; "
+           "front + back %.0f",
+           cap / vol, below, (long long)n_sink, below0, (long long)(below + n_sink - below0), fb / vol);
     report("penetrations %ld, particles inside a solid at the end %ld", pen, inside);
     assert_true(vu_check(bad_balance, VU_EQ, 0, "-", "steps_with_balance_error"));
     assert_true(vu_check(d.n_initial + d.n_inflow + d.n_rain, VU_EQ, d.n_fluid + n_sink + n_left, "-",

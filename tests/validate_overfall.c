@@ -23,7 +23,7 @@
 
 #define E_TOL 0.10
 #define RHO_TOL 0.01
-#define BRINK 0.4   /* m */
+#define BRINK 0.4 /* m */
 
 /* Worst deviation (m) of the jet's window means from the parabola of its brink state. */
 static double nappe_error(const struct sim *m, double g)
@@ -57,7 +57,8 @@ static double nappe_error(const struct sim *m, double g)
         assert_true(n > 0); /* the jet reaches the domain's end */
         const double X = sx / n - BRINK, y = sy / n, yp = yb - g * X * X / (2.0 * ub * ub);
         report("t = %.2f s, window %.2f-%.2f m: jet mean height %+.4f m, ballistic %+.4f m (%+.1f mm; "
-               "brink: u %.3f m/s, y %.4f m)", m->t, x0, x1, y, yp, 1e3 * (y - yp), ub, yb);
+               "brink: u %.3f m/s, y %.4f m)",
+               m->t, x0, x1, y, yp, 1e3 * (y - yp), ub, yb);
         worst = fmax(worst, fabs(y - yp));
     }
     return worst;
@@ -99,8 +100,8 @@ static void test_overfall_keeps_energy_density_and_a_ballistic_jet(void **st)
     }
     struct sim_diag dg;
     sim_diag(&m, &dg);
-    report("worst |v| / sqrt(2 g (H - y)) = %.3f at t = %.4f s (H = %.4f m; tolerance 1 + %.2f)", e_worst, t_e,
-           H, E_TOL);
+    report("worst |v| / sqrt(2 g (H - y)) = %.3f at t = %.4f s (H = %.4f m; tolerance 1 + %.2f)", e_worst,
+           t_e, H, E_TOL);
     report("density %.2f .. %.2f kg/m^3 (%+.2f %% / %+.2f %% of rho0; tolerance %.0f %%)", rho_lo, rho_hi,
            100 * (rho_lo / sc.rho0 - 1), 100 * (rho_hi / sc.rho0 - 1), 100 * RHO_TOL);
     report("jet: worst window mean %.1f mm off the ballistic path (tolerance dx = %.1f mm)", 1e3 * y_worst,

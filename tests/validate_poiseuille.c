@@ -23,8 +23,14 @@ static double ref_u(const double *ref, int nref, double t, double y, double *pea
         const double *row = ref + 4 * r;
         if (!(row[0] == t || (isinf(t) && isinf(row[0])))) continue;
         if (fabs(row[3]) > *peak) *peak = fabs(row[3]);
-        if (row[1] <= y && (yl < 0 || row[1] > yl)) { yl = row[1]; ul = row[3]; }
-        if (row[1] >= y && (yr < 0 || row[1] < yr)) { yr = row[1]; ur = row[3]; }
+        if (row[1] <= y && (yl < 0 || row[1] > yl)) {
+            yl = row[1];
+            ul = row[3];
+        }
+        if (row[1] >= y && (yr < 0 || row[1] < yr)) {
+            yr = row[1];
+            ur = row[3];
+        }
     }
     if (yl < 0 || yr < 0) fail_msg("no reference at t = %g, y = %g", t, y);
     return yr > yl ? ul + (ur - ul) * (y - yl) / (yr - yl) : ul;
@@ -50,8 +56,8 @@ static void check_case(const char *path, const char *key, const char *const *ov,
             e2 += du * du;
         }
         const double l2 = sqrt(e2 / (double)m.s.n) / peak;
-        report("%s (%s viscosity) t = %-6g s: L2 error %.2f %% of the peak %.3g m/s (tolerance 5 %%)",
-               key, sc.visc_form == VISC_MORRIS ? "Morris" : "Kajtar-Monaghan", times[k], 100 * l2, peak);
+        report("%s (%s viscosity) t = %-6g s: L2 error %.2f %% of the peak %.3g m/s (tolerance 5 %%)", key,
+               sc.visc_form == VISC_MORRIS ? "Morris" : "Kajtar-Monaghan", times[k], 100 * l2, peak);
         char when[16] = "steady";
         if (!isinf(times[k])) snprintf(when, sizeof when, "t%g", times[k]);
         assert_true(vu_check(l2, VU_LT, 0.05, "-", "%s_%s_l2_error_%s", key, vis, when));

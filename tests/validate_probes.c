@@ -80,13 +80,15 @@ static void check_tank(const char *path, double H)
         snprintf(col, sizeof col, "p_%s", pname[k]);
         const struct scene_probe *pr = &sc.probe[k];
         const double ref = rg * (H - pr->point[vert]), p = v[column(&sc, col)];
-        report("%s: pressure at %s (depth %.3g m): %.2f Pa against rho0 g (H - z) = %.2f Pa (%+.2f %%)", q, pname[k],
-               H - pr->point[vert], p, ref, 100 * (p - ref) / ref);
+        report("%s: pressure at %s (depth %.3g m): %.2f Pa against rho0 g (H - z) = %.2f Pa (%+.2f %%)", q,
+               pname[k], H - pr->point[vert], p, ref, 100 * (p - ref) / ref);
         assert_true(vu_check(fabs(p - ref) / ref, VU_LT, 0.05, "-", "%s_probe_pressure_%s", q, pname[k]));
     }
     const double ref0 = rg * (H - sc.probe[0].point[vert]);
-    report("%s: floor pressure from the fluid particles alone (no wall images): %.2f Pa (%+.2f %%), %.2f h of water "
-           "less", q, p_floor_fluid, 100 * (p_floor_fluid - ref0) / ref0, (ref0 - p_floor_fluid) / rg / m.h);
+    report("%s: floor pressure from the fluid particles alone (no wall images): %.2f Pa (%+.2f %%), %.2f h "
+           "of water "
+           "less",
+           q, p_floor_fluid, 100 * (p_floor_fluid - ref0) / ref0, (ref0 - p_floor_fluid) / rg / m.h);
     vu_reported((p_floor_fluid - ref0) / ref0, "-", "%s_probe_pressure_floor_without_images", q);
     static const char *const lname[] = {"middle", "side"};
     for (int k = 0; k < 2; k++) {
@@ -103,14 +105,21 @@ static void check_tank(const char *path, double H)
         snprintf(col, sizeof col, "v%c_water", "xyz"[a]);
         sp += v[column(&sc, col)] * v[column(&sc, col)];
     }
-    report("%s: speed at the water probe %.3g m/s (%.3f %% of sqrt(g H))", q, sqrt(sp), 100 * sqrt(sp) / sqrt(g * H));
+    report("%s: speed at the water probe %.3g m/s (%.3f %% of sqrt(g H))", q, sqrt(sp),
+           100 * sqrt(sp) / sqrt(g * H));
     assert_true(vu_check(sqrt(sp), VU_LT, 0.01 * sqrt(g * H), "m/s", "%s_probe_speed", q));
     if (sc.dim == 2) assert_true(isnan(v[column(&sc, "vx_air")]) && isnan(v[column(&sc, "vy_air")]));
     sim_free(&m);
 }
 
-static void test_probes_in_the_hydrostatic_tank_2d(void **st) { check_tank("tests/scenes/probes_tank_2d.ini", 0.3); }
-static void test_probes_in_the_hydrostatic_tank_3d(void **st) { check_tank("tests/scenes/probes_tank_3d.ini", 0.16); }
+static void test_probes_in_the_hydrostatic_tank_2d(void **st)
+{
+    check_tank("tests/scenes/probes_tank_2d.ini", 0.3);
+}
+static void test_probes_in_the_hydrostatic_tank_3d(void **st)
+{
+    check_tank("tests/scenes/probes_tank_3d.ini", 0.16);
+}
 
 /* The level at the back wall every 0.01 in tau against the table. */
 static void test_back_wall_level_follows_martin_moyce(void **st)
@@ -118,7 +127,8 @@ static void test_back_wall_level_follows_martin_moyce(void **st)
     static struct scene sc;
     static struct sim m;
     double col[32 * 2];
-    const int ncol = vu_read_csv(TEST_DATA_DIR "/martin_moyce_1952_column_height_n2eq2.csv", NULL, 2, col, 32);
+    const int ncol =
+        vu_read_csv(TEST_DATA_DIR "/martin_moyce_1952_column_height_n2eq2.csv", NULL, 2, col, 32);
     assert_true(ncol >= 10);
     vu_load(&sc, "tests/scenes/probes_dambreak_2d.ini", NULL, 0);
     vu_setup(&m, &sc);
@@ -138,7 +148,8 @@ static void test_back_wall_level_follows_martin_moyce(void **st)
         worst = fmax(worst, fabs(Hs - H));
         nh++;
     }
-    report("back-wall level probe, %d readings: worst |H error| %.3f (tolerance 1/36 = %.3f)", nh, worst, 1.0 / 36.0);
+    report("back-wall level probe, %d readings: worst |H error| %.3f (tolerance 1/36 = %.3f)", nh, worst,
+           1.0 / 36.0);
     assert_true(vu_check(nh, VU_GE, 10, "-", "probe_column_readings"));
     assert_true(vu_check(worst, VU_LT, 1.0 / 36.0, "-", "probe_column_max"));
     sim_free(&m);

@@ -59,8 +59,8 @@ static void test_sag_grate_follows_hec22_orifice_law(void **st)
         const double Q = (vb - va) / 0.2, h = (v0 - vm) / area;
         const double qw = 1.66 * P * pow(h, 1.5), qo = 0.67 * A * sqrt(2 * 9.81 * h);
         const double r = Q / fmin(qw, qo);
-        report("t = %.2f s: head %.3f m, Q = %.4f m3/s; HEC-22 weir %.4f, orifice %.4f: Q / min = %.3f (%s)", t0, h,
-               Q, qw, qo, r, qo < qw ? "orifice" : "weir");
+        report("t = %.2f s: head %.3f m, Q = %.4f m3/s; HEC-22 weir %.4f, orifice %.4f: Q / min = %.3f (%s)",
+               t0, h, Q, qw, qo, r, qo < qw ? "orifice" : "weir");
         vu_reported(r, "-", "Q_over_hec22_t%.2f", t0);
         if (fabs(r - 1) > worst) worst = fabs(r - 1);
     }
@@ -68,7 +68,8 @@ static void test_sag_grate_follows_hec22_orifice_law(void **st)
     for (size_t a = 0; a < m.s.n; a++)
         if (m.s.type[a] == PT_FLUID && sim_inside_solid(&sc, m.s.pos + 3 * a)) inside++;
     report("worst |Q / HEC-22 - 1| = %.3f (tolerance 0.15); %ld steps, balance errors %ld, penetrations %ld, "
-           "inside a solid %ld", worst, n - 1, bad_balance, pen, inside);
+           "inside a solid %ld",
+           worst, n - 1, bad_balance, pen, inside);
     assert_true(vu_check(worst, VU_LT, 0.15, "-", "Q_over_hec22_error_max"));
     assert_true(vu_check(bad_balance, VU_EQ, 0, "-", "steps_with_balance_error"));
     assert_true(vu_check(pen, VU_EQ, 0, "-", "penetrations"));

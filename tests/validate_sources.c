@@ -20,8 +20,8 @@ static void test_inflow_reaches_gauge_at_the_prescribed_rate(void **st)
     const double q = ((double)m.src.gauge_n[0] * m.src.vol - v0) / (t1 - t0);
     struct sim_diag d;
     sim_diag(&m, &d);
-    report("inflow Q = %.5g m2/s; gauge mean over [%.1f, %.1f] s = %.5g m2/s (%+.2f %%, tolerance 2 %%)",
-           Q, t0, t1, q, 100 * (q - Q) / Q);
+    report("inflow Q = %.5g m2/s; gauge mean over [%.1f, %.1f] s = %.5g m2/s (%+.2f %%, tolerance 2 %%)", Q,
+           t0, t1, q, 100 * (q - Q) / Q);
     report("balance: initial %lld + inflow %lld + rain %lld = present %ld + removed %lld (error %lld)",
            (long long)d.n_initial, (long long)d.n_inflow, (long long)d.n_rain, d.n_fluid,
            (long long)d.n_removed, (long long)d.balance);
@@ -42,7 +42,7 @@ static void test_rain_collects_intensity_times_area(void **st)
     vu_setup(&m, &sc);
     const struct scene_rain *r = &sc.rain[0];
     const double A = r->hi[0] - r->lo[0]; /* plan "area" per metre of width (m) */
-    const double rate = r->intensity * A;  /* m2/s */
+    const double rate = r->intensity * A; /* m2/s */
     const double vol = m.dx * m.dx;
     const double yc = 0.25; /* water below this height has landed (splashes stay below) */
     const double g = fabs(sc.gravity[1]);
@@ -57,8 +57,8 @@ static void test_rain_collects_intensity_times_area(void **st)
     const double got = landed * vol, expect = rate * (sc.t_end - tfall);
     report("released %.6g m2 for I A t = %.6g m2 (%lld particles)", released, expect_rel,
            (long long)d.n_rain);
-    report("landed %.6g m2, expected I A (t - t_fall) = %.6g m2 (%+.2f %%, tolerance 1 %%)", got,
-           expect, 100 * (got - expect) / expect);
+    report("landed %.6g m2, expected I A (t - t_fall) = %.6g m2 (%+.2f %%, tolerance 1 %%)", got, expect,
+           100 * (got - expect) / expect);
     /* the release is exact to one particle */
     assert_true(vu_check(fabs(released - expect_rel), VU_LE, vol * (1 + 1e-9), "m2", "rain_release_error"));
     assert_true(vu_check(fabs(got - expect), VU_LT, 0.01 * expect, "m2", "rain_landed_error"));

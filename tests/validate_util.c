@@ -85,7 +85,8 @@ int vu_read_csv(const char *path, const char *key, int ncol, double *out, int ma
             *comma = '\0';
             char *k = p;
             if (*k == '"') k++;
-            if (strncmp(k, key, strlen(key)) != 0 || (k[strlen(key)] != '\0' && k[strlen(key)] != '"')) continue;
+            if (strncmp(k, key, strlen(key)) != 0 || (k[strlen(key)] != '\0' && k[strlen(key)] != '"'))
+                continue;
             p = comma + 1;
         }
         for (int c = 0; c < ncol; c++) {

@@ -527,7 +527,9 @@ static int add_shaft_sink(struct scene *sc, struct scene_grate *gr, const struct
     const double zbot = o->zt - gr->shaft_depth;
     struct scene_sink *k = &sc->sink[sc->nsink];
     memset(k, 0, sizeof *k);
-    snprintf(k->name, sizeof k->name, "%.40s_shaft", gr->name);
+    char grate[41]; /* the grate's name apart from sc->sink, which the compiler cannot tell */
+    snprintf(grate, sizeof grate, "%s", gr->name);
+    snprintf(k->name, sizeof k->name, "%s_shaft", grate);
     k->line = gr->line;
     double lo[3] = {o->a, o->yf, zbot}, hi[3] = {o->b, o->yc, zbot + INLET_SINK_LAYERS * sc->dx};
     memcpy(k->lo, lo, sizeof lo);

@@ -78,7 +78,8 @@ static inline int tu_run(const char *cmd, char *out, size_t n)
 {
     char full[1400];
     tu_tmpdir(); /* $ISPH_TMP */
-    snprintf(full, sizeof full, "%s 2>&1", cmd);
+    const int w = snprintf(full, sizeof full, "%s 2>&1", cmd);
+    assert_true(w > 0 && (size_t)w < sizeof full); /* a cut command would run something else */
     FILE *p = popen(full, "r");
     assert_non_null(p);
     size_t k = fread(out, 1, n - 1, p);

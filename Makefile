@@ -67,10 +67,14 @@ study: $(patsubst studies/%/,build/study_%,$(dir $(wildcard studies/*/*.c)))
 bench: inletsph build/bench
 	@scripts/bench.sh
 
+# the quick speed-accuracy chart (docs/speed_accuracy.md): two one-rank runs at a time, niced
+chart: inletsph
+	nice -n 5 scripts/speed_accuracy.py --quick
+
 clean:
 	rm -rf build tests/bin inletsph
 
-.PHONY: all unit validate mpitest test bench study clean
+.PHONY: all unit validate mpitest test bench study chart clean
 -include $(OBJ:.o=.d) build/main.d
 
 # ---- sanitizers: make asan builds the library and the unit tests with AddressSanitizer and

@@ -7,6 +7,7 @@ and draws each run's error against its cost (docs/speed_accuracy.md).
     scripts/speed_accuracy.py --dsph DIR         # also DualSPHysics 5.4's 2-D dam break
     scripts/speed_accuracy.py --list [--quick]   # print the matrix, run nothing
     scripts/speed_accuracy.py --plot-only        # redraw from the results already there
+    scripts/speed_accuracy.py --quick --plot-only --dsph DIR   # add DualSPHysics to a chart
 
 Each run is ./inletsph on one rank on a scene file with -P overrides; its errors are computed
 from its own series.csv and snapshots (scripts/speed_accuracy_metrics.py) and its cost is the
@@ -45,55 +46,60 @@ INTEGRATOR = "symplectic_euler"  # the solver's only one (sim_step, docs/method.
 # The cases: scene, metric, reference length for the resolution column (name, metres), the
 # ladder of dx (coarse to fine), the -P overrides every run of the case gets, the scene's
 # own values of the axes (checked against each run's params.ini), and which ladder levels
-# each variant runs in the quick and the full mode ("*" = every other variant).
+# each variant runs in the quick and the full mode ("*" = every variant not named). The quick
+# mode runs each case's default over the three coarsest levels and the other variants at one
+# level, about 1000 core-seconds in all (docs/speed_accuracy.md); the full mode runs finer.
 CASES = [
     dict(name="dambreak_2d", scene="tests/scenes/dambreak_2d.ini", metric="dambreak",
          title="2-D dam break: front vs Martin & Moyce (fitted delay)",
-         lref=("a", 0.1), ladder=[0.008, 0.004, 0.002, 0.001],
+         lref=("a", 0.1), ladder=[0.008, 0.005, 0.00333, 0.002, 0.001],
          fixed=["time.t_end=0.42", "output.snapshot_dt=0.001", "output.csv_dt=0.01"],
          base=dict(viscosity="morris", alpha=0.0, density_diffusion="off", eddy_viscosity="off",
                    wall_mode="no_slip"),
-         quick={"default": [0, 1, 2], "delta_on": [0, 1, 2], "*": [0, 1]},
-         full={"default": [0, 1, 2, 3], "delta_on": [0, 1, 2, 3], "*": [0, 1, 2]}),
+         quick={"default": [0, 1, 2], "delta_on": [0, 1, 2], "*": [1]},
+         full={"default": [0, 1, 2, 3, 4], "delta_on": [0, 1, 2, 3, 4], "*": [0, 1, 2, 3]}),
     dict(name="poiseuille", scene="tests/scenes/poiseuille.ini", metric="poiseuille",
          title="start-up Poiseuille: worst L2 vs Morris et al.",
          lref=("L", 0.001), ladder=[1e-4, 5e-5, 2.5e-5, 1.25e-5],
          fixed=["time.t_end=1", "output.snapshot_dt=0.0225", "output.csv_dt=0.05"],
          base=dict(viscosity="morris", alpha=0.0, density_diffusion="off", eddy_viscosity="off",
                    wall_mode="no_slip"),
-         quick={"*": [0, 1, 2]}, full={"*": [0, 1, 2, 3]}),
+         quick={"default": [0, 1, 2], "*": [1]}, full={"*": [0, 1, 2, 3]}),
     dict(name="hydrostatic_2d", scene="tests/scenes/hydrostatic_2d.ini", metric="hydrostatic",
          title="hydrostatic tank: RMS interior pressure error",
-         lref=("H", 0.3), ladder=[0.025, 0.0125, 0.00625, 0.003125],
+         lref=("H", 0.3), ladder=[0.03, 0.02, 0.0125, 0.00625, 0.003125],
          fixed=["output.snapshot_dt=0", "output.csv_dt=0.05"],
          base=dict(viscosity="morris", alpha=0.05, density_diffusion="off", eddy_viscosity="off",
                    wall_mode="free_slip"),
-         quick={"default": [0, 1, 2], "*": [0, 1]}, full={"default": [0, 1, 2, 3], "*": [0, 1, 2]}),
+         quick={"default": [0, 1, 2], "*": [1]}, full={"default": [0, 1, 2, 3, 4], "*": [0, 1, 2, 3]}),
     dict(name="open_channel", scene="tests/scenes/open_channel.ini", metric="channel",
          title="open channel: depth-averaged U vs the log law",
-         lref=("H", 0.01), ladder=[0.002, 0.00125, 0.001, 0.0005],
+         lref=("H", 0.01), ladder=[0.0025, 0.002, 0.00167, 0.00125, 0.001, 0.0005],
          fixed=["time.t_end=8", "output.snapshot_dt=0.5", "output.csv_dt=0.1"],
          base=dict(viscosity="morris", alpha=0.0, density_diffusion="off", eddy_viscosity="on",
                    wall_mode="wall_law"),
-         quick={"default": [0, 1, 2], "*": [0]}, full={"default": [0, 1, 2, 3], "*": [0, 1, 2]}),
+         quick={"default": [0, 1, 2], "eddy_off": [0], "no_slip": [0], "delta_on": [0], "h1.732": [0],
+                "c0x5": [0], "cfl0.4": [0]},
+         full={"default": [0, 1, 2, 3, 4, 5], "*": [0, 2, 4]}),
+    # the shaft 0.40 m deep (its 3 dx sink below the slab down to dx = 7.5 cm), the domain
+    # deepened to hold it: a free outfall either way, so the captured flow is the scene's
     dict(name="hec22_sag", scene="studies/hec22_sag/hec22_sag.ini", metric="sag",
          title="grate in a sag (3-D): Q vs HEC-22",
-         lref=("W", 0.45), ladder=[0.06, 0.05, 0.04, 0.03],
-         fixed=["time.t_end=0.62", "grate.inlet.shaft_depth=0.30", "output.snapshot_dt=0",
-                "output.csv_dt=0.01"],
+         lref=("W", 0.45), ladder=[0.075, 0.06, 0.05, 0.04, 0.03],
+         fixed=["time.t_end=0.62", "grate.inlet.shaft_depth=0.40", "domain.lo=-0.10,-0.10,-0.55",
+                "output.snapshot_dt=0", "output.csv_dt=0.01"],
          base=dict(viscosity="morris", alpha=0.0, density_diffusion="on", eddy_viscosity="on",
                    wall_mode="free_slip"),
-         quick={"default": [0, 1, 2], "delta_off": [0], "h1.732": [0], "wall_law": [0],
-                "cfl0.4": [0], "c0x5": [0]},
-         full={"default": [0, 1, 2, 3], "*": [0, 1, 2]}),
+         quick={"default": [0, 1, 2], "delta_off": [0], "h1.732": [0], "c0x5": [0]},
+         full={"default": [0, 1, 2, 3, 4], "*": [0, 1, 2]}),
     dict(name="dambreak_3d", scene="studies/speed_accuracy/dambreak_3d.ini", metric="dambreak",
          title="3-D dam break: front vs Martin & Moyce (fitted delay)",
-         lref=("a", 0.1), ladder=[0.01, 0.00667, 0.005, 0.004],
+         lref=("a", 0.1), ladder=[0.0125, 0.01, 0.00833, 0.00667, 0.005],
          fixed=["time.t_end=0.25", "output.snapshot_dt=0.001", "output.csv_dt=0.01"],
          base=dict(viscosity="morris", alpha=0.0, density_diffusion="off", eddy_viscosity="off",
                    wall_mode="no_slip"),
-         quick={"default": [0, 1, 2], "delta_on": [0, 1], "*": [0]},
-         full={"default": [0, 1, 2, 3], "*": [0, 1, 2]}),
+         quick={"default": [0, 1, 2], "delta_on": [0, 1], "h1.732": [0], "cfl0.4": [0]},
+         full={"default": [0, 1, 2, 3, 4], "*": [0, 1, 2]}),
 ]
 
 # Option families: the marker of each, and its variants around a case's base (name, label,
@@ -133,6 +139,13 @@ def variants(case, c0):
 def levels_for(case, variant, quick):
     table = case["quick" if quick else "full"]
     return table.get(variant, table.get("*", []))
+
+
+def dambreak_T_end():
+    """The 2-D dam break's end time in Martin & Moyce's T = t sqrt(2g/a)."""
+    db = next(c for c in CASES if c["name"] == "dambreak_2d")
+    t_end = float(next(o for o in db["fixed"] if o.startswith("time.t_end=")).split("=")[1])
+    return t_end * math.sqrt(2 * 9.81 / db["lref"][1])
 
 
 def check_c0(binary, case):
@@ -184,6 +197,16 @@ def params_settings(run_dir):
                 cfl=num("time", "cfl"), c0_set=num("fluid", "c0"), t_end=num("time", "t_end"))
 
 
+def timed_run(cmd, cwd, log_path, env):
+    """Run cmd with its output in log_path; returns (exit code, wall seconds, core-seconds:
+    the user + system CPU time of the process and its children)."""
+    t0 = time.time()
+    with open(log_path, "w") as log:
+        p = subprocess.Popen(cmd, cwd=cwd, stdout=log, stderr=subprocess.STDOUT, env=env)
+        _, status, ru = os.wait4(p.pid, 0)
+    return os.waitstatus_to_exitcode(status), time.time() - t0, ru.ru_utime + ru.ru_stime
+
+
 def run_one(job, binary, out, binhash, fresh, keep):
     """Run one job (or reuse its result), measure it, return its result dict."""
     d = os.path.join(out, "runs", job["case"], job["variant"], f"L{job['level']}")
@@ -197,15 +220,10 @@ def run_one(job, binary, out, binhash, fresh, keep):
     shutil.rmtree(d, ignore_errors=True)
     os.makedirs(d)
     env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
-    t0 = time.time()
-    with open(os.path.join(d, "run.log"), "w") as log:
-        p = subprocess.Popen(cmd, cwd=ROOT, stdout=log, stderr=subprocess.STDOUT, env=env)
-        _, status, ru = os.wait4(p.pid, 0)
-        p.returncode = os.waitstatus_to_exitcode(status)
-    wall = time.time() - t0
-    res = dict(job, command=cmd[1:], binary=binhash, exit_code=p.returncode, wall_s=wall,
-               core_s=ru.ru_utime + ru.ru_stime, code="inletsph")
-    res["status"] = {0: "ok", 2: "unstable"}.get(p.returncode, "failed")
+    rc, wall, core = timed_run(cmd, ROOT, os.path.join(d, "run.log"), env)
+    res = dict(job, command=cmd[1:], binary=binhash, exit_code=rc, wall_s=wall, core_s=core,
+               code="inletsph")
+    res["status"] = {0: "ok", 2: "unstable"}.get(rc, "failed")
     ser_path = os.path.join(d, "series.csv")
     if os.path.exists(ser_path):
         ser = metrics.read_series(ser_path)
@@ -313,19 +331,21 @@ def main(argv):
                 err = r.get("metrics", {}).get("error", math.nan)
                 print(f"[{k + 1}/{len(jobs)} {time.time() - t0:6.0f} s] {r['case']} {r['variant']} "
                       f"L{r['level']}: {r['status']}, {r['core_s']:.1f} core-s, error {err:.4g}", flush=True)
+        print(f"{len(jobs)} runs, {a.jobs} at a time: {time.time() - t0:.0f} s wall, "
+              f"{sum(r['core_s'] for r in results):.0f} core-s in the runs", flush=True)
         rows = [csv_row(r) for r in sorted(results, key=lambda r: (r["case"], r["variant"], r["level"]))]
-        if a.dsph:
-            import speed_accuracy_dsph
-
-            db = next(c for c in CASES if c["name"] == "dambreak_2d")
-            t_end = float(next(o for o in db["fixed"] if o.startswith("time.t_end=")).split("=")[1])
-            speed_accuracy_dsph.run_all(a.dsph, a.dsph_csv, out, t_end * math.sqrt(2 * 9.81 / db["lref"][1]))
-        if os.path.exists(a.dsph_csv) and not a.no_dsph:
-            rows += read_csv(a.dsph_csv)
-        write_csv(csv_path, rows)
         with open(os.path.join(out, "traces.json"), "w") as f:
             json.dump({f"{r['case']}/{r['variant']}/L{r['level']}": r["metrics"]["_trace"]
                        for r in results if "_trace" in r.get("metrics", {})}, f)
+    else:
+        rows = [r for r in read_csv(csv_path) if r["code"] == "inletsph"]
+    if a.dsph:
+        import speed_accuracy_dsph
+
+        speed_accuracy_dsph.run_all(a.dsph, a.dsph_csv, out, dambreak_T_end())
+    if os.path.exists(a.dsph_csv) and not a.no_dsph:
+        rows += read_csv(a.dsph_csv)
+    write_csv(csv_path, rows)
     import speed_accuracy_plot
 
     os.makedirs(a.figdir, exist_ok=True)

@@ -4,10 +4,11 @@ speed-accuracy chart (scripts/speed_accuracy.py --dsph DIR; docs/speed_accuracy.
 
 The case, examples/main/01_DamBreak/CaseDambreakVal2D_Def.xml, is Martin & Moyce's geometry at
 a = 1 m (a column 1 m wide and 2 m high in a 4 m tank): it runs unchanged except for dp
-(a/dp = 25, 50, 100) and the end time, which is the inletsph dam break's in the experiment's
-dimensionless time T = t sqrt(2g/a). Its gauge Swl_z003 (a line 3 cm above the floor, every
-5 ms) gives the surge front, which is compared with the same Martin & Moyce data by the
-same rules as inletsph's (speed_accuracy_metrics.front_errors). The cost is the CPU time of
+(a/dp = 12.5, 20, 30, the a/dx of inletsph's quick ladder) and the end time, which is the
+inletsph dam break's in the experiment's dimensionless time T = t sqrt(2g/a). Its gauge
+Swl_z003 (a line 3 cm above the floor, every 5 ms) gives the surge front, which is compared
+with the same Martin & Moyce data by the same rules as inletsph's
+(speed_accuracy_metrics.front_errors). The cost is the CPU time of
 the solver process (GenCase, the case generation, is not counted: inletsph's set-up is in its
 run and is under a second here).
 
@@ -21,14 +22,14 @@ import os
 import re
 import shutil
 import subprocess
-import time
 
 import numpy as np
 
 import speed_accuracy_metrics as metrics
+from speed_accuracy import timed_run
 
 CASE = "CaseDambreakVal2D"
-DPS = (0.04, 0.02, 0.01)
+DPS = (0.08, 0.05, 0.03333)  # a/dp = 12.5, 20, 30: the quick ladder of inletsph's dam break
 A = 1.0  # the case's column width (m)
 
 
@@ -58,17 +59,17 @@ def front_series(gauge_csv):
 
 
 def run_out(path):
-    """Fluid particles, steps and runtime (s) from DualSPHysics' Run.out."""
+    """Fluid particles, all particles, steps and the solver's own runtime (s) from
+    DualSPHysics' Run.out (JSph.cpp's summary; counts may carry thousands separators)."""
     with open(path, errors="replace") as f:
         s = f.read()
 
     def grab(pat):
         m = re.findall(pat, s)
-        return m[-1] if m else ""
+        return m[-1].replace(",", "") if m else ""
 
-    return dict(fluid=grab(r"Fluid particles[^:]*:\s*(\d+)") or grab(r"Fluid=(\d+)") or grab(r"np\s*=\s*\d+.*?npf\s*=\s*(\d+)"),
-                total=grab(r"Particles[^:\n]*:\s*(\d+)"), steps=grab(r"Steps[^:\n]*:\s*(\d+)"),
-                runtime=grab(r"Runtime[^:\n]*:\s*([0-9.]+)") or grab(r"Simulation.*?([0-9.]+) sec"))
+    return dict(fluid=grab(r"CaseNfluid=([0-9,]+)"), total=grab(r"Particles of simulation \(initial\): ([0-9,]+)"),
+                steps=grab(r"Steps of simulation\.*: ([0-9,]+)"), runtime=grab(r"Total Runtime\.*: ([0-9.]+)"))
 
 
 def run_one(dsph, dp, T_end, work):
@@ -94,24 +95,19 @@ def run_one(dsph, dp, T_end, work):
                        cwd=binl, stdout=log, stderr=subprocess.STDOUT, env=env, check=True)
     t_end = t_end_for(T_end)
     cmd = [solver, os.path.join(outdir, CASE), outdir, "-ompthreads:1", f"-tmax:{t_end:.6g}"]
-    t0 = time.time()
-    with open(os.path.join(d, "solver.log"), "w") as log:
-        p = subprocess.Popen(cmd, cwd=d, stdout=log, stderr=subprocess.STDOUT, env=env)
-        _, status, ru = os.wait4(p.pid, 0)
-        p.returncode = os.waitstatus_to_exitcode(status)
-    wall = time.time() - t0
+    rc, wall, core = timed_run(cmd, d, os.path.join(d, "solver.log"), env)
     ro = run_out(os.path.join(outdir, "Run.out"))
     gauge = (glob_one(outdir, "GaugesSWL_Swl_z003.csv"))
     row = dict(case="dambreak_2d", code="DualSPHysics 5.4", family="DualSPHysics 5.4", variant="dsph",
                label="DualSPHysics 5.4 (CaseDambreakVal2D, 1 thread)", level=str(DPS.index(dp)),
                resolution=f"a/dx = {A / dp:.4g}", dx=f"{dp:g}", h_factor=f"{math.sqrt(2):.4g}",
                viscosity="artificial", alpha="0.02", density_diffusion="fourtakas", eddy_viscosity="off",
-               wall_mode="dbc", cfl="0.2", c0="", c0_factor="", integrator="verlet",
+               wall_mode="dbc", cfl="0.2", c0="", c0_factor="20", integrator="verlet", kernel="wendland",
                particles=ro["fluid"], steps=ro["steps"], t_sim=f"{t_end:.6g}", t_end=f"{t_end:.6g}",
-               wall_s=f"{wall:.2f}", core_s=f"{ru.ru_utime + ru.ru_stime:.2f}",
-               status="ok" if p.returncode == 0 else "failed", exit_code=p.returncode,
+               wall_s=f"{wall:.2f}", core_s=f"{core:.2f}",
+               status="ok" if rc == 0 else "failed", exit_code=rc,
                particles_total=ro["total"], runtime_s=ro["runtime"], command=" ".join(cmd))
-    if p.returncode == 0 and gauge:
+    if rc == 0 and gauge:
         T, Z = front_series(gauge)
         e0, ed, dT = metrics.front_errors(T, Z)
         row.update(error=f"{ed:.6g}", front_err=f"{e0:.6g}", front_err_delayed=f"{ed:.6g}",

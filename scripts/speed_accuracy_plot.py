@@ -17,6 +17,7 @@ import numpy as np
 from speed_accuracy import CASES, FAMILIES
 
 MARKER = dict(FAMILIES)
+REFERENCE = FAMILIES[-1][0]  # the reference code's family
 COLOUR = {f: c for (f, _), c in zip(FAMILIES, ["k", "C0", "C1", "C2", "C3", "C4", "C5", "C6", "C8", "C9"])}
 TITLE = {c["name"]: c["title"] for c in CASES}
 MORE = [("dambreak_2d", "front_err", "2-D dam break: front, unshifted"),
@@ -59,9 +60,10 @@ def pareto(points):
 
 def panel(ax, rows, case, key, title):
     """One log-log panel: key against core_s, a marker per family, the ladder of each variant
-    joined, the Pareto front, unstable runs as crosses at the top at their cost to failure."""
+    joined, inletsph's Pareto front (the reference code's points are not part of it), unstable
+    runs as crosses at the top at their cost to failure."""
     g = groups(rows, case)
-    pts, crosses = [], []
+    pts, own, crosses = [], [], []
     for (fam, var), rs in g.items():
         seen = {}
         for r in rs:
@@ -75,13 +77,14 @@ def panel(ax, rows, case, key, title):
             ax.plot(c, e, MARKER[fam], mfc=face, mec=COLOUR[fam], ms=6, ls="none",
                     label=rs[0].get("label") or var)
             pts += ok
+            own += ok if fam != REFERENCE else []
         crosses += [(num(r, "core_s"), COLOUR[fam]) for r in seen.get("unstable", [])]
     if not pts:
         ax.set_visible(False)
         return
     lo, hi = min(e for _, e in pts), max(e for _, e in pts)
     top = hi * 2.5
-    front = pareto(pts)
+    front = pareto(own)
     if len(front) > 1:
         fc, fe = zip(*front)
         ax.plot(fc, fe, "-", color="0.3", lw=2.0, alpha=0.35, drawstyle="steps-post", zorder=0,

@@ -48,7 +48,8 @@ INTEGRATOR = "symplectic_euler"  # the solver's only one (sim_step, docs/method.
 # own values of the axes (checked against each run's params.ini), and which ladder levels
 # each variant runs in the quick and the full mode ("*" = every variant not named). The quick
 # mode runs each case's default over the three coarsest levels and the other variants at one
-# level, about 1000 core-seconds in all (docs/speed_accuracy.md); the full mode runs finer.
+# level (the costly 3-D and 8 s cases only the variants their flow turns on), about 850
+# core-seconds in all (docs/speed_accuracy.md); the full mode runs finer.
 CASES = [
     dict(name="dambreak_2d", scene="tests/scenes/dambreak_2d.ini", metric="dambreak",
          title="2-D dam break: front vs Martin & Moyce (fitted delay)",
@@ -78,8 +79,7 @@ CASES = [
          fixed=["time.t_end=8", "output.snapshot_dt=0.5", "output.csv_dt=0.1"],
          base=dict(viscosity="morris", alpha=0.0, density_diffusion="off", eddy_viscosity="on",
                    wall_mode="wall_law"),
-         quick={"default": [0, 1, 2], "eddy_off": [0], "no_slip": [0], "delta_on": [0], "h1.732": [0],
-                "c0x5": [0], "cfl0.4": [0]},
+         quick={"default": [0, 1, 2], "eddy_off": [0], "no_slip": [0], "delta_on": [0]},
          full={"default": [0, 1, 2, 3, 4, 5], "*": [0, 2, 4]}),
     # the shaft 0.40 m deep (its 3 dx sink below the slab down to dx = 7.5 cm), the domain
     # deepened to hold it: a free outfall either way, so the captured flow is the scene's
@@ -90,7 +90,7 @@ CASES = [
                 "output.snapshot_dt=0", "output.csv_dt=0.01"],
          base=dict(viscosity="morris", alpha=0.0, density_diffusion="on", eddy_viscosity="on",
                    wall_mode="free_slip"),
-         quick={"default": [0, 1, 2], "delta_off": [0], "h1.732": [0], "c0x5": [0]},
+         quick={"default": [0, 1, 2], "delta_off": [0]},
          full={"default": [0, 1, 2, 3, 4], "*": [0, 1, 2]}),
     dict(name="dambreak_3d", scene="studies/speed_accuracy/dambreak_3d.ini", metric="dambreak",
          title="3-D dam break: front vs Martin & Moyce (fitted delay)",
@@ -98,7 +98,7 @@ CASES = [
          fixed=["time.t_end=0.25", "output.snapshot_dt=0.001", "output.csv_dt=0.01"],
          base=dict(viscosity="morris", alpha=0.0, density_diffusion="off", eddy_viscosity="off",
                    wall_mode="no_slip"),
-         quick={"default": [0, 1, 2], "delta_on": [0, 1], "h1.732": [0], "cfl0.4": [0]},
+         quick={"default": [0, 1, 2], "delta_on": [0, 1]},
          full={"default": [0, 1, 2, 3, 4], "*": [0, 1, 2]}),
 ]
 

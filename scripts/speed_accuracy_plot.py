@@ -95,6 +95,9 @@ def panel(ax, rows, case, key, title):
         ax.plot([], [], "x", color="0.3", ms=8, mew=2, label="unstable (at its cost to failure)")
     ax.set_xscale("log")
     ax.set_yscale("log")
+    from matplotlib.ticker import NullFormatter
+
+    ax.xaxis.set_minor_formatter(NullFormatter())  # a narrow range would label every minor tick
     ax.set_ylim(lo / 2.0, top)
     ax.set_xlabel("core-seconds (CPU time of the run)")
     ax.set_title(title, fontsize=9)

@@ -44,7 +44,8 @@ import speed_accuracy_metrics as metrics  # noqa: E402
 INTEGRATOR = "symplectic_euler"  # the solver's only one (sim_step, docs/method.md)
 
 # The cases: scene, metric, reference length for the resolution column (name, metres), the
-# ladder of dx (coarse to fine), the -P overrides every run of the case gets, the scene's
+# ladder of dx (coarse to fine; each dx divides the fluid block and any periodic length, so
+# the fill has no gap or short layer), the -P overrides every run of the case gets, the scene's
 # own values of the axes (checked against each run's params.ini), and which ladder levels
 # each variant runs in the quick and the full mode ("*" = every variant not named). The quick
 # mode runs each case's default over the three coarsest levels and the other variants at one
@@ -53,7 +54,7 @@ INTEGRATOR = "symplectic_euler"  # the solver's only one (sim_step, docs/method.
 CASES = [
     dict(name="dambreak_2d", scene="tests/scenes/dambreak_2d.ini", metric="dambreak",
          title="2-D dam break: front vs Martin & Moyce (fitted delay)",
-         lref=("a", 0.1), ladder=[0.008, 0.005, 0.00333, 0.002, 0.001],
+         lref=("a", 0.1), ladder=[0.01, 0.005, 0.00333, 0.002, 0.001],
          fixed=["time.t_end=0.42", "output.snapshot_dt=0.001", "output.csv_dt=0.01"],
          base=dict(viscosity="morris", alpha=0.0, density_diffusion="off", eddy_viscosity="off",
                    wall_mode="no_slip"),
@@ -68,19 +69,19 @@ CASES = [
          quick={"default": [0, 1, 2], "*": [1]}, full={"*": [0, 1, 2, 3]}),
     dict(name="hydrostatic_2d", scene="tests/scenes/hydrostatic_2d.ini", metric="hydrostatic",
          title="hydrostatic tank: RMS interior pressure error",
-         lref=("H", 0.3), ladder=[0.03, 0.02, 0.0125, 0.00625, 0.003125],
+         lref=("H", 0.3), ladder=[0.025, 0.02, 0.0125, 0.00625, 0.003125],
          fixed=["output.snapshot_dt=0", "output.csv_dt=0.05"],
          base=dict(viscosity="morris", alpha=0.05, density_diffusion="off", eddy_viscosity="off",
                    wall_mode="free_slip"),
          quick={"default": [0, 1, 2], "*": [1]}, full={"default": [0, 1, 2, 3, 4], "*": [0, 1, 2, 3]}),
     dict(name="open_channel", scene="tests/scenes/open_channel.ini", metric="channel",
          title="open channel: depth-averaged U vs the log law",
-         lref=("H", 0.01), ladder=[0.0025, 0.002, 0.00167, 0.00125, 0.001, 0.0005],
+         lref=("H", 0.01), ladder=[0.0025, 0.002, 0.00142857, 0.001, 0.0005],
          fixed=["time.t_end=8", "output.snapshot_dt=0.5", "output.csv_dt=0.1"],
          base=dict(viscosity="morris", alpha=0.0, density_diffusion="off", eddy_viscosity="on",
                    wall_mode="wall_law"),
          quick={"default": [0, 1, 2], "eddy_off": [0], "no_slip": [0], "delta_on": [0]},
-         full={"default": [0, 1, 2, 3, 4, 5], "*": [0, 2, 4]}),
+         full={"default": [0, 1, 2, 3, 4], "*": [0, 2, 3]}),
     # the shaft 0.40 m deep (its 3 dx sink below the slab down to dx = 7.5 cm), the domain
     # deepened to hold it: a free outfall either way, so the captured flow is the scene's
     dict(name="hec22_sag", scene="studies/hec22_sag/hec22_sag.ini", metric="sag",

@@ -4,7 +4,7 @@ speed-accuracy chart (scripts/speed_accuracy.py --dsph DIR; docs/speed_accuracy.
 
 The case, examples/main/01_DamBreak/CaseDambreakVal2D_Def.xml, is Martin & Moyce's geometry at
 a = 1 m (a column 1 m wide and 2 m high in a 4 m tank): it runs unchanged except for dp
-(a/dp = 12.5, 20, 30, the a/dx of inletsph's quick ladder) and the end time, which is the
+(a/dp = 10, 20, 30, the a/dx of inletsph's quick ladder) and the end time, which is the
 inletsph dam break's in the experiment's dimensionless time T = t sqrt(2g/a). Its gauge
 Swl_z003 (a line 3 cm above the floor, every 5 ms) gives the surge front, which is compared
 with the same Martin & Moyce data by the same rules as inletsph's
@@ -29,7 +29,7 @@ import speed_accuracy_metrics as metrics
 from speed_accuracy import timed_run
 
 CASE = "CaseDambreakVal2D"
-DPS = (0.08, 0.05, 0.03333)  # a/dp = 12.5, 20, 30: the quick ladder of inletsph's dam break
+DPS = (0.1, 0.05, 0.03333)  # a/dp = 10, 20, 30: the quick ladder of inletsph's dam break
 A = 1.0  # the case's column width (m)
 
 

@@ -95,9 +95,12 @@ def panel(ax, rows, case, key, title):
         ax.plot([], [], "x", color="0.3", ms=8, mew=2, label="unstable (at its cost to failure)")
     ax.set_xscale("log")
     ax.set_yscale("log")
-    from matplotlib.ticker import NullFormatter
+    from matplotlib.ticker import FuncFormatter
 
-    ax.xaxis.set_minor_formatter(NullFormatter())  # a narrow range would label every minor tick
+    # label the minor ticks at 2 and 5 x a power of ten only (all of them crowd a wide range,
+    # none leaves a panel within one decade unlabelled)
+    ax.xaxis.set_minor_formatter(FuncFormatter(
+        lambda v, _: f"{v:g}" if v > 0 and round(v / 10 ** math.floor(math.log10(v) + 1e-9)) in (2, 5) else ""))
     ax.set_ylim(lo / 2.0, top)
     ax.set_xlabel("core-seconds (CPU time of the run)")
     ax.set_title(title, fontsize=9)

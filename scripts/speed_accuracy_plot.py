@@ -88,7 +88,7 @@ def panel(ax, rows, case, key, title):
     if len(front) > 1:
         fc, fe = zip(*front)
         ax.plot(fc, fe, "-", color="0.3", lw=2.0, alpha=0.35, drawstyle="steps-post", zorder=0,
-                label="Pareto front")
+                label="Pareto front (inletsph)")
     for c, col in crosses:
         ax.plot([c], [top / 1.6], "x", color=col, ms=9, mew=2)
     if crosses:
@@ -135,7 +135,8 @@ def fig_more(rows, path):
 
 
 def order(rows):
-    """Observed order p of each variant's ladder: least squares of log error on log dx."""
+    """Observed order p of a variant's ladder, error ~ dx^p: the least-squares slope of log
+    error on log dx (positive when the error falls with dx)."""
     dx = np.array([num(r, "dx") for r in rows])
     e = np.array([num(r, "error") for r in rows])
     ok = (e > 0) & np.isfinite(e) & np.array([r["status"] == "ok" for r in rows])
@@ -156,7 +157,7 @@ def fig_convergence(rows, path):
                 continue
             res = [case["lref"][1] / num(r, "dx") for r in ok]
             p = order(rs)
-            lab = (rs[0].get("label") or var) + (f" (order {-p:.2f})" if not math.isnan(p) else "")
+            lab = (rs[0].get("label") or var) + (f" (order {p:.2f})" if not math.isnan(p) else "")
             ax.plot(res, [num(r, "error") for r in ok], "-" + MARKER[fam], color=COLOUR[fam], ms=5, lw=0.8,
                     label=lab)
             any_ = True
@@ -246,5 +247,5 @@ def summary(rows):
                              f"{er:.3g} | {cr:.3g} |")
             p = order(rs)
             if not math.isnan(p):
-                lines.append(f"| {var}: observed order {-p:.2f} | | | | | | |")
+                lines.append(f"| {var}: observed order {p:.2f} | | | | | | |")
     return lines

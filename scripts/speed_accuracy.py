@@ -49,7 +49,7 @@ INTEGRATOR = "symplectic_euler"  # the solver's only one (sim_step, docs/method.
 # own values of the axes (checked against each run's params.ini), and which ladder levels
 # each variant runs in the quick and the full mode ("*" = every variant not named). The quick
 # mode runs each case's default over the three coarsest levels and the other variants at one
-# level (the costly 3-D and 8 s cases only the variants their flow turns on), about 850
+# level (the costly 3-D and 8 s cases only the variants their flow turns on), about 800
 # core-seconds in all (docs/speed_accuracy.md); the full mode runs finer.
 CASES = [
     dict(name="dambreak_2d", scene="tests/scenes/dambreak_2d.ini", metric="dambreak",

@@ -6,7 +6,8 @@ The case, examples/main/01_DamBreak/CaseDambreakVal2D_Def.xml, is Martin & Moyce
 a = 1 m (a column 1 m wide and 2 m high in a 4 m tank): it runs unchanged except for dp
 (a/dp = 10, 20, 30, the a/dx of inletsph's quick ladder) and the end time, which is the
 inletsph dam break's in the experiment's dimensionless time T = t sqrt(2g/a). Its gauge
-Swl_z003 (a line 3 cm above the floor, every 5 ms) gives the surge front, which is compared
+Swl_z003 (a line 3 dp above the floor, as the case's 3 cm at its dp = 1 cm; every 5 ms)
+gives the surge front, which is compared
 with the same Martin & Moyce data by the same rules as inletsph's
 (speed_accuracy_metrics.front_errors). The cost is the CPU time of
 the solver process (GenCase, the case generation, is not counted: inletsph's set-up is in its
@@ -31,6 +32,11 @@ from speed_accuracy import timed_run
 CASE = "CaseDambreakVal2D"
 DPS = (0.1, 0.05, 0.03333)  # a/dp = 10, 20, 30: the quick ladder of inletsph's dam break
 A = 1.0  # the case's column width (m)
+
+
+def gauge_z(dp):
+    """Height (m) of the front gauge's line for a particle spacing dp."""
+    return 3.0 * dp
 
 
 def t_end_for(T_end, g=9.81):
@@ -86,6 +92,12 @@ def run_one(dsph, dp, T_end, work):
     xml, n = re.subn(r'(<definition dp=")[0-9.eE+-]+(")', rf"\g<1>{dp:g}\g<2>", xml)
     if n != 1:
         raise RuntimeError(f"{src}: no single <definition dp=...>")
+    # the front gauge at 3 dp above the floor, as the case has it (3 cm) at its own dp = 1 cm:
+    # at a coarser dp a line 3 cm up lies in the gap the boundary particles keep below the
+    # fluid, reads the thin surge as dry and stops at the column's foot
+    xml, n = re.subn(r'z="0\.03"', f'z="{gauge_z(dp):g}"', xml)
+    if n != 2:
+        raise RuntimeError(f"{src}: Swl_z003 is not the line z = 0.03 m of the case")
     with open(os.path.join(d, CASE + "_Def.xml"), "w") as f:
         f.write(xml)
     env = dict(os.environ, LD_LIBRARY_PATH=binl + ":" + os.environ.get("LD_LIBRARY_PATH", ""))
@@ -106,7 +118,7 @@ def run_one(dsph, dp, T_end, work):
                particles=ro["fluid"], steps=ro["steps"], t_sim=f"{t_end:.6g}", t_end=f"{t_end:.6g}",
                wall_s=f"{wall:.2f}", core_s=f"{core:.2f}",
                status="ok" if rc == 0 else "failed", exit_code=rc,
-               particles_total=ro["total"], runtime_s=ro["runtime"], command=" ".join(cmd))
+               gauge_z=f"{gauge_z(dp):g}", particles_total=ro["total"], runtime_s=ro["runtime"], command=" ".join(cmd))
     if rc == 0 and gauge:
         T, Z = front_series(gauge)
         e0, ed, dT = metrics.front_errors(T, Z)
@@ -132,7 +144,7 @@ def run_all(dsph, cache_csv, work, T_end):
     t_end = t_end_for(T_end)
     for dp in DPS:
         if any(abs(float(r["dx"]) - dp) < 1e-12 and abs(float(r["t_end"]) - t_end) < 1e-6 and r["status"] == "ok"
-               for r in rows):
+               and r.get("gauge_z") == f"{gauge_z(dp):g}" for r in rows):
             continue
         print(f"DualSPHysics: dp = {dp:g} to t = {t_end:.4g} s", flush=True)
         row = run_one(dsph, dp, T_end, os.path.join(work, "dsph"))

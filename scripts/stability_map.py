@@ -71,7 +71,8 @@ def run_point(job, binary, out):
     with open(log) as f:
         text = f.read()
     res = {k: job[k] for k in FIELDS if k in job}
-    res.update(exit_code=rc, core_s=f"{core:.2f}", command=" ".join(cmd[3:]),
+    rel = ["./" + os.path.relpath(binary, ROOT), "-o", os.path.relpath(d, ROOT)] + cmd[6:]
+    res.update(exit_code=rc, core_s=f"{core:.2f}", command=" ".join(rel),
                status={0: "stable", 2: "unstable"}.get(rc, "failed"))
     m = UNSTABLE.search(text)
     if m:

@@ -113,6 +113,9 @@ void sim_memory_parts(const struct sim *m, struct sim_mem *mm);
 /* The total of sim_memory_parts (bytes, this rank; --check's memory estimate). */
 size_t sim_memory(const struct sim *m);
 
+/* The largest speed the scene can make (m/s); the automatic c0 is 10 x this. */
+double sim_largest_speed(const struct scene *sc);
+
 /* Inside-solid test by the primitives of the scene (used to fill fluid blocks). */
 int sim_inside_solid(const struct scene *sc, const double x[3]);
 

@@ -545,6 +545,25 @@ static int run_open_sim(struct run *r)
     return all_ok(rc, r->comm) ? ISPH_OK : ISPH_ERR;
 }
 
+/* --check: a warning when CFL or c0 lie outside the region the stability map found stable
+ * (the 2-D dam break through its impact at a/dx = 10 and 20, docs/speed_accuracy.md): with
+ * delta-SPH off c0 >= 10 v and CFL <= 0.6, with it on c0 >= 5 v and CFL <= 0.8 (the largest
+ * CFL mapped); v is the largest speed the scene can make. */
+static void warn_stability_map(const struct scene *sc, double c0)
+{
+    const double v = sim_largest_speed(sc), f = c0 / v;
+    const double fmin = sc->density_diffusion ? 5.0 : 10.0, cmax = sc->density_diffusion ? 0.8 : 0.6;
+    const char *dsph = sc->density_diffusion ? "on" : "off";
+    if (f < fmin * (1.0 - 1e-6))
+        printf("  warning: c0 = %g m/s is %.3g x the largest speed (%g m/s); the stability map's dam break "
+               "went unstable in its impact below %g x with delta-SPH %s (docs/speed_accuracy.md)\n",
+               c0, f, v, fmin, dsph);
+    if (sc->cfl > cmax * (1.0 + 1e-6))
+        printf("  warning: CFL %g is above %g, the largest the stability map found stable with delta-SPH %s "
+               "(docs/speed_accuracy.md)\n",
+               sc->cfl, cmax, dsph);
+}
+
 /* Phase 2: what is about to run, on stdout (rank 0; collective). */
 static void run_print_setup(struct run *r)
 {
@@ -561,6 +580,7 @@ static void run_print_setup(struct run *r)
     if (r->rank == 0) {
         printf("inletsph: scene '%s' (%s), %d-D, dx = %g m, h = %g m, c0 = %g m/s\n", sc->name, sc->file,
                sc->dim, m->dx, m->h, m->sp.c0);
+        if (r->o->check) warn_stability_map(sc, m->sp.c0);
         printf("  fluid particles %ld, inflow buffer %ld, boundary points %ld, neighbours/particle %.1f\n",
                r->d.n_fluid, r->d.n_buffer, nbp, nlist_mean(&m->nl));
         printf("  memory estimate %.1f MiB (%zu bytes per particle in the field list), %d rank(s)\n",

@@ -127,10 +127,10 @@ static int in_solid_cb(const void *sc, const double x[3]) { return sim_inside_so
 /* the primitives only: a mesh's test is a pass over its triangles */
 static int in_primitive_cb(const void *sc, const double x[3]) { return inside_any(sc, x, 0); }
 
-/* Speed of sound: the scene's, or 10 x the largest speed the scene can make. */
-static double auto_c0(const struct scene *sc)
+/* The largest speed the scene can make: v_ref, the fluid blocks' and inflows' speeds, the
+ * rain's terminal speed and the free fall over the height of water and domain below it. */
+double sim_largest_speed(const struct scene *sc)
 {
-    if (sc->c0 > 0.0) return sc->c0;
     const int vert = scene_vertical_axis(sc);
     double g = 0.0;
     for (int k = 0; k < 3; k++) g += sc->gravity[k] * sc->gravity[k];
@@ -161,8 +161,11 @@ static double auto_c0(const struct scene *sc)
     double vf = zmax > zmin ? sqrt(2.0 * g * (zmax - zmin)) : 0.0;
     if (vf > v) v = vf;
     if (v <= 0.0) v = 1.0;
-    return 10.0 * v;
+    return v;
 }
+
+/* Speed of sound: the scene's, or 10 x the largest speed the scene can make. */
+static double auto_c0(const struct scene *sc) { return sc->c0 > 0.0 ? sc->c0 : 10.0 * sim_largest_speed(sc); }
 
 static int sim_owns(const void *ctx, const double x[3])
 {

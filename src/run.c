@@ -548,10 +548,16 @@ static int run_open_sim(struct run *r)
 /* --check: a warning when CFL or c0 lie outside the region the stability map found stable
  * (the 2-D dam break through its impact at a/dx = 10 and 20, docs/speed_accuracy.md): with
  * delta-SPH off c0 >= 10 v and CFL <= 0.6, with it on c0 >= 5 v and CFL <= 0.8 (the largest
- * CFL mapped); v is the largest speed the scene can make. */
+ * CFL mapped); v is the largest speed the scene can make. The c0 rule is one of water
+ * falling under gravity onto a wall; a flow without gravity or periodic along an axis
+ * (Couette, Poiseuille, the open channel: driven at speeds that sim_largest_speed's free
+ * fall does not measure, with a c0 of their own) is not checked against it. */
 static void warn_stability_map(const struct scene *sc, double c0)
 {
-    const double v = sim_largest_speed(sc), f = c0 / v;
+    const double g2 = sc->gravity[0] * sc->gravity[0] + sc->gravity[1] * sc->gravity[1] +
+                      sc->gravity[2] * sc->gravity[2];
+    const int driven = g2 == 0.0 || sc->periodic[0] || sc->periodic[1] || sc->periodic[2];
+    const double v = sim_largest_speed(sc), f = driven ? INFINITY : c0 / v;
     const double fmin = sc->density_diffusion ? 5.0 : 10.0, cmax = sc->density_diffusion ? 0.8 : 0.6;
     const char *dsph = sc->density_diffusion ? "on" : "off";
     if (f < fmin * (1.0 - 1e-6))

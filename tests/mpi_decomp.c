@@ -331,12 +331,8 @@ static void test_rebalancing_follows_the_water(void)
 
 int main(int argc, char **argv)
 {
-    err_mpi(MPI_Init(&argc, &argv));
-    err_mpi(MPI_Comm_rank(MPI_COMM_WORLD, &rank));
-    err_mpi(MPI_Comm_size(MPI_COMM_WORLD, &size));
-    char dir[256] = "/tmp/inletsph_mpi_decomp_XXXXXX";
-    if (rank == 0 && !mkdtemp(dir)) err_fatal("mkdtemp failed");
-    err_mpi(MPI_Bcast(dir, sizeof dir, MPI_CHAR, 0, MPI_COMM_WORLD));
+    char dir[256];
+    mu_begin(&argc, &argv, "mpi_decomp", &rank, &size, dir);
 
     if (argc > 1 && strcmp(argv[1], "case1") == 0) {
         test_paper_case1();
@@ -348,14 +344,5 @@ int main(int argc, char **argv)
         test_rebalancing_follows_the_water();
     }
 
-    int total = 0;
-    err_mpi(MPI_Allreduce(&failures, &total, 1, MPI_INT, MPI_SUM, MPI_COMM_WORLD));
-    if (rank == 0) {
-        char cmd[300];
-        snprintf(cmd, sizeof cmd, "rm -rf %s", dir);
-        if (system(cmd) != 0) printf("could not remove %s\n", dir);
-        printf("mpi_decomp on %d rank(s): %s (%d failed checks)\n", size, total ? "FAILED" : "passed", total);
-    }
-    err_mpi(MPI_Finalize());
-    return total > 100 ? 100 : total;
+    return mu_end("mpi_decomp", dir);
 }

@@ -63,12 +63,8 @@ static void refused_everywhere(const char *path, const char *want)
 
 int main(int argc, char **argv)
 {
-    err_mpi(MPI_Init(&argc, &argv));
-    err_mpi(MPI_Comm_rank(MPI_COMM_WORLD, &rank));
-    err_mpi(MPI_Comm_size(MPI_COMM_WORLD, &size));
-    char dir[256] = "/tmp/inletsph_mpi_faults_XXXXXX", ck[300], bad[300];
-    if (rank == 0 && !mkdtemp(dir)) err_fatal("mkdtemp failed");
-    err_mpi(MPI_Bcast(dir, sizeof dir, MPI_CHAR, 0, MPI_COMM_WORLD));
+    char dir[256], ck[300], bad[300];
+    mu_begin(&argc, &argv, "mpi_faults", &rank, &size, dir);
     snprintf(ck, sizeof ck, "%s/ckpt.h5", dir);
     snprintf(bad, sizeof bad, "%s/bad.h5", dir);
 
@@ -117,14 +113,5 @@ int main(int argc, char **argv)
     refused_everywhere(bad, "attribute format");
     part_free(&s);
 
-    int total = 0;
-    err_mpi(MPI_Allreduce(&failures, &total, 1, MPI_INT, MPI_SUM, MPI_COMM_WORLD));
-    if (rank == 0) {
-        unlink(ck);
-        unlink(bad);
-        rmdir(dir);
-        printf("mpi_faults on %d rank(s): %s (%d failed checks)\n", size, total ? "FAILED" : "passed", total);
-    }
-    err_mpi(MPI_Finalize());
-    return total > 100 ? 100 : total;
+    return mu_end("mpi_faults", dir);
 }

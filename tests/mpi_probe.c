@@ -194,12 +194,8 @@ static void test_ponding_map_matches_one_rank(void)
 
 int main(int argc, char **argv)
 {
-    err_mpi(MPI_Init(&argc, &argv));
-    err_mpi(MPI_Comm_rank(MPI_COMM_WORLD, &rank));
-    err_mpi(MPI_Comm_size(MPI_COMM_WORLD, &size));
-    char dir[256] = "/tmp/inletsph_mpi_probe_XXXXXX";
-    if (rank == 0 && !mkdtemp(dir)) err_fatal("mkdtemp failed");
-    err_mpi(MPI_Bcast(dir, sizeof dir, MPI_CHAR, 0, MPI_COMM_WORLD));
+    char dir[256];
+    mu_begin(&argc, &argv, "mpi_probe", &rank, &size, dir);
 
     static struct scene sc;
     static struct sim m;
@@ -214,14 +210,5 @@ int main(int argc, char **argv)
     test_probes_csv_matches_one_rank(&sc, dir);
     test_ponding_map_matches_one_rank();
 
-    int total = 0;
-    err_mpi(MPI_Allreduce(&failures, &total, 1, MPI_INT, MPI_SUM, MPI_COMM_WORLD));
-    if (rank == 0) {
-        char cmd[300];
-        snprintf(cmd, sizeof cmd, "rm -rf %s", dir);
-        if (system(cmd) != 0) printf("could not remove %s\n", dir);
-        printf("mpi_probe on %d rank(s): %s (%d failed checks)\n", size, total ? "FAILED" : "passed", total);
-    }
-    err_mpi(MPI_Finalize());
-    return total > 100 ? 100 : total;
+    return mu_end("mpi_probe", dir);
 }

@@ -53,15 +53,11 @@ static int owner(int64_t k) { return (int)((uint64_t)(k * 2654435761u) % (uint64
 
 int main(int argc, char **argv)
 {
-    err_mpi(MPI_Init(&argc, &argv));
-    err_mpi(MPI_Comm_rank(MPI_COMM_WORLD, &rank));
-    err_mpi(MPI_Comm_size(MPI_COMM_WORLD, &size));
+    char dir[256];
+    mu_begin(&argc, &argv, "mpi_render", &rank, &size, dir);
     struct err_msg e = {{0}};
     static struct scene sc;
     if (scene_load_string(&sc, "mpi_render.ini", SCENE, NULL, 0, &e) != ISPH_OK) err_fatal("%s", e.text);
-    char dir[256] = "/tmp/inletsph_mpi_render_XXXXXX";
-    if (rank == 0 && !mkdtemp(dir)) err_fatal("mkdtemp failed");
-    err_mpi(MPI_Bcast(dir, sizeof dir, MPI_CHAR, 0, MPI_COMM_WORLD));
 
     /* this rank's share, in reverse id order */
     struct part_store s;
@@ -150,10 +146,5 @@ int main(int argc, char **argv)
     render_series_close(&rs);
     part_free(&s);
     bnd_free(&bp);
-    int total = 0;
-    err_mpi(MPI_Allreduce(&failures, &total, 1, MPI_INT, MPI_SUM, MPI_COMM_WORLD));
-    if (rank == 0)
-        printf("mpi_render on %d rank(s): %s (%d failed checks)\n", size, total ? "FAILED" : "passed", total);
-    err_mpi(MPI_Finalize());
-    return total > 100 ? 100 : total;
+    return mu_end("mpi_render", dir);
 }

@@ -90,20 +90,6 @@ static int count_tmp(const char *dir)
     return n;
 }
 
-static void rm_dir(const char *dir)
-{
-    DIR *dp = opendir(dir);
-    struct dirent *de;
-    char p[1024];
-    while (dp && (de = readdir(dp))) {
-        if (!strcmp(de->d_name, ".") || !strcmp(de->d_name, "..")) continue;
-        snprintf(p, sizeof p, "%s/%s", dir, de->d_name);
-        unlink(p);
-    }
-    if (dp) closedir(dp);
-    rmdir(dir);
-}
-
 static void test_snapshot_uneven_counts(const char *dir, int dim)
 {
     struct part_store s, r, all_w, all_r;
@@ -278,12 +264,8 @@ static void test_failure_is_reported_on_every_rank(const char *dir)
 
 int main(int argc, char **argv)
 {
-    err_mpi(MPI_Init(&argc, &argv));
-    err_mpi(MPI_Comm_rank(MPI_COMM_WORLD, &rank));
-    err_mpi(MPI_Comm_size(MPI_COMM_WORLD, &size));
-    char dir[256] = "/tmp/inletsph_mpi_snapshot_XXXXXX";
-    if (rank == 0 && !mkdtemp(dir)) err_fatal("mkdtemp failed");
-    err_mpi(MPI_Bcast(dir, sizeof dir, MPI_CHAR, 0, MPI_COMM_WORLD));
+    char dir[256];
+    mu_begin(&argc, &argv, "mpi_snapshot", &rank, &size, dir);
 
     test_snapshot_uneven_counts(dir, 3);
     test_snapshot_uneven_counts(dir, 2);
@@ -292,14 +274,5 @@ int main(int argc, char **argv)
     test_all_ranks_empty(dir);
     test_failure_is_reported_on_every_rank(dir);
 
-    int total = 0;
-    err_mpi(MPI_Allreduce(&failures, &total, 1, MPI_INT, MPI_SUM, MPI_COMM_WORLD));
-    err_mpi(MPI_Barrier(MPI_COMM_WORLD));
-    if (rank == 0) {
-        rm_dir(dir);
-        printf("mpi_snapshot on %d rank(s): %s (%d failed checks)\n", size, total ? "FAILED" : "passed",
-               total);
-    }
-    err_mpi(MPI_Finalize());
-    return total > 100 ? 100 : total;
+    return mu_end("mpi_snapshot", dir);
 }

@@ -1,7 +1,8 @@
 #ifndef ISPH_MPIUTIL_H
 #define ISPH_MPIUTIL_H
 /* Helpers of the MPI test programs (tests/mpi_*.c): a check macro that counts failures
- * per rank, and gathering every rank's particles to rank 0 in id order. */
+ * per rank, the start and end every program shares (MPI, a temporary folder, the summed
+ * result), and gathering every rank's particles to rank 0 in id order. */
 #include <mpi.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -23,6 +24,37 @@ static int failures;
             fflush(stdout);                                                      \
         }                                                                        \
     } while (0)
+
+/* Start of an MPI test program `name`: MPI up, this rank and the size, and a fresh folder
+ * /tmp/inletsph_<name>_XXXXXX made by rank 0 whose name every rank gets in dir. */
+static inline void mu_begin(int *argc, char ***argv, const char *name, int *rank, int *size, char dir[256])
+{
+    err_mpi(MPI_Init(argc, argv));
+    err_mpi(MPI_Comm_rank(MPI_COMM_WORLD, rank));
+    err_mpi(MPI_Comm_size(MPI_COMM_WORLD, size));
+    snprintf(dir, 256, "/tmp/inletsph_%s_XXXXXX", name);
+    if (*rank == 0 && !mkdtemp(dir)) err_fatal("mkdtemp failed");
+    err_mpi(MPI_Bcast(dir, 256, MPI_CHAR, 0, MPI_COMM_WORLD));
+}
+
+/* End of the program begun by mu_begin: the failed checks summed over the ranks, the folder
+ * and all in it removed, one line printed by rank 0, MPI down. Returns the exit
+ * status, the same on every rank: the number of failed checks (at most 100). */
+static inline int mu_end(const char *name, const char *dir)
+{
+    int rank, size, total = 0;
+    err_mpi(MPI_Comm_rank(MPI_COMM_WORLD, &rank));
+    err_mpi(MPI_Comm_size(MPI_COMM_WORLD, &size));
+    err_mpi(MPI_Allreduce(&failures, &total, 1, MPI_INT, MPI_SUM, MPI_COMM_WORLD));
+    if (rank == 0) {
+        char cmd[300];
+        snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
+        if (system(cmd) != 0) printf("could not remove %s\n", dir);
+        printf("%s on %d rank(s): %s (%d failed checks)\n", name, size, total ? "FAILED" : "passed", total);
+    }
+    err_mpi(MPI_Finalize());
+    return total > 100 ? 100 : total;
+}
 
 struct mu_pair {
     int64_t id;

@@ -97,12 +97,10 @@ wait_job() {
 submit() { sbatch --parsable "$@" || echo "submit-failed"; }
 
 echo "== 1. a 2-task job equals mpirun -n 2"
-t1=$(date +%s)
 j1=$(submit -n 2 -J t1 -o "$w/t1.out" scripts/slurm/run.sbatch tests/scenes/dambreak_2d.ini -q -P time.t_end=0.02 -o "$w/t1")
 j1m=$(INLETSPH_LAUNCHER=mpirun submit -n 2 -J t1m -o "$w/t1m.out" scripts/slurm/run.sbatch \
     tests/scenes/dambreak_2d.ini -q -P time.t_end=0.02 -o "$w/t1m")
 s1=$(wait_job "$j1" 180)
-wall1=$(($(date +%s) - t1))
 s1m=$(wait_job "$j1m" 180)
 mpirun -n 2 ./inletsph -q -P time.t_end=0.02 -o "$w/t1_ref" tests/scenes/dambreak_2d.ini > "$w/t1_ref.out" 2>&1
 check "srun job COMPLETED, exit 0 ($s1, $(job_field "$j1" ExitCode))" [ "$s1 $(job_field "$j1" ExitCode)" = "COMPLETED 0:0" ]
@@ -122,15 +120,29 @@ check "unstable run: FAILED, exit 2, no restart ($s4u, $(job_field "$j4u" ExitCo
     [ "$s4u $(job_field "$j4u" ExitCode) $(job_field "$j4u" Restarts)" = "FAILED 2:0 0" ]
 
 echo "== 2. the time limit: checkpoint, requeue, continue, finish bit for bit"
-# a run of about 70 s here (scaled from test 1's wall time). slurmctld looks at time limits
-# every 30 s and sends the signal at the first look within lead + 30 s of the limit, so
-# 10-40 s into each attempt; the limit itself ends the job 60-90 s in.
-t_end=$(awk -v w="$wall1" 'BEGIN { k = int(100 * 0.02 * 70 / (w > 1 ? w : 1) + 0.5);
-    print (k < 6 ? 6 : k > 25 ? 25 : k) / 100 }')
-echo "  t_end = $t_end s (test 1 took $wall1 s for 0.02 s)"
+# a run of about 100 s on this machine, scaled from the wall time of 0.02 s of the dam break
+# under mpirun -n 2 (a third of the difference between a 0.08 s and a 0.02 s run: no
+# start-up, no scheduling in it). slurmctld looks at time limits every 30 s and sends the
+# signal at the first look within lead + 30 s of the limit, so 10-40 s into each attempt;
+# the limit itself ends the job 60-90 s in. The run must outlast 40 s of one attempt on
+# any machine, so its simulated time is not bounded by the scene's own t_end (0.25 s; a
+# fast machine needs several seconds of sloshing). The snapshot interval grows with it
+# (a decimal multiple of 0.01 s) so that the movie stays near 25 frames.
+wall_of() {
+    local a b
+    a=$(date +%s.%N)
+    mpirun -n 2 ./inletsph -q -P time.t_end="$1" -o "$w/t2_rate" tests/scenes/dambreak_2d.ini > /dev/null 2>&1
+    b=$(date +%s.%N)
+    awk -v a="$a" -v b="$b" 'BEGIN { print b - a }'
+}
+wall1=$(awk -v a="$(wall_of 0.02)" -v b="$(wall_of 0.08)" 'BEGIN { printf "%.2f", (b - a) / 3 }')
+read -r t_end snap_dt < <(awk -v w="$wall1" 'BEGIN { if (w < 0.1) w = 0.1;
+    k = int(100 * 0.02 * 100 / w + 0.5); if (k < 6) k = 6; if (k > 1000) k = 1000;
+    print k / 100, int((k + 24) / 25) / 100 }')
+echo "  t_end = $t_end s, snapshots every $snap_dt s (mpirun -n 2 took $wall1 s for 0.02 s)"
 t2=$(date +%s)
 j2=$(submit -n 2 -J t2 --time=1 --signal=B:USR1@20 -o "$w/t2.out" scripts/slurm/run.sbatch \
-    tests/scenes/dambreak_2d.ini -q -P time.t_end="$t_end" -o "$w/t2")
+    tests/scenes/dambreak_2d.ini -q -P time.t_end="$t_end" -P output.snapshot_dt="$snap_dt" -o "$w/t2")
 movie=$(scripts/slurm/movie.sbatch --after "$j2" --tasks 2 "$w/t2" tests/scenes/dambreak_2d.ini)
 echo "  $movie"
 jenc=$(echo "$movie" | sed -n 's/.*encoded by job \([0-9]*\).*/\1/p')
@@ -138,7 +150,7 @@ jarr=$(echo "$movie" | sed -n 's/.*job array \([0-9]*\).*/\1/p')
 s2=$(wait_job "$j2" 900)
 echo "  job $j2: $s2 after $(($(date +%s) - t2)) s, $(job_field "$j2" Restarts) requeue(s)"
 senc=$(wait_job "${jenc:-0}" 300)
-mpirun -n 2 ./inletsph -q -P time.t_end="$t_end" -o "$w/t2_ref" tests/scenes/dambreak_2d.ini > "$w/t2_ref.out" 2>&1
+mpirun -n 2 ./inletsph -q -P time.t_end="$t_end" -P output.snapshot_dt="$snap_dt" -o "$w/t2_ref" tests/scenes/dambreak_2d.ini > "$w/t2_ref.out" 2>&1
 check "COMPLETED, exit 0 ($s2, $(job_field "$j2" ExitCode))" [ "$s2 $(job_field "$j2" ExitCode)" = "COMPLETED 0:0" ]
 check "requeued at least once ($(job_field "$j2" Restarts))" [ "$(job_field "$j2" Restarts)" -ge 1 ]
 check "every attempt but the last stopped by the signal with a checkpoint" \

@@ -55,6 +55,7 @@
 #include <sys/stat.h>
 #include <time.h>
 
+#include "advice.h"
 #include "csvlog.h"
 #include "geometry.h"
 #include "inlet.h"
@@ -66,6 +67,8 @@
 #include "snapshot.h"
 
 #define RUN_PATH 1024
+/* --check's cost measurement: about this many seconds of stepping (advice.h) */
+#define RUN_CHECK_WALL 1.5
 #define RUN_FILE (RUN_PATH + 64) /* a file inside the output folder */
 
 /* mkdir -p; ISPH_ERR with a message naming the folder (shortened if long, so that the
@@ -545,31 +548,6 @@ static int run_open_sim(struct run *r)
     return all_ok(rc, r->comm) ? ISPH_OK : ISPH_ERR;
 }
 
-/* --check: a warning when CFL or c0 lie outside the region the stability map found stable
- * (the 2-D dam break through its impact at a/dx = 10 and 20, docs/speed_accuracy.md): with
- * delta-SPH off c0 >= 10 v and CFL <= 0.6, with it on c0 >= 5 v and CFL <= 0.8 (the largest
- * CFL mapped); v is the largest speed the scene can make. The c0 rule is one of water
- * falling under gravity onto a wall; a flow without gravity or periodic along an axis
- * (Couette, Poiseuille, the open channel: driven at speeds that sim_largest_speed's free
- * fall does not measure, with a c0 of their own) is not checked against it. */
-static void warn_stability_map(const struct scene *sc, double c0)
-{
-    const double g2 = sc->gravity[0] * sc->gravity[0] + sc->gravity[1] * sc->gravity[1] +
-                      sc->gravity[2] * sc->gravity[2];
-    const int driven = g2 == 0.0 || sc->periodic[0] || sc->periodic[1] || sc->periodic[2];
-    const double v = sim_largest_speed(sc), f = driven ? INFINITY : c0 / v;
-    const double fmin = sc->density_diffusion ? 5.0 : 10.0, cmax = sc->density_diffusion ? 0.8 : 0.6;
-    const char *dsph = sc->density_diffusion ? "on" : "off";
-    if (f < fmin * (1.0 - 1e-6))
-        printf("  warning: c0 = %g m/s is %.3g x the largest speed (%g m/s); the stability map's dam break "
-               "went unstable in its impact below %g x with delta-SPH %s (docs/speed_accuracy.md)\n",
-               c0, f, v, fmin, dsph);
-    if (sc->cfl > cmax * (1.0 + 1e-6))
-        printf("  warning: CFL %g is above %g, the largest the stability map found stable with delta-SPH %s "
-               "(docs/speed_accuracy.md)\n",
-               sc->cfl, cmax, dsph);
-}
-
 /* Phase 2: what is about to run, on stdout (rank 0; collective). */
 static void run_print_setup(struct run *r)
 {
@@ -586,13 +564,16 @@ static void run_print_setup(struct run *r)
     if (r->rank == 0) {
         printf("inletsph: scene '%s' (%s), %d-D, dx = %g m, h = %g m, c0 = %g m/s\n", sc->name, sc->file,
                sc->dim, m->dx, m->h, m->sp.c0);
-        if (r->o->check) warn_stability_map(sc, m->sp.c0);
         printf("  fluid particles %ld, inflow buffer %ld, boundary points %ld, neighbours/particle %.1f\n",
                r->d.n_fluid, r->d.n_buffer, nbp, nlist_mean(&m->nl));
         printf("  memory estimate %.1f MiB (%zu bytes per particle in the field list), %d rank(s)\n",
                memsum / 1048576.0, part_bytes_per_particle(), m->nranks);
         printf("  decomposition: %s\n", r->decomp);
         if (sc->nstreet || sc->ngrate) inlet_report(sc, stdout);
+        if (r->o->check) {
+            advice_physics(sc, stdout);
+            advice_chart(sc, m->sp.c0, stdout);
+        }
         fflush(stdout);
     }
 }
@@ -859,6 +840,11 @@ int run_scene(const struct scene *sc, const struct run_opts *o, MPI_Comm comm)
     else
         snprintf(r.dir, sizeof r.dir, "out/%s", sc->name);
     int status = run_open(&r);
+    if (status == RUN_EXIT_OK && o->check) { /* last: the measurement advances the sim */
+        struct advice_cost c;
+        advice_measure(&m, sc, RUN_CHECK_WALL, &c);
+        if (r.rank == 0) advice_cost_print(sc, &c, stdout);
+    }
     if (status == RUN_EXIT_OK && !o->check) {
         status = run_loop(&r);
         run_finish(&r, status);

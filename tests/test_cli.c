@@ -2,6 +2,8 @@
  * and a non-zero exit, never a crash; --help, --version and --check work. Runs the
  * ./inletsph binary of the repository root. */
 
+#include <math.h>
+
 #include "testutil.h"
 
 /* Run a command, capture stdout+stderr into out, return the exit status (-1 if killed). */
@@ -95,6 +97,34 @@ static void test_check_prints_counts_and_memory(void **st)
 {
     const char *n[] = {"fluid particles 1500", "boundary points", "memory estimate", NULL};
     expect("./inletsph --check tests/scenes/hydrostatic_2d.ini", 0, n);
+}
+
+/* --check's physics line, the chart's findings for the options set, and the cost measured
+ * over the first steps (advice.c). The tank starts at rest, so its step is the acoustic
+ * CFL limit cfl h / (c0 + |v|max) with |v|max below 0.1 % of c0 over the first steps (the
+ * force limit 0.25 sqrt(h/g) = 9 ms and the viscous one are far larger): dt = 0.2 x 0.013 m
+ * / 24.2611 m/s within 1 %. */
+static void test_check_measures_the_cost_and_quotes_the_chart(void **st)
+{
+    const char *n[] = {"physics: 2-D; viscosity morris", "artificial viscosity alpha = 0.05", "walls: free slip",
+                       "chart: delta-SPH is off", "chart: CFL 0.2", "particle-steps/s per core",
+                       "core-seconds per simulated second at 1500 particles", NULL};
+    char out[8192];
+    expect("./inletsph --check tests/scenes/hydrostatic_2d.ini", 0, n);
+    tu_sh("./inletsph --check tests/scenes/hydrostatic_2d.ini", 0, out, sizeof out);
+    const char *d = strstr(out, "): dt = ");
+    assert_non_null(d);
+    const double dt = atof(d + strlen("): dt = ")), want = 0.2 * 0.013 / 24.2611;
+    printf("    measured dt %.6g s, acoustic CFL limit %.6g s\n", dt, want);
+    assert_true(fabs(dt / want - 1.0) < 0.01);
+    /* the options the chart measured: set, the finding is quoted; at the chart's best, silent */
+    const char *h[] = {"chart: h = 1.732 dx", "chart: no-slip walls with the eddy viscosity", NULL};
+    expect("./inletsph --check -P particles.h_factor=1.732 -P wall.mode=no_slip -P physics.eddy_viscosity=on "
+           "tests/scenes/hydrostatic_2d.ini",
+           0, h);
+    tu_sh("./inletsph --check -P time.cfl=0.4 -P physics.density_diffusion=on tests/scenes/hydrostatic_2d.ini", 0,
+          out, sizeof out);
+    assert_null(strstr(out, "chart:"));
 }
 
 static void test_unwritable_output_folder_is_clean_error(void **st)
@@ -247,6 +277,7 @@ int main(void)
         cmocka_unit_test(test_bad_override_rejected),
         cmocka_unit_test(test_bad_render_camera_and_colour_keys_rejected),
         cmocka_unit_test(test_check_prints_counts_and_memory),
+        cmocka_unit_test(test_check_measures_the_cost_and_quotes_the_chart),
         cmocka_unit_test(test_unwritable_output_folder_is_clean_error),
         cmocka_unit_test(test_two_ranks_give_the_serial_result),
         cmocka_unit_test(test_restart_continues_bit_for_bit),

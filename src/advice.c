@@ -1,0 +1,166 @@
+/* What --check says about a scene beyond its geometry: the physics on, the measured cost,
+ * and the findings of the speed-accuracy chart and the stability map (advice.h). The
+ * figures quoted are those of docs/speed_accuracy.md (the quick chart, `make chart`, and
+ * the stability map, scripts/stability_map.py); when the chart is redrawn and a figure
+ * changes, the sentence here changes with it. */
+#include "advice.h"
+
+#include <math.h>
+#include <mpi.h>
+
+#include "errors.h"
+#include "particles.h"
+
+/* The untimed first steps (the first neighbour search fills caches and pages) and the
+ * timed ones: at least ADVICE_MIN_STEPS, at most ADVICE_MAX_STEPS or the wall budget. */
+#define ADVICE_WARMUP 1
+#define ADVICE_MIN_STEPS 3
+#define ADVICE_MAX_STEPS 100
+
+static const char *visc_name(int f) { return f == VISC_MORRIS ? "morris" : "km"; }
+
+static const char *wall_name(int w)
+{
+    return w == WALL_LAW ? "wall law" : w == WALL_FREE_SLIP ? "free slip" : "no slip";
+}
+
+void advice_physics(const struct scene *sc, FILE *out)
+{
+    int sinks = 0;
+    for (int i = 0; i < sc->nsink; i++) sinks += !sc->sink[i].generated;
+    fprintf(out, "  physics: %d-D; viscosity %s (nu = %g m2/s)", sc->dim, visc_name(sc->visc_form), sc->nu);
+    if (sc->eddy_viscosity)
+        fprintf(out, ", eddy viscosity %s", sc->eddy_model == EDDY_SMAGORINSKY ? "Smagorinsky" : "mixing length");
+    else
+        fprintf(out, ", no eddy viscosity");
+    fprintf(out, ", delta-SPH %s", sc->density_diffusion ? "on" : "off");
+    if (sc->alpha > 0.0) fprintf(out, ", artificial viscosity alpha = %g", sc->alpha);
+    fprintf(out, "; walls: %s", wall_name(sc->wall_mode));
+    if (sc->wall_mode == WALL_LAW) fprintf(out, " (ks = %g m)", sc->ks);
+    fprintf(out, ", edges %s", sc->wall_edges == EDGES_PLANE ? "plane" : "edge");
+    fprintf(out, "; %d inflow(s) (%d from gutters), %d rain box(es), %d sink(s) and %d grate(s), %d probe(s)\n",
+            sc->ninflow, sc->ngutter, sc->nrain, sinks, sc->ngrate, sc->nprobe);
+}
+
+void advice_measure(struct sim *m, const struct scene *sc, double wall_s, struct advice_cost *c)
+{
+    int rank, stop = 0;
+    MPI_Comm_rank(m->comm, &rank);
+    MPI_Comm_size(m->comm, &c->nranks);
+    c->steps = 0, c->wall = 0.0, c->sim_time = 0.0, c->psteps = 0.0, c->unstable = 0;
+    double local = 0.0, t0 = 0.0, tsim0 = 0.0;
+    m->t_stop = 0.0;
+    for (long k = 0; !stop && m->t < sc->t_end; k++) {
+        if (k == ADVICE_WARMUP) t0 = MPI_Wtime(), tsim0 = m->t;
+        if (k >= ADVICE_WARMUP) local += (double)m->s.n;
+        if (sim_step(m) != ISPH_OK) {
+            c->unstable = 1;
+            break;
+        }
+        if (k >= ADVICE_WARMUP) {
+            c->steps++;
+            c->wall = MPI_Wtime() - t0;
+            stop = c->steps >= ADVICE_MAX_STEPS || (c->steps >= ADVICE_MIN_STEPS && c->wall >= wall_s);
+        }
+        MPI_Bcast(&stop, 1, MPI_INT, 0, m->comm); /* rank 0's clock decides for all */
+    }
+    MPI_Bcast(&c->wall, 1, MPI_DOUBLE, 0, m->comm);
+    c->sim_time = m->t - tsim0;
+    MPI_Allreduce(&local, &c->psteps, 1, MPI_DOUBLE, MPI_SUM, m->comm);
+    const double n = (double)m->s.n;
+    MPI_Allreduce(&n, &c->particles, 1, MPI_DOUBLE, MPI_SUM, m->comm);
+}
+
+void advice_cost_print(const struct scene *sc, const struct advice_cost *c, FILE *out)
+{
+    if (c->unstable) {
+        fprintf(out, "  warning: the run went unstable in its first steps, before the cost could be measured\n");
+        return;
+    }
+    if (c->steps < 1 || c->wall <= 0.0 || c->sim_time <= 0.0) {
+        fprintf(out, "  cost: not measured (t_end reached in the first step)\n");
+        return;
+    }
+    const double dt = c->sim_time / (double)c->steps;
+    const double rate = c->psteps / (c->wall * c->nranks);       /* particle-steps/s per core */
+    const double core_s = c->wall * c->nranks / c->sim_time;      /* core-seconds per simulated s */
+    const double to_end = c->wall / c->sim_time * sc->t_end;      /* wall seconds to t_end */
+    fprintf(out,
+            "  cost, measured over %ld steps of this build on %d rank(s): dt = %.3g s (%.3g steps per simulated "
+            "second), %.3g particle-steps/s per core\n",
+            c->steps, c->nranks, dt, 1.0 / dt, rate);
+    char when[32];
+    if (to_end < 120.0)
+        snprintf(when, sizeof when, "%.0f s", to_end);
+    else if (to_end < 7200.0)
+        snprintf(when, sizeof when, "%.0f min", to_end / 60.0);
+    else
+        snprintf(when, sizeof when, "%.1f h", to_end / 3600.0);
+    fprintf(out,
+            "    %.3g core-seconds per simulated second at %.0f particles; t_end = %g s in about %s of wall time "
+            "on %d rank(s)\n",
+            core_s, c->particles, sc->t_end, when, c->nranks);
+    fprintf(out, "    (a first-steps estimate: inflow and rain add particles, and the step follows the flow)\n");
+}
+
+/* A flow without gravity or periodic along an axis (Couette, Poiseuille, the open
+ * channel) is driven at speeds that sim_largest_speed's free fall does not measure, with
+ * a c0 of its own: the c0 rules below are not applied to it. */
+static int advice_driven(const struct scene *sc)
+{
+    const double g2 = sc->gravity[0] * sc->gravity[0] + sc->gravity[1] * sc->gravity[1] +
+                      sc->gravity[2] * sc->gravity[2];
+    return g2 == 0.0 || sc->periodic[0] || sc->periodic[1] || sc->periodic[2];
+}
+
+/* The stability map (the 2-D dam break through its impact at a/dx = 10 and 20): with
+ * delta-SPH off c0 >= 10 v and CFL <= 0.6 were stable, with it on c0 >= 5 v and CFL <= 0.8
+ * (the largest CFL mapped); v is the largest speed the scene can make. */
+static void advice_stability(const struct scene *sc, double c0, FILE *out)
+{
+    const double v = sim_largest_speed(sc), f = advice_driven(sc) ? INFINITY : c0 / v;
+    const double fmin = sc->density_diffusion ? 5.0 : 10.0, cmax = sc->density_diffusion ? 0.8 : 0.6;
+    const char *dsph = sc->density_diffusion ? "on" : "off";
+    if (f < fmin * (1.0 - 1e-6))
+        fprintf(out,
+                "  warning: c0 = %g m/s is %.3g x the largest speed (%g m/s); the stability map's dam break "
+                "went unstable in its impact below %g x with delta-SPH %s (docs/speed_accuracy.md)\n",
+                c0, f, v, fmin, dsph);
+    if (sc->cfl > cmax * (1.0 + 1e-6))
+        fprintf(out,
+                "  warning: CFL %g is above %g, the largest the stability map found stable with delta-SPH %s "
+                "(docs/speed_accuracy.md)\n",
+                sc->cfl, cmax, dsph);
+}
+
+void advice_chart(const struct scene *sc, double c0, FILE *out)
+{
+    advice_stability(sc, c0, out);
+    const double f = advice_driven(sc) ? 0.0 : c0 / sim_largest_speed(sc);
+    const char *ref = "(docs/speed_accuracy.md)";
+    if (sc->cfl < 0.4 * (1.0 - 1e-6))
+        fprintf(out,
+                "  chart: CFL %g; CFL 0.4 gave the errors of CFL 0.2 for 0.61-0.63 x the cost on the dam break and "
+                "the hydrostatic tank (inlet scenes not charted) %s\n",
+                sc->cfl, ref);
+    if (f > 10.0 * (1.0 + 1e-6))
+        fprintf(out,
+                "  chart: c0 is %.3g x the largest speed; 20 x gave the dam break's errors of 10 x for 1.46 x "
+                "the cost %s\n",
+                f, ref);
+    if (sc->h_factor > 1.5)
+        fprintf(out,
+                "  chart: h = %g dx; h = 1.732 dx moved the dam break's front by under 5 %% from h = 1.3 dx's "
+                "and made the hydrostatic pressure 60 x worse, for more pairs per particle %s\n",
+                sc->h_factor, ref);
+    if (!sc->density_diffusion && !advice_driven(sc))
+        fprintf(out,
+                "  chart: delta-SPH is off; on, it cost the dam break +-1 %% and cut its wall-pressure swing 5-12 "
+                "x, and the sag's discharge error fell from 0.21 to 0.15 %s\n",
+                ref);
+    if (sc->wall_mode == WALL_NO_SLIP && sc->eddy_viscosity)
+        fprintf(out,
+                "  chart: no-slip walls with the eddy viscosity; without the wall law the open channel's mean "
+                "velocity missed the log law's by 79 %% %s\n",
+                ref);
+}

@@ -72,7 +72,8 @@ def dambreak_series(run, vert, probe_height):
     back-wall column H = h/2a as validate_dambreak.c measures them (the largest x of the fluid
     plus half a spacing; the highest particle within dx of the back wall plus half a spacing)
     against T = t sqrt(2g/a), and in 2-D the downstream wall's pressure (wall_pressure).
-    Returns T, Z, H, (t, p) and the geometry (a, h0, x0, y0, g)."""
+    In 2-D also the front by DualSPHysics' gauge rule 3 dx above the floor (gauge_front,
+    geo["Z_gauge"]). Returns T, Z, H, (t, p) and the geometry (a, h0, x0, y0, g, Z_gauge)."""
     cp, num = read_params(run)
     fluid = [s for s in cp.sections() if s.startswith("fluid.")][0]
     lo, hi = vec(cp, fluid, "lo"), vec(cp, fluid, "hi")
@@ -81,18 +82,47 @@ def dambreak_series(run, vert, probe_height):
     probe = None
     if vert == 1:
         probe = np.array([vec(cp, "domain", "hi")[0], lo[1] + probe_height])
-    T, Z, H, tp, pp = [], [], [], [], []
+    T, Z, Zg, H, tp, pp = [], [], [], [], [], []
+    x_end = vec(cp, "domain", "hi")[0]
     for t, s, at in snapshot_fields(run, ["pos", "pres", "rho"]):
         x, dx = s["pos"], float(at["dx"])
         back = x[:, 0] < lo[0] + dx
         T.append(t * math.sqrt(2.0 * g / a))
         Z.append((x[:, 0].max() + 0.5 * dx - lo[0]) / a)
+        if vert == 1:
+            xg = gauge_front(s, at, lo[1] + 3.0 * dx, lo[0], x_end, num("fluid", "rho0"))
+            Zg.append((xg - lo[0]) / a)
         H.append((x[back, vert].max() + 0.5 * dx - lo[vert]) / h0 if back.any() else 0.0)
         if probe is not None:
             tp.append(t)
             pp.append(wall_pressure(s, at, probe, num("fluid", "rho0")))
-    geo = dict(a=a, h0=h0, x0=lo[0], y0=lo[vert], g=g)
+    geo = dict(a=a, h0=h0, x0=lo[0], y0=lo[vert], g=g, Z_gauge=np.array(Zg))
     return np.array(T), np.array(Z), np.array(H), (np.array(tp), np.array(pp)), geo
+
+
+def gauge_front(s, at, height, x0, x1, rho0, limit=0.4):
+    """The surge front as DualSPHysics 5.4's free-surface gauge (JGaugeSwl) reads it, on a
+    2-D snapshot: along the line y = height from x0 to x1 in steps of dx/2, the colour
+    function c = sum_b W_b m_b / rho_b (the solver's kernel and h, m_b = rho0 dx^2) is
+    evaluated; the front is where c first falls below `limit` after having been above it,
+    interpolated linearly between the two points (DualSPHysics' 2-D default mass limit is
+    0.4 of a particle's mass, i.e. c = 0.4). x0 if the line is never wet."""
+    h, dx = float(at["h"]), float(at["dx"])
+    pos, vol = s["pos"][:, :2], rho0 * dx * dx / s["rho"]
+    band = np.abs(pos[:, 1] - height) < 2.0 * h
+    pos, vol = pos[band], vol[band]
+    xs = np.arange(x0, x1 + 1e-12, 0.5 * dx)
+    prev = 0.0
+    for k, x in enumerate(xs):
+        d = pos - np.array([x, height])
+        r = np.sqrt((d * d).sum(axis=1))
+        near = r < 2.0 * h
+        c = float((cubic_spline_w(r[near], h, 2) * vol[near]).sum())
+        if c < limit and prev > limit:
+            return float(xs[k - 1] + (limit - prev) / (c - prev) * 0.5 * dx)
+        if c > limit:
+            prev = c
+    return float(xs[-1]) if prev > limit else x0
 
 
 def front_errors(T, Z, t_max=3.0):
@@ -182,6 +212,9 @@ def dambreak(run, probe_height=0.03):
     e0, ed, dT = front_errors(T, Z)
     out = dict(error=ed, front_err=e0, front_err_delayed=ed, front_delay_T=dT,
                column_err=column_error(T, H))
+    if len(geo["Z_gauge"]):  # the front by DualSPHysics' gauge rule, 3 dx above the floor
+        g0, gd, gT = front_errors(T, geo["Z_gauge"])
+        out.update(front_gauge_err=g0, front_gauge_err_delayed=gd, front_gauge_delay_T=gT)
     if len(t):
         scale = num("fluid", "rho0") * geo["g"] * geo["h0"]
         out.update(pressure_swing(t, p, scale))

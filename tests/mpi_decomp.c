@@ -213,6 +213,8 @@ static void test_invariance(void)
     invariance("inflow, rain and sink", &sc, 1500, 1, NULL, NULL);
     load(&sc, "tests/scenes/inlet_coarse.ini", NULL, 0);
     invariance("3-D street with a grate, shaft, taper mesh and rain", &sc, 600, 1, NULL, NULL);
+    load(&sc, "tests/scenes/gutter_street.ini", NULL, 0);
+    invariance("3-D street fed by a gutter inflow (HEC-22 section, fill)", &sc, 100, 1, NULL, NULL);
 }
 
 /* Water standing in a shaft narrower than one slab: slabs cannot share it between ranks,

@@ -198,6 +198,8 @@ static void test_restart_continues_bit_for_bit(void **st)
      * window (t_end / 2 = 0.085 s to 0.17 s) begins before the restart, so its E needs the
      * capture history read back from the series (inlet_summary.csv identical) */
     restart_matches("tests/scenes/inlet_coarse.ini", 0.16, 0.17, 1);
+    /* a gutter's inflow slots carry their own fractional particles across the checkpoint */
+    restart_matches("tests/scenes/gutter_street.ini", 0.03, 0.05, 0);
 }
 
 /* A run that went on past its last checkpoint (killed, or unstable) and is restarted from

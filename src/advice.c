@@ -150,8 +150,9 @@ void advice_chart(const struct scene *sc, double c0, FILE *out)
                 f, ref);
     if (sc->h_factor > 1.5)
         fprintf(out,
-                "  chart: h = %g dx; h = 1.732 dx moved the dam break's front by under 5 %% from h = 1.3 dx's "
-                "and made the hydrostatic pressure 60 x worse, for more pairs per particle %s\n",
+                "  chart: h = %g dx; at h = 1.732 dx the cubic spline pairs particles in still water (the "
+                "hydrostatic pressure 60 x worse) and the dam break's front moved by under 5 %%, for more pairs "
+                "per particle %s\n",
                 sc->h_factor, ref);
     if (!sc->density_diffusion && !advice_driven(sc))
         fprintf(out,

@@ -1,7 +1,28 @@
 /* Hydrostatic tank (2-D, and 3-D coarse): after 2 s of still water the interior pressure
  * must be rho g (H - z) within 5 %, the spurious speed below 1 % of sqrt(g H), no particle
- * inside a wall, and the mass exactly what it was. */
+ * inside a wall, the mass exactly what it was, and the particles still spaced: no two
+ * closer than dx/2. The last is the pairing instability's test (Dehnen & Aly 2012): with
+ * the cubic spline at h = 1.732 dx the 2-D tank's particles clump in pairs, the least
+ * spacing falling from dx to 0.76 dx at 1 s and 0.001 dx at 2 s, 40 % of them within dx/2
+ * of another (scripts/pairing.py, docs/speed_accuracy.md); at the default h = 1.3 dx the
+ * least spacing is 1.000 dx at 1.5 s and 0.86 dx at 2 s (a particle by a wall). */
 #include "validate_util.h"
+
+/* The least distance between two fluid particles of m (m), by brute force (test tanks of
+ * a few thousand particles). */
+static double least_spacing(const struct sim *m)
+{
+    double d2min = INFINITY;
+    for (size_t a = 0; a < m->s.n; a++)
+        for (size_t b = a + 1; b < m->s.n; b++) {
+            if (m->s.type[a] != PT_FLUID || m->s.type[b] != PT_FLUID) continue;
+            const double *x = m->s.pos + 3 * a, *y = m->s.pos + 3 * b;
+            const double d2 = (x[0] - y[0]) * (x[0] - y[0]) + (x[1] - y[1]) * (x[1] - y[1]) +
+                              (x[2] - y[2]) * (x[2] - y[2]);
+            if (d2 < d2min) d2min = d2;
+        }
+    return sqrt(d2min);
+}
 
 /* Checks one tank; H is the still-water depth (m). */
 static void check_tank(const char *path, double H)
@@ -48,6 +69,8 @@ static void check_tank(const char *path, double H)
     assert_true(vu_check(d1.n_fluid, VU_EQ, d0.n_fluid, "-", "%s_fluid_particles", q));
     assert_true(vu_check(d1.mass, VU_EQ, d0.mass, sc.dim == 2 ? "kg/m" : "kg", "%s_mass", q));
     assert_true(vu_check(d1.balance, VU_EQ, 0, "-", "%s_balance", q));
+    /* dx/2: pairs closer than that are the instability; a lattice at rest keeps about dx */
+    assert_true(vu_check(least_spacing(&m) / sc.dx, VU_GT, 0.5, "dx", "%s_least_spacing", q));
     sim_free(&m);
 }
 

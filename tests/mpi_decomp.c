@@ -213,7 +213,12 @@ static void test_invariance(void)
     invariance("inflow, rain and sink", &sc, 1500, 1, NULL, NULL);
     load(&sc, "tests/scenes/inlet_coarse.ini", NULL, 0);
     invariance("3-D street with a grate, shaft, taper mesh and rain", &sc, 600, 1, NULL, NULL);
-    load(&sc, "tests/scenes/gutter_street.ini", NULL, 0);
+    /* slabs along the flow (x; auto cuts across y, the longer side, where no particle
+     * crosses a boundary in 100 steps) and the map by particle count, not by measured time
+     * (timings differ between builds, an ASan build's most): the check needs particles to
+     * migrate between ranks */
+    const char *along[] = {"domain.split_axis=x", "domain.balance=count"};
+    load(&sc, "tests/scenes/gutter_street.ini", along, 2);
     invariance("3-D street fed by a gutter inflow (HEC-22 section, fill)", &sc, 100, 1, NULL, NULL);
 }
 

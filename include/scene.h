@@ -146,14 +146,16 @@ enum balance_mode { BALANCE_TIME = 0, BALANCE_COUNT = 1 };
 struct scene_inflow {
     char name[SCENE_NAME_LEN];
     int line;
-    double lo[3], hi[3];   /* inflow face: a box of zero extent along `axis` (m) */
-    int axis;              /* flow axis 0..dim-1 */
-    int sign;              /* +1 or -1: direction of flow along axis */
-    double velocity;       /* inflow speed (m/s); if 0, from flow_rate (a gutter's: its fastest slot) */
-    double flow_rate;      /* volume flow (m^3/s; the INI key is in l/min); 0 = use velocity */
-    double t_start, t_end; /* active interval (s) */
-    int gutter;            /* 1 + index of the [gutter] that made it (its face is that gutter's
+    double lo[3], hi[3];       /* inflow face: a box of zero extent along `axis` (m) */
+    int axis;                  /* flow axis 0..dim-1 */
+    int sign;                  /* +1 or -1: direction of flow along axis */
+    double velocity;           /* inflow speed (m/s); if 0, from flow_rate (a gutter's: its fastest slot) */
+    double flow_rate;          /* volume flow (m^3/s; the INI key is in l/min); 0 = use velocity */
+    double t_start, t_end;     /* active interval (s) */
+    int gutter;                /* 1 + index of the [gutter] that made it (its face is that gutter's
                           * triangle, gutter.h); 0 = a face of its own */
+    char from[SCENE_PATH_LEN]; /* interface file replayed by the face (interface.h; stored absolute);
+                                * "" = none */
 };
 
 /* [gutter] velocity profile (names in src/scene_keys.c's key table, same order). */
@@ -222,6 +224,16 @@ struct scene_probe {
     int line;
     int kind;        /* enum probe_kind */
     double point[3]; /* (m); level: the floor point the depth is measured from */
+};
+
+/* An interface plane of one-way nesting (interface.h): the fluid crossing the rectangle along
+ * sign * e_axis is recorded into interface_NAME.h5 in the run folder. */
+struct scene_interface {
+    char name[SCENE_NAME_LEN];
+    int line;
+    double lo[3], hi[3]; /* the rectangle: a box of zero extent along axis (m) */
+    int axis, sign;      /* the recorded direction */
+    double interval;     /* recording interval of the replay (s) */
 };
 
 struct scene {
@@ -304,6 +316,8 @@ struct scene {
     int nprobe;
     struct scene_probe probe[SCENE_MAX_OBJ];
     struct scene_gutter gutter[SCENE_MAX_INLET];
+    int ninterface;
+    struct scene_interface interface[SCENE_MAX_INLET];
 };
 
 /* Set every default. */

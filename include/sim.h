@@ -11,6 +11,7 @@
 #include "checkpoint.h"
 #include "decomp.h"
 #include "halo.h"
+#include "interface.h"
 #include "kernel.h"
 #include "particles.h"
 #include "periodic.h"
@@ -61,11 +62,12 @@ struct sim {
     struct wall_image_map img;
     struct periodic per;
     struct src_state src;
-    struct decomp dec;  /* which rank owns which slabs */
-    struct halo halo;   /* migration and halo exchange */
-    struct balance bal; /* measured costs and when to repartition (balance.h) */
-    double h, dx, mass; /* smoothing length (m), spacing (m), particle mass (kg) */
-    double t, dt;       /* time and last step (s) */
+    struct iface_recorder rec; /* crossings of the interfaces (interface.h) */
+    struct decomp dec;         /* which rank owns which slabs */
+    struct halo halo;          /* migration and halo exchange */
+    struct balance bal;        /* measured costs and when to repartition (balance.h) */
+    double h, dx, mass;        /* smoothing length (m), spacing (m), particle mass (kg) */
+    double t, dt;              /* time and last step (s) */
     long step;
     double t_stop; /* if > t, the next step is shortened to end exactly here (s) */
     int64_t n_initial;

@@ -8,6 +8,7 @@
 #include <stdint.h>
 
 #include "gutter.h"
+#include "interface.h"
 #include "particles.h"
 #include "scene.h"
 
@@ -23,8 +24,9 @@ struct src_inflow {
     int nlayer;            /* buffer layers behind the face (cover the kernel support) */
     double t_start, t_end; /* active interval (s) */
     int64_t id_base;
-    struct gutter_slot *slot; /* a gutter's face (gutter.h): nslot places, speeds and column
+    struct gutter_slot *slot;    /* a gutter's face (gutter.h): nslot places, speeds and column
                                * tops; NULL = the face's rectangle lattice, all at U */
+    struct iface_replay *replay; /* a face replaying an interface file (interface.h); NULL = none */
 };
 
 struct src_rain {

@@ -26,13 +26,14 @@
  * run_loop
  *   6. Each step (sim_step, shortened to land on the next output time and on t_end; the
  *      k-th time of an interval: struct cadence), then in this order:
- *      a. a row of series.csv (every output.csv_dt, and at t_end), then one of probes.csv
- *         (every output.probe_dt, and at t_end);
+ *      a. a row of series.csv (every output.csv_dt, and at t_end) and the interfaces'
+ *         records so far (interface_NAME.h5), then a row of probes.csv (every
+ *         output.probe_dt, and at t_end);
  *      b. snap_STEP.h5 and its XDMF index (every output.snapshot_dt, and at t_end);
  *      c. the frames (every render.dt, and at t_end);
- *      d. checkpoint.h5 with the scene and the last row (every output.checkpoint_dt, at
- *         t_end, and after a SIGTERM, SIGUSR1 or SIGUSR2 on any rank, which then ends the
- *         loop);
+ *      d. the interfaces' records, then checkpoint.h5 with the scene and the last row
+ *         (every output.checkpoint_dt, at t_end, and after a SIGTERM, SIGUSR1 or SIGUSR2 on
+ *         any rank, which then ends the loop);
  *      e. the rebalance line and the progress line (unless -q).
  *      An unstable step ends the loop at once; a failed output, after its step.
  * run_finish
@@ -541,7 +542,16 @@ static int run_open_sim(struct run *r)
     }
     r->from.scene = r->scene;
     r->from.row_gauge = err_calloc((size_t)r->sc->ngauge + 1, sizeof *r->from.row_gauge);
+    for (int i = 0; i < r->sc->ninflow && r->o->restart && rc == ISPH_OK; i++)
+        if (r->sc->inflow[i].from[0])
+            rc = err_set(&r->e,
+                         "%s: --restart: inflow.%s replays an interface file, and a checkpoint does not keep "
+                         "the replay's state (allowed: run a scene with inflow.from from t = 0)",
+                         r->sc->file, r->sc->inflow[i].name);
     if (all_ok(rc, r->comm) && r->o->restart) rc = sim_restore(r->m, &r->from, r->o->restart, &r->e);
+    /* the interfaces' records up to the checkpoint, from the run folder */
+    if (all_ok(rc, r->comm) && r->o->restart)
+        rc = iface_rec_resume(&r->m->rec, r->sc, r->dir, r->m->step, r->comm, &r->e);
     return all_ok(rc, r->comm) ? ISPH_OK : ISPH_ERR;
 }
 
@@ -554,8 +564,8 @@ static int run_open_sim(struct run *r)
  * fall does not measure, with a c0 of their own) is not checked against it. */
 static void warn_stability_map(const struct scene *sc, double c0)
 {
-    const double g2 = sc->gravity[0] * sc->gravity[0] + sc->gravity[1] * sc->gravity[1] +
-                      sc->gravity[2] * sc->gravity[2];
+    const double g2 =
+        sc->gravity[0] * sc->gravity[0] + sc->gravity[1] * sc->gravity[1] + sc->gravity[2] * sc->gravity[2];
     const int driven = g2 == 0.0 || sc->periodic[0] || sc->periodic[1] || sc->periodic[2];
     const double v = sim_largest_speed(sc), f = driven ? INFINITY : c0 / v;
     const double fmin = sc->density_diffusion ? 5.0 : 10.0, cmax = sc->density_diffusion ? 0.8 : 0.6;
@@ -593,6 +603,9 @@ static void run_print_setup(struct run *r)
                memsum / 1048576.0, part_bytes_per_particle(), m->nranks);
         printf("  decomposition: %s\n", r->decomp);
         if (sc->nstreet || sc->ngrate) inlet_report(sc, stdout);
+        for (int i = 0; i < sc->ninflow; i++)
+            if (m->src.inflow[i].replay)
+                iface_replay_report(m->src.inflow[i].replay, sc, &sc->inflow[i], stdout);
         fflush(stdout);
     }
 }
@@ -638,6 +651,8 @@ static int run_open_series(struct run *r)
     else
         snprintf(r->se.xmf, sizeof r->se.xmf, "snapshots.xmf");
     if (all_ok(rc, r->comm) && !restart) rc = write_snapshot(&r->se, m, r->dir, name, &r->e);
+    if (all_ok(rc, r->comm) && !restart)
+        rc = iface_rec_flush(&r->m->rec, m->sc, r->dir, m->t, m->step, r->comm, &r->e);
     return all_ok(rc, r->comm) ? ISPH_OK : ISPH_ERR;
 }
 
@@ -715,6 +730,7 @@ static int run_step_outputs(struct run *r, int last)
         cadence_pass(&r->csv, m->t);
         /* only the root writes the CSV: agree before the collective snapshot */
         if (!all_ok(rc, r->comm)) rc = ISPH_ERR;
+        if (rc == ISPH_OK) rc = iface_rec_flush(&r->m->rec, m->sc, r->dir, m->t, m->step, r->comm, &r->e);
     }
     if (r->have_probes && (m->t >= r->probe.next || last) && rc == ISPH_OK) {
         if (write_probes(&r->probes, m, &r->e) != ISPH_OK) rc = ISPH_ERR;
@@ -778,6 +794,9 @@ static int run_loop(struct run *r)
             /* with the last row, from which a restart's first row measures its flows */
             const struct ckpt_run cr = {r->scene, r->se.t_prev, r->se.inl.vin_prev, r->se.inl.vrain_prev,
                                         r->se.gauge_prev};
+            /* the interfaces' records up to here first: a restart from this checkpoint finds them */
+            if (iface_rec_flush(&m->rec, sc, r->dir, m->t, m->step, r->comm, &r->e) != ISPH_OK)
+                return run_fail(r);
             if (sim_checkpoint(m, &cr, r->ckpt_path, &r->e) != ISPH_OK) return run_fail(r);
             cadence_pass(&r->ckpt, m->t);
         }

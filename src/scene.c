@@ -169,6 +169,8 @@ static int *object_count(struct scene *sc, int kind)
         return &sc->ngutter;
     case K_PROBE:
         return &sc->nprobe;
+    case K_INTERFACE:
+        return &sc->ninterface;
     default:
         return &sc->nsolid; /* box, polygon, plane, cylinder, stl */
     }
@@ -202,6 +204,8 @@ static struct object_ref object_at(struct scene *sc, int kind, int idx)
         return OBJECT_REF(gutter);
     case K_PROBE:
         return OBJECT_REF(probe);
+    case K_INTERFACE:
+        return OBJECT_REF(interface);
     default:
         return OBJECT_REF(solid);
     }

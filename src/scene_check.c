@@ -13,6 +13,7 @@
 
 #include "estimate.h"
 #include "grate_types.h"
+#include "interface.h"
 #include "scene_internal.h"
 #include "stl.h"
 
@@ -331,35 +332,71 @@ static void check_fluid(struct scene_loader *ld, const struct scene_slot *sl)
 
 /* Exactly one of velocity and flow_rate; a face of zero extent along the flow axis, which
  * is not periodic; inside the domain. */
+/* A face lo..hi of an inflow or interface: zero extent along exactly one axis, which is the
+ * axis of its direction. 0, or -1 after scene_fail. */
+static int check_face(struct scene_loader *ld, const struct scene_slot *sl, const double *lo,
+                      const double *hi, int axis)
+{
+    int zero = -1, nzero = 0;
+    for (int a = 0; a < ld->sc->dim; a++)
+        if (lo[a] == hi[a]) zero = a, nzero++;
+    if (nzero != 1) {
+        scene_fail(
+            ld, obj_pos(sl, "hi"),
+            "%s.hi: the face must have zero extent along exactly one axis (%d axes with lo = hi; allowed: 1)",
+            sl->label, nzero);
+        return -1;
+    }
+    if (axis != zero) {
+        scene_fail(ld, scene_key_pos(sl, "direction"),
+                   "%s.direction: axis %s is not the face normal (allowed: +%s or -%s)", sl->label,
+                   scene_axis_name(axis), scene_axis_name(zero), scene_axis_name(zero));
+        return -1;
+    }
+    return 0;
+}
+
+/* An inflow replaying an interface file (inflow.from): no velocity or flow rate of its own,
+ * the file read and matched against the face (interface.h); the path stored absolute, so
+ * that the resolved params.ini loads from anywhere. */
+static void check_inflow_from(struct scene_loader *ld, const struct scene_slot *sl)
+{
+    struct scene_inflow *o = &ld->sc->inflow[sl->idx];
+    if (scene_given(sl, "velocity") || scene_given(sl, "flow_rate")) {
+        const char *k = scene_given(sl, "velocity") ? "velocity" : "flow_rate";
+        scene_fail(ld, scene_key_pos(sl, k),
+                   "%s.%s: given with from (allowed: from alone, its flow is the file's, or exactly one of "
+                   "velocity, flow_rate)",
+                   sl->label, k);
+        return;
+    }
+    char full[2 * SCENE_PATH_LEN + 600], real[4096], why[ERR_MSG_LEN];
+    scene_path_beside(ld->file[scene_key_pos(sl, "from").file], o->from, full, sizeof full);
+    if (iface_check_face(full, ld->sc, o, why, sizeof why) != ISPH_OK) {
+        scene_fail(ld, scene_key_pos(sl, "from"), "%s.from: %s", sl->label, why);
+        return;
+    }
+    if (realpath(full, real) && strlen(real) < SCENE_PATH_LEN) {
+        memset(o->from, 0, sizeof o->from);
+        memcpy(o->from, real, strlen(real));
+    }
+}
+
 static void check_inflow(struct scene_loader *ld, const struct scene_slot *sl)
 {
     const struct scene *sc = ld->sc;
     const struct scene_inflow *o = &sc->inflow[sl->idx];
     int hv = scene_given(sl, "velocity"), hf = scene_given(sl, "flow_rate");
-    if (hv == hf) {
+    if (hv == hf && !scene_given(sl, "from")) {
         scene_fail(ld, hv ? scene_key_pos(sl, "flow_rate") : sl->at,
                    "%s.%s: %s (allowed: exactly one of velocity, flow_rate)", sl->label,
                    hv ? "flow_rate" : "velocity",
                    hv ? "both velocity and flow_rate given" : "neither velocity nor flow_rate given");
         return;
     }
-    int zero = -1, nzero = 0;
-    for (int a = 0; a < sc->dim; a++)
-        if (o->lo[a] == o->hi[a]) zero = a, nzero++;
-    if (nzero != 1) {
-        scene_fail(
-            ld, obj_pos(sl, "hi"),
-            "%s.hi: the face must have zero extent along exactly one axis (%d axes with lo = hi; allowed: 1)",
-            sl->label, nzero);
-        return;
-    }
+    if (check_face(ld, sl, o->lo, o->hi, o->axis)) return;
+    const int zero = o->axis;
     const char *ax = scene_axis_name(o->axis);
-    if (o->axis != zero) {
-        scene_fail(ld, scene_key_pos(sl, "direction"),
-                   "%s.direction: axis %s is not the face normal (allowed: +%s or -%s)", sl->label, ax,
-                   scene_axis_name(zero), scene_axis_name(zero));
-        return;
-    }
     if (sc->periodic[o->axis]) {
         scene_fail(ld, scene_key_pos(sl, "direction"),
                    "%s.direction: inflow along periodic axis %s (allowed: a non-periodic axis)", sl->label,
@@ -369,6 +406,10 @@ static void check_inflow(struct scene_loader *ld, const struct scene_slot *sl)
     check_box(ld, sl, o->lo, o->hi, zero);
     check_inside(ld, sl, o->lo, o->hi, -1);
     check_interval(ld, sl, o->t_start, o->t_end);
+    if (!ld->failed && scene_given(sl, "from")) {
+        check_inflow_from(ld, sl);
+        return;
+    }
     /* a flow rate through a face the size of a particle would enter at any speed */
     double area = 1.0;
     for (int a = 0; a < sc->dim; a++)
@@ -379,6 +420,15 @@ static void check_inflow(struct scene_loader *ld, const struct scene_slot *sl)
                    "%g m/s (allowed: at most %g m/s, %g l/min)",
                    sl->label, o->flow_rate, area, sc->dim == 3 ? "2" : "", o->flow_rate / area,
                    SCENE_SPEED_MAX, SCENE_SPEED_MAX * area * 6e4);
+}
+
+/* An interface rectangle: a face across its direction, inside the domain. */
+static void check_interface(struct scene_loader *ld, const struct scene_slot *sl)
+{
+    const struct scene_interface *o = &ld->sc->interface[sl->idx];
+    if (check_face(ld, sl, o->lo, o->hi, o->axis)) return;
+    check_box(ld, sl, o->lo, o->hi, o->axis);
+    check_inside(ld, sl, o->lo, o->hi, -1);
 }
 
 static void check_rain(struct scene_loader *ld, const struct scene_slot *sl)
@@ -439,7 +489,7 @@ static const check_fn CHECK[NSEC] = {
     [K_CYLINDER] = check_cylinder, [K_STL] = check_stl,         [K_FLUID] = check_fluid,
     [K_INFLOW] = check_inflow,     [K_RAIN] = check_rain,       [K_SINK] = check_sink,
     [K_GAUGE] = check_gauge,       [K_STREET] = check_street,   [K_GRATE] = check_grate,
-    [K_GUTTER] = check_gutter,     [K_PROBE] = check_probe,
+    [K_GUTTER] = check_gutter,     [K_PROBE] = check_probe,     [K_INTERFACE] = check_interface,
 };
 
 void scene_check_objects(struct scene_loader *ld)

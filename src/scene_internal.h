@@ -55,6 +55,7 @@ enum sec {
     K_GRATE,
     K_GUTTER,
     K_PROBE,
+    K_INTERFACE,
     NSEC
 };
 extern const char *const scene_sec_name[NSEC];

@@ -16,7 +16,7 @@
 const char *const scene_sec_name[NSEC] = {
     "scene",  "domain", "particles", "fluid",  "physics",  "wall",   "time",  "output",
     "render", "box",    "polygon",   "plane",  "cylinder", "stl",    "fluid", "inflow",
-    "rain",   "sink",   "gauge",     "street", "grate",    "gutter", "probe",
+    "rain",   "sink",   "gauge",     "street", "grate",    "gutter", "probe", "interface",
 };
 const char *const scene_sec_desc[NSEC] = {
     "run identity",
@@ -43,6 +43,8 @@ const char *const scene_sec_desc[NSEC] = {
     "gutter inflow on the street: HEC-22's uniform gutter flow (eq. 4-2) in the triangle between the curb "
     "face and the pavement (3-D)",
     "measuring point: water level, pressure or velocity, sampled into probes.csv (docs/running.md)",
+    "interface plane of one-way nesting: every fluid particle crossing it in its direction is recorded "
+    "into interface_NAME.h5, which a finer run replays as an inflow (inflow.from; docs/nesting.md)",
 };
 
 /* ---------------------------------------------------------------- units */
@@ -98,6 +100,7 @@ const char *const scene_type_name[NTYPE] = {
 #define GR(f) offsetof(struct scene_grate, f)
 #define GU(f) offsetof(struct scene_gutter, f)
 #define PR(f) offsetof(struct scene_probe, f)
+#define IF(f) offsetof(struct scene_interface, f)
 
 /* Keys of one section are contiguous and in the order written by scene_write_resolved. */
 const struct scene_key scene_keys[] = {
@@ -345,6 +348,10 @@ const struct scene_key scene_keys[] = {
      "start of the active interval"},
     {K_INFLOW, "t_end", T_DBL, U_TIME, OPT, "1e30", GT | LE, 0, 1e30, NULL, IN(t_end), 0,
      "end of the active interval (> t_start)"},
+    {K_INFLOW, "from", T_PATH, U_NONE, OPT, NULL, 0, 0, 0, NULL, IN(from), 0,
+     "interface file of a coarser run (interface_NAME.h5 of an [interface.NAME]), relative to the scene "
+     "file's folder: the face replays its recorded flow at this scene's dx (docs/nesting.md); then neither "
+     "velocity nor flow_rate, and lo, hi, direction those of the interface. Default: none"},
 
     {K_RAIN, "lo", T_VEC, U_LEN, REQ, NULL, GE | LE, -SCENE_COORD_MAX, SCENE_COORD_MAX, NULL, RA(lo), 0,
      "lower corner of the region where drops appear"},
@@ -473,6 +480,18 @@ const struct scene_key scene_keys[] = {
     {K_PROBE, "point", T_VEC, U_LEN, REQ, NULL, 0, 0, 0, NULL, PR(point), 0,
      "where the probe measures (inside the domain; on or near a wall is fine); level: the floor point "
      "under the water, the depth being measured from its height"},
+
+    {K_INTERFACE, "lo", T_VEC, U_LEN, REQ, NULL, GE | LE, -SCENE_COORD_MAX, SCENE_COORD_MAX, NULL, IF(lo), 0,
+     "lower corner of the interface rectangle (equal to hi along exactly one axis, the plane's normal), "
+     "as an inflow face"},
+    {K_INTERFACE, "hi", T_VEC, U_LEN, REQ, NULL, GE | LE, -SCENE_COORD_MAX, SCENE_COORD_MAX, NULL, IF(hi), 0,
+     "upper corner of the interface rectangle (inside the domain)"},
+    {K_INTERFACE, "direction", T_DIR, U_NONE, REQ, NULL, 0, 0, 0, NULL, IF(axis), IF(sign),
+     "the direction whose crossings are recorded (+x, -x, +y, -y, +z or -z, normal to the rectangle; "
+     "crossings against it are not recorded)"},
+    {K_INTERFACE, "interval", T_DBL, U_TIME, OPT, "0.1", GT | LE, 0, 1e30, NULL, IF(interval), 0,
+     "recording interval: the replaying run delivers the mass recorded through each patch of its face "
+     "over each interval, at the interval's mean velocity"},
 };
 const int scene_nkeys = (int)(sizeof scene_keys / sizeof scene_keys[0]);
 

@@ -73,8 +73,9 @@ int scene_is_solid(int kind) { return kind >= K_BOX && kind <= K_STL; }
 
 int scene_check_count(struct scene_loader *ld, struct scene_pos at, const char *label, int kind, int count)
 {
-    const int maxn =
-        (kind == K_STREET || kind == K_GRATE || kind == K_GUTTER) ? SCENE_MAX_INLET : SCENE_MAX_OBJ;
+    const int maxn = (kind == K_STREET || kind == K_GRATE || kind == K_GUTTER || kind == K_INTERFACE)
+                         ? SCENE_MAX_INLET
+                         : SCENE_MAX_OBJ;
     if (count < maxn) return 0;
     scene_fail(ld, at, "%s: too many objects (allowed: at most %d %s)", label, maxn,
                scene_is_solid(kind) ? "solids (box, polygon, plane, cylinder, stl together)"

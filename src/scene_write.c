@@ -170,6 +170,12 @@ static void write_section(FILE *f, int s, const char *label, const char *base, c
         if (s == K_GRATE && !strcmp(k->name, "type") &&
             ((const struct scene_grate *)base)->type == GRATE_CUSTOM)
             continue; /* the default: the bar keys above are the whole grate */
+        if (s == K_INFLOW && !strcmp(k->name, "from") && !((const struct scene_inflow *)base)->from[0])
+            continue; /* no file: a face of its own */
+        if (s == K_INFLOW && k->req == ONEOF && ((const struct scene_inflow *)base)->from[0]) {
+            fprintf(f, "; %s: not used (from given)\n", k->name);
+            continue;
+        }
         if (s == K_INFLOW && k->req == ONEOF) {
             /* exactly one of velocity / flow_rate may be written */
             const struct scene_inflow *o = (const struct scene_inflow *)base;
@@ -221,6 +227,7 @@ int scene_write_resolved(const struct scene *sc, const char *path, struct err_ms
     WRITE_OBJS(grate, ngrate, K_GRATE)
     WRITE_OBJS(gutter, ngutter, K_GUTTER)
     WRITE_OBJS(probe, nprobe, K_PROBE)
+    WRITE_OBJS(interface, ninterface, K_INTERFACE)
 #undef WRITE_OBJS
     int bad = ferror(f);
     if (fclose(f) != 0 || bad) return err_set(e, "%s: cannot write: %s", path, strerror(errno ? errno : EIO));
@@ -342,7 +349,7 @@ static void write_reference_tables(FILE *f)
             else if (k->req == REQ3D)
                 snprintf(def, sizeof def, "REQUIRED in 3-D");
             else if (k->req == ONEOF)
-                snprintf(def, sizeof def, "velocity or flow_rate REQUIRED");
+                snprintf(def, sizeof def, "velocity, flow_rate or from REQUIRED");
             else if (!k->def)
                 snprintf(def, sizeof def, "see meaning");
             else

@@ -16,9 +16,9 @@
  *  5. density pass with v^{n+1}: rho^{n+1} (eq. 5), eddy viscosity (eq. 4), tangential
  *     divergence (eq. 10); spray drops at rho0, films not below it; equation of state
  *     (4-5: SIM_T_DENSITY);
- *  6. drift x^{n+1} = x^n + dt v^{n+1} (ghosts dropped first); gauges count crossings;
- *     periodic wrap; wall guard (wall distances at x^{n+1}, a particle too close to a wall
- *     pushed back);
+ *  6. drift x^{n+1} = x^n + dt v^{n+1} (ghosts dropped first); gauges count crossings,
+ *     interfaces record them (interface.c); periodic wrap; wall guard (wall distances at
+ *     x^{n+1}, a particle too close to a wall pushed back);
  *  7. sources and sinks: inflow buffers advance and convert, rain arrives, new fluid
  *     particles find their wall, sinks and open faces remove; t and step advance;
  *  8. stability check [C: MPI_Allreduce; the lowest failing rank's message MPI_Bcast]
@@ -475,6 +475,7 @@ int sim_setup(struct sim *m, const struct scene *sc, MPI_Comm comm, struct err_m
     }
     fill_fluid(m, NULL);
     src_init(&m->src, sc, &m->s, m->mass, sc->rho0, sim_owns, m);
+    iface_rec_init(&m->rec, sc);
     for (size_t a = 0; a < m->s.n; a++)
         if (m->s.type[a] == PT_INFLOW) m->s.pres[a] = 0.0;
     wall_find(&m->wp, &m->bp, &m->s);
@@ -496,6 +497,7 @@ void sim_free(struct sim *m)
     cells_free(&m->cells);
     nlist_free(&m->nl);
     src_free(&m->src);
+    iface_rec_free(&m->rec);
     wall_law_free(&m->law);
     wall_image_map_free(&m->img);
     decomp_free(&m->dec);
@@ -634,7 +636,7 @@ int sim_step(struct sim *m)
             s->pres[a] = sph_pressure(&m->sp, s->rho[a]);
         }
     t0 = lap(m, t0, SIM_T_DENSITY);
-    /* 6. drift with v^{n+1}; gauges see the crossings; periodic wrap; wall guard */
+    /* 6. drift with v^{n+1}; gauges and interfaces see the crossings; periodic wrap; wall guard */
     part_clear_ghosts(s);
     if (m->old_cap < s->n) {
         m->old_cap = s->n + s->n / 2 + 16;
@@ -645,6 +647,7 @@ int sim_step(struct sim *m)
         if (s->type[a] == PT_FLUID)
             for (int k = 0; k < 3; k++) s->pos[3 * a + k] += dt * s->vel[3 * a + k];
     src_gauges(&m->src, m->sc, s, m->old_pos);
+    iface_rec_step(&m->rec, m->sc, s, m->old_pos, m->t, dt, m->step + 1);
     periodic_wrap(&m->per, s);
     wall_guard(&m->wp, &m->bp, s, &m->ws);
     /* 7. sources and sinks */

@@ -242,7 +242,9 @@ static int write_grid(hid_t grp, hid_t dxpl, const struct snap_grid *g, int rank
         TRY(ms = H5Scopy(fs), "create memory space");
     }
     static const double dummy[1];
-    TRY(H5Dwrite(ds, H5T_NATIVE_DOUBLE, ms, fs, dxpl, rank == 0 ? g->v : dummy), "write");
+    /* an empty grid has no storage to write to (HDF5 refuses the write) */
+    if (g->nx > 0 && g->ny > 0)
+        TRY(H5Dwrite(ds, H5T_NATIVE_DOUBLE, ms, fs, dxpl, rank == 0 ? g->v : dummy), "write");
 done:
     CLOSE(ms, H5Sclose, "close memory space");
     CLOSE(ds, H5Dclose, "close dataset");

@@ -5,6 +5,7 @@
 #include <string.h>
 
 #include "errors.h"
+#include "interface.h"
 #include "raindrop.h"
 
 static void transverse_axes(int dim, int axis, int t[2], int *nt)
@@ -92,6 +93,14 @@ void src_init(struct src_state *st, const struct scene *sc, struct part_store *s
             in->U = si->flow_rate / (in->nslot * sc->dx * sc->dx);
         }
         in->nlayer = (int)ceil(support / sc->dx) + 1;
+        if (si->from[0]) { /* replays an interface file: starts at rest (interface_replay.c) */
+            in->U = 0.0;
+            double *sx = err_malloc(3 * (size_t)in->nslot * sizeof *sx);
+            for (int slot = 0; slot < in->nslot; slot++)
+                slot_position(in, si, sc->dim, sc->dx, slot, 0, sx + 3 * slot);
+            in->replay = iface_replay_open(sc, si, in->nslot, in->nlayer, sx, mass);
+            free(sx);
+        }
         for (int layer = 0; layer < in->nlayer; layer++)
             for (int slot = 0; slot < in->nslot; slot++) {
                 double x[3], v[3] = {0, 0, 0};
@@ -123,7 +132,10 @@ void src_init(struct src_state *st, const struct scene *sc, struct part_store *s
 void src_free(struct src_state *st)
 {
     for (int i = 0; i < st->nrain; i++) gsl_rng_free(st->rain[i].rng);
-    for (int i = 0; i < st->ninflow; i++) free(st->inflow[i].slot);
+    for (int i = 0; i < st->ninflow; i++) {
+        free(st->inflow[i].slot);
+        iface_replay_free(st->inflow[i].replay);
+    }
     free(st->inflow);
     free(st->rain);
     free(st->n_sink);
@@ -131,10 +143,49 @@ void src_free(struct src_state *st)
     memset(st, 0, sizeof *st);
 }
 
+/* Buffer particle a crossed the plane: it becomes fluid; its successor enters the buffer's
+ * back. */
+static void convert(struct src_state *st, struct part_store *s, size_t a, const struct src_inflow *in)
+{
+    s->type[a] = PT_FLUID;
+    st->n_inflow++;
+    /* copies: part_add may reallocate the arrays x and v point into */
+    double xn[3], vn[3];
+    memcpy(xn, s->pos + 3 * a, sizeof xn);
+    memcpy(vn, s->vel + 3 * a, sizeof vn);
+    xn[in->axis] -= in->sign * in->nlayer * st->dx;
+    const double rho_a = s->rho[a], p_a = s->pres[a];
+    const int64_t id_next = s->id[a] + (int64_t)in->nlayer * in->nslot;
+    s->wdist[a] = -1e30; /* marks "converted this step": its wall is looked up */
+    size_t b = part_add(s, xn, vn, rho_a, st->mass, id_next, PT_INFLOW);
+    s->pres[b] = p_a;
+}
+
+/* A buffer particle of a face replaying an interface file: placed, moved and converted as
+ * the replay decided for its slot this step (interface_replay.c); hydrostatic below its
+ * column's level. */
+static void replay_step(struct src_state *st, struct part_store *s, size_t a, const struct src_inflow *in,
+                        int active, double rho0, const double g[3], double (*eos_rho)(const void *, double),
+                        const void *eos)
+{
+    double *x = s->pos + 3 * a, *v = s->vel + 3 * a, top = NAN;
+    const int cross = iface_replay_buffer(in->replay, s->id[a] - in->id_base, x + in->axis, v, &top);
+    if (!active) memset(v, 0, 3 * sizeof *v);
+    double p = isnan(top) ? 0.0 : -rho0 * g[st->vert] * (top - x[st->vert]);
+    if (p < 0.0) p = 0.0;
+    s->pres[a] = p;
+    s->rho[a] = eos_rho(eos, p);
+    if (cross) convert(st, s, a, in);
+}
+
 void src_inflow_step(struct src_state *st, const struct scene *sc, struct part_store *s, double t, double dt,
                      double rho0, const double g[3], double (*eos_rho)(const void *, double), const void *eos)
 {
     if (st->ninflow == 0) return;
+    for (int i = 0; i < st->ninflow; i++) {
+        const struct src_inflow *in = &st->inflow[i];
+        if (in->replay && t >= in->t_start && t < in->t_end) iface_replay_advance(in->replay, t, dt);
+    }
     const size_t n0 = s->n;
     for (size_t a = 0; a < n0; a++) {
         if (s->type[a] != PT_INFLOW) continue;
@@ -142,6 +193,10 @@ void src_inflow_step(struct src_state *st, const struct scene *sc, struct part_s
         err_assert(i >= 0 && i < st->ninflow);
         struct src_inflow *in = &st->inflow[i];
         const int active = t >= in->t_start && t < in->t_end;
+        if (in->replay) {
+            replay_step(st, s, a, in, active, rho0, g, eos_rho, eos);
+            continue;
+        }
         double *x = s->pos + 3 * a, *v = s->vel + 3 * a;
         /* a gutter's slot: the id's place in its layer (ids run layer by layer) */
         const struct gutter_slot *gs = in->slot ? &in->slot[(s->id[a] - in->id_base) % in->nslot] : NULL;
@@ -160,21 +215,7 @@ void src_inflow_step(struct src_state *st, const struct scene *sc, struct part_s
         if (p < 0.0) p = 0.0;
         s->pres[a] = p;
         s->rho[a] = eos_rho(eos, p);
-        if (in->sign * (x[in->axis] - in->face) >= 0.0) {
-            /* crossed the plane: becomes fluid; its successor enters the buffer's back */
-            s->type[a] = PT_FLUID;
-            st->n_inflow++;
-            /* copies: part_add may reallocate the arrays x and v point into */
-            double xn[3], vn[3];
-            memcpy(xn, x, sizeof xn);
-            memcpy(vn, v, sizeof vn);
-            xn[in->axis] -= in->sign * in->nlayer * st->dx;
-            const double rho_a = s->rho[a], p_a = s->pres[a];
-            const int64_t id_next = s->id[a] + (int64_t)in->nlayer * in->nslot;
-            s->wdist[a] = -1e30; /* marks "converted this step": its wall is looked up */
-            size_t b = part_add(s, xn, vn, rho_a, st->mass, id_next, PT_INFLOW);
-            s->pres[b] = p_a;
-        }
+        if (in->sign * (x[in->axis] - in->face) >= 0.0) convert(st, s, a, in);
     }
     (void)sc;
 }

@@ -71,6 +71,26 @@ static void test_unknown_key_rejected(void **st)
     expect("./inletsph --check tests/bad/unknown_key.ini", 1, n);
 }
 
+/* inflow.from (one-way nesting): a missing file, a file that is not HDF5 and an HDF5 file
+ * that is not an interface file (a snapshot) each name the scene file, line and key. */
+static void test_bad_inflow_from_file_names_key(void **st)
+{
+    const char *m[] = {"tests/bad/inflow_from_missing.ini:13: inflow.cut.from:", "no_such_interface.h5",
+                       "no such file", NULL};
+    expect("./inletsph --check tests/bad/inflow_from_missing.ini", 1, m);
+    const char *h[] = {"tests/bad/inflow_from_not_interface.ini:13: inflow.cut.from:", "not an HDF5 file",
+                       NULL};
+    expect("./inletsph --check tests/bad/inflow_from_not_interface.ini", 1, h);
+    const char *ok[] = {"done", NULL};
+    expect("./inletsph -q -o $ISPH_TMP/nest_snap -P time.t_end=0.001 tests/scenes/hydrostatic_2d.ini", 0, ok);
+    const char *s[] = {"-P:1: inflow.cut.from:", "not an interface file", NULL};
+    expect("./inletsph --check -P inflow.cut.from=$ISPH_TMP/nest_snap/snap_000000000.h5 "
+           "tests/bad/inflow_from_missing.ini",
+           1, s);
+    const char *v[] = {"-P:1: inflow.cut.velocity: given with from", NULL};
+    expect("./inletsph --check -P inflow.cut.velocity=1 tests/bad/inflow_from_missing.ini", 1, v);
+}
+
 static void test_bad_override_rejected(void **st)
 {
     const char *n[] = {"-P:1:", "particles.dx", NULL};
@@ -246,6 +266,7 @@ int main(void)
         cmocka_unit_test(test_unknown_key_rejected),
         cmocka_unit_test(test_bad_override_rejected),
         cmocka_unit_test(test_bad_render_camera_and_colour_keys_rejected),
+        cmocka_unit_test(test_bad_inflow_from_file_names_key),
         cmocka_unit_test(test_check_prints_counts_and_memory),
         cmocka_unit_test(test_unwritable_output_folder_is_clean_error),
         cmocka_unit_test(test_two_ranks_give_the_serial_result),

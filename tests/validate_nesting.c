@@ -68,9 +68,14 @@ static void test_replayed_channel_matches_the_record_and_the_coarse_flow(void **
     if (wrote != ISPH_OK) printf("    %s\n", e.text);
     assert_int_equal(wrote, ISPH_OK);
     sim_free(&m);
-    /* the fine run, replaying */
+    /* the fine run, replaying; a face other than the interface's is refused */
     char from[600];
     snprintf(from, sizeof from, "inflow.cut.from=%s", tu_tmp("interface_cut.h5"));
+    const char *bad[] = {from, "inflow.cut.hi=0.3,0.05"};
+    assert_int_equal(scene_load(&sf, "tests/scenes/nest_fine_2d.ini", bad, 2, &e), ISPH_ERR);
+    report("a face to y = 0.05 m: %s", e.text);
+    assert_non_null(strstr(e.text, "inflow.cut.from:"));
+    assert_non_null(strstr(e.text, "the interface rectangle's y runs from 0 to 0.06 m"));
     const char *ov[] = {from};
     vu_load(&sf, "tests/scenes/nest_fine_2d.ini", ov, 1);
     vu_setup(&m, &sf);

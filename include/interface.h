@@ -90,6 +90,8 @@ void iface_replay_advance(struct iface_replay *r, double t, double dt);
  * its velocity (v, 3 values) and the water level of its column (*top, NAN: none) this step;
  * returns 1 if it crosses the face this step (it becomes fluid). */
 int iface_replay_buffer(const struct iface_replay *r, int64_t k, double *xn, double *v, double *top);
+/* Mass recorded through the face over [t0, t1] (kg). */
+double iface_replay_recorded(const struct iface_replay *r, double t0, double t1);
 /* Mass recorded through the face up to time t and mass delivered so far (kg), summed over
  * the patches; the largest remainder owed to one patch (kg). Returns the patch count. */
 int iface_replay_mass(const struct iface_replay *r, double t, double *recorded, double *delivered,

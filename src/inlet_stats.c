@@ -192,12 +192,19 @@ int inlet_stats_row(struct inlet_stats *st, const struct sim *m, const struct si
     return i;
 }
 
-/* Volume the scene's inflows and rain deliver over [t0, t1] at their prescribed rates (m^3). */
-static double prescribed_volume(const struct scene *sc, double t0, double t1)
+/* Volume the scene's inflows and rain deliver over [t0, t1] at their prescribed rates (m^3);
+ * a face replaying an interface file (interface.h) at the rate recorded. */
+static double prescribed_volume(const struct sim *m, double t0, double t1)
 {
+    const struct scene *sc = m->sc;
     double v = 0;
     for (int i = 0; i < sc->ninflow; i++) {
         const struct scene_inflow *f = &sc->inflow[i];
+        if (m->src.inflow[i].replay) {
+            const double a = fmax(t0, f->t_start), b = fmin(t1, f->t_end);
+            if (b > a) v += iface_replay_recorded(m->src.inflow[i].replay, a, b) * m->src.vol / m->src.mass;
+            continue;
+        }
         double q = f->flow_rate;
         if (!(q > 0)) { /* from the speed and the face area */
             q = f->velocity;
@@ -250,7 +257,7 @@ void inlet_stats_write_summary(const struct inlet_stats *st, const struct sim *m
          * whole lattice layers at a time, which makes counted batches lumpy (the counts
          * deliver the rate exactly on average) */
         for (int k = 0; k < 4; k++)
-            ba[k] = prescribed_volume(sc, t0 + k * (t1 - t0) / 4, t0 + (k + 1) * (t1 - t0) / 4);
+            ba[k] = prescribed_volume(m, t0 + k * (t1 - t0) / 4, t0 + (k + 1) * (t1 - t0) / 4);
         const double app = ba[0] + ba[1] + ba[2] + ba[3];
         double E = app > 0 ? cap / app : 0, mean = 0, var = 0;
         int nb = 0;

@@ -280,6 +280,13 @@ int iface_replay_buffer(const struct iface_replay *r, int64_t k, double *xn, dou
     return L < r->c[j];
 }
 
+double iface_replay_recorded(const struct iface_replay *r, double t0, double t1)
+{
+    double m = 0.0;
+    for (int p = 0; p < r->npatch; p++) m += owed(r, p, t0, t1);
+    return m;
+}
+
 int iface_replay_mass(const struct iface_replay *r, double t, double *recorded, double *delivered,
                       double *owed_max)
 {

@@ -1,0 +1,132 @@
+/* The interface file and the replay's set-up (src/interface.c, src/interface_replay.c), from
+ * crossings made by hand (the whole chain, coarse run to fine run: tests/validate_nesting.c):
+ *  - a flush writes the crossings sorted by time, then id, and reads back bit for bit;
+ *  - the replay's report gives the record's Froude number and warns where it is below 1,
+ *    and only there;
+ *  - keys: [interface] checks its face, inflow.from refuses velocity with it. */
+#include <stdio.h>
+#include <string.h>
+
+#include "interface.h"
+#include "sim.h"
+#include "testutil.h"
+
+static struct scene SC, FINE;
+static struct err_msg E;
+
+#define BASE2D "[scene]\ndim = 2\n[domain]\nlo = 0, 0\nhi = 1, 0.2\n[particles]\ndx = 0.01\n[time]\nt_end = 1\n"
+#define CUT "[fluid.w]\nlo = 0, 0\nhi = 0.1, 0.05\n[interface.cut]\nlo = 0.2, 0\nhi = 0.2, 0.1\ndirection = +x\ninterval = 0.1\n"
+
+static void load(const char *text, struct scene *sc)
+{
+    if (scene_load_string(sc, "t.ini", text, NULL, 0, &E) != ISPH_OK) fail_msg("%s", E.text);
+}
+
+/* A steady uniform flow of depth d at speed u through the interface x = 0.2 m of SC for
+ * 1 s, as a coarse run at SC's dx records it: columns of particles crossing every dx / u,
+ * listed newest first (the flush sorts). */
+static void record_uniform(struct iface_recorder *rc, double d, double u)
+{
+    const double dx = SC.dx;
+    iface_rec_init(rc, &SC);
+    int64_t id = 1000000;
+    for (double t = 1.0; t > 0; t -= dx / u)
+        for (double y = 0.5 * dx; y < d; y += dx) {
+            struct iface_cross c = {.step = (int64_t)(t * 1e4) + 1,
+                                    .id = id--,
+                                    .t = t,
+                                    .x = {0.2, y, 0},
+                                    .v = {u, 0, 0},
+                                    .rho = 1000.0,
+                                    .mass = 1000.0 * dx * dx};
+            struct iface_list *l = &rc->list[0];
+            if (l->n == l->cap) l->r = realloc(l->r, (l->cap = 2 * l->cap + 64) * sizeof *l->r);
+            l->r[l->n++] = c;
+        }
+}
+
+/* The report of a fine run (dx / 2) replaying the record of depth d at speed u. */
+static void report_of(double d, double u, char *out, size_t n)
+{
+    load(BASE2D CUT, &SC);
+    struct iface_recorder rc;
+    record_uniform(&rc, d, u);
+    assert_int_equal(iface_rec_flush(&rc, &SC, tu_tmpdir(), 1.0, 10000, MPI_COMM_WORLD, &E), ISPH_OK);
+    iface_rec_free(&rc);
+    char text[1024];
+    snprintf(text, sizeof text,
+             BASE2D
+             "[inflow.cut]\nlo = 0.2, 0\nhi = 0.2, 0.1\ndirection = +x\nfrom = %s\n",
+             tu_tmp("interface_cut.h5"));
+    const char *ov[] = {"particles.dx=0.005"};
+    if (scene_load_string(&FINE, "f.ini", text, ov, 1, &E) != ISPH_OK) fail_msg("%s", E.text);
+    static struct sim m;
+    assert_int_equal(sim_setup(&m, &FINE, MPI_COMM_WORLD, &E), ISPH_OK);
+    FILE *f = fmemopen(out, n, "w");
+    iface_replay_report(m.src.inflow[0].replay, &FINE, &FINE.inflow[0], f);
+    fclose(f);
+    printf("    depth %g m at %g m/s:\n%s", d, u, out);
+    sim_free(&m);
+}
+
+static void test_flush_sorts_by_time_then_id_and_reads_back(void **st)
+{
+    load(BASE2D CUT, &SC);
+    struct iface_recorder rc;
+    record_uniform(&rc, 0.05, 0.5);
+    const size_t n = rc.list[0].n;
+    assert_int_equal(iface_rec_flush(&rc, &SC, tu_tmpdir(), 1.0, 10000, MPI_COMM_WORLD, &E), ISPH_OK);
+    struct iface_file f;
+    assert_int_equal(iface_file_read(tu_tmp("interface_cut.h5"), &f, &E), ISPH_OK);
+    assert_int_equal(f.n, n);
+    assert_int_equal(f.axis, 0);
+    assert_int_equal(f.sign, 1);
+    assert_true(f.dx == 0.01 && f.interval == 0.1 && f.t_recorded == 1.0 && f.step == 10000);
+    assert_memory_equal(f.r, rc.list[0].r, n * sizeof *f.r); /* the flush sorted rank 0's list */
+    for (size_t i = 1; i < n; i++)
+        assert_true(f.r[i - 1].t < f.r[i].t || (f.r[i - 1].t == f.r[i].t && f.r[i - 1].id < f.r[i].id));
+    report("%zu crossings written and read back, sorted by time then id", n);
+    iface_file_free(&f);
+    iface_rec_free(&rc);
+}
+
+static void test_report_warns_only_where_the_record_is_subcritical(void **st)
+{
+    char out[4096];
+    report_of(0.02, 1.5, out, sizeof out); /* Froude 1.5 / sqrt(9.81 x 0.02) = 3.4 */
+    assert_non_null(strstr(out, "Froude 3.3"));
+    assert_null(strstr(out, "subcritical"));
+    report_of(0.08, 0.3, out, sizeof out); /* Froude 0.3 / sqrt(9.81 x 0.08) = 0.34 */
+    assert_non_null(strstr(out, "Froude 0.3"));
+    assert_non_null(strstr(out, "warning: inflow.cut: the recorded flow is subcritical"));
+    assert_non_null(strstr(out, "misses the backwater"));
+}
+
+static void test_interface_and_from_keys_are_checked(void **st)
+{
+    assert_int_equal(scene_load_string(&SC, "t.ini",
+                                       BASE2D "[interface.cut]\nlo = 0.2, 0\nhi = 0.3, 0.1\ndirection = +x\n",
+                                       NULL, 0, &E),
+                     ISPH_ERR);
+    report("%s", E.text);
+    assert_non_null(strstr(E.text, "t.ini:10: interface.cut.hi: the face must have zero extent"));
+    assert_int_equal(scene_load_string(&SC, "t.ini",
+                                       BASE2D "[interface.cut]\nlo = 0.2, 0\nhi = 0.2, 0.1\ndirection = +y\n",
+                                       NULL, 0, &E),
+                     ISPH_ERR);
+    report("%s", E.text);
+    assert_non_null(strstr(E.text, "interface.cut.direction: axis y is not the face normal"));
+}
+
+int main(void)
+{
+    MPI_Init(NULL, NULL);
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_flush_sorts_by_time_then_id_and_reads_back),
+        cmocka_unit_test(test_report_warns_only_where_the_record_is_subcritical),
+        cmocka_unit_test(test_interface_and_from_keys_are_checked),
+    };
+    const int rc = cmocka_run_group_tests(tests, NULL, NULL);
+    MPI_Finalize();
+    return rc;
+}

@@ -324,8 +324,8 @@ void iface_replay_report(const struct iface_replay *r, const struct scene *sc, c
     const int qh = r->nt == 2 ? (r->t[0] == r->vert ? 1 : 0) : -1; /* the horizontal transverse axis */
     const int nc = qh >= 0 ? r->np[qh] : 1;
     const int k0 = r->nint / 2;
-    int nsub = 0;
-    double frmin = INFINITY, flow_sub = 0.0, flow = 0.0;
+    int nsub = 0, ncol = 0;
+    double frmin = INFINITY, frmean = 0.0, flow_sub = 0.0, flow = 0.0, submin = INFINITY;
     for (int c = 0; c < nc; c++) {
         double m = 0.0, mu = 0.0;
         for (int p = 0; p < r->npatch; p++) {
@@ -341,18 +341,24 @@ void iface_replay_report(const struct iface_replay *r, const struct scene *sc, c
         const double width = qh < 0 ? 1.0 : r->edge[qh][c + 1] - r->edge[qh][c];
         const double U = mu / m, q = m / r->rec_rho0 / (r->t_rec - k0 * r->T) / width, d = q / U;
         const double fr = U / sqrt(g * d);
-        flow += m;
-        if (fr < 1.0) nsub++, flow_sub += m, frmin = fmin(frmin, fr);
+        flow += m, ncol++, frmean += m * fr, frmin = fmin(frmin, fr);
+        if (fr < 1.0) nsub++, flow_sub += m, submin = fmin(submin, fr);
         if (qh < 0)
             fprintf(f, "  inflow.%s: recorded flow over t >= %g s: U = %.4g m/s, depth %.4g m, Froude %.3g\n",
                     si->name, k0 * r->T, U, d, fr);
     }
+    if (qh >= 0 && ncol)
+        fprintf(
+            f,
+            "  inflow.%s: recorded flow over t >= %g s: Froude at least %.3g across %d columns of patches "
+            "(flow-weighted mean %.3g)\n",
+            si->name, k0 * r->T, frmin, ncol, frmean / flow);
     if (nsub)
         fprintf(
             f,
             "  warning: inflow.%s: the recorded flow is subcritical (Froude %.3g < 1 in %d column%s of "
             "patches carrying %.0f %% of the flow, t >= %g s): one-way nesting misses the backwater, what "
-            "this "
-            "run does downstream of its face does not reach back into the recorded flow (docs/nesting.md)\n",
-            si->name, frmin, nsub, nsub == 1 ? "" : "s", 100.0 * flow_sub / flow, k0 * r->T);
+            "this run does downstream of its face does not reach back into the recorded flow "
+            "(docs/nesting.md)\n",
+            si->name, submin, nsub, nsub == 1 ? "" : "s", 100.0 * flow_sub / flow, k0 * r->T);
 }

@@ -40,6 +40,9 @@ struct bnd_points {
     size_t *order;      /* point indices sorted by cell */
     uint8_t *cell_flag; /* per cell: whether it holds points, a patch with a shut side, or
                           * lies near any point (bits in boundary.c) */
+    int32_t *cell_surf; /* per cell: the surface id of its first point (all of them unless
+                         * cell_flag says mixed): bnd_nearest_per_surface skips a cell of one
+                         * surface as a whole once that surface's hit is nearer */
 };
 
 /* Result of a nearest-wall query. */

@@ -27,13 +27,14 @@
 /* A query reads up to BND_MAX_REACH cells each side of its own per axis (bnd_cell_for's
  * grid needs BND_CELL_SPLIT), most dropped by their bound. */
 #define BND_MAX_REACH 3
-#define BND_MAX_CELLS ((2 * BND_MAX_REACH + 1) * (2 * BND_MAX_REACH + 1) * (2 * BND_MAX_REACH + 1))
 
 /* cell_flag bits: the cell holds points; one of them has a shut side (edges only); a point
- * lies within BND_NEAR_CELLS cells of it along every axis */
+ * lies within BND_NEAR_CELLS cells of it along every axis; its points belong to more than
+ * one surface (without it they all belong to cell_surf's) */
 #define BND_CF_POINTS 1u
 #define BND_CF_SHUT 2u
 #define BND_CF_NEAR 4u
+#define BND_CF_MIXED 8u
 #define BND_NEAR_CELLS \
     2 /* a query reading at most this many cells each side that starts in a
                           * cell without BND_CF_NEAR has no candidate: it returns at once */
@@ -58,6 +59,7 @@ void bnd_free(struct bnd_points *b)
     free(b->cell_start);
     free(b->order);
     free(b->cell_flag);
+    free(b->cell_surf);
     bnd_init(b, b->dim);
 }
 
@@ -135,7 +137,7 @@ size_t bnd_bytes(const struct bnd_points *b)
     size_t s = b->cap * per_point;
     if (b->cell_start) {
         const size_t ncell = (size_t)b->nc[0] * (size_t)b->nc[1] * (size_t)b->nc[2];
-        s += (ncell + 1) * sizeof(size_t) + ncell * sizeof(uint8_t) + b->n * sizeof(size_t);
+        s += (ncell + 1) * sizeof(size_t) + ncell * (sizeof(uint8_t) + sizeof(int32_t)) + b->n * sizeof(size_t);
     }
     return s;
 }
@@ -205,6 +207,7 @@ void bnd_build_cells(struct bnd_points *b, const double lo[3], const double hi[3
     free(b->cell_start);
     free(b->order);
     free(b->cell_flag);
+    free(b->cell_surf);
     b->cell = cell;
     for (int a = 0; a < 3; a++) {
         b->periodic[a] = 0;
@@ -255,17 +258,38 @@ void bnd_build_cells(struct bnd_points *b, const double lo[3], const double hi[3
     /* cells holding patches with a shut side: their bound is tested against pmax_shut's
      * limit (such a patch reaches farther) */
     b->cell_flag = err_calloc(ncell ? ncell : 1, sizeof *b->cell_flag);
+    b->cell_surf = err_calloc(ncell ? ncell : 1, sizeof *b->cell_surf);
     for (size_t i = 0; i < b->n; i++) {
-        b->cell_flag[key[i]] |= BND_CF_POINTS;
-        if (b->edges && b->shut[i]) b->cell_flag[key[i]] |= BND_CF_SHUT;
+        const size_t c = key[i];
+        /* the first point of a cell gives its surface; another surface makes it mixed */
+        if (!(b->cell_flag[c] & BND_CF_POINTS))
+            b->cell_surf[c] = b->surf[i];
+        else if (b->cell_surf[c] != b->surf[i])
+            b->cell_flag[c] |= BND_CF_MIXED;
+        b->cell_flag[c] |= BND_CF_POINTS;
+        if (b->edges && b->shut[i]) b->cell_flag[c] |= BND_CF_SHUT;
     }
     free(key);
     mark_near(b);
 }
 
-/* x - p with the minimum image on periodic axes; returns |x - p|^2. */
-static inline double diff(const struct bnd_points *b, const double x[3], const double *p, double d[3])
+/* Whether diff may take its plain path: 3-D without a periodic axis. */
+static inline int plain_grid(const struct bnd_points *b)
 {
+    return b->dim == 3 && !b->periodic[0] && !b->periodic[1] && !b->periodic[2];
+}
+
+/* x - p with the minimum image on periodic axes; returns |x - p|^2. plain = plain_grid(b):
+ * the same differences and sum (0 + t0^2 = t0^2, the terms added in the same order)
+ * without the loop and its periodic tests, the inner loop of every query. */
+static inline double diff(const struct bnd_points *b, int plain, const double x[3], const double *p, double d[3])
+{
+    if (plain) {
+        d[0] = x[0] - p[0];
+        d[1] = x[1] - p[1];
+        d[2] = x[2] - p[2];
+        return d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+    }
     double r2 = 0;
     for (int a = 0; a < b->dim; a++) {
         double t = x[a] - p[a];
@@ -354,36 +378,50 @@ static void no_hit(struct bnd_hit *h)
     h->idx = -1;
 }
 
-/* The non-empty cells that can hold a point within `reach` of x, each with a lower bound on
- * |x - p|^2 for its points; returns how many. Along each axis the range is the home cell,
- * then 1, 2, ... cells down and up, each with a lower bound on the squared distance along
- * that axis; a cell's bound is their sum, so the home cell (bound 0) comes first. The cell
- * may be smaller than the reach: k = ceil(reach / cell) cells each side per axis (all the
- * cells of a periodic axis once, bound 0, if 2k + 1 covers it). A query that starts in a
- * cell without BND_CF_NEAR and reads at most BND_NEAR_CELLS each side has none. */
-static int near_cells(const struct bnd_points *b, const double x[3], double reach,
-                      size_t cells[BND_MAX_CELLS], double bound[BND_MAX_CELLS])
+/* The walk over the cells that can hold a point within `reach` of x (span_init, span_next):
+ * along each axis the home cell, then 1, 2, ... cells down and up, each with a lower bound
+ * on the squared distance along that axis, sorted nearest first; a cell's bound is the sum
+ * of its axes', so the home cell (bound 0) comes first and each axis's loop ends at its
+ * first cell out of reach. The cell may be smaller than the reach: k = ceil(reach / cell)
+ * cells each side per axis (all the cells of a periodic axis once, bound 0, if 2k + 1
+ * covers it). */
+struct span {
+    int n[3], ci[3][2 * BND_MAX_REACH + 1];
+    double cb[3][2 * BND_MAX_REACH + 1];
+    int kz, ky, kx; /* the next cell */
+    double bzy;     /* the bound of its row (z and y) */
+    size_t row;     /* the index of its row's cell x = 0 */
+};
+
+/* Start the walk; 0 if it has no cell: a query that starts in a cell without BND_CF_NEAR
+ * and reads at most BND_NEAR_CELLS each side has no candidate. */
+static int span_init(const struct bnd_points *b, const double x[3], double reach, struct span *p)
 {
     double inv[3];
-    int n[3], ci[3][2 * BND_MAX_REACH + 1], kmax = 0;
-    double cb[3][2 * BND_MAX_REACH + 1];
+    int kmax = 0;
     cell_inv(b, inv);
     for (int a = 0; a < 3; a++) {
         const int nc = b->nc[a];
-        n[a] = 1;
-        ci[a][0] = 0;
-        cb[a][0] = 0;
-        if (a >= b->dim) continue;
+        int *ci = p->ci[a];
+        double *cb = p->cb[a];
+        int n = 1;
+        ci[0] = 0;
+        cb[0] = 0;
+        if (a >= b->dim) {
+            p->n[a] = n;
+            continue;
+        }
         const int ic = cell_coord(b, a, x[a], inv[a]);
-        ci[a][0] = ic;
+        ci[0] = ic;
         const int k = (int)ceil(reach * inv[a] * (1 - 1e-12)); /* 1e-12: reach = cell stays 1 */
         err_assert(k >= 0 && k <= BND_MAX_REACH);              /* the grid is too fine for this reach */
         if (k > kmax) kmax = k;
         if (b->periodic[a] && 2 * k + 1 >= nc) { /* every cell once, no bound */
             for (int j = 1; j < nc; j++) {
-                ci[a][n[a]] = (ic + j) % nc;
-                cb[a][n[a]++] = 0;
+                ci[n] = (ic + j) % nc;
+                cb[n++] = 0;
             }
+            p->n[a] = n;
             continue;
         }
         /* Distances (m) from x to the lower and upper faces of its cell. */
@@ -394,36 +432,68 @@ static int near_cells(const struct bnd_points *b, const double x[3], double reac
         for (int j = 1; j <= k; j++) {
             if (b->periodic[a] || ic - j >= 0) {
                 const double g = dl + (j - 1) * c;
-                ci[a][n[a]] = wrap(ic - j, nc);
-                cb[a][n[a]++] = g * g;
+                ci[n] = wrap(ic - j, nc);
+                cb[n++] = g * g;
             }
             if (b->periodic[a] || ic + j <= nc - 1) {
                 const double g = du + (j - 1) * c;
-                ci[a][n[a]] = wrap(ic + j, nc);
-                cb[a][n[a]++] = g * g;
+                ci[n] = wrap(ic + j, nc);
+                cb[n++] = g * g;
             }
+        }
+        /* nearest first (insertion: at most 2 BND_MAX_REACH entries) */
+        for (int j = 2; j < n; j++)
+            for (int q = j; q > 1 && cb[q - 1] > cb[q]; q--) {
+                const double tb = cb[q];
+                const int tc = ci[q];
+                cb[q] = cb[q - 1];
+                ci[q] = ci[q - 1];
+                cb[q - 1] = tb;
+                ci[q - 1] = tc;
+            }
+        p->n[a] = n;
+    }
+    p->kz = p->ky = p->kx = 0;
+    const size_t n0 = (size_t)b->nc[0], n1 = (size_t)b->nc[1];
+    const size_t home = ((size_t)p->ci[2][0] * n1 + (size_t)p->ci[1][0]) * n0 + (size_t)p->ci[0][0];
+    return !(kmax <= BND_NEAR_CELLS && !(b->cell_flag[home] & BND_CF_NEAR));
+}
+
+/* The next cell holding points whose bound (returned in *bound) is at most lim2; 0 when
+ * none is left. lim2 may shrink from call to call, never grow: a cell beyond it ends its
+ * row, a row beyond it its plane (the axes' bounds grow along their lists). */
+static inline int span_next(const struct bnd_points *b, struct span *p, double lim2, size_t *cell,
+                            double *bound)
+{
+    for (;;) {
+        if (p->kx == 0) { /* a new row */
+            if (p->kz >= p->n[2]) return 0;
+            /* 1 - 1e-9: round-off must never make a bound exceed a true distance. */
+            p->bzy = p->cb[2][p->kz] + p->cb[1][p->ky];
+            if (p->bzy * (1 - 1e-9) > lim2) {
+                if (p->ky == 0) return 0; /* this plane's nearest row: no later plane reaches */
+                p->ky = 0;
+                p->kz++;
+                continue;
+            }
+            p->row = ((size_t)p->ci[2][p->kz] * (size_t)b->nc[1] + (size_t)p->ci[1][p->ky]) * (size_t)b->nc[0];
+        }
+        if (p->kx < p->n[0]) {
+            const double bd = (p->bzy + p->cb[0][p->kx]) * (1 - 1e-9);
+            if (bd <= lim2) {
+                const size_t c = p->row + (size_t)p->ci[0][p->kx++];
+                if (!(b->cell_flag[c] & BND_CF_POINTS)) continue;
+                *cell = c;
+                *bound = bd;
+                return 1;
+            }
+        }
+        p->kx = 0; /* the row is done */
+        if (++p->ky == p->n[1]) {
+            p->ky = 0;
+            p->kz++;
         }
     }
-    const size_t n0 = (size_t)b->nc[0], n1 = (size_t)b->nc[1];
-    const size_t home = ((size_t)ci[2][0] * n1 + (size_t)ci[1][0]) * n0 + (size_t)ci[0][0];
-    if (kmax <= BND_NEAR_CELLS && !(b->cell_flag[home] & BND_CF_NEAR)) return 0;
-    const double r2 = reach * reach;
-    int nn = 0;
-    for (int kz = 0; kz < n[2]; kz++)
-        for (int ky = 0; ky < n[1]; ky++) {
-            /* 1 - 1e-9: round-off must never make a bound exceed a true distance. */
-            const double bzy = cb[2][kz] + cb[1][ky];
-            if (bzy * (1 - 1e-9) > r2) continue;
-            const size_t row = ((size_t)ci[2][kz] * n1 + (size_t)ci[1][ky]) * n0;
-            for (int kx = 0; kx < n[0]; kx++) {
-                const double bd = (bzy + cb[0][kx]) * (1 - 1e-9);
-                const size_t c = row + (size_t)ci[0][kx];
-                if (bd > r2 || !(b->cell_flag[c] & BND_CF_POINTS)) continue;
-                cells[nn] = c;
-                bound[nn++] = bd;
-            }
-        }
-    return nn;
 }
 
 static void check_query(const struct bnd_points *b)
@@ -479,20 +549,22 @@ void bnd_nearest(const struct bnd_points *b, const double x[3], double rmax, str
     double best = rmax * rmax, bestc = INFINITY, bd[3] = {0, 0, 0};
     size_t bi = (size_t)-1;
     const double reach = query_reach(b, rmax), reach2 = reach * reach;
-    size_t cells[BND_MAX_CELLS];
-    double bound[BND_MAX_CELLS];
-    const int ncl = near_cells(b, x, reach, cells, bound);
+    struct span sp;
+    if (!span_init(b, x, reach, &sp)) return;
+    const int plain = plain_grid(b);
     /* a patch lies at most pmax (pmax_shut) nearer than its point; strict: an equal point
      * may still win the tie. The candidates are the points within the reach, as for brute
      * force: the result does not depend on the grid */
     double lim = b->edges ? patch_lim2(b, best) : best, lims = b->edges ? shut_lim2(b, best) : best;
-    for (int q = 0; q < ncl; q++) {
-        const size_t c = cells[q];
-        if (bound[q] > (b->cell_flag[c] & BND_CF_SHUT ? lims : lim)) continue;
+    size_t c;
+    double bound;
+    /* a cell with a shut patch may hold others too: the larger limit */
+    while (span_next(b, &sp, fmin(reach2, fmax(lim, lims)), &c, &bound)) {
+        if (bound > (b->cell_flag[c] & BND_CF_SHUT ? fmax(lim, lims) : lim)) continue;
         for (size_t s = b->cell_start[c]; s < b->cell_start[c + 1]; s++) {
             size_t i = b->order[s];
             double d[3];
-            const double rc = diff(b, x, b->pos + 3 * i, d);
+            const double rc = diff(b, plain, x, b->pos + 3 * i, d);
             /* a patch is no nearer than its point less pmax: points beyond the best by
              * more than that cannot win, and need no patch distance (patch distances were
              * 53 % of a step of runs/street.ini with edges before this test); pmax_shut
@@ -523,9 +595,9 @@ int bnd_nearest_per_surface(const struct bnd_points *b, const double x[3], doubl
      * and the worst never grows afterwards, so if it comes back its new entry is already
      * below its old best: the running minimum per kept surface stays exact. */
     const double reach = query_reach(b, rmax), reach2 = reach * reach;
-    size_t cells[BND_MAX_CELLS];
-    double bound[BND_MAX_CELLS];
-    const int ncl = near_cells(b, x, reach, cells, bound);
+    struct span sp;
+    if (!span_init(b, x, reach, &sp)) return 0;
+    const int plain = plain_grid(b);
     /* per kept surface: its point, x - p, the ranking keys and the centre distance beyond
      * which no point beats it, so that no candidate recomputes them; the hits are filled
      * at the end */
@@ -533,12 +605,24 @@ int bnd_nearest_per_surface(const struct bnd_points *b, const double x[3], doubl
     double hd[BND_MAX_HITS][3], hr2[BND_MAX_HITS], hrc[BND_MAX_HITS], hlim[BND_MAX_HITS], hlims[BND_MAX_HITS];
     int hsurf[BND_MAX_HITS];
     err_assert(max <= BND_MAX_HITS);
-    for (int q = 0; q < ncl; q++) {
-        const size_t c = cells[q];
+    size_t c;
+    double bound;
+    while (span_next(b, &sp, reach2, &c, &bound)) {
+        const unsigned cf = b->cell_flag[c];
+        if (!(cf & BND_CF_MIXED)) {
+            /* a cell of one surface whose bound exceeds that surface's limit holds no point
+             * that the test below would let through (its points are at least the bound
+             * away): skipped whole, as bnd_nearest skips a cell. A cell with a shut patch
+             * may hold others too: the larger limit */
+            int k;
+            for (k = 0; k < nh; k++)
+                if (hsurf[k] == b->cell_surf[c]) break;
+            if (k < nh && bound > (cf & BND_CF_SHUT ? fmax(hlim[k], hlims[k]) : hlim[k])) continue;
+        }
         for (size_t sp = b->cell_start[c]; sp < b->cell_start[c + 1]; sp++) {
             const size_t i = b->order[sp];
             double d[3];
-            const double rc = diff(b, x, b->pos + 3 * i, d);
+            const double rc = diff(b, plain, x, b->pos + 3 * i, d);
             if (rc > reach2) continue; /* the candidates: as in bnd_nearest */
             const int s = b->surf[i];
             int k;

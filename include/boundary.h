@@ -6,6 +6,16 @@
 #include <stddef.h>
 #include <stdint.h>
 
+/* A cell holding boundary points: the box of its points, which bounds their distance from a
+ * query more tightly than the cell (the street's pavement lies in a plane across its cells),
+ * and their surface, for bnd_nearest_per_surface to skip a cell of one surface once that
+ * surface's hit is nearer. */
+struct bnd_cell_box {
+    float lo[3], hi[3]; /* (m), rounded outward */
+    int32_t surf;       /* the surface id of the cell's first point (all of them unless the
+                         * cell is mixed: cell_flag, boundary.c) */
+};
+
 struct bnd_points {
     size_t n, cap;
     double *pos;    /* 3 per point (m) */
@@ -40,9 +50,12 @@ struct bnd_points {
     size_t *order;      /* point indices sorted by cell */
     uint8_t *cell_flag; /* per cell: whether it holds points, a patch with a shut side, or
                           * lies near any point (bits in boundary.c) */
-    int32_t *cell_surf; /* per cell: the surface id of its first point (all of them unless
-                         * cell_flag says mixed): bnd_nearest_per_surface skips a cell of one
-                         * surface as a whole once that surface's hit is nearer */
+    int32_t *cell_occ;        /* per cell: its entry in occ, -1 if it holds no point */
+    struct bnd_cell_box *occ; /* per cell holding points, in cell order */
+    size_t nocc;
+    uint64_t *row_bits; /* per row of cells along x (one y, z): a bit per cell, set where it
+                         * holds points, so that a query passes over an empty row at once */
+    size_t row_words;   /* words per row */
 };
 
 /* Result of a nearest-wall query. */

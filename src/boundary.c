@@ -9,7 +9,8 @@
  *     spanning [lo, hi); indices wrap and position differences use the minimum image.
  *     The per-axis size is not stored: it is period[a]/nc[a] (struct fixed by boundary.h).
  *  3. Counting sort of the point indices by cell into order[], cell_start[]; within a cell
- *     indices stay increasing.
+ *     indices stay increasing. Each cell holding points gets the box of its points and
+ *     their surface (build_boxes).
  * Queries read the home cell first, then those within the query's reach (k cells each side
  * per axis; all cells once if a periodic axis has <= 2k + 1) that can still hold a closer
  * point; they never allocate. The cells may be smaller than the reach (bnd_cell_for: half
@@ -30,7 +31,7 @@
 
 /* cell_flag bits: the cell holds points; one of them has a shut side (edges only); a point
  * lies within BND_NEAR_CELLS cells of it along every axis; its points belong to more than
- * one surface (without it they all belong to cell_surf's) */
+ * one surface (without it they all belong to its box's surface) */
 #define BND_CF_POINTS 1u
 #define BND_CF_SHUT 2u
 #define BND_CF_NEAR 4u
@@ -59,7 +60,9 @@ void bnd_free(struct bnd_points *b)
     free(b->cell_start);
     free(b->order);
     free(b->cell_flag);
-    free(b->cell_surf);
+    free(b->cell_occ);
+    free(b->occ);
+    free(b->row_bits);
     bnd_init(b, b->dim);
 }
 
@@ -137,7 +140,8 @@ size_t bnd_bytes(const struct bnd_points *b)
     size_t s = b->cap * per_point;
     if (b->cell_start) {
         const size_t ncell = (size_t)b->nc[0] * (size_t)b->nc[1] * (size_t)b->nc[2];
-        s += (ncell + 1) * sizeof(size_t) + ncell * (sizeof(uint8_t) + sizeof(int32_t)) + b->n * sizeof(size_t);
+        s += (ncell + 1) * sizeof(size_t) + ncell * (sizeof(uint8_t) + sizeof(int32_t)) + b->n * sizeof(size_t) +
+             b->nocc * sizeof *b->occ + ncell / (size_t)b->nc[0] * b->row_words * sizeof *b->row_bits;
     }
     return s;
 }
@@ -200,6 +204,50 @@ static void mark_near(struct bnd_points *b)
     free(next);
 }
 
+/* float bounds of v: lo <= v <= hi */
+static inline float float_down(double v)
+{
+    const float f = (float)v;
+    return (double)f > v ? nextafterf(f, -INFINITY) : f;
+}
+
+static inline float float_up(double v)
+{
+    const float f = (float)v;
+    return (double)f < v ? nextafterf(f, INFINITY) : f;
+}
+
+/* The boxes of the cells holding points (after the sort: cell_start, order, cell_flag's
+ * BND_CF_POINTS), and BND_CF_MIXED where a cell's points belong to several surfaces. */
+static void build_boxes(struct bnd_points *b, size_t ncell)
+{
+    b->cell_occ = err_malloc((ncell ? ncell : 1) * sizeof *b->cell_occ);
+    b->nocc = 0;
+    for (size_t c = 0; c < ncell; c++) b->nocc += b->cell_start[c + 1] > b->cell_start[c];
+    b->occ = err_malloc((b->nocc ? b->nocc : 1) * sizeof *b->occ);
+    size_t o = 0;
+    for (size_t c = 0; c < ncell; c++) {
+        b->cell_occ[c] = -1;
+        if (b->cell_start[c + 1] == b->cell_start[c]) continue;
+        err_assert(o < (size_t)INT32_MAX);
+        struct bnd_cell_box *box = &b->occ[o];
+        b->cell_occ[c] = (int32_t)o++;
+        box->surf = b->surf[b->order[b->cell_start[c]]];
+        for (int a = 0; a < 3; a++) {
+            box->lo[a] = INFINITY;
+            box->hi[a] = -INFINITY;
+        }
+        for (size_t s = b->cell_start[c]; s < b->cell_start[c + 1]; s++) {
+            const size_t i = b->order[s];
+            for (int a = 0; a < 3; a++) {
+                box->lo[a] = fminf(box->lo[a], float_down(b->pos[3 * i + a]));
+                box->hi[a] = fmaxf(box->hi[a], float_up(b->pos[3 * i + a]));
+            }
+            if (b->surf[i] != box->surf) b->cell_flag[c] |= BND_CF_MIXED;
+        }
+    }
+}
+
 void bnd_build_cells(struct bnd_points *b, const double lo[3], const double hi[3], double cell,
                      const int periodic[3])
 {
@@ -207,7 +255,9 @@ void bnd_build_cells(struct bnd_points *b, const double lo[3], const double hi[3
     free(b->cell_start);
     free(b->order);
     free(b->cell_flag);
-    free(b->cell_surf);
+    free(b->cell_occ);
+    free(b->occ);
+    free(b->row_bits);
     b->cell = cell;
     for (int a = 0; a < 3; a++) {
         b->periodic[a] = 0;
@@ -258,25 +308,45 @@ void bnd_build_cells(struct bnd_points *b, const double lo[3], const double hi[3
     /* cells holding patches with a shut side: their bound is tested against pmax_shut's
      * limit (such a patch reaches farther) */
     b->cell_flag = err_calloc(ncell ? ncell : 1, sizeof *b->cell_flag);
-    b->cell_surf = err_calloc(ncell ? ncell : 1, sizeof *b->cell_surf);
     for (size_t i = 0; i < b->n; i++) {
-        const size_t c = key[i];
-        /* the first point of a cell gives its surface; another surface makes it mixed */
-        if (!(b->cell_flag[c] & BND_CF_POINTS))
-            b->cell_surf[c] = b->surf[i];
-        else if (b->cell_surf[c] != b->surf[i])
-            b->cell_flag[c] |= BND_CF_MIXED;
-        b->cell_flag[c] |= BND_CF_POINTS;
-        if (b->edges && b->shut[i]) b->cell_flag[c] |= BND_CF_SHUT;
+        b->cell_flag[key[i]] |= BND_CF_POINTS;
+        if (b->edges && b->shut[i]) b->cell_flag[key[i]] |= BND_CF_SHUT;
     }
+    build_boxes(b, ncell);
+    const size_t n0 = (size_t)b->nc[0];
+    b->row_words = (n0 + 63) / 64;
+    b->row_bits = err_calloc((ncell / n0) * b->row_words, sizeof *b->row_bits);
+    for (size_t c = 0; c < ncell; c++)
+        if (b->cell_flag[c] & BND_CF_POINTS) b->row_bits[c / n0 * b->row_words + c % n0 / 64] |= 1ull << (c % n0 % 64);
     free(key);
     mark_near(b);
 }
 
-/* Whether diff may take its plain path: 3-D without a periodic axis. */
-static inline int plain_grid(const struct bnd_points *b)
+/* Whether no axis is periodic (cell_bound's boxes apply) */
+static inline int open_grid(const struct bnd_points *b)
 {
-    return b->dim == 3 && !b->periodic[0] && !b->periodic[1] && !b->periodic[2];
+    return !b->periodic[0] && !b->periodic[1] && !b->periodic[2];
+}
+
+/* Whether diff may take its plain path: 3-D without a periodic axis. */
+static inline int plain_grid(const struct bnd_points *b) { return b->dim == 3 && open_grid(b); }
+
+/* Lower bound on |x - p|^2 for the points p of cell c, from the box of its points when no
+ * axis is periodic (the box has no minimum image), and the cell's own bound `bound`
+ * otherwise. Each gap is shortened by a billionth of a cell, far more than the round-off of
+ * x - p, so that the bound never exceeds a distance diff computes. */
+static inline double cell_bound(const struct bnd_points *b, int open, size_t c, const double x[3], double bound)
+{
+    if (!open) return bound;
+    const struct bnd_cell_box *box = &b->occ[b->cell_occ[c]];
+    const double eps = 1e-9 * b->cell;
+    double r2 = 0;
+    for (int a = 0; a < b->dim; a++) {
+        const double lo = box->lo[a] - x[a], hi = x[a] - box->hi[a];
+        const double g = (lo > hi ? lo : hi) - eps;
+        if (g > 0) r2 += g * g;
+    }
+    return r2 > bound ? r2 : bound;
 }
 
 /* x - p with the minimum image on periodic axes; returns |x - p|^2. plain = plain_grid(b):
@@ -388,6 +458,7 @@ static void no_hit(struct bnd_hit *h)
 struct span {
     int n[3], ci[3][2 * BND_MAX_REACH + 1];
     double cb[3][2 * BND_MAX_REACH + 1];
+    int xlo, xhi;   /* the cells' range along x, xlo > xhi if x is periodic (no row test) */
     int kz, ky, kx; /* the next cell */
     double bzy;     /* the bound of its row (z and y) */
     size_t row;     /* the index of its row's cell x = 0 */
@@ -453,10 +524,32 @@ static int span_init(const struct bnd_points *b, const double x[3], double reach
             }
         p->n[a] = n;
     }
+    p->xlo = 1;
+    p->xhi = 0;
+    if (!b->periodic[0]) {
+        p->xlo = p->xhi = p->ci[0][0];
+        for (int j = 1; j < p->n[0]; j++) {
+            if (p->ci[0][j] < p->xlo) p->xlo = p->ci[0][j];
+            if (p->ci[0][j] > p->xhi) p->xhi = p->ci[0][j];
+        }
+    }
     p->kz = p->ky = p->kx = 0;
     const size_t n0 = (size_t)b->nc[0], n1 = (size_t)b->nc[1];
     const size_t home = ((size_t)p->ci[2][0] * n1 + (size_t)p->ci[1][0]) * n0 + (size_t)p->ci[0][0];
     return !(kmax <= BND_NEAR_CELLS && !(b->cell_flag[home] & BND_CF_NEAR));
+}
+
+/* Whether row r holds points in cells lo..hi along x. */
+static inline int row_any(const struct bnd_points *b, size_t r, int lo, int hi)
+{
+    const uint64_t *w = b->row_bits + r * b->row_words;
+    const int w0 = lo >> 6, w1 = hi >> 6;
+    const uint64_t m0 = ~0ull << (lo & 63), m1 = ~0ull >> (63 - (hi & 63));
+    if (w0 == w1) return (w[w0] & m0 & m1) != 0;
+    if (w[w0] & m0) return 1;
+    for (int k = w0 + 1; k < w1; k++)
+        if (w[k]) return 1;
+    return (w[w1] & m1) != 0;
 }
 
 /* The next cell holding points whose bound (returned in *bound) is at most lim2; 0 when
@@ -476,7 +569,9 @@ static inline int span_next(const struct bnd_points *b, struct span *p, double l
                 p->kz++;
                 continue;
             }
-            p->row = ((size_t)p->ci[2][p->kz] * (size_t)b->nc[1] + (size_t)p->ci[1][p->ky]) * (size_t)b->nc[0];
+            const size_t r = (size_t)p->ci[2][p->kz] * (size_t)b->nc[1] + (size_t)p->ci[1][p->ky];
+            p->row = r * (size_t)b->nc[0];
+            if (p->xlo <= p->xhi && !row_any(b, r, p->xlo, p->xhi)) p->kx = p->n[0]; /* an empty row */
         }
         if (p->kx < p->n[0]) {
             const double bd = (p->bzy + p->cb[0][p->kx]) * (1 - 1e-9);
@@ -520,6 +615,10 @@ static inline double shut_lim2(const struct bnd_points *b, double r2)
     return l * l;
 }
 
+/* The limit for a cell's points: that of a patch without a shut side, or the larger with
+ * one in the cell (cell flags cf). */
+static inline double cell_lim(double lim, double lims, unsigned cf) { return cf & BND_CF_SHUT ? fmax(lim, lims) : lim; }
+
 /* How far a query for rmax must look: with edges a patch within rmax may have its point up
  * to pmax farther. */
 static inline double query_reach(const struct bnd_points *b, double rmax)
@@ -551,7 +650,7 @@ void bnd_nearest(const struct bnd_points *b, const double x[3], double rmax, str
     const double reach = query_reach(b, rmax), reach2 = reach * reach;
     struct span sp;
     if (!span_init(b, x, reach, &sp)) return;
-    const int plain = plain_grid(b);
+    const int plain = plain_grid(b), open = open_grid(b);
     /* a patch lies at most pmax (pmax_shut) nearer than its point; strict: an equal point
      * may still win the tie. The candidates are the points within the reach, as for brute
      * force: the result does not depend on the grid */
@@ -560,7 +659,8 @@ void bnd_nearest(const struct bnd_points *b, const double x[3], double rmax, str
     double bound;
     /* a cell with a shut patch may hold others too: the larger limit */
     while (span_next(b, &sp, fmin(reach2, fmax(lim, lims)), &c, &bound)) {
-        if (bound > (b->cell_flag[c] & BND_CF_SHUT ? fmax(lim, lims) : lim)) continue;
+        bound = cell_bound(b, open, c, x, bound);
+        if (bound > reach2 || bound > cell_lim(lim, lims, b->cell_flag[c])) continue;
         for (size_t s = b->cell_start[c]; s < b->cell_start[c + 1]; s++) {
             size_t i = b->order[s];
             double d[3];
@@ -597,7 +697,7 @@ int bnd_nearest_per_surface(const struct bnd_points *b, const double x[3], doubl
     const double reach = query_reach(b, rmax), reach2 = reach * reach;
     struct span sp;
     if (!span_init(b, x, reach, &sp)) return 0;
-    const int plain = plain_grid(b);
+    const int plain = plain_grid(b), open = open_grid(b);
     /* per kept surface: its point, x - p, the ranking keys and the centre distance beyond
      * which no point beats it, so that no candidate recomputes them; the hits are filled
      * at the end */
@@ -608,16 +708,19 @@ int bnd_nearest_per_surface(const struct bnd_points *b, const double x[3], doubl
     size_t c;
     double bound;
     while (span_next(b, &sp, reach2, &c, &bound)) {
+        bound = cell_bound(b, open, c, x, bound);
+        if (bound > reach2) continue; /* no candidate in it */
         const unsigned cf = b->cell_flag[c];
         if (!(cf & BND_CF_MIXED)) {
             /* a cell of one surface whose bound exceeds that surface's limit holds no point
-             * that the test below would let through (its points are at least the bound
+             * that the tests below would let through (its points are at least the bound
              * away): skipped whole, as bnd_nearest skips a cell. A cell with a shut patch
              * may hold others too: the larger limit */
+            const int32_t cs = b->occ[b->cell_occ[c]].surf;
             int k;
             for (k = 0; k < nh; k++)
-                if (hsurf[k] == b->cell_surf[c]) break;
-            if (k < nh && bound > (cf & BND_CF_SHUT ? fmax(hlim[k], hlims[k]) : hlim[k])) continue;
+                if (hsurf[k] == cs) break;
+            if (k < nh && bound > cell_lim(hlim[k], hlims[k], cf)) continue;
         }
         for (size_t sp = b->cell_start[c]; sp < b->cell_start[c + 1]; sp++) {
             const size_t i = b->order[sp];

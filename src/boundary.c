@@ -11,12 +11,15 @@
  *  3. Counting sort of the point indices by cell into order[], cell_start[]; within a cell
  *     indices stay increasing. Each cell holding points gets the box of its points and
  *     their surface (build_boxes).
- * Queries read the home cell first, then those within the query's reach (k cells each side
- * per axis; all cells once if a periodic axis has <= 2k + 1) that can still hold a closer
- * point; they never allocate. The cells may be smaller than the reach (bnd_cell_for: half
- * of it), which is what makes a query cheap on a densely sampled surface: with cells of the
- * reach a query on the street's pavement read 9 cells of 27 points each; the result is the
- * same on any grid (the candidates are the points within the reach). */
+ * Queries walk the cells within their reach (k cells each side per axis; all cells once if
+ * a periodic axis has <= 2k + 1), each axis nearest first, so that an axis's loop ends at
+ * its first cell beyond the reach or the best so far (span_next); a cell is read only if
+ * the box of its points can still hold a closer one, a row of cells without points is
+ * passed over at once; they never allocate. The cells may be smaller than the reach
+ * (bnd_cell_for: half of it), which is what makes a query cheap on a densely sampled
+ * surface: with cells of the reach a query on the street's pavement read 9 cells of 27
+ * points each. The result is the same on any grid and in any order of reading (the
+ * candidates are the points within the reach, ranked by a total order: closer()). */
 #include "boundary.h"
 
 #include <math.h>

@@ -9,13 +9,17 @@
  *     spanning [lo, hi); indices wrap and position differences use the minimum image.
  *     The per-axis size is not stored: it is period[a]/nc[a] (struct fixed by boundary.h).
  *  3. Counting sort of the point indices by cell into order[], cell_start[]; within a cell
- *     indices stay increasing.
- * Queries read the home cell first, then those within the query's reach (k cells each side
- * per axis; all cells once if a periodic axis has <= 2k + 1) that can still hold a closer
- * point; they never allocate. The cells may be smaller than the reach (bnd_cell_for: half
- * of it), which is what makes a query cheap on a densely sampled surface: with cells of the
- * reach a query on the street's pavement read 9 cells of 27 points each; the result is the
- * same on any grid (the candidates are the points within the reach). */
+ *     indices stay increasing. Each cell holding points gets the box of its points and
+ *     their surface (build_boxes).
+ * Queries walk the cells within their reach (k cells each side per axis; all cells once if
+ * a periodic axis has <= 2k + 1), each axis nearest first, so that an axis's loop ends at
+ * its first cell beyond the reach or the best so far (span_next); a cell is read only if
+ * the box of its points can still hold a closer one, a row of cells without points is
+ * passed over at once; they never allocate. The cells may be smaller than the reach
+ * (bnd_cell_for: half of it), which is what makes a query cheap on a densely sampled
+ * surface: with cells of the reach a query on the street's pavement read 9 cells of 27
+ * points each. The result is the same on any grid and in any order of reading (the
+ * candidates are the points within the reach, ranked by a total order: closer()). */
 #include "boundary.h"
 
 #include <math.h>
@@ -27,13 +31,14 @@
 /* A query reads up to BND_MAX_REACH cells each side of its own per axis (bnd_cell_for's
  * grid needs BND_CELL_SPLIT), most dropped by their bound. */
 #define BND_MAX_REACH 3
-#define BND_MAX_CELLS ((2 * BND_MAX_REACH + 1) * (2 * BND_MAX_REACH + 1) * (2 * BND_MAX_REACH + 1))
 
 /* cell_flag bits: the cell holds points; one of them has a shut side (edges only); a point
- * lies within BND_NEAR_CELLS cells of it along every axis */
+ * lies within BND_NEAR_CELLS cells of it along every axis; its points belong to more than
+ * one surface (without it they all belong to its box's surface) */
 #define BND_CF_POINTS 1u
 #define BND_CF_SHUT 2u
 #define BND_CF_NEAR 4u
+#define BND_CF_MIXED 8u
 #define BND_NEAR_CELLS \
     2 /* a query reading at most this many cells each side that starts in a
                           * cell without BND_CF_NEAR has no candidate: it returns at once */
@@ -58,6 +63,9 @@ void bnd_free(struct bnd_points *b)
     free(b->cell_start);
     free(b->order);
     free(b->cell_flag);
+    free(b->cell_occ);
+    free(b->occ);
+    free(b->row_bits);
     bnd_init(b, b->dim);
 }
 
@@ -135,7 +143,8 @@ size_t bnd_bytes(const struct bnd_points *b)
     size_t s = b->cap * per_point;
     if (b->cell_start) {
         const size_t ncell = (size_t)b->nc[0] * (size_t)b->nc[1] * (size_t)b->nc[2];
-        s += (ncell + 1) * sizeof(size_t) + ncell * sizeof(uint8_t) + b->n * sizeof(size_t);
+        s += (ncell + 1) * sizeof(size_t) + ncell * (sizeof(uint8_t) + sizeof(int32_t)) + b->n * sizeof(size_t) +
+             b->nocc * sizeof *b->occ + ncell / (size_t)b->nc[0] * b->row_words * sizeof *b->row_bits;
     }
     return s;
 }
@@ -198,6 +207,50 @@ static void mark_near(struct bnd_points *b)
     free(next);
 }
 
+/* float bounds of v: lo <= v <= hi */
+static inline float float_down(double v)
+{
+    const float f = (float)v;
+    return (double)f > v ? nextafterf(f, -INFINITY) : f;
+}
+
+static inline float float_up(double v)
+{
+    const float f = (float)v;
+    return (double)f < v ? nextafterf(f, INFINITY) : f;
+}
+
+/* The boxes of the cells holding points (after the sort: cell_start, order, cell_flag's
+ * BND_CF_POINTS), and BND_CF_MIXED where a cell's points belong to several surfaces. */
+static void build_boxes(struct bnd_points *b, size_t ncell)
+{
+    b->cell_occ = err_malloc((ncell ? ncell : 1) * sizeof *b->cell_occ);
+    b->nocc = 0;
+    for (size_t c = 0; c < ncell; c++) b->nocc += b->cell_start[c + 1] > b->cell_start[c];
+    b->occ = err_malloc((b->nocc ? b->nocc : 1) * sizeof *b->occ);
+    size_t o = 0;
+    for (size_t c = 0; c < ncell; c++) {
+        b->cell_occ[c] = -1;
+        if (b->cell_start[c + 1] == b->cell_start[c]) continue;
+        err_assert(o < (size_t)INT32_MAX);
+        struct bnd_cell_box *box = &b->occ[o];
+        b->cell_occ[c] = (int32_t)o++;
+        box->surf = b->surf[b->order[b->cell_start[c]]];
+        for (int a = 0; a < 3; a++) {
+            box->lo[a] = INFINITY;
+            box->hi[a] = -INFINITY;
+        }
+        for (size_t s = b->cell_start[c]; s < b->cell_start[c + 1]; s++) {
+            const size_t i = b->order[s];
+            for (int a = 0; a < 3; a++) {
+                box->lo[a] = fminf(box->lo[a], float_down(b->pos[3 * i + a]));
+                box->hi[a] = fmaxf(box->hi[a], float_up(b->pos[3 * i + a]));
+            }
+            if (b->surf[i] != box->surf) b->cell_flag[c] |= BND_CF_MIXED;
+        }
+    }
+}
+
 void bnd_build_cells(struct bnd_points *b, const double lo[3], const double hi[3], double cell,
                      const int periodic[3])
 {
@@ -205,6 +258,9 @@ void bnd_build_cells(struct bnd_points *b, const double lo[3], const double hi[3
     free(b->cell_start);
     free(b->order);
     free(b->cell_flag);
+    free(b->cell_occ);
+    free(b->occ);
+    free(b->row_bits);
     b->cell = cell;
     for (int a = 0; a < 3; a++) {
         b->periodic[a] = 0;
@@ -259,13 +315,54 @@ void bnd_build_cells(struct bnd_points *b, const double lo[3], const double hi[3
         b->cell_flag[key[i]] |= BND_CF_POINTS;
         if (b->edges && b->shut[i]) b->cell_flag[key[i]] |= BND_CF_SHUT;
     }
+    build_boxes(b, ncell);
+    const size_t n0 = (size_t)b->nc[0];
+    b->row_words = (n0 + 63) / 64;
+    b->row_bits = err_calloc((ncell / n0) * b->row_words, sizeof *b->row_bits);
+    for (size_t c = 0; c < ncell; c++)
+        if (b->cell_flag[c] & BND_CF_POINTS) b->row_bits[c / n0 * b->row_words + c % n0 / 64] |= 1ull << (c % n0 % 64);
     free(key);
     mark_near(b);
 }
 
-/* x - p with the minimum image on periodic axes; returns |x - p|^2. */
-static inline double diff(const struct bnd_points *b, const double x[3], const double *p, double d[3])
+/* Whether no axis is periodic (cell_bound's boxes apply) */
+static inline int open_grid(const struct bnd_points *b)
 {
+    return !b->periodic[0] && !b->periodic[1] && !b->periodic[2];
+}
+
+/* Whether diff may take its plain path: 3-D without a periodic axis. */
+static inline int plain_grid(const struct bnd_points *b) { return b->dim == 3 && open_grid(b); }
+
+/* Lower bound on |x - p|^2 for the points p of cell c, from the box of its points when no
+ * axis is periodic (the box has no minimum image), and the cell's own bound `bound`
+ * otherwise. Each gap is shortened by a billionth of a cell, far more than the round-off of
+ * x - p, so that the bound never exceeds a distance diff computes. */
+static inline double cell_bound(const struct bnd_points *b, int open, size_t c, const double x[3], double bound)
+{
+    if (!open) return bound;
+    const struct bnd_cell_box *box = &b->occ[b->cell_occ[c]];
+    const double eps = 1e-9 * b->cell;
+    double r2 = 0;
+    for (int a = 0; a < b->dim; a++) {
+        const double lo = box->lo[a] - x[a], hi = x[a] - box->hi[a];
+        const double g = (lo > hi ? lo : hi) - eps;
+        if (g > 0) r2 += g * g;
+    }
+    return r2 > bound ? r2 : bound;
+}
+
+/* x - p with the minimum image on periodic axes; returns |x - p|^2. plain = plain_grid(b):
+ * the same differences and sum (0 + t0^2 = t0^2, the terms added in the same order)
+ * without the loop and its periodic tests, the inner loop of every query. */
+static inline double diff(const struct bnd_points *b, int plain, const double x[3], const double *p, double d[3])
+{
+    if (plain) {
+        d[0] = x[0] - p[0];
+        d[1] = x[1] - p[1];
+        d[2] = x[2] - p[2];
+        return d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+    }
     double r2 = 0;
     for (int a = 0; a < b->dim; a++) {
         double t = x[a] - p[a];
@@ -354,36 +451,51 @@ static void no_hit(struct bnd_hit *h)
     h->idx = -1;
 }
 
-/* The non-empty cells that can hold a point within `reach` of x, each with a lower bound on
- * |x - p|^2 for its points; returns how many. Along each axis the range is the home cell,
- * then 1, 2, ... cells down and up, each with a lower bound on the squared distance along
- * that axis; a cell's bound is their sum, so the home cell (bound 0) comes first. The cell
- * may be smaller than the reach: k = ceil(reach / cell) cells each side per axis (all the
- * cells of a periodic axis once, bound 0, if 2k + 1 covers it). A query that starts in a
- * cell without BND_CF_NEAR and reads at most BND_NEAR_CELLS each side has none. */
-static int near_cells(const struct bnd_points *b, const double x[3], double reach,
-                      size_t cells[BND_MAX_CELLS], double bound[BND_MAX_CELLS])
+/* The walk over the cells that can hold a point within `reach` of x (span_init, span_next):
+ * along each axis the home cell, then 1, 2, ... cells down and up, each with a lower bound
+ * on the squared distance along that axis, sorted nearest first; a cell's bound is the sum
+ * of its axes', so the home cell (bound 0) comes first and each axis's loop ends at its
+ * first cell out of reach. The cell may be smaller than the reach: k = ceil(reach / cell)
+ * cells each side per axis (all the cells of a periodic axis once, bound 0, if 2k + 1
+ * covers it). */
+struct span {
+    int n[3], ci[3][2 * BND_MAX_REACH + 1];
+    double cb[3][2 * BND_MAX_REACH + 1];
+    int xlo, xhi;   /* the cells' range along x, xlo > xhi if x is periodic (no row test) */
+    int kz, ky, kx; /* the next cell */
+    double bzy;     /* the bound of its row (z and y) */
+    size_t row;     /* the index of its row's cell x = 0 */
+};
+
+/* Start the walk; 0 if it has no cell: a query that starts in a cell without BND_CF_NEAR
+ * and reads at most BND_NEAR_CELLS each side has no candidate. */
+static int span_init(const struct bnd_points *b, const double x[3], double reach, struct span *p)
 {
     double inv[3];
-    int n[3], ci[3][2 * BND_MAX_REACH + 1], kmax = 0;
-    double cb[3][2 * BND_MAX_REACH + 1];
+    int kmax = 0;
     cell_inv(b, inv);
     for (int a = 0; a < 3; a++) {
         const int nc = b->nc[a];
-        n[a] = 1;
-        ci[a][0] = 0;
-        cb[a][0] = 0;
-        if (a >= b->dim) continue;
+        int *ci = p->ci[a];
+        double *cb = p->cb[a];
+        int n = 1;
+        ci[0] = 0;
+        cb[0] = 0;
+        if (a >= b->dim) {
+            p->n[a] = n;
+            continue;
+        }
         const int ic = cell_coord(b, a, x[a], inv[a]);
-        ci[a][0] = ic;
+        ci[0] = ic;
         const int k = (int)ceil(reach * inv[a] * (1 - 1e-12)); /* 1e-12: reach = cell stays 1 */
         err_assert(k >= 0 && k <= BND_MAX_REACH);              /* the grid is too fine for this reach */
         if (k > kmax) kmax = k;
         if (b->periodic[a] && 2 * k + 1 >= nc) { /* every cell once, no bound */
             for (int j = 1; j < nc; j++) {
-                ci[a][n[a]] = (ic + j) % nc;
-                cb[a][n[a]++] = 0;
+                ci[n] = (ic + j) % nc;
+                cb[n++] = 0;
             }
+            p->n[a] = n;
             continue;
         }
         /* Distances (m) from x to the lower and upper faces of its cell. */
@@ -394,36 +506,92 @@ static int near_cells(const struct bnd_points *b, const double x[3], double reac
         for (int j = 1; j <= k; j++) {
             if (b->periodic[a] || ic - j >= 0) {
                 const double g = dl + (j - 1) * c;
-                ci[a][n[a]] = wrap(ic - j, nc);
-                cb[a][n[a]++] = g * g;
+                ci[n] = wrap(ic - j, nc);
+                cb[n++] = g * g;
             }
             if (b->periodic[a] || ic + j <= nc - 1) {
                 const double g = du + (j - 1) * c;
-                ci[a][n[a]] = wrap(ic + j, nc);
-                cb[a][n[a]++] = g * g;
+                ci[n] = wrap(ic + j, nc);
+                cb[n++] = g * g;
             }
+        }
+        /* nearest first (insertion: at most 2 BND_MAX_REACH entries) */
+        for (int j = 2; j < n; j++)
+            for (int q = j; q > 1 && cb[q - 1] > cb[q]; q--) {
+                const double tb = cb[q];
+                const int tc = ci[q];
+                cb[q] = cb[q - 1];
+                ci[q] = ci[q - 1];
+                cb[q - 1] = tb;
+                ci[q - 1] = tc;
+            }
+        p->n[a] = n;
+    }
+    p->xlo = 1;
+    p->xhi = 0;
+    if (!b->periodic[0]) {
+        p->xlo = p->xhi = p->ci[0][0];
+        for (int j = 1; j < p->n[0]; j++) {
+            if (p->ci[0][j] < p->xlo) p->xlo = p->ci[0][j];
+            if (p->ci[0][j] > p->xhi) p->xhi = p->ci[0][j];
         }
     }
+    p->kz = p->ky = p->kx = 0;
     const size_t n0 = (size_t)b->nc[0], n1 = (size_t)b->nc[1];
-    const size_t home = ((size_t)ci[2][0] * n1 + (size_t)ci[1][0]) * n0 + (size_t)ci[0][0];
-    if (kmax <= BND_NEAR_CELLS && !(b->cell_flag[home] & BND_CF_NEAR)) return 0;
-    const double r2 = reach * reach;
-    int nn = 0;
-    for (int kz = 0; kz < n[2]; kz++)
-        for (int ky = 0; ky < n[1]; ky++) {
+    const size_t home = ((size_t)p->ci[2][0] * n1 + (size_t)p->ci[1][0]) * n0 + (size_t)p->ci[0][0];
+    return !(kmax <= BND_NEAR_CELLS && !(b->cell_flag[home] & BND_CF_NEAR));
+}
+
+/* Whether row r holds points in cells lo..hi along x. */
+static inline int row_any(const struct bnd_points *b, size_t r, int lo, int hi)
+{
+    const uint64_t *w = b->row_bits + r * b->row_words;
+    const int w0 = lo >> 6, w1 = hi >> 6;
+    const uint64_t m0 = ~0ull << (lo & 63), m1 = ~0ull >> (63 - (hi & 63));
+    if (w0 == w1) return (w[w0] & m0 & m1) != 0;
+    if (w[w0] & m0) return 1;
+    for (int k = w0 + 1; k < w1; k++)
+        if (w[k]) return 1;
+    return (w[w1] & m1) != 0;
+}
+
+/* The next cell holding points whose bound (returned in *bound) is at most lim2; 0 when
+ * none is left. lim2 may shrink from call to call, never grow: a cell beyond it ends its
+ * row, a row beyond it its plane (the axes' bounds grow along their lists). */
+static inline int span_next(const struct bnd_points *b, struct span *p, double lim2, size_t *cell,
+                            double *bound)
+{
+    for (;;) {
+        if (p->kx == 0) { /* a new row */
+            if (p->kz >= p->n[2]) return 0;
             /* 1 - 1e-9: round-off must never make a bound exceed a true distance. */
-            const double bzy = cb[2][kz] + cb[1][ky];
-            if (bzy * (1 - 1e-9) > r2) continue;
-            const size_t row = ((size_t)ci[2][kz] * n1 + (size_t)ci[1][ky]) * n0;
-            for (int kx = 0; kx < n[0]; kx++) {
-                const double bd = (bzy + cb[0][kx]) * (1 - 1e-9);
-                const size_t c = row + (size_t)ci[0][kx];
-                if (bd > r2 || !(b->cell_flag[c] & BND_CF_POINTS)) continue;
-                cells[nn] = c;
-                bound[nn++] = bd;
+            p->bzy = p->cb[2][p->kz] + p->cb[1][p->ky];
+            if (p->bzy * (1 - 1e-9) > lim2) {
+                if (p->ky == 0) return 0; /* this plane's nearest row: no later plane reaches */
+                p->ky = 0;
+                p->kz++;
+                continue;
+            }
+            const size_t r = (size_t)p->ci[2][p->kz] * (size_t)b->nc[1] + (size_t)p->ci[1][p->ky];
+            p->row = r * (size_t)b->nc[0];
+            if (p->xlo <= p->xhi && !row_any(b, r, p->xlo, p->xhi)) p->kx = p->n[0]; /* an empty row */
+        }
+        if (p->kx < p->n[0]) {
+            const double bd = (p->bzy + p->cb[0][p->kx]) * (1 - 1e-9);
+            if (bd <= lim2) {
+                const size_t c = p->row + (size_t)p->ci[0][p->kx++];
+                if (!(b->cell_flag[c] & BND_CF_POINTS)) continue;
+                *cell = c;
+                *bound = bd;
+                return 1;
             }
         }
-    return nn;
+        p->kx = 0; /* the row is done */
+        if (++p->ky == p->n[1]) {
+            p->ky = 0;
+            p->kz++;
+        }
+    }
 }
 
 static void check_query(const struct bnd_points *b)
@@ -449,6 +617,10 @@ static inline double shut_lim2(const struct bnd_points *b, double r2)
     const double l = (sqrt(r2) + b->pmax_shut) * (1 + 1e-9);
     return l * l;
 }
+
+/* The limit for a cell's points: that of a patch without a shut side, or the larger with
+ * one in the cell (cell flags cf). */
+static inline double cell_lim(double lim, double lims, unsigned cf) { return cf & BND_CF_SHUT ? fmax(lim, lims) : lim; }
 
 /* How far a query for rmax must look: with edges a patch within rmax may have its point up
  * to pmax farther. */
@@ -479,20 +651,23 @@ void bnd_nearest(const struct bnd_points *b, const double x[3], double rmax, str
     double best = rmax * rmax, bestc = INFINITY, bd[3] = {0, 0, 0};
     size_t bi = (size_t)-1;
     const double reach = query_reach(b, rmax), reach2 = reach * reach;
-    size_t cells[BND_MAX_CELLS];
-    double bound[BND_MAX_CELLS];
-    const int ncl = near_cells(b, x, reach, cells, bound);
+    struct span sp;
+    if (!span_init(b, x, reach, &sp)) return;
+    const int plain = plain_grid(b), open = open_grid(b);
     /* a patch lies at most pmax (pmax_shut) nearer than its point; strict: an equal point
      * may still win the tie. The candidates are the points within the reach, as for brute
      * force: the result does not depend on the grid */
     double lim = b->edges ? patch_lim2(b, best) : best, lims = b->edges ? shut_lim2(b, best) : best;
-    for (int q = 0; q < ncl; q++) {
-        const size_t c = cells[q];
-        if (bound[q] > (b->cell_flag[c] & BND_CF_SHUT ? lims : lim)) continue;
+    size_t c;
+    double bound;
+    /* a cell with a shut patch may hold others too: the larger limit */
+    while (span_next(b, &sp, fmin(reach2, fmax(lim, lims)), &c, &bound)) {
+        bound = cell_bound(b, open, c, x, bound);
+        if (bound > reach2 || bound > cell_lim(lim, lims, b->cell_flag[c])) continue;
         for (size_t s = b->cell_start[c]; s < b->cell_start[c + 1]; s++) {
             size_t i = b->order[s];
             double d[3];
-            const double rc = diff(b, x, b->pos + 3 * i, d);
+            const double rc = diff(b, plain, x, b->pos + 3 * i, d);
             /* a patch is no nearer than its point less pmax: points beyond the best by
              * more than that cannot win, and need no patch distance (patch distances were
              * 53 % of a step of runs/street.ini with edges before this test); pmax_shut
@@ -523,9 +698,9 @@ int bnd_nearest_per_surface(const struct bnd_points *b, const double x[3], doubl
      * and the worst never grows afterwards, so if it comes back its new entry is already
      * below its old best: the running minimum per kept surface stays exact. */
     const double reach = query_reach(b, rmax), reach2 = reach * reach;
-    size_t cells[BND_MAX_CELLS];
-    double bound[BND_MAX_CELLS];
-    const int ncl = near_cells(b, x, reach, cells, bound);
+    struct span sp;
+    if (!span_init(b, x, reach, &sp)) return 0;
+    const int plain = plain_grid(b), open = open_grid(b);
     /* per kept surface: its point, x - p, the ranking keys and the centre distance beyond
      * which no point beats it, so that no candidate recomputes them; the hits are filled
      * at the end */
@@ -533,12 +708,27 @@ int bnd_nearest_per_surface(const struct bnd_points *b, const double x[3], doubl
     double hd[BND_MAX_HITS][3], hr2[BND_MAX_HITS], hrc[BND_MAX_HITS], hlim[BND_MAX_HITS], hlims[BND_MAX_HITS];
     int hsurf[BND_MAX_HITS];
     err_assert(max <= BND_MAX_HITS);
-    for (int q = 0; q < ncl; q++) {
-        const size_t c = cells[q];
+    size_t c;
+    double bound;
+    while (span_next(b, &sp, reach2, &c, &bound)) {
+        bound = cell_bound(b, open, c, x, bound);
+        if (bound > reach2) continue; /* no candidate in it */
+        const unsigned cf = b->cell_flag[c];
+        if (!(cf & BND_CF_MIXED)) {
+            /* a cell of one surface whose bound exceeds that surface's limit holds no point
+             * that the tests below would let through (its points are at least the bound
+             * away): skipped whole, as bnd_nearest skips a cell. A cell with a shut patch
+             * may hold others too: the larger limit */
+            const int32_t cs = b->occ[b->cell_occ[c]].surf;
+            int k;
+            for (k = 0; k < nh; k++)
+                if (hsurf[k] == cs) break;
+            if (k < nh && bound > cell_lim(hlim[k], hlims[k], cf)) continue;
+        }
         for (size_t sp = b->cell_start[c]; sp < b->cell_start[c + 1]; sp++) {
             const size_t i = b->order[sp];
             double d[3];
-            const double rc = diff(b, x, b->pos + 3 * i, d);
+            const double rc = diff(b, plain, x, b->pos + 3 * i, d);
             if (rc > reach2) continue; /* the candidates: as in bnd_nearest */
             const int s = b->surf[i];
             int k;

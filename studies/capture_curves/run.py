@@ -48,7 +48,7 @@ RF_KNEE = 0.97      # the threshold rule of knee()
 CASES = ("P-50:0.6:0.5/1/1.5/1.7/1.85/2/2.2/2.4/2.6/2.8",
          "P-50x100:0.6:0.5/0.75/1/1.25/1.5/2/2.5/3",
          "P-50:0.9:1/2/2.2/2.4",
-         "P-50x100:0.9:0.5/1/1.5/2/2.5/3")
+         "P-50x100:0.9:0.5/1/1.25/1.5/2/2.5/3")
 POINTS = os.path.join(HERE, "capture_points.csv")
 KNEES = os.path.join(HERE, "capture_knee.csv")
 FIGURE = os.path.join(ROOT, "docs", "figures", "capture_knee.png")
@@ -171,6 +171,8 @@ def sweep(todo, out, jobs):
             continue
         p, g, L, V, run, t, retry = running.pop(pid)
         p.returncode = os.waitstatus_to_exitcode(status)
+        if p.returncode == 0 and "inletsph: done," not in open(run + ".log").read():
+            p.returncode = -1  # stopped by a signal before t_end (a checkpoint, exit 0)
         if p.returncode != 0:
             print("FAILED %s (exit %d), see %s.log%s" % (run, p.returncode, run,
                   "" if retry else "; again with wall.layer_tension = off"), flush=True)

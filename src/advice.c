@@ -44,8 +44,7 @@ void advice_physics(const struct scene *sc, FILE *out)
 
 void advice_measure(struct sim *m, const struct scene *sc, double wall_s, struct advice_cost *c)
 {
-    int rank, stop = 0;
-    MPI_Comm_rank(m->comm, &rank);
+    int stop = 0;
     MPI_Comm_size(m->comm, &c->nranks);
     c->steps = 0, c->wall = 0.0, c->sim_time = 0.0, c->psteps = 0.0, c->unstable = 0;
     double local = 0.0, t0 = 0.0, tsim0 = 0.0;

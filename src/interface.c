@@ -131,7 +131,7 @@ static void gather_list(struct iface_list *l, int rank, int nranks, MPI_Comm com
         for (int p = 1; p < nranks; p++)
             for (int i = 0; i < cnt[p] / (int)sizeof *l->r; i++)
                 list_add(l, (const struct iface_cross *)(buf + dis[p]) + i);
-        qsort(l->r, l->n, sizeof *l->r, cmp_cross);
+        if (l->n > 1) qsort(l->r, l->n, sizeof *l->r, cmp_cross); /* l->r is NULL while empty */
     } else
         l->n = 0;
     free(buf);

@@ -83,15 +83,26 @@ static double predicted_imbalance(const double *load, const int *part, size_t nv
     return tot > 0.0 ? mx / (tot / np) - 1.0 : 0.0;
 }
 
-/* Greedy contiguous split of a chain with no part above cap: returns the parts used. */
+/* Greedy contiguous split of a chain with no part above cap: returns the parts used.
+ * A new part starts where the next loaded vertex would overflow the cap, or where the
+ * loaded vertices left are no more than the parts still to come: then each of those gets
+ * a part of its own. Without that reserve, a chain whose heaviest vertex sets the cap (one
+ * slab fuller than the mean) would be packed into fewer parts than there are ranks and
+ * leave the last ranks empty; with it no part is heavier (each loaded vertex alone is at
+ * most the cap, which is at least the heaviest vertex) and every rank gets work while
+ * there are loaded vertices for all. */
 static int chain_fill(const double *load, size_t nv, int np, double cap, int *part)
 {
+    size_t loaded = 0; /* loaded vertices from v on */
+    for (size_t v = 0; v < nv; v++) loaded += load[v] > 0.0;
     int p = 0;
     double acc = 0.0;
     for (size_t v = 0; v < nv; v++) {
-        /* start a new part when this vertex would overflow, keeping one vertex per part
-         * for the parts still to come */
-        if (acc > 0.0 && acc + load[v] > cap && p + 1 < np) p++, acc = 0.0;
+        if (load[v] > 0.0) {
+            if (acc > 0.0 && p + 1 < np && (acc + load[v] > cap || loaded <= (size_t)(np - 1 - p)))
+                p++, acc = 0.0;
+            loaded--;
+        }
         acc += load[v];
         if (part) part[v] = p;
     }

@@ -1,9 +1,9 @@
 #ifndef ISPH_CHECKPOINT_H
 #define ISPH_CHECKPOINT_H
 /* Checkpoints of a run: the particles and the run state (time, step, source counters, the
- * rain generators' positions) that a step reads and cannot rebuild from the positions, the
- * scene they belong to and the state of the series' last row. The file format is
- * described in src/checkpoint.c. */
+ * rain generators' positions, the replay state of faces replaying interface files) that a
+ * step reads and cannot rebuild from the positions, the scene they belong to and the state
+ * of the series' last row. The file format is described in src/checkpoint.c. */
 #include <mpi.h>
 
 #include "errors.h"
@@ -38,7 +38,8 @@ int ckpt_write(const struct sim *m, const struct ckpt_run *run, const char *path
  * fill run's last row. The caller repartitions and rebuilds the neighbours. ISPH_ERR on
  * every rank (the particles unchanged) if the file cannot be read, if its
  * scene is not run->scene (m->sc's with run NULL: the message names every key that
- * differs), if m->sc's t_end is not after its time, or if state or row is incomplete. */
+ * differs), if m->sc's t_end is not after its time, if state or row is incomplete, or if a
+ * face replaying an interface file has no replay state in it or one of another record. */
 int ckpt_read(struct sim *m, struct ckpt_run *run, const char *path, struct err_msg *e);
 
 #endif

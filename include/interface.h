@@ -90,6 +90,14 @@ void iface_replay_advance(struct iface_replay *r, double t, double dt);
  * its velocity (v, 3 values) and the water level of its column (*top, NAN: none) this step;
  * returns 1 if it crosses the face this step (it becomes fluid). */
 int iface_replay_buffer(const struct iface_replay *r, int64_t k, double *xn, double *v, double *top);
+/* The replay's state that the steps change (what a checkpoint keeps), as doubles: the sizes
+ * and the record's signature (crossings, end, mass), then per patch its accumulator, mass
+ * delivered and velocities, per slot its distance moved, speed and crossed particles, per
+ * column its water level. Writes them to v (v NULL: nothing) and returns their count. */
+size_t iface_replay_state(const struct iface_replay *r, double *v);
+/* Restore the n values v of iface_replay_state into r. ISPH_ERR with what differs in why (n
+ * bytes), r unchanged, if they are of another face's or another record's replay. */
+int iface_replay_restore(struct iface_replay *r, const double *v, size_t n, char *why, size_t nwhy);
 /* Mass recorded through the face over [t0, t1] (kg). */
 double iface_replay_recorded(const struct iface_replay *r, double t0, double t1);
 /* Mass recorded through the face up to time t and mass delivered so far (kg), summed over

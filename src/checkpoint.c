@@ -15,7 +15,11 @@
  *                          float64 scalar and its unit (string), the run state below
  *   /scene                 string: the resolved scene (ckpt_scene_text), one
  *                          "section.key = value" line per key, without the keys a restart
- *                          may change (time.t_end, output.*, render.*, scene.name)
+ *                          may change (time.t_end, output.*, render.*, scene.name); then,
+ *                          for each face replaying an interface file, one line
+ *                          "[replay] inflow.NAME N v1 ... vN": the N values of its replay
+ *                          state (iface_replay_state) in C's hexadecimal floating notation
+ *                          (%a, exact), the same on every rank, so rank 0 writes them
  *   /particles             group: one dataset per F_CKPT field of fields.def, in the
  *                          stored precision, little-endian: pos, vel (N, 3) float64; rho,
  *                          mass, pres, nut (N) float64; id (N) int64; type (N) int32;
@@ -44,7 +48,9 @@
  * 2 x rain boxes of the SNAP_MAX_ATTRS (256) pairs a file holds; more fail ckpt_write.
  *
  * A restart compares the stored scene with the scene it is given, key by key, and refuses
- * any difference naming the keys; then a t_end at or before the checkpoint's time. */
+ * any difference naming the keys; then a t_end at or before the checkpoint's time; then a
+ * face replaying an interface file without its replay line, or with the state of another
+ * record's replay. */
 #include "checkpoint.h"
 
 #include <errno.h>
@@ -303,6 +309,114 @@ static int row_attrs(const struct sim *m, const struct ckpt_run *run, struct sna
     return rc;
 }
 
+/* ---- the replay state of faces replaying interface files ---- */
+
+#define REPLAY_TAG "[replay] "
+#define REPLAY_MAX_VALUES (1 << 22) /* values a line may hold: the text is at most 16 MiB */
+
+/* scene followed by one line REPLAY_TAG "inflow.NAME N v1 ... vN" per face replaying an
+ * interface file (iface_replay_state, each value in C's hexadecimal notation, exact); a new
+ * string, the same on every rank (every rank holds the same replay state). NULL: no such
+ * face, the text is scene alone. */
+static char *text_with_replay(const struct sim *m, const char *scene)
+{
+    char *out = NULL;
+    size_t len = strlen(scene), cap = 0;
+    for (int i = 0; i < m->src.ninflow; i++) {
+        const struct iface_replay *r = m->src.inflow[i].replay;
+        if (!r) continue;
+        const size_t n = iface_replay_state(r, NULL);
+        double *v = err_malloc(n * sizeof *v);
+        iface_replay_state(r, v);
+        const size_t need = len + 64 + strlen(m->sc->inflow[i].name) + 32 * n;
+        if (need > cap) {
+            const int first = out == NULL;
+            out = err_realloc(out, cap = 2 * need);
+            if (first) memcpy(out, scene, len + 1);
+        }
+        len += (size_t)sprintf(out + len, REPLAY_TAG "inflow.%s %zu", m->sc->inflow[i].name, n);
+        for (size_t k = 0; k < n; k++) len += (size_t)sprintf(out + len, " %a", v[k]);
+        out[len++] = '\n';
+        out[len] = '\0';
+        free(v);
+    }
+    return out;
+}
+
+/* The replay lines of a checkpoint's text cut off (*text keeps the scene): a pointer to the
+ * first one's "inflow.NAME ...", or NULL if the text has none. */
+static const char *cut_replay(char *text)
+{
+    if (!text) return NULL;
+    char *p = text;
+    if (strncmp(text, REPLAY_TAG, strlen(REPLAY_TAG))) { /* not at the start: after a newline */
+        p = strstr(text, "\n" REPLAY_TAG);
+        if (!p) return NULL;
+        p++;
+    }
+    *p = '\0';
+    return p + strlen(REPLAY_TAG);
+}
+
+/* The n values after name (its line of the replay lines) into *v (allocated): ISPH_OK, or
+ * ISPH_ERR with *v NULL if the line is missing or malformed (*bad: 1 malformed). */
+static int replay_values(const char *lines, const char *name, double **v, size_t *n, int *bad)
+{
+    const size_t k = strlen(name);
+    *v = NULL, *bad = 0;
+    const char *l = lines;
+    while (l && !(!strncmp(l, name, k) && l[k] == ' ')) {
+        l = strstr(l, "\n" REPLAY_TAG);
+        if (l) l += 1 + strlen(REPLAY_TAG);
+    }
+    if (!l) return ISPH_ERR;
+    char *end;
+    *n = (size_t)strtoull(l + k, &end, 10);
+    *bad = end == l + k || *n == 0 || *n > REPLAY_MAX_VALUES;
+    if (*bad) return ISPH_ERR;
+    *v = err_malloc(*n * sizeof **v);
+    for (size_t i = 0; i < *n && !*bad; i++) { /* " VALUE" each, on this line */
+        const char *p = end;
+        const int sep = p[0] == ' ' && p[1] != ' ' && p[1] != '\n';
+        if (sep) (*v)[i] = strtod(p, &end);
+        *bad = !sep || end == p;
+    }
+    if (!*bad) *bad = *end != '\n' && *end != '\0';
+    if (!*bad) return ISPH_OK;
+    free(*v);
+    *v = NULL;
+    return ISPH_ERR;
+}
+
+/* The replay state of every face of m replaying an interface file from the checkpoint's
+ * replay lines (NULL: none). ISPH_ERR naming the file and the face if one is missing (a
+ * checkpoint written without it), malformed, or of another record. */
+static int replay_apply(struct sim *m, const char *lines, const char *path, struct err_msg *e)
+{
+    for (int i = 0; i < m->src.ninflow; i++) {
+        struct iface_replay *r = m->src.inflow[i].replay;
+        if (!r) continue;
+        const struct scene_inflow *si = &m->sc->inflow[i];
+        char name[SCENE_NAME_LEN + 16], why[ERR_MSG_LEN / 2];
+        snprintf(name, sizeof name, "inflow.%s", si->name);
+        double *v;
+        size_t n = 0;
+        int bad;
+        if (replay_values(lines, name, &v, &n, &bad) != ISPH_OK)
+            return bad ? err_set(e, "%s: the replay state of %s is malformed", path, name)
+                       : err_set(e,
+                                 "%s: --restart: %s replays an interface file, and the checkpoint does not "
+                                 "hold the replay's state (allowed: a checkpoint written by a run of this "
+                                 "scene that keeps it, or the run from t = 0)",
+                                 path, name);
+        const int rc = iface_replay_restore(r, v, n, why, sizeof why);
+        free(v);
+        if (rc != ISPH_OK)
+            return err_set(e, "%s: the replay state of %s is of another record: %s", path, name, why);
+    }
+    return ISPH_OK;
+}
+
 int ckpt_write(const struct sim *m, const struct ckpt_run *run, const char *path, struct err_msg *e)
 {
     struct snap_attrs a;
@@ -310,7 +424,10 @@ int ckpt_write(const struct sim *m, const struct ckpt_run *run, const char *path
     if (run && row_attrs(m, run, &a, e) != ISPH_OK) return ISPH_ERR;
     char *own = run ? NULL : ckpt_scene_text(m->sc, m->comm, e);
     const char *scene = run ? run->scene : own;
-    const int rc = scene ? snap_checkpoint_write_scene(path, &m->s, &a, scene, m->comm, e) : ISPH_ERR;
+    char *text = scene ? text_with_replay(m, scene) : NULL;
+    const int rc =
+        scene ? snap_checkpoint_write_scene(path, &m->s, &a, text ? text : scene, m->comm, e) : ISPH_ERR;
+    free(text);
     free(own);
     return rc;
 }
@@ -371,11 +488,13 @@ static int row_apply(const struct sim *m, const struct snap_attrs *a, struct ckp
 }
 
 /* After the file is read: its scene against this one, t_end against its time, then the run
- * state into m and the last row into run (if given). The same result on every rank (every
+ * state into m, the last row into run (if given) and the replay state of the faces that
+ * replay interface files. The same result on every rank (every
  * rank read the same attributes and text). */
-static int ckpt_apply(struct sim *m, const struct snap_attrs *a, const char *stored, const char *scene,
+static int ckpt_apply(struct sim *m, const struct snap_attrs *a, char *stored, const char *scene,
                       struct ckpt_run *run, const char *path, struct err_msg *e)
 {
+    const char *replay = cut_replay(stored);
     double t = 0;
     if (scene_check(path, stored, scene, e) != ISPH_OK) return ISPH_ERR;
     if (get_attr(a, "time", &t, e) == ISPH_OK && !(m->sc->t_end > t))
@@ -388,7 +507,7 @@ static int ckpt_apply(struct sim *m, const struct snap_attrs *a, const char *sto
         snprintf(why, sizeof why, "%.511s", e->text);
         return err_set(e, "%s: not a checkpoint of this scene (%s)", path, why);
     }
-    return ISPH_OK;
+    return replay_apply(m, replay, path, e);
 }
 
 int ckpt_read(struct sim *m, struct ckpt_run *run, const char *path, struct err_msg *e)

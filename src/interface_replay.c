@@ -280,6 +280,73 @@ int iface_replay_buffer(const struct iface_replay *r, int64_t k, double *xn, dou
     return L < r->c[j];
 }
 
+/* The state a step changes, in the order iface_replay_state lists it: per patch the
+ * accumulator, the mass delivered, the last velocity and this step's (3 + 3); per slot the
+ * distance moved, the speed this step and the particles that crossed (exact as a double up
+ * to 2^53); per column the water level. After a header of the sizes and the record's
+ * signature (crossings, its end, its mass), so that a state is restored only into the
+ * replay of the same record on the same face. */
+#define STATE_HEAD 6
+
+/* The header: sizes and the record's signature. */
+static void state_head(const struct iface_replay *r, double *h)
+{
+    double m = 0.0;
+    for (size_t i = 0; i < (size_t)r->npatch * (size_t)r->nint; i++) m += r->M[i];
+    h[0] = r->npatch, h[1] = r->nslot, h[2] = r->ncol, h[3] = (double)r->nrec, h[4] = r->t_rec, h[5] = m;
+}
+
+/* The double arrays of the state, in order (the slots' counts follow them). */
+static int state_arrays(const struct iface_replay *r, double **p, size_t *n)
+{
+    const size_t np = (size_t)r->npatch, ns = (size_t)r->nslot;
+    double *a[] = {r->acc, r->given, r->vlast, r->vel, r->D, r->u};
+    const size_t len[] = {np, np, 3 * np, 3 * np, ns, ns};
+    memcpy(p, a, sizeof a);
+    memcpy(n, len, sizeof len);
+    return 6;
+}
+
+size_t iface_replay_state(const struct iface_replay *r, double *v)
+{
+    const size_t ns = (size_t)r->nslot, nc = (size_t)r->ncol;
+    const size_t n = STATE_HEAD + 8 * (size_t)r->npatch + 3 * ns + nc;
+    if (!v) return n;
+    double *arr[6];
+    size_t len[6];
+    state_head(r, v);
+    v += STATE_HEAD;
+    for (int i = 0; i < state_arrays(r, arr, len); i++) memcpy(v, arr[i], len[i] * sizeof *v), v += len[i];
+    for (size_t j = 0; j < ns; j++) *v++ = (double)r->c[j];
+    memcpy(v, r->top, nc * sizeof *v);
+    return n;
+}
+
+int iface_replay_restore(struct iface_replay *r, const double *v, size_t n, char *why, size_t nwhy)
+{
+    const size_t ns = (size_t)r->nslot, nc = (size_t)r->ncol;
+    double h[STATE_HEAD], *arr[6];
+    size_t len[6];
+    state_head(r, h);
+    if (n != iface_replay_state(r, NULL)) {
+        snprintf(why, nwhy, "%zu values where this face's replay has %zu", n, iface_replay_state(r, NULL));
+        return ISPH_ERR;
+    }
+    if (memcmp(h, v, sizeof h) != 0) {
+        snprintf(
+            why, nwhy,
+            "a replay of %.0f patches, %.0f slots and a record of %.0f crossings to t = %g s, %.9g kg, "
+            "where this face has %d patches, %d slots and a record of %zu crossings to t = %g s, %.9g kg",
+            v[0], v[1], v[3], v[4], v[5], r->npatch, r->nslot, r->nrec, r->t_rec, h[5]);
+        return ISPH_ERR;
+    }
+    v += STATE_HEAD;
+    for (int i = 0; i < state_arrays(r, arr, len); i++) memcpy(arr[i], v, len[i] * sizeof *v), v += len[i];
+    for (size_t j = 0; j < ns; j++) r->c[j] = (int64_t)*v++;
+    memcpy(r->top, v, nc * sizeof *v);
+    return ISPH_OK;
+}
+
 double iface_replay_recorded(const struct iface_replay *r, double t0, double t1)
 {
     double m = 0.0;

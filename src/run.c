@@ -545,12 +545,6 @@ static int run_open_sim(struct run *r)
     }
     r->from.scene = r->scene;
     r->from.row_gauge = err_calloc((size_t)r->sc->ngauge + 1, sizeof *r->from.row_gauge);
-    for (int i = 0; i < r->sc->ninflow && r->o->restart && rc == ISPH_OK; i++)
-        if (r->sc->inflow[i].from[0])
-            rc = err_set(&r->e,
-                         "%s: --restart: inflow.%s replays an interface file, and a checkpoint does not keep "
-                         "the replay's state (allowed: run a scene with inflow.from from t = 0)",
-                         r->sc->file, r->sc->inflow[i].name);
     if (all_ok(rc, r->comm) && r->o->restart) rc = sim_restore(r->m, &r->from, r->o->restart, &r->e);
     /* the interfaces' records up to the checkpoint, from the run folder */
     if (all_ok(rc, r->comm) && r->o->restart)

@@ -8,7 +8,12 @@
  *    with the same completion time and step;
  *  - a run stopped at 0.4 s and restarted from its checkpoint to 0.8 s writes the same
  *    files as the uninterrupted run;
- *  - the record is not empty (the flow reached both interfaces).
+ *  - the record is not empty (the flow reached both interfaces);
+ *  - a fine run replaying that record (inflow.from, the fine half of
+ *    tests/scenes/nest_fine_2d.ini to 0.7 s) stopped at 0.6 s and restarted from its
+ *    checkpoint (which keeps the replay's state) writes the series and the last snapshot of
+ *    the uninterrupted run, and both are those of the one-rank run (the snapshot compared
+ *    particle by particle in id order, as the rows' order follows the ranks).
  * Exit status: number of failed checks (the same on every rank). */
 #include <mpi.h>
 #include <stdio.h>
@@ -19,6 +24,7 @@
 #include "mpiutil.h"
 #include "run.h"
 #include "scene.h"
+#include "snapshot.h"
 
 static int rank, size;
 
@@ -35,6 +41,19 @@ static const char *const SCENE =
     "[wall]\nmode = wall_law\n"
     "[time]\nt_end = 0.8\n"
     "[output]\ncsv_dt = 0.05\nsnapshot_dt = 0.4\ncheckpoint_dt = 0.2\n";
+
+/* The fine half: nest_fine_2d.ini replaying the interface file %s, to t_end %s. */
+static const char *const FINE = "[scene]\nname = mpi_replay\ndim = 2\n"
+                                "[domain]\nlo = 0.28, 0\nhi = 0.55, 0.1\n"
+                                "[particles]\ndx = 2.5 mm\n[fluid]\nc0 = 6.5\n"
+                                "[physics]\ngravity = 0.19616, -9.80804\n"
+                                "[plane.floor]\npoint = 0, 0\nnormal = 0, 1\n"
+                                "[inflow.cut]\nlo = 0.3, 0\nhi = 0.3, 0.06\ndirection = +x\nfrom = %s\n"
+                                "[sink.outlet]\nlo = 0.5, 0\nhi = 0.55, 0.1\n"
+                                "[gauge.face]\naxis = x\nposition = 0.31\n"
+                                "[wall]\nmode = wall_law\n"
+                                "[time]\nt_end = %s\n"
+                                "[output]\ncsv_dt = 0.01\nsnapshot_dt = 0.35\n";
 
 static void load(struct scene *sc, const char *t_end)
 {
@@ -68,6 +87,103 @@ static void compare(const char *a, const char *b, const char *name, const char *
            (long long)fa.step, what, same ? "identical" : "DIFFERENT");
     iface_file_free(&fa);
     iface_file_free(&fb);
+}
+
+static void load_fine(struct scene *sc, const char *from, const char *t_end)
+{
+    struct err_msg e = {{0}};
+    static char text[4096];
+    snprintf(text, sizeof text, FINE, from, t_end);
+    if (scene_load_string(sc, "mpi_replay.ini", text, NULL, 0, &e) != ISPH_OK) err_fatal("%s", e.text);
+}
+
+/* Indices of s's particles in id order (qsort's comparator reads g_ids). */
+static const int64_t *g_ids;
+static int by_id(const void *a, const void *b)
+{
+    const int64_t x = g_ids[*(const size_t *)a], y = g_ids[*(const size_t *)b];
+    return (x > y) - (x < y);
+}
+static size_t *id_order(const struct part_store *s)
+{
+    size_t *o = malloc((s->n + 1) * sizeof *o);
+    for (size_t i = 0; i < s->n; i++) o[i] = i;
+    g_ids = s->id;
+    qsort(o, s->n, sizeof *o, by_id);
+    return o;
+}
+
+/* 1 if the snapshots a and b hold the same particles, field for field and bit for bit, in
+ * id order (this rank alone). */
+static int same_particles(const char *a, const char *b)
+{
+    struct part_store sa, sb;
+    struct err_msg e = {{0}};
+    part_init(&sa, 2);
+    part_init(&sb, 2);
+    int same = snap_read(a, &sa, NULL, NULL, MPI_COMM_SELF, &e) == ISPH_OK &&
+               snap_read(b, &sb, NULL, NULL, MPI_COMM_SELF, &e) == ISPH_OK && sa.n == sb.n && sa.n > 0;
+    CHECK(same, "%s against %s: %s (%zu and %zu particles)", a, b, e.text, sa.n, sb.n);
+    size_t *oa = same ? id_order(&sa) : NULL, *ob = same ? id_order(&sb) : NULL;
+    for (int f = 0; f < part_nfields && same; f++) {
+        if (!(part_fields[f].flags & F_OUT)) continue;
+        const size_t row = part_fields[f].elem_size * (size_t)part_fields[f].ncomp;
+        const char *pa = part_field_ptr(&sa, f), *pb = part_field_ptr(&sb, f);
+        for (size_t i = 0; i < sa.n && same; i++) same = !memcmp(pa + oa[i] * row, pb + ob[i] * row, row);
+        CHECK(same, "%s against %s: field %s differs", a, b, part_fields[f].name);
+    }
+    free(oa);
+    free(ob);
+    part_free(&sa);
+    part_free(&sb);
+    return same;
+}
+
+/* On rank 0: run folder a's series.csv and last snapshot against folder b's. */
+static void compare_runs(const char *a, const char *b, const char *what)
+{
+    if (rank != 0) return;
+    char cmd[1400], snap[300] = "", pa[700], pb[700];
+    snprintf(cmd, sizeof cmd, "cmp -s %s/series.csv %s/series.csv", a, b);
+    const int series = system(cmd) == 0;
+    CHECK(series, "%s: series.csv differs (%s)", what, cmd);
+    snprintf(cmd, sizeof cmd, "cd %s && ls snap_*.h5 | tail -1", b);
+    FILE *p = popen(cmd, "r");
+    if (p && fgets(snap, sizeof snap, p)) snap[strcspn(snap, "\n")] = '\0';
+    if (p) pclose(p);
+    snprintf(pa, sizeof pa, "%s/%s", a, snap);
+    snprintf(pb, sizeof pb, "%s/%s", b, snap);
+    const int same = snap[0] && same_particles(pa, pb);
+    printf("  replay: %s: series %s, %s %s\n", what, series ? "identical" : "DIFFERENT", snap,
+           same ? "identical" : "DIFFERENT");
+}
+
+/* The replay of world's interface_cut.h5 on N ranks, to 0.7 s and stopped at 0.6 s and
+ * restarted, and on one rank. */
+static void test_replay_restart(const char *dir, const char *world)
+{
+    char from[400], self[300], whole[300], rest[300], ck[400];
+    snprintf(from, sizeof from, "%s/interface_cut.h5", world);
+    snprintf(self, sizeof self, "%s/fine_self", dir);
+    snprintf(whole, sizeof whole, "%s/fine_world", dir);
+    snprintf(rest, sizeof rest, "%s/fine_restarted", dir);
+    snprintf(ck, sizeof ck, "%s/checkpoint.h5", rest);
+    static struct scene sc, part;
+    load_fine(&sc, from, "0.7");
+    load_fine(&part, from, "0.6");
+    struct run_opts o = {.quiet = 1};
+    if (rank == 0) {
+        o.outdir = self;
+        CHECK(run_scene(&sc, &o, MPI_COMM_SELF) == RUN_EXIT_OK, "the one-rank replay failed");
+    }
+    o.outdir = whole;
+    CHECK(run_scene(&sc, &o, MPI_COMM_WORLD) == RUN_EXIT_OK, "the %d-rank replay failed", size);
+    o.outdir = rest;
+    CHECK(run_scene(&part, &o, MPI_COMM_WORLD) == RUN_EXIT_OK, "the replay to 0.6 s failed");
+    o.restart = ck;
+    CHECK(run_scene(&sc, &o, MPI_COMM_WORLD) == RUN_EXIT_OK, "the replay's restart to 0.7 s failed");
+    compare_runs(rest, whole, "restarted at 0.6 s and uninterrupted");
+    compare_runs(whole, self, "on N ranks and on one");
 }
 
 int main(int argc, char **argv)
@@ -104,6 +220,7 @@ int main(int argc, char **argv)
     compare(world, self, "interface_far.h5", what);
     compare(rest, world, "interface_cut.h5", "restarted at 0.4 s and uninterrupted:");
     compare(rest, world, "interface_far.h5", "restarted at 0.4 s and uninterrupted:");
+    test_replay_restart(dir, world);
 
     int total = 0;
     err_mpi(MPI_Allreduce(&failures, &total, 1, MPI_INT, MPI_SUM, MPI_COMM_WORLD));

@@ -185,7 +185,7 @@ static void test_two_ranks_give_the_serial_result(void **st)
  * weakness, README). */
 static void restart_matches(const char *scene, double t1, double t2, int rel)
 {
-    char out[8192], cmd[1024];
+    char out[8192], cmd[2048];
     const char *P = "-q -P output.csv_dt=0.005";
     snprintf(
         cmd, sizeof cmd,
@@ -220,6 +220,45 @@ static void test_restart_continues_bit_for_bit(void **st)
     restart_matches("tests/scenes/inlet_coarse.ini", 0.16, 0.17, 1);
     /* a gutter's inflow slots carry their own fractional particles across the checkpoint */
     restart_matches("tests/scenes/gutter_street.ini", 0.03, 0.05, 0);
+}
+
+/* A fine run replaying an interface file (docs/nesting.md) restarts bit for bit: the
+ * checkpoint keeps the replay's state (accumulators, slot distances). A checkpoint without
+ * that state (its /scene text cut to the scene's lines, by h5py) is refused with a message
+ * naming the file and the face, exit 1. */
+static void test_restart_of_a_replaying_run_continues_bit_for_bit(void **st)
+{
+    char out[8192];
+    assert_int_equal(tu_run("rm -rf $ISPH_TMP/isph_nest && ./inletsph -q -o $ISPH_TMP/isph_nest -P "
+                            "time.t_end=0.8 tests/scenes/nest_coarse_2d.ini",
+                            out, sizeof out),
+                     0);
+    const char *fine =
+        "-P inflow.cut.from=$ISPH_TMP/isph_nest/interface_cut.h5 tests/scenes/nest_fine_2d.ini";
+    restart_matches(fine, 0.6, 0.7, 0);
+    const char *strip = "import sys, h5py, numpy as np\n"
+                        "f = h5py.File(sys.argv[1], 'r+')\n"
+                        "t = f['scene'][()].split(b'\\0')[0]\n"
+                        "assert b'[replay] inflow.cut ' in t\n"
+                        "del f['scene']\n"
+                        "keep = [l for l in t.splitlines(True) if not l.startswith(b'[replay] ')]\n"
+                        "f['scene'] = np.bytes_(b''.join(keep))\n";
+    FILE *f = fopen(tu_tmp("strip_replay.py"), "w");
+    assert_non_null(f);
+    fputs(strip, f);
+    fclose(f);
+    assert_int_equal(tu_run("cp $ISPH_TMP/isph_rA/checkpoint.h5 $ISPH_TMP/isph_rA/no_replay.h5 && "
+                            "/usr/bin/python3 $ISPH_TMP/strip_replay.py $ISPH_TMP/isph_rA/no_replay.h5",
+                            out, sizeof out),
+                     0);
+    const char *n[] = {"no_replay.h5: --restart: inflow.cut replays an interface file",
+                       "does not hold the replay's state", NULL};
+    char cmd[1024];
+    snprintf(cmd, sizeof cmd,
+             "./inletsph -q -o $ISPH_TMP/isph_rA --restart $ISPH_TMP/isph_rA/no_replay.h5 "
+             "-P time.t_end=0.8 %s",
+             fine);
+    expect(cmd, 1, n);
 }
 
 /* A run that went on past its last checkpoint (killed, or unstable) and is restarted from
@@ -304,6 +343,7 @@ int main(void)
         cmocka_unit_test(test_unwritable_output_folder_is_clean_error),
         cmocka_unit_test(test_two_ranks_give_the_serial_result),
         cmocka_unit_test(test_restart_continues_bit_for_bit),
+        cmocka_unit_test(test_restart_of_a_replaying_run_continues_bit_for_bit),
         cmocka_unit_test(test_restart_moves_rows_past_the_checkpoint_aside),
         cmocka_unit_test(test_sigterm_writes_checkpoint_and_stops),
         cmocka_unit_test(test_restart_from_garbage_is_clean_error),

@@ -3,6 +3,7 @@
  *  - a flush writes the crossings sorted by time, then id, and reads back bit for bit;
  *  - the replay's report gives the record's Froude number and warns where it is below 1,
  *    and only there;
+ *  - the replay's state restores into the replay of the same record, and only there;
  *  - keys: [interface] checks its face, inflow.from refuses velocity with it. */
 #include <stdio.h>
 #include <string.h>
@@ -45,8 +46,8 @@ static void record_uniform(struct iface_recorder *rc, double d, double u)
         }
 }
 
-/* The report of a fine run (dx / 2) replaying the record of depth d at speed u. */
-static void report_of(double d, double u, char *out, size_t n)
+/* A fine run (dx / 2) set up to replay the record of depth d at speed u. */
+static void fine_sim(double d, double u, struct sim *m)
 {
     load(BASE2D CUT, &SC);
     struct iface_recorder rc;
@@ -60,8 +61,14 @@ static void report_of(double d, double u, char *out, size_t n)
              tu_tmp("interface_cut.h5"));
     const char *ov[] = {"particles.dx=0.005"};
     if (scene_load_string(&FINE, "f.ini", text, ov, 1, &E) != ISPH_OK) fail_msg("%s", E.text);
+    assert_int_equal(sim_setup(m, &FINE, MPI_COMM_WORLD, &E), ISPH_OK);
+}
+
+/* The report of a fine run (dx / 2) replaying the record of depth d at speed u. */
+static void report_of(double d, double u, char *out, size_t n)
+{
     static struct sim m;
-    assert_int_equal(sim_setup(&m, &FINE, MPI_COMM_WORLD, &E), ISPH_OK);
+    fine_sim(d, u, &m);
     FILE *f = fmemopen(out, n, "w");
     iface_replay_report(m.src.inflow[0].replay, &FINE, &FINE.inflow[0], f);
     fclose(f);
@@ -102,6 +109,47 @@ static void test_report_warns_only_where_the_record_is_subcritical(void **st)
     assert_non_null(strstr(out, "misses the backwater"));
 }
 
+/* The replay's state (what a checkpoint keeps) restores into the replay of the same record
+ * on the same face, which then takes the same steps; the state of another record's replay
+ * is refused, the replay unchanged. */
+static void test_replay_state_restores_only_into_the_same_record(void **st)
+{
+    static struct sim a, b, c;
+    fine_sim(0.05, 0.5, &a);
+    fine_sim(0.05, 0.5, &b);
+    fine_sim(0.02, 1.5, &c);
+    struct iface_replay *ra = a.src.inflow[0].replay, *rb = b.src.inflow[0].replay;
+    struct iface_replay *rc = c.src.inflow[0].replay;
+    const double dt = 1e-3;
+    for (int k = 0; k < 300; k++) iface_replay_advance(ra, k * dt, dt);
+    const size_t n = iface_replay_state(ra, NULL);
+    double *va = malloc(n * sizeof *va), *vb = malloc(n * sizeof *vb);
+    iface_replay_state(ra, va);
+    char why[512];
+    assert_int_equal(iface_replay_restore(rb, va, n, why, sizeof why), ISPH_OK);
+    for (int k = 300; k < 400; k++) {
+        iface_replay_advance(ra, k * dt, dt);
+        iface_replay_advance(rb, k * dt, dt);
+    }
+    iface_replay_state(ra, va);
+    iface_replay_state(rb, vb);
+    assert_memory_equal(va, vb, n * sizeof *va);
+    double rec, given, owed;
+    iface_replay_mass(rb, 0.4, &rec, &given, &owed);
+    assert_true(given > 0);
+    report("%zu values restored; after 100 more steps the same state (%.6g kg delivered)", n, given);
+    const size_t nc = iface_replay_state(rc, NULL);
+    double *vc = malloc(nc * sizeof *vc), *vc2 = malloc(nc * sizeof *vc2);
+    iface_replay_state(rc, vc);
+    assert_int_equal(iface_replay_restore(rc, va, n, why, sizeof why), ISPH_ERR);
+    report("another record: %s", why);
+    assert_non_null(strstr(why, "where this face has"));
+    iface_replay_state(rc, vc2);
+    assert_memory_equal(vc, vc2, nc * sizeof *vc);
+    free(va), free(vb), free(vc), free(vc2);
+    sim_free(&a), sim_free(&b), sim_free(&c);
+}
+
 static void test_interface_and_from_keys_are_checked(void **st)
 {
     assert_int_equal(scene_load_string(&SC, "t.ini",
@@ -124,6 +172,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_flush_sorts_by_time_then_id_and_reads_back),
         cmocka_unit_test(test_report_warns_only_where_the_record_is_subcritical),
+        cmocka_unit_test(test_replay_state_restores_only_into_the_same_record),
         cmocka_unit_test(test_interface_and_from_keys_are_checked),
     };
     const int rc = cmocka_run_group_tests(tests, NULL, NULL);

@@ -16,6 +16,7 @@
 struct iface_cross {
     int64_t step;     /* the step that moved it across (1 = the first step) */
     int64_t id;       /* global particle id */
+    int64_t backward; /* 1: it crossed against the direction, 0: in it */
     double t;         /* crossing time, linear within the step (s) */
     double x[3];      /* crossing point on the plane, linear within the step (m) */
     double v[3];      /* velocity it crossed with (m/s) */
@@ -49,8 +50,8 @@ struct iface_file {
 /* Recorder of the scene's interfaces (nothing to do without any). */
 void iface_rec_init(struct iface_recorder *rc, const struct scene *sc);
 void iface_rec_free(struct iface_recorder *rc);
-/* Record the fluid particles of s that crossed an interface in its direction between
- * old_pos and their positions after the drift of step `step` from t over dt. */
+/* Record the fluid particles of s that crossed an interface, in its direction or against
+ * it, between old_pos and their positions after the drift of step `step` from t over dt. */
 void iface_rec_step(struct iface_recorder *rc, const struct scene *sc, const struct part_store *s,
                     const double *old_pos, double t, double dt, long step);
 /* Gather every rank's crossings to rank 0 and write DIR/interface_NAME.h5 of each interface,

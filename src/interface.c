@@ -1,11 +1,12 @@
 /* interface.c - the interface recorder of one-way nesting and its file (see interface.h).
  *
  * Recording, each step (iface_rec_step, called after the drift, before the periodic wrap):
- * a fluid particle whose coordinate along the interface's axis passed the plane in the
- * recorded direction (before: behind the plane, after: on or past it, as a gauge counts)
- * with its crossing point inside the rectangle is kept with the step, the crossing time
- * and point (linear between the old and the new position), its new velocity, density,
- * mass and id, on the rank that owns it.
+ * a fluid particle whose coordinate along the interface's axis passed the plane (forward,
+ * in the recorded direction: before behind the plane, after on or past it, as a gauge
+ * counts; backward: before on or past it, after behind it) with its crossing point inside
+ * the rectangle is kept with the step, the crossing time and point (linear between the old
+ * and the new position), its new velocity, density, mass, id and direction, on the rank
+ * that owns it.
  * Flushing, at every row of series.csv, before every checkpoint and at the end
  * (iface_rec_flush, collective):
  *  1. every rank's new crossings are gathered to rank 0 (MPI_Gatherv of whole records);
@@ -17,10 +18,12 @@
  * step (iface_rec_resume); the run then records what the uninterrupted run recorded.
  *
  * The file: a snapshot file (format "inletsph snapshot") of no particles with root
- * attributes time and step (the record is complete up to them), interface_version (1),
+ * attributes time and step (the record is complete up to them), interface_version (2),
  * axis, sign, lo_x..hi_z (the rectangle, m), dx (m), rho0 (kg/m3), interval (s) and
  * n_records, and the datasets /grids/<column> of shape (n_records, 1), float64: step, t
- * (s), x, y, z (m), vx, vy, vz (m/s), rho (kg/m3), mass (kg), id (exact up to 2^53). */
+ * (s), x, y, z (m), vx, vy, vz (m/s), rho (kg/m3), mass (kg), id (exact up to 2^53),
+ * backward (1: crossed against the direction, 0: in it). A file of interface_version 1 has
+ * no backward column and holds forward crossings only; it is read as such. */
 #include "interface.h"
 
 #include <hdf5.h>
@@ -33,12 +36,13 @@
 #include "path.h"
 #include "snapshot.h"
 
-#define IFACE_VERSION 1
-#define IFACE_NCOL 11
-static const char *const COL_NAME[IFACE_NCOL] = {"step", "t",  "x",   "y",    "z", "vx",
-                                                 "vy",   "vz", "rho", "mass", "id"};
+#define IFACE_VERSION 2
+#define IFACE_NCOL 12
+#define IFACE_NCOL_V1 11 /* the columns of a file of interface_version 1: no backward */
+static const char *const COL_NAME[IFACE_NCOL] = {"step", "t",  "x",   "y",    "z",  "vx",
+                                                 "vy",   "vz", "rho", "mass", "id", "backward"};
 static const char *const COL_UNIT[IFACE_NCOL] = {"1",   "s",   "m",      "m",  "m", "m/s",
-                                                 "m/s", "m/s", "kg/m^3", "kg", "1"};
+                                                 "m/s", "m/s", "kg/m^3", "kg", "1", "1"};
 static const char *const COL_DESC[IFACE_NCOL] = {
     "step that moved the particle across",
     "crossing time",
@@ -51,6 +55,7 @@ static const char *const COL_DESC[IFACE_NCOL] = {
     "density",
     "mass",
     "global particle id",
+    "1: crossed against the interface's direction, 0: in it",
 };
 
 /* ---------------------------------------------------------------- records */
@@ -96,9 +101,10 @@ void iface_rec_step(struct iface_recorder *rc, const struct scene *sc, const str
             if (s->type[a] != PT_FLUID) continue;
             const double *x0 = old_pos + 3 * a, *x1 = s->pos + 3 * a;
             const double d0 = f->sign * (x0[k] - at), d1 = f->sign * (x1[k] - at);
-            if (!(d0 < 0.0 && d1 >= 0.0)) continue;
+            const int fwd = d0 < 0.0 && d1 >= 0.0, back = d0 >= 0.0 && d1 < 0.0;
+            if (!fwd && !back) continue;
             const double frac = -d0 / (d1 - d0);
-            struct iface_cross c = {.step = step, .id = s->id[a], .t = t + frac * dt};
+            struct iface_cross c = {.step = step, .id = s->id[a], .backward = back, .t = t + frac * dt};
             int inside = 1;
             for (int j = 0; j < 3; j++) {
                 c.x[j] = j == k ? at : x0[j] + frac * (x1[j] - x0[j]);
@@ -173,6 +179,8 @@ static double col_value(const struct iface_cross *r, int c)
         return r->mass;
     case 10:
         return (double)r->id;
+    case 11:
+        return (double)r->backward;
     default:
         return c < 5 ? r->x[c - 2] : r->v[c - 5];
     }
@@ -195,6 +203,9 @@ static void col_set(struct iface_cross *r, int c, double v)
         break;
     case 10:
         r->id = (int64_t)v;
+        break;
+    case 11:
+        r->backward = v != 0.0;
         break;
     default:
         if (c < 5)
@@ -304,7 +315,8 @@ done:
 }
 
 /* The root attributes into f. */
-static int read_attrs(hid_t fid, struct iface_file *f, double *nrec, const char *path, struct err_msg *e)
+static int read_attrs(hid_t fid, struct iface_file *f, double *nrec, int *ncol, const char *path,
+                      struct err_msg *e)
 {
     static const char *const LO[3] = {"lo_x", "lo_y", "lo_z"}, *const HI[3] = {"hi_x", "hi_y", "hi_z"};
     int rc = ISPH_OK;
@@ -317,8 +329,9 @@ static int read_attrs(hid_t fid, struct iface_file *f, double *nrec, const char 
                        "interface_NAME.h5 that an [interface.NAME] of a coarser run writes)",
                        path);
     TRY(h5u_attr_read_double(fid, obj, &v), "read");
-    if (v != IFACE_VERSION)
-        return err_set(e, "%s: interface_version %g (allowed: %d)", path, v, IFACE_VERSION);
+    if (v != IFACE_VERSION && v != 1)
+        return err_set(e, "%s: interface_version %g (allowed: 1 or %d)", path, v, IFACE_VERSION);
+    *ncol = v == 1 ? IFACE_NCOL_V1 : IFACE_NCOL;
     obj = "dim";
     TRY(h5u_attr_read_i64(fid, obj, &dim), "read");
     obj = "step";
@@ -362,17 +375,18 @@ int iface_file_read(const char *path, struct iface_file *f, struct err_msg *e)
     const char *obj = "file";
     double nrec = 0;
     double *col = NULL;
+    int ncol = IFACE_NCOL;
     hid_t fid = H5I_INVALID_HID;
     if (H5Fis_hdf5(path) <= 0) {
         rc = err_set(e, "%s: not an HDF5 file (allowed: the interface_NAME.h5 of an [interface.NAME])", path);
         goto done;
     }
     TRY(fid = H5Fopen(path, H5F_ACC_RDONLY, H5P_DEFAULT), "open");
-    if ((rc = read_attrs(fid, f, &nrec, path, e)) != ISPH_OK) goto done;
+    if ((rc = read_attrs(fid, f, &nrec, &ncol, path, e)) != ISPH_OK) goto done;
     f->n = (size_t)nrec;
     f->r = err_calloc(f->n + 1, sizeof *f->r);
     col = err_malloc((f->n + 1) * sizeof *col);
-    for (int c = 0; c < IFACE_NCOL && rc == ISPH_OK; c++) {
+    for (int c = 0; c < ncol && rc == ISPH_OK; c++) {
         rc = read_column(fid, c, f->n, col, path, e);
         for (size_t i = 0; rc == ISPH_OK && i < f->n; i++) col_set(&f->r[i], c, col[i]);
     }

@@ -7,9 +7,9 @@
  *  1. Binning (iface_replay_open): a recorded crossing carries its mass over its footprint,
  *     a square of the recording dx centred on its crossing point (moved inside the face
  *     where it overhangs an edge), shared among the patches by overlap; per patch and
- *     recording interval this gives the mass M and the mass-weighted mean velocity U. The
- *     depth profile is where the crossings were: patches above the recorded water get no
- *     mass.
+ *     recording interval this gives the net mass M (forward crossings less backward ones)
+ *     and the mean velocity U of the forward crossings, weighted by their mass. The depth
+ *     profile is where the crossings were: patches above the recorded water get no mass.
  *  2. Each step (iface_replay_advance), per patch: the mass owed over the step (M of the
  *     interval at a constant rate; an interval at the record's end is shorter) is added to
  *     the patch's accumulator. The rate to deliver, r = M / (T m) + acc / (T m) particles a
@@ -17,9 +17,11 @@
  *     Un of U needs n_act = ceil(r dx / Un) slots (at most the patch's): the lowest n_act
  *     slots of the patch move at max(Un, r dx / n_act), the others wait. A moving slot
  *     whose front particle would cross the face moves only if the accumulator holds that
- *     particle's mass, which it then gives: the mass delivered through a patch is the mass
- *     recorded through it less the accumulator, which stays within a particle or two of 0
- *     while the flow lasts and falls below one particle's mass after the record ends.
+ *     particle's mass, which it then gives: the mass delivered through a patch is the net
+ *     mass recorded through it less the accumulator, which stays within a particle or two of
+ *     0 while the flow lasts and falls below one particle's mass after the record ends. A
+ *     backflow (M < 0) drives the accumulator below 0: the patch waits until the forward
+ *     mass recorded after it has made up the deficit (the face cannot take fluid back).
  *  3. A slot's particles sit at face - sign ((L + 1/2) dx - D), L the layer of the id, D the
  *     distance the slot has moved: L < floor(D / dx + 1/2) have crossed. Every rank keeps
  *     D, the crossings and the accumulators of every slot and patch and takes the same
@@ -122,8 +124,11 @@ static void layout(struct iface_replay *r, const struct scene_inflow *si, const 
     for (int p = 0; p < r->npatch; p++) r->first[p + 1] += r->first[p];
 }
 
-/* Step 1: one crossing's mass and momentum shared among the patches by its footprint. */
-static void bin_crossing(struct iface_replay *r, const struct iface_cross *c, const struct scene_inflow *si)
+/* Step 1: one crossing's mass and momentum shared among the patches by its footprint: a
+ * forward crossing adds its mass to M, its mass to the weights W and its momentum to U; a
+ * backward one subtracts its mass from M (the net flux) and leaves U alone. */
+static void bin_crossing(struct iface_replay *r, const struct iface_cross *c, const struct scene_inflow *si,
+                         double *W)
 {
     double w[2][1024];
     int np[2] = {1, 1};
@@ -147,7 +152,12 @@ static void bin_crossing(struct iface_replay *r, const struct iface_cross *c, co
             const double f = w[0][i0] * w[1][i1];
             if (f <= 0.0) continue;
             const size_t pk = (size_t)(i0 + np[0] * i1) * (size_t)r->nint + (size_t)kk;
+            if (c->backward) {
+                r->M[pk] -= f * c->mass;
+                continue;
+            }
             r->M[pk] += f * c->mass;
+            W[pk] += f * c->mass;
             for (int d = 0; d < 3; d++) r->U[3 * pk + d] += f * c->mass * c->v[d];
         }
 }
@@ -177,10 +187,12 @@ struct iface_replay *iface_replay_open(const struct scene *sc, const struct scen
     const size_t npk = (size_t)r->npatch * (size_t)r->nint;
     r->M = err_calloc(npk, sizeof *r->M);
     r->U = err_calloc(3 * npk, sizeof *r->U);
-    for (size_t i = 0; i < f.n; i++) bin_crossing(r, &f.r[i], si);
+    double *W = err_calloc(npk, sizeof *W); /* forward mass: U's weights */
+    for (size_t i = 0; i < f.n; i++) bin_crossing(r, &f.r[i], si, W);
     for (size_t pk = 0; pk < npk; pk++)
         for (int d = 0; d < 3; d++)
-            if (r->M[pk] > 0) r->U[3 * pk + d] /= r->M[pk];
+            if (W[pk] > 0) r->U[3 * pk + d] /= W[pk];
+    free(W);
     iface_file_free(&f);
     r->acc = err_calloc((size_t)r->npatch, sizeof *r->acc);
     r->given = err_calloc((size_t)r->npatch, sizeof *r->given);

@@ -1,14 +1,16 @@
 /* mpi_interface.c - the interface recorder (src/interface.c) on 1, 2 and 3 ranks.
  * Run: mpirun -n 1|2|3 [--oversubscribe] tests/bin/mpi_interface
- * The scene is the recording channel of tests/scenes/nest_coarse_2d.ini to 0.8 s with two
- * interfaces, x = 0.3 m and x = 0.6 m (on more than one rank they lie in different ranks'
- * slabs as the water spreads along x and the slabs follow it). Checks:
+ * The scene is the recording channel of tests/scenes/nest_coarse_2d.ini to 0.8 s with three
+ * interfaces, x = 0.3 m and x = 0.6 m along the flow and x = 0.45 m against it, which records
+ * the flow as backward crossings (on more than one rank they lie in different ranks' slabs
+ * as the water spreads along x and the slabs follow it). Checks:
  *  - the interface files of the whole run (run_scene) on N ranks hold what the one-rank
  *    run's hold (rank 0 alone on MPI_COMM_SELF), crossing for crossing and bit for bit,
  *    with the same completion time and step;
  *  - a run stopped at 0.4 s and restarted from its checkpoint to 0.8 s writes the same
  *    files as the uninterrupted run;
- *  - the record is not empty (the flow reached both interfaces);
+ *  - the records are not empty (the flow reached every interface), and the one against the
+ *    flow holds backward crossings;
  *  - a fine run replaying that record (inflow.from, the fine half of
  *    tests/scenes/nest_fine_2d.ini to 0.7 s) stopped at 0.6 s and restarted from its
  *    checkpoint (which keeps the replay's state) writes the series and the last snapshot of
@@ -38,6 +40,7 @@ static const char *const SCENE =
     "[sink.outlet]\nlo = 0.7, 0\nhi = 0.8, 0.1\n"
     "[interface.cut]\nlo = 0.3, 0\nhi = 0.3, 0.06\ndirection = +x\n"
     "[interface.far]\nlo = 0.6, 0\nhi = 0.6, 0.06\ndirection = +x\n"
+    "[interface.back]\nlo = 0.45, 0\nhi = 0.45, 0.06\ndirection = -x\n"
     "[wall]\nmode = wall_law\n"
     "[time]\nt_end = 0.8\n"
     "[output]\ncsv_dt = 0.05\nsnapshot_dt = 0.4\ncheckpoint_dt = 0.2\n";
@@ -83,10 +86,37 @@ static void compare(const char *a, const char *b, const char *name, const char *
     CHECK(same, "%s: %s differs (%zu crossings to step %lld vs %zu to step %lld)", name, what, fa.n,
           (long long)fa.step, fb.n, (long long)fb.step);
     CHECK(fa.n > 0, "%s: no crossings recorded", name);
-    printf("  %s, %zu crossings to t = %g s (step %lld): %s %s\n", name, fa.n, fa.t_recorded,
-           (long long)fa.step, what, same ? "identical" : "DIFFERENT");
+    size_t nb = 0;
+    for (size_t i = 0; i < fa.n; i++) nb += fa.r[i].backward != 0;
+    CHECK(strcmp(name, "interface_back.h5") != 0 || nb > 0, "%s: no backward crossings recorded", name);
+    printf("  %s, %zu crossings (%zu backward) to t = %g s (step %lld): %s %s\n", name, fa.n, nb,
+           fa.t_recorded, (long long)fa.step, what, same ? "identical" : "DIFFERENT");
     iface_file_free(&fa);
     iface_file_free(&fb);
+}
+
+/* sc on rank 0 alone into DIR/PREFIXself, on every rank into DIR/PREFIXworld, and part then
+ * its restart to sc's t_end into DIR/PREFIXrestarted: the three folders in out. */
+static void run_four(const struct scene *sc, const struct scene *part, const char *dir, const char *prefix,
+                     const char *what, char out[3][300])
+{
+    static const char *const NAME[3] = {"self", "world", "restarted"};
+    for (int i = 0; i < 3; i++) snprintf(out[i], sizeof out[i], "%s/%s%s", dir, prefix, NAME[i]);
+    char ck[400];
+    snprintf(ck, sizeof ck, "%s/checkpoint.h5", out[2]);
+    struct run_opts o = {.quiet = 1};
+    if (rank == 0) {
+        o.outdir = out[0];
+        CHECK(run_scene(sc, &o, MPI_COMM_SELF) == RUN_EXIT_OK, "%s: the one-rank run failed", what);
+    }
+    o.outdir = out[1];
+    CHECK(run_scene(sc, &o, MPI_COMM_WORLD) == RUN_EXIT_OK, "%s: the %d-rank run failed", what, size);
+    o.outdir = out[2];
+    CHECK(run_scene(part, &o, MPI_COMM_WORLD) == RUN_EXIT_OK, "%s: the run to %g s failed", what,
+          part->t_end);
+    o.restart = ck;
+    CHECK(run_scene(sc, &o, MPI_COMM_WORLD) == RUN_EXIT_OK, "%s: the restart to %g s failed", what,
+          sc->t_end);
 }
 
 static void load_fine(struct scene *sc, const char *from, const char *t_end)
@@ -162,28 +192,14 @@ static void compare_runs(const char *a, const char *b, const char *what)
  * restarted, and on one rank. */
 static void test_replay_restart(const char *dir, const char *world)
 {
-    char from[400], self[300], whole[300], rest[300], ck[400];
+    char from[400], out[3][300];
     snprintf(from, sizeof from, "%s/interface_cut.h5", world);
-    snprintf(self, sizeof self, "%s/fine_self", dir);
-    snprintf(whole, sizeof whole, "%s/fine_world", dir);
-    snprintf(rest, sizeof rest, "%s/fine_restarted", dir);
-    snprintf(ck, sizeof ck, "%s/checkpoint.h5", rest);
     static struct scene sc, part;
     load_fine(&sc, from, "0.7");
     load_fine(&part, from, "0.6");
-    struct run_opts o = {.quiet = 1};
-    if (rank == 0) {
-        o.outdir = self;
-        CHECK(run_scene(&sc, &o, MPI_COMM_SELF) == RUN_EXIT_OK, "the one-rank replay failed");
-    }
-    o.outdir = whole;
-    CHECK(run_scene(&sc, &o, MPI_COMM_WORLD) == RUN_EXIT_OK, "the %d-rank replay failed", size);
-    o.outdir = rest;
-    CHECK(run_scene(&part, &o, MPI_COMM_WORLD) == RUN_EXIT_OK, "the replay to 0.6 s failed");
-    o.restart = ck;
-    CHECK(run_scene(&sc, &o, MPI_COMM_WORLD) == RUN_EXIT_OK, "the replay's restart to 0.7 s failed");
-    compare_runs(rest, whole, "restarted at 0.6 s and uninterrupted");
-    compare_runs(whole, self, "on N ranks and on one");
+    run_four(&sc, &part, dir, "fine_", "replay", out);
+    compare_runs(out[2], out[1], "restarted at 0.6 s and uninterrupted");
+    compare_runs(out[1], out[0], "on N ranks and on one");
 }
 
 int main(int argc, char **argv)
@@ -194,32 +210,20 @@ int main(int argc, char **argv)
     char dir[256] = "/tmp/inletsph_mpi_interface_XXXXXX";
     if (rank == 0 && !mkdtemp(dir)) err_fatal("mkdtemp failed");
     err_mpi(MPI_Bcast(dir, sizeof dir, MPI_CHAR, 0, MPI_COMM_WORLD));
-    char self[300], world[300], rest[300], ck[400];
-    snprintf(self, sizeof self, "%s/self", dir);
-    snprintf(world, sizeof world, "%s/world", dir);
-    snprintf(rest, sizeof rest, "%s/restarted", dir);
-    snprintf(ck, sizeof ck, "%s/checkpoint.h5", rest);
-
     static struct scene sc, half;
     load(&sc, "0.8");
     load(&half, "0.4");
-    struct run_opts o = {.quiet = 1};
-    if (rank == 0) {
-        o.outdir = self;
-        CHECK(run_scene(&sc, &o, MPI_COMM_SELF) == RUN_EXIT_OK, "the one-rank run failed");
-    }
-    o.outdir = world;
-    CHECK(run_scene(&sc, &o, MPI_COMM_WORLD) == RUN_EXIT_OK, "the %d-rank run failed", size);
-    o.outdir = rest;
-    CHECK(run_scene(&half, &o, MPI_COMM_WORLD) == RUN_EXIT_OK, "the run to 0.4 s failed");
-    o.restart = ck;
-    CHECK(run_scene(&sc, &o, MPI_COMM_WORLD) == RUN_EXIT_OK, "the restart to 0.8 s failed");
+    char out[3][300];
+    run_four(&sc, &half, dir, "", "recording", out);
+    const char *self = out[0], *world = out[1], *rest = out[2];
     char what[64];
     snprintf(what, sizeof what, "on %d rank(s) and on one:", size);
     compare(world, self, "interface_cut.h5", what);
     compare(world, self, "interface_far.h5", what);
+    compare(world, self, "interface_back.h5", what);
     compare(rest, world, "interface_cut.h5", "restarted at 0.4 s and uninterrupted:");
     compare(rest, world, "interface_far.h5", "restarted at 0.4 s and uninterrupted:");
+    compare(rest, world, "interface_back.h5", "restarted at 0.4 s and uninterrupted:");
     test_replay_restart(dir, world);
 
     int total = 0;

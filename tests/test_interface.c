@@ -4,7 +4,10 @@
  *  - the replay's report gives the record's Froude number and warns where it is below 1,
  *    and only there;
  *  - the replay's state restores into the replay of the same record, and only there;
+ *  - crossings against the direction are recorded, flagged, and the replay subtracts their
+ *    mass; a file of interface_version 1 reads as forward crossings only;
  *  - keys: [interface] checks its face, inflow.from refuses velocity with it. */
+#include <math.h>
 #include <stdio.h>
 #include <string.h>
 
@@ -46,14 +49,11 @@ static void record_uniform(struct iface_recorder *rc, double d, double u)
         }
 }
 
-/* A fine run (dx / 2) set up to replay the record of depth d at speed u. */
-static void fine_sim(double d, double u, struct sim *m)
+/* A fine run (dx / 2) set up to replay the record rc of SC (flushed, then freed). */
+static void fine_sim_of(struct iface_recorder *rc, struct sim *m)
 {
-    load(BASE2D CUT, &SC);
-    struct iface_recorder rc;
-    record_uniform(&rc, d, u);
-    assert_int_equal(iface_rec_flush(&rc, &SC, tu_tmpdir(), 1.0, 10000, MPI_COMM_WORLD, &E), ISPH_OK);
-    iface_rec_free(&rc);
+    assert_int_equal(iface_rec_flush(rc, &SC, tu_tmpdir(), 1.0, 10000, MPI_COMM_WORLD, &E), ISPH_OK);
+    iface_rec_free(rc);
     char text[1024];
     snprintf(text, sizeof text,
              BASE2D
@@ -62,6 +62,15 @@ static void fine_sim(double d, double u, struct sim *m)
     const char *ov[] = {"particles.dx=0.005"};
     if (scene_load_string(&FINE, "f.ini", text, ov, 1, &E) != ISPH_OK) fail_msg("%s", E.text);
     assert_int_equal(sim_setup(m, &FINE, MPI_COMM_WORLD, &E), ISPH_OK);
+}
+
+/* A fine run (dx / 2) set up to replay the record of depth d at speed u. */
+static void fine_sim(double d, double u, struct sim *m)
+{
+    load(BASE2D CUT, &SC);
+    struct iface_recorder rc;
+    record_uniform(&rc, d, u);
+    fine_sim_of(&rc, m);
 }
 
 /* The report of a fine run (dx / 2) replaying the record of depth d at speed u. */
@@ -150,6 +159,85 @@ static void test_replay_state_restores_only_into_the_same_record(void **st)
     sim_free(&a), sim_free(&b), sim_free(&c);
 }
 
+/* A particle that moves back across the plane is recorded as a backward crossing, at the
+ * crossing time and point; one that only reaches the plane, or stays on one side, is not. */
+static void test_backward_crossings_are_recorded(void **st)
+{
+    load(BASE2D CUT, &SC); /* the interface x = 0.2 m, +x */
+    struct iface_recorder rc;
+    iface_rec_init(&rc, &SC);
+    static struct part_store s;
+    part_init(&s, 2);
+    const double before[4][3] = {{0.19, 0.01, 0}, {0.21, 0.02, 0}, {0.15, 0.03, 0}, {0.19, 0.04, 0}};
+    const double after[4][3] = {{0.21, 0.01, 0}, {0.19, 0.02, 0}, {0.16, 0.03, 0}, {0.2, 0.04, 0}};
+    const double v[3] = {0, 0, 0};
+    double old[12];
+    for (int a = 0; a < 4; a++) {
+        part_add(&s, after[a], v, 1000.0, 0.1, 10 + a, PT_FLUID);
+        memcpy(old + 3 * a, before[a], sizeof before[a]);
+    }
+    iface_rec_step(&rc, &SC, &s, old, 0.5, 0.01, 51);
+    const struct iface_list *l = &rc.list[0];
+    assert_int_equal(l->n, 3);
+    assert_true(l->r[0].id == 10 && !l->r[0].backward && l->r[1].id == 11 && l->r[1].backward);
+    assert_true(l->r[2].id == 13 && !l->r[2].backward); /* on the plane after: forward, as a gauge */
+    assert_true(fabs(l->r[1].t - 0.505) < 1e-12 && l->r[1].x[0] == 0.2 && l->r[1].x[1] == 0.02);
+    assert_int_equal(iface_rec_flush(&rc, &SC, tu_tmpdir(), 0.51, 51, MPI_COMM_WORLD, &E), ISPH_OK);
+    struct iface_file f;
+    assert_int_equal(iface_file_read(tu_tmp("interface_cut.h5"), &f, &E), ISPH_OK);
+    assert_int_equal(f.n, 3);
+    for (size_t i = 0; i < f.n; i++) assert_true(f.r[i].backward == (f.r[i].id == 11));
+    report("3 crossings recorded, the backward one flagged in the file");
+    iface_file_free(&f);
+    iface_rec_free(&rc);
+    part_free(&s);
+}
+
+/* The replay delivers the net flux: the mass recorded backward through the face is
+ * subtracted from what the face owes; the velocity stays the forward crossings'. */
+static void test_replay_subtracts_backward_crossings(void **st)
+{
+    load(BASE2D CUT, &SC);
+    struct iface_recorder rc;
+    record_uniform(&rc, 0.05, 0.5);
+    struct iface_list *l = &rc.list[0];
+    const size_t n = l->n;
+    double fwd = 0.0, back = 0.0;
+    for (size_t i = 0; i < n; i++) {
+        fwd += l->r[i].mass;
+        if (l->r[i].t >= 0.5) continue;
+        struct iface_cross c = l->r[i]; /* the same particle back across, later in its interval */
+        c.backward = 1, c.t += 0.001, c.v[0] = -0.5;
+        back += c.mass;
+        if (l->n == l->cap) l->r = realloc(l->r, (l->cap = 2 * l->cap + 64) * sizeof *l->r);
+        l->r[l->n++] = c;
+    }
+    static struct sim m;
+    fine_sim_of(&rc, &m);
+    const struct iface_replay *r = m.src.inflow[0].replay;
+    const double net = iface_replay_recorded(r, 0.0, 1.0), late = iface_replay_recorded(r, 0.5, 1.0);
+    report("forward %.6g kg, backward %.6g kg: recorded %.6g kg, %.6g kg over [0.5, 1] s", fwd, back, net, late);
+    assert_true(back > 0 && fabs(net - (fwd - back)) < 1e-9 * fwd);
+    char out[2048];
+    FILE *f = fmemopen(out, sizeof out, "w");
+    iface_replay_report(r, &FINE, &FINE.inflow[0], f);
+    fclose(f);
+    assert_non_null(strstr(out, "U = 0.5 m/s")); /* the forward crossings' velocity */
+    sim_free(&m);
+}
+
+/* A file of interface_version 1 (no backward column) reads as forward crossings only. */
+static void test_version_1_file_reads_as_forward_crossings(void **st)
+{
+    struct iface_file f;
+    assert_int_equal(iface_file_read("runs/data/approach_long_interface.h5", &f, &E), ISPH_OK);
+    int nb = 0;
+    for (size_t i = 0; i < f.n; i++) nb += (int)f.r[i].backward;
+    report("%zu crossings, %d backward", f.n, nb);
+    assert_true(f.n > 0 && nb == 0);
+    iface_file_free(&f);
+}
+
 static void test_interface_and_from_keys_are_checked(void **st)
 {
     assert_int_equal(scene_load_string(&SC, "t.ini",
@@ -173,6 +261,9 @@ int main(void)
         cmocka_unit_test(test_flush_sorts_by_time_then_id_and_reads_back),
         cmocka_unit_test(test_report_warns_only_where_the_record_is_subcritical),
         cmocka_unit_test(test_replay_state_restores_only_into_the_same_record),
+        cmocka_unit_test(test_backward_crossings_are_recorded),
+        cmocka_unit_test(test_replay_subtracts_backward_crossings),
+        cmocka_unit_test(test_version_1_file_reads_as_forward_crossings),
         cmocka_unit_test(test_interface_and_from_keys_are_checked),
     };
     const int rc = cmocka_run_group_tests(tests, NULL, NULL);

@@ -7,9 +7,9 @@
  *  1. Binning (iface_replay_open): a recorded crossing carries its mass over its footprint,
  *     a square of the recording dx centred on its crossing point (moved inside the face
  *     where it overhangs an edge), shared among the patches by overlap; per patch and
- *     recording interval this gives the mass M and the mass-weighted mean velocity U. The
- *     depth profile is where the crossings were: patches above the recorded water get no
- *     mass.
+ *     recording interval this gives the net mass M (forward crossings less backward ones)
+ *     and the mean velocity U of the forward crossings, weighted by their mass. The depth
+ *     profile is where the crossings were: patches above the recorded water get no mass.
  *  2. Each step (iface_replay_advance), per patch: the mass owed over the step (M of the
  *     interval at a constant rate; an interval at the record's end is shorter) is added to
  *     the patch's accumulator. The rate to deliver, r = M / (T m) + acc / (T m) particles a
@@ -17,9 +17,11 @@
  *     Un of U needs n_act = ceil(r dx / Un) slots (at most the patch's): the lowest n_act
  *     slots of the patch move at max(Un, r dx / n_act), the others wait. A moving slot
  *     whose front particle would cross the face moves only if the accumulator holds that
- *     particle's mass, which it then gives: the mass delivered through a patch is the mass
- *     recorded through it less the accumulator, which stays within a particle or two of 0
- *     while the flow lasts and falls below one particle's mass after the record ends.
+ *     particle's mass, which it then gives: the mass delivered through a patch is the net
+ *     mass recorded through it less the accumulator, which stays within a particle or two of
+ *     0 while the flow lasts and falls below one particle's mass after the record ends. A
+ *     backflow (M < 0) drives the accumulator below 0: the patch waits until the forward
+ *     mass recorded after it has made up the deficit (the face cannot take fluid back).
  *  3. A slot's particles sit at face - sign ((L + 1/2) dx - D), L the layer of the id, D the
  *     distance the slot has moved: L < floor(D / dx + 1/2) have crossed. Every rank keeps
  *     D, the crossings and the accumulators of every slot and patch and takes the same
@@ -122,8 +124,11 @@ static void layout(struct iface_replay *r, const struct scene_inflow *si, const 
     for (int p = 0; p < r->npatch; p++) r->first[p + 1] += r->first[p];
 }
 
-/* Step 1: one crossing's mass and momentum shared among the patches by its footprint. */
-static void bin_crossing(struct iface_replay *r, const struct iface_cross *c, const struct scene_inflow *si)
+/* Step 1: one crossing's mass and momentum shared among the patches by its footprint: a
+ * forward crossing adds its mass to M, its mass to the weights W and its momentum to U; a
+ * backward one subtracts its mass from M (the net flux) and leaves U alone. */
+static void bin_crossing(struct iface_replay *r, const struct iface_cross *c, const struct scene_inflow *si,
+                         double *W)
 {
     double w[2][1024];
     int np[2] = {1, 1};
@@ -147,7 +152,12 @@ static void bin_crossing(struct iface_replay *r, const struct iface_cross *c, co
             const double f = w[0][i0] * w[1][i1];
             if (f <= 0.0) continue;
             const size_t pk = (size_t)(i0 + np[0] * i1) * (size_t)r->nint + (size_t)kk;
+            if (c->backward) {
+                r->M[pk] -= f * c->mass;
+                continue;
+            }
             r->M[pk] += f * c->mass;
+            W[pk] += f * c->mass;
             for (int d = 0; d < 3; d++) r->U[3 * pk + d] += f * c->mass * c->v[d];
         }
 }
@@ -177,10 +187,12 @@ struct iface_replay *iface_replay_open(const struct scene *sc, const struct scen
     const size_t npk = (size_t)r->npatch * (size_t)r->nint;
     r->M = err_calloc(npk, sizeof *r->M);
     r->U = err_calloc(3 * npk, sizeof *r->U);
-    for (size_t i = 0; i < f.n; i++) bin_crossing(r, &f.r[i], si);
+    double *W = err_calloc(npk, sizeof *W); /* forward mass: U's weights */
+    for (size_t i = 0; i < f.n; i++) bin_crossing(r, &f.r[i], si, W);
     for (size_t pk = 0; pk < npk; pk++)
         for (int d = 0; d < 3; d++)
-            if (r->M[pk] > 0) r->U[3 * pk + d] /= r->M[pk];
+            if (W[pk] > 0) r->U[3 * pk + d] /= W[pk];
+    free(W);
     iface_file_free(&f);
     r->acc = err_calloc((size_t)r->npatch, sizeof *r->acc);
     r->given = err_calloc((size_t)r->npatch, sizeof *r->given);
@@ -278,6 +290,73 @@ int iface_replay_buffer(const struct iface_replay *r, int64_t k, double *xn, dou
     v[r->axis] = r->sign * r->u[j];
     *top = r->top[r->col[j]];
     return L < r->c[j];
+}
+
+/* The state a step changes, in the order iface_replay_state lists it: per patch the
+ * accumulator, the mass delivered, the last velocity and this step's (3 + 3); per slot the
+ * distance moved, the speed this step and the particles that crossed (exact as a double up
+ * to 2^53); per column the water level. After a header of the sizes and the record's
+ * signature (crossings, its end, its mass), so that a state is restored only into the
+ * replay of the same record on the same face. */
+#define STATE_HEAD 6
+
+/* The header: sizes and the record's signature. */
+static void state_head(const struct iface_replay *r, double *h)
+{
+    double m = 0.0;
+    for (size_t i = 0; i < (size_t)r->npatch * (size_t)r->nint; i++) m += r->M[i];
+    h[0] = r->npatch, h[1] = r->nslot, h[2] = r->ncol, h[3] = (double)r->nrec, h[4] = r->t_rec, h[5] = m;
+}
+
+/* The double arrays of the state, in order (the slots' counts follow them). */
+static int state_arrays(const struct iface_replay *r, double **p, size_t *n)
+{
+    const size_t np = (size_t)r->npatch, ns = (size_t)r->nslot;
+    double *a[] = {r->acc, r->given, r->vlast, r->vel, r->D, r->u};
+    const size_t len[] = {np, np, 3 * np, 3 * np, ns, ns};
+    memcpy(p, a, sizeof a);
+    memcpy(n, len, sizeof len);
+    return 6;
+}
+
+size_t iface_replay_state(const struct iface_replay *r, double *v)
+{
+    const size_t ns = (size_t)r->nslot, nc = (size_t)r->ncol;
+    const size_t n = STATE_HEAD + 8 * (size_t)r->npatch + 3 * ns + nc;
+    if (!v) return n;
+    double *arr[6];
+    size_t len[6];
+    state_head(r, v);
+    v += STATE_HEAD;
+    for (int i = 0; i < state_arrays(r, arr, len); i++) memcpy(v, arr[i], len[i] * sizeof *v), v += len[i];
+    for (size_t j = 0; j < ns; j++) *v++ = (double)r->c[j];
+    memcpy(v, r->top, nc * sizeof *v);
+    return n;
+}
+
+int iface_replay_restore(struct iface_replay *r, const double *v, size_t n, char *why, size_t nwhy)
+{
+    const size_t ns = (size_t)r->nslot, nc = (size_t)r->ncol;
+    double h[STATE_HEAD], *arr[6];
+    size_t len[6];
+    state_head(r, h);
+    if (n != iface_replay_state(r, NULL)) {
+        snprintf(why, nwhy, "%zu values where this face's replay has %zu", n, iface_replay_state(r, NULL));
+        return ISPH_ERR;
+    }
+    if (memcmp(h, v, sizeof h) != 0) {
+        snprintf(
+            why, nwhy,
+            "a replay of %.0f patches, %.0f slots and a record of %.0f crossings to t = %g s, %.9g kg, "
+            "where this face has %d patches, %d slots and a record of %zu crossings to t = %g s, %.9g kg",
+            v[0], v[1], v[3], v[4], v[5], r->npatch, r->nslot, r->nrec, r->t_rec, h[5]);
+        return ISPH_ERR;
+    }
+    v += STATE_HEAD;
+    for (int i = 0; i < state_arrays(r, arr, len); i++) memcpy(arr[i], v, len[i] * sizeof *v), v += len[i];
+    for (size_t j = 0; j < ns; j++) r->c[j] = (int64_t)*v++;
+    memcpy(r->top, v, nc * sizeof *v);
+    return ISPH_OK;
 }
 
 double iface_replay_recorded(const struct iface_replay *r, double t0, double t1)

@@ -43,8 +43,8 @@ const char *const scene_sec_desc[NSEC] = {
     "gutter inflow on the street: HEC-22's uniform gutter flow (eq. 4-2) in the triangle between the curb "
     "face and the pavement (3-D)",
     "measuring point: water level, pressure or velocity, sampled into probes.csv (docs/running.md)",
-    "interface plane of one-way nesting: every fluid particle crossing it in its direction is recorded "
-    "into interface_NAME.h5, which a finer run replays as an inflow (inflow.from; docs/nesting.md)",
+    "interface plane of one-way nesting: every fluid particle crossing it is recorded into "
+    "interface_NAME.h5, which a finer run replays as an inflow (inflow.from; docs/nesting.md)",
 };
 
 /* ---------------------------------------------------------------- units */
@@ -487,8 +487,8 @@ const struct scene_key scene_keys[] = {
     {K_INTERFACE, "hi", T_VEC, U_LEN, REQ, NULL, GE | LE, -SCENE_COORD_MAX, SCENE_COORD_MAX, NULL, IF(hi), 0,
      "upper corner of the interface rectangle (inside the domain)"},
     {K_INTERFACE, "direction", T_DIR, U_NONE, REQ, NULL, 0, 0, 0, NULL, IF(axis), IF(sign),
-     "the direction whose crossings are recorded (+x, -x, +y, -y, +z or -z, normal to the rectangle; "
-     "crossings against it are not recorded)"},
+     "the direction of the flow to record (+x, -x, +y, -y, +z or -z, normal to the rectangle); "
+     "crossings against it are recorded as backward and the replay subtracts their mass"},
     {K_INTERFACE, "interval", T_DBL, U_TIME, OPT, "0.1", GT | LE, 0, 1e30, NULL, IF(interval), 0,
      "recording interval: the replaying run delivers the mass recorded through each patch of its face "
      "over each interval, at the interval's mean velocity"},

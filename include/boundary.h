@@ -56,6 +56,9 @@ struct bnd_points {
     uint64_t *row_bits; /* per row of cells along x (one y, z): a bit per cell, set where it
                          * holds points, so that a query passes over an empty row at once */
     size_t row_words;   /* words per row */
+    uint64_t stamp;     /* a number no other bnd_build_cells of the process gave (0: not built):
+                         * a query's answer for the same position, radius and stamp is the
+                         * same (wall.c keeps the guard's hits for the images by it) */
 };
 
 /* Result of a nearest-wall query. */
@@ -111,5 +114,7 @@ void bnd_nearest(const struct bnd_points *b, const double x[3], double rmax, str
 #define BND_MAX_HITS 16
 int bnd_nearest_per_surface(const struct bnd_points *b, const double x[3], double rmax, struct bnd_hit *hits,
                             int max);
+/* The hit of point i for x, bit for bit as a query that finds point i for x fills it. */
+void bnd_hit_of(const struct bnd_points *b, const double x[3], size_t i, struct bnd_hit *hit);
 
 #endif

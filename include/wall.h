@@ -40,6 +40,22 @@ struct wall_stats {
     long penetrations; /* particles inside a solid after the guard (must stay 0) */
 };
 
+/* Each particle's per-surface hits (bnd_nearest_per_surface) where the guard left it, kept by
+ * position: wall_images, at the same positions against the same points and radius after the
+ * particles migrated and were sorted, reads them instead of querying again (the same
+ * position, point set and radius give the same answer: bnd_points.stamp). */
+struct wall_hit_memo {
+    uint64_t stamp;      /* bnd_points.stamp of the queries; 0: none kept */
+    double rmax;         /* their radius (m) */
+    size_t n, cap;       /* positions kept */
+    double *pos;         /* 3 per position (m) */
+    uint32_t *first;     /* n + 1: position e's points are idx[first[e] .. first[e + 1]) */
+    int32_t *idx;        /* boundary point indices, nearest first */
+    size_t cap_idx;
+    uint32_t *slot;      /* open addressing by position: entry + 1, 0 empty */
+    size_t nslot;        /* a power of 2, more than twice the positions */
+};
+
 /* How each wall image's velocities follow its source's: v' = R v + c. The image's `vel`
  * (continuity, pressure) is always the mirror image, so that a wall adds no spurious
  * divergence; its `vvis` (viscous terms, velocity gradient) is the mirror for slip walls
@@ -55,6 +71,7 @@ struct wall_image_map {
     int no_slip;  /* 1: cv and odd are in use */
     double *cv;   /* 3 per image (m/s): vvis, no-slip walls */
     uint8_t *odd; /* 1 per image: reflected through an odd number of planes, no-slip walls */
+    struct wall_hit_memo memo; /* wall_guard_images's hits, read by wall_images */
 };
 /* Bytes held by the map. */
 size_t wall_image_map_bytes(const struct wall_image_map *map);
@@ -94,5 +111,9 @@ int wall_no_tension(const struct wall_params *w, const struct part_store *s, siz
  * wall removed) and count what happened. */
 void wall_guard(const struct wall_params *w, const struct bnd_points *bp, struct part_store *s,
                 struct wall_stats *st);
+/* wall_guard, keeping each fluid particle's per-surface hits at its final position in
+ * map->memo for the next wall_images with map. */
+void wall_guard_images(const struct wall_params *w, const struct bnd_points *bp, struct part_store *s,
+                       struct wall_stats *st, struct wall_image_map *map);
 
 #endif

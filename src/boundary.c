@@ -254,7 +254,9 @@ static void build_boxes(struct bnd_points *b, size_t ncell)
 void bnd_build_cells(struct bnd_points *b, const double lo[3], const double hi[3], double cell,
                      const int periodic[3])
 {
+    static uint64_t builds; /* the stamps given so far */
     err_assert(cell > 0 && (b->dim == 2 || b->dim == 3));
+    b->stamp = ++builds;
     free(b->cell_start);
     free(b->order);
     free(b->cell_flag);
@@ -443,6 +445,14 @@ static void fill_hit(const struct bnd_points *b, size_t i, const double d[3], st
     for (int a = 0; a < 3; a++) h->normal[a] = (dn * n[a] + ou * u[a] + ov * v[a]) / r;
     h->dist = r;
     h->edge = 1;
+}
+
+void bnd_hit_of(const struct bnd_points *b, const double x[3], size_t i, struct bnd_hit *hit)
+{
+    err_assert(i < b->n);
+    double d[3];
+    diff(b, plain_grid(b), x, b->pos + 3 * i, d);
+    fill_hit(b, i, d, hit);
 }
 
 static void no_hit(struct bnd_hit *h)

@@ -649,7 +649,7 @@ int sim_step(struct sim *m)
     src_gauges(&m->src, m->sc, s, m->old_pos);
     iface_rec_step(&m->rec, m->sc, s, m->old_pos, m->t, dt, m->step + 1);
     periodic_wrap(&m->per, s);
-    wall_guard(&m->wp, &m->bp, s, &m->ws);
+    wall_guard_images(&m->wp, &m->bp, s, &m->ws, &m->img);
     /* 7. sources and sinks */
     const size_t n_before = s->n;
     src_inflow_step(&m->src, m->sc, s, m->t, dt, m->sp.rho0, m->sp.gravity, eos_rho_cb, &m->sp);

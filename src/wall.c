@@ -9,6 +9,7 @@
 #include "scene.h"
 
 #define WALL_MAX_PLANES 3 /* corners of up to three surfaces get all their images */
+#define WALL_MAX_HITS 8   /* surfaces an image query reads */
 
 static inline double dot3(const double *a, const double *b)
 {
@@ -69,14 +70,89 @@ void wall_image_map_free(struct wall_image_map *map)
     free(map->c);
     free(map->cv);
     free(map->odd);
+    free(map->memo.pos);
+    free(map->memo.first);
+    free(map->memo.idx);
+    free(map->memo.slot);
     memset(map, 0, sizeof *map);
 }
 
 size_t wall_image_map_bytes(const struct wall_image_map *map)
 {
+    const struct wall_hit_memo *m = &map->memo;
     size_t per = sizeof *map->ghost + 12 * sizeof *map->R;
     if (map->no_slip) per += 3 * sizeof *map->cv + sizeof *map->odd;
-    return map->cap * per;
+    return map->cap * per + m->cap * (3 * sizeof *m->pos + sizeof *m->first) + m->cap_idx * sizeof *m->idx +
+           m->nslot * sizeof *m->slot;
+}
+
+/* ---- the guard's hits kept for the images (struct wall_hit_memo) ---- */
+
+/* Table slot of position x: its bits mixed (equal positions, equal bits, equal slot). */
+static inline size_t memo_hash(const struct wall_hit_memo *m, const double x[3])
+{
+    uint64_t k[3];
+    memcpy(k, x, sizeof k);
+    uint64_t h = k[0] * 0x9E3779B97F4A7C15ull;
+    h = (h ^ k[1]) * 0xC2B2AE3D27D4EB4Full;
+    h = (h ^ k[2]) * 0x165667B19E3779F9ull;
+    return (size_t)(h ^ (h >> 32)) & (m->nslot - 1);
+}
+
+/* Empty the memo for up to n positions queried against bp with radius rmax. */
+static void memo_reset(struct wall_hit_memo *m, const struct bnd_points *bp, double rmax, size_t n)
+{
+    m->stamp = bp->stamp;
+    m->rmax = rmax;
+    m->n = 0;
+    if (n > m->cap) {
+        m->cap = n + n / 4 + 16;
+        m->pos = err_realloc(m->pos, 3 * m->cap * sizeof *m->pos);
+        m->first = err_realloc(m->first, (m->cap + 1) * sizeof *m->first);
+    }
+    if (!m->first) m->first = err_malloc(sizeof *m->first);
+    m->first[0] = 0;
+    size_t ns = m->nslot ? m->nslot : 64;
+    while (ns <= 2 * n) ns *= 2;
+    if (ns != m->nslot) {
+        free(m->slot);
+        m->slot = err_malloc(ns * sizeof *m->slot);
+        m->nslot = ns;
+    }
+    memset(m->slot, 0, m->nslot * sizeof *m->slot);
+}
+
+/* Keep the nh hits at x (a position kept already has the same hits). */
+static void memo_put(struct wall_hit_memo *m, const double x[3], const struct bnd_hit *hits, int nh)
+{
+    err_assert(m->n < m->cap && 2 * m->n < m->nslot); /* memo_reset's n */
+    size_t h = memo_hash(m, x);
+    for (; m->slot[h]; h = (h + 1) & (m->nslot - 1))
+        if (!memcmp(m->pos + 3 * (m->slot[h] - 1), x, 3 * sizeof *x)) return;
+    const size_t e = m->n++, f = m->first[e];
+    if (f + (size_t)nh > m->cap_idx) {
+        m->cap_idx = f + (size_t)nh + m->cap_idx / 2 + 64;
+        m->idx = err_realloc(m->idx, m->cap_idx * sizeof *m->idx);
+    }
+    for (int k = 0; k < nh; k++) m->idx[f + (size_t)k] = (int32_t)hits[k].idx;
+    m->first[e + 1] = (uint32_t)(f + (size_t)nh);
+    memcpy(m->pos + 3 * e, x, 3 * sizeof *x);
+    m->slot[h] = (uint32_t)(e + 1);
+}
+
+/* The hits kept at x for bp and rmax, filled as the query fills them; -1 if none are. */
+static int memo_get(const struct wall_hit_memo *m, const struct bnd_points *bp, const double x[3], double rmax,
+                    struct bnd_hit *hits)
+{
+    if (!m->n || m->stamp != bp->stamp || m->rmax != rmax) return -1;
+    for (size_t h = memo_hash(m, x); m->slot[h]; h = (h + 1) & (m->nslot - 1)) {
+        const size_t e = m->slot[h] - 1;
+        if (memcmp(m->pos + 3 * e, x, 3 * sizeof *x)) continue;
+        const uint32_t f = m->first[e], nh = m->first[e + 1] - f;
+        for (uint32_t k = 0; k < nh; k++) bnd_hit_of(bp, x, (size_t)m->idx[f + k], &hits[k]);
+        return (int)nh;
+    }
+    return -1;
 }
 
 /* Append image g with its map of vel (R, c) and, for no-slip walls, that of vvis (the
@@ -146,8 +222,9 @@ void wall_images(const struct wall_params *w, const struct sph_params *sp, const
     if (bp->n == 0) return;
     const size_t nsrc = s->n; /* images of owned particles only; halos bring their own */
     for (size_t a = 0; a < nsrc; a++) {
-        struct bnd_hit hits[8];
-        int nh = bnd_nearest_per_surface(bp, s->pos + 3 * a, w->support, hits, 8);
+        struct bnd_hit hits[WALL_MAX_HITS];
+        int nh = memo_get(&map->memo, bp, s->pos + 3 * a, w->support, hits);
+        if (nh < 0) nh = bnd_nearest_per_surface(bp, s->pos + 3 * a, w->support, hits, WALL_MAX_HITS);
         if (nh == 0) continue;
         /* distinct planes: coplanar pieces of one wall (two polygons of a floor) would
          * otherwise give the same image twice */
@@ -356,11 +433,33 @@ int wall_update_velocity(const struct wall_params *w, const struct wall_law *law
 void wall_guard(const struct wall_params *w, const struct bnd_points *bp, struct part_store *s,
                 struct wall_stats *st)
 {
+    wall_guard_images(w, bp, s, st, NULL);
+}
+
+/* The images' query at x (bnd_nearest_per_surface), its nearest hit in hits[0] (idx -1 if
+ * none): the first of the per-surface hits is bnd_nearest's (the same candidates, ranked
+ * alike, and the nearest surface is never the one dropped); returns their number. */
+static int guard_query(const struct wall_params *w, const struct bnd_points *bp, const double x[3],
+                       struct bnd_hit hits[WALL_MAX_HITS])
+{
+    const int nh = bnd_nearest_per_surface(bp, x, w->support, hits, WALL_MAX_HITS);
+    if (nh == 0) {
+        memset(&hits[0], 0, sizeof hits[0]);
+        hits[0].idx = -1;
+    }
+    return nh;
+}
+
+void wall_guard_images(const struct wall_params *w, const struct bnd_points *bp, struct part_store *s,
+                       struct wall_stats *st, struct wall_image_map *map)
+{
+    if (map) memo_reset(&map->memo, bp, w->support, s->n);
     for (size_t a = 0; a < s->n; a++) {
         if (s->type[a] != PT_FLUID) continue;
         double *x = s->pos + 3 * a, *v = s->vel + 3 * a;
-        struct bnd_hit hit;
-        int moved = 0;
+        struct bnd_hit hits[WALL_MAX_HITS];
+        const struct bnd_hit *hit = &hits[0];
+        int nh = 0, moved = 0, at_x = 0; /* at_x: hits are those of the current x */
         /* twice: a push out of one wall can end near another (corners).
          * The push reflects the intrusion about the plane at dmin (a particle at dist ends at
          * 2 dmin - dist), it does not set every intruder to dmin: clamping maps the whole
@@ -368,21 +467,22 @@ void wall_guard(const struct wall_params *w, const struct bnd_points *bp, struct
          * corner line (onto a point in a three-wall corner), where particles crowd.
          * The reflection is one to one, so distinct particles stay distinct. */
         for (int pass = 0; pass < 2; pass++) {
-            bnd_nearest(bp, x, w->support, &hit);
-            if (hit.idx < 0 || hit.dist >= w->dmin) break;
-            const double push = 2.0 * (w->dmin - hit.dist);
-            for (int k = 0; k < 3; k++) x[k] += push * hit.normal[k];
-            const double vn = dot3(v, hit.normal);
+            nh = guard_query(w, bp, x, hits);
+            at_x = 1;
+            if (hit->idx < 0 || hit->dist >= w->dmin) break;
+            const double push = 2.0 * (w->dmin - hit->dist);
+            for (int k = 0; k < 3; k++) x[k] += push * hit->normal[k];
+            const double vn = dot3(v, hit->normal);
             if (vn < 0.0)
-                for (int k = 0; k < 3; k++) v[k] -= vn * hit.normal[k];
+                for (int k = 0; k < 3; k++) v[k] -= vn * hit->normal[k];
             moved = 1;
+            at_x = 0;
         }
-        if (moved) {
-            st->clamped++;
-            bnd_nearest(bp, x, w->support, &hit);
-        }
-        set_wall(s, a, &hit);
-        if (hit.idx >= 0 && hit.dist < 0.0) st->penetrations++;
+        if (moved) st->clamped++;
+        if (!at_x) nh = guard_query(w, bp, x, hits);
+        set_wall(s, a, hit);
+        if (hit->idx >= 0 && hit->dist < 0.0) st->penetrations++;
+        if (map) memo_put(&map->memo, x, hits, nh);
     }
 }
 

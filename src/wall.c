@@ -134,7 +134,10 @@ static void memo_put(struct wall_hit_memo *m, const double x[3], const struct bn
         m->cap_idx = f + (size_t)nh + m->cap_idx / 2 + 64;
         m->idx = err_realloc(m->idx, m->cap_idx * sizeof *m->idx);
     }
-    for (int k = 0; k < nh; k++) m->idx[f + (size_t)k] = (int32_t)hits[k].idx;
+    for (int k = 0; k < nh; k++) {
+        err_assert(hits[k].idx >= 0 && hits[k].idx <= INT32_MAX);
+        m->idx[f + (size_t)k] = (int32_t)hits[k].idx;
+    }
     m->first[e + 1] = (uint32_t)(f + (size_t)nh);
     memcpy(m->pos + 3 * e, x, 3 * sizeof *x);
     m->slot[h] = (uint32_t)(e + 1);

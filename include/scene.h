@@ -156,6 +156,13 @@ struct scene_inflow {
                           * triangle, gutter.h); 0 = a face of its own */
     char from[SCENE_PATH_LEN]; /* interface file replayed by the face (interface.h; stored absolute);
                                 * "" = none */
+    int pressure;              /* enum inflow_pressure: the buffer's pressure rule */
+};
+
+/* [inflow] pressure (names in src/scene_keys.c's key table, same order). */
+enum inflow_pressure {
+    INFLOW_P_TOP = 0,    /* hydrostatic below the face's own top */
+    INFLOW_P_FOLLOW = 1, /* from the fluid in front of the face (sources.c) */
 };
 
 /* [gutter] velocity profile (names in src/scene_keys.c's key table, same order). */
@@ -201,6 +208,8 @@ struct scene_sink {
     char name[SCENE_NAME_LEN];
     int line;
     double lo[3], hi[3]; /* particles entering this box are removed (m) */
+    double level;        /* an outflow's water level: only fluid above it is removed (m) */
+    int has_level;       /* 1 = level given; 0 = the whole box removes */
     int generated;
 };
 

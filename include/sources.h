@@ -5,6 +5,7 @@
  * particle that enters or leaves is counted, so the mass balance closes exactly:
  * initial + injected + rain = present + removed (in particles of equal mass). */
 #include <gsl/gsl_rng.h>
+#include <mpi.h>
 #include <stdint.h>
 
 #include "gutter.h"
@@ -27,6 +28,7 @@ struct src_inflow {
     struct gutter_slot *slot;    /* a gutter's face (gutter.h): nslot places, speeds and column
                                * tops; NULL = the face's rectangle lattice, all at U */
     struct iface_replay *replay; /* a face replaying an interface file (interface.h); NULL = none */
+    int follow;                  /* 1 = buffer pressure from the fluid in front (inflow.pressure) */
 };
 
 struct src_rain {
@@ -49,6 +51,11 @@ struct src_state {
     const void *owns_ctx;
     struct src_inflow *inflow;
     struct src_rain *rain;
+    /* faces with inflow.pressure = follow: their buffers sample the fluid in front of them,
+     * gathered from every rank of comm (MPI_COMM_WORLD unless the caller sets it) */
+    int nfollow;
+    double h; /* smoothing length (m), for the sample's kernel */
+    MPI_Comm comm;
     /* particle counts (exact): entered by inflow and rain, removed by each sink and
      * through the domain's faces */
     int64_t n_inflow, n_rain, n_left;
@@ -64,13 +71,17 @@ void src_init(struct src_state *st, const struct scene *sc, struct part_store *s
               int (*owns)(const void *ctx, const double x[3]), const void *owns_ctx);
 void src_free(struct src_state *st);
 /* Inflow buffer: move at U, become fluid at the plane, refill from behind; set the
- * buffer's hydrostatic pressure with `eos_rho` (density for a pressure). */
+ * buffer's pressure (hydrostatic to the face's top, or followed from the fluid in front)
+ * and its density with `eos_rho` (density for a pressure). Collective over st->comm when
+ * a face follows. */
 void src_inflow_step(struct src_state *st, const struct scene *sc, struct part_store *s, double t, double dt,
                      double rho0, const double g[3], double (*eos_rho)(const void *, double),
                      const void *eos);
 /* Release the rain owed over dt as particles in the rain boxes. */
 void src_rain_step(struct src_state *st, struct part_store *s, double t, double dt, double rho0);
-/* Remove fluid in sinks or outside the domain (non-periodic axes); counts them. */
+/* Remove fluid in sinks (above a sink's level if it has one), outside the domain
+ * (non-periodic axes) and inside a following face's buffer (taken off the inflow count);
+ * counts them. */
 void src_remove(struct src_state *st, const struct scene *sc, struct part_store *s);
 /* Add to the gauges the volume of fluid that crossed between old and new positions. */
 void src_gauges(struct src_state *st, const struct scene *sc, const struct part_store *s,

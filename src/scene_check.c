@@ -406,6 +406,10 @@ static void check_inflow(struct scene_loader *ld, const struct scene_slot *sl)
     check_box(ld, sl, o->lo, o->hi, zero);
     check_inside(ld, sl, o->lo, o->hi, -1);
     check_interval(ld, sl, o->t_start, o->t_end);
+    if (!ld->failed && scene_given(sl, "from") && o->pressure == INFLOW_P_FOLLOW)
+        scene_fail(ld, scene_key_pos(sl, "pressure"),
+                   "%s.pressure: follow on a face replaying an interface file (allowed: top with from)",
+                   sl->label);
     if (!ld->failed && scene_given(sl, "from")) {
         check_inflow_from(ld, sl);
         return;
@@ -440,8 +444,13 @@ static void check_rain(struct scene_loader *ld, const struct scene_slot *sl)
 
 static void check_sink(struct scene_loader *ld, const struct scene_slot *sl)
 {
-    const struct scene_sink *o = &ld->sc->sink[sl->idx];
+    struct scene_sink *o = &ld->sc->sink[sl->idx];
     check_region(ld, sl, o->lo, o->hi);
+    o->has_level = scene_given(sl, "level");
+    const int v = scene_vertical_axis(ld->sc);
+    if (!ld->failed && o->has_level && (o->level < o->lo[v] || o->level > o->hi[v]))
+        scene_fail(ld, scene_key_pos(sl, "level"), "%s.level: %g m outside the box's %s = %g .. %g m (allowed: "
+                   "within the box)", sl->label, o->level, scene_axis_name(v), o->lo[v], o->hi[v]);
 }
 
 /* An axis < dim, the plane inside the domain; lo and hi default to the domain's. */

@@ -352,6 +352,12 @@ const struct scene_key scene_keys[] = {
      "interface file of a coarser run (interface_NAME.h5 of an [interface.NAME]), relative to the scene "
      "file's folder: the face replays its recorded flow at this scene's dx (docs/nesting.md); then neither "
      "velocity nor flow_rate, and lo, hi, direction those of the interface. Default: none"},
+    {K_INFLOW, "pressure", T_ENUM, U_NONE, OPT, "top", 0, 0, 0, "top|follow", IN(pressure), 0,
+     "buffer pressure: top = hydrostatic below the face's own top (zero for a vertical flow); follow = "
+     "taken from the fluid in front of the face (a Shepard average over one kernel support of the "
+     "buffer particle's mirror point, carried hydrostatically to the particle), so that a face submerged "
+     "by backwater stays stable; fluid that enters the buffer is removed and taken off the inflow count. "
+     "Not with from"},
 
     {K_RAIN, "lo", T_VEC, U_LEN, REQ, NULL, GE | LE, -SCENE_COORD_MAX, SCENE_COORD_MAX, NULL, RA(lo), 0,
      "lower corner of the region where drops appear"},
@@ -372,6 +378,10 @@ const struct scene_key scene_keys[] = {
      "lower corner; particles entering the box are removed"},
     {K_SINK, "hi", T_VEC, U_LEN, REQ, NULL, GE | LE, -SCENE_COORD_MAX, SCENE_COORD_MAX, NULL, SI(hi), 0,
      "upper corner"},
+    {K_SINK, "level", T_DBL, U_LEN, OPT, NULL, GE | LE, -SCENE_COORD_MAX, SCENE_COORD_MAX, NULL, SI(level), 0,
+     "outflow at a prescribed water level (default: none, the whole box removes): only fluid in the box "
+     "above this level along the vertical axis is removed, so the water below it stays and a pond "
+     "draining into the box is held at the level; between the box's lower and upper corner"},
 
     {K_GAUGE, "axis", T_ENUM, U_NONE, REQ, NULL, 0, 0, 0, "x|y|z", GA(axis), 0,
      "normal axis of the gauge plane (< dim)"},

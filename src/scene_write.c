@@ -172,6 +172,11 @@ static void write_section(FILE *f, int s, const char *label, const char *base, c
             continue; /* the default: the bar keys above are the whole grate */
         if (s == K_INFLOW && !strcmp(k->name, "from") && !((const struct scene_inflow *)base)->from[0])
             continue; /* no file: a face of its own */
+        if (s == K_INFLOW && !strcmp(k->name, "pressure") &&
+            ((const struct scene_inflow *)base)->pressure == INFLOW_P_TOP)
+            continue; /* the default */
+        if (s == K_SINK && !strcmp(k->name, "level") && !((const struct scene_sink *)base)->has_level)
+            continue; /* the whole box removes */
         if (s == K_INFLOW && k->req == ONEOF && ((const struct scene_inflow *)base)->from[0]) {
             fprintf(f, "; %s: not used (from given)\n", k->name);
             continue;
@@ -304,7 +309,8 @@ static void write_reference_intro(FILE *f)
         "fluid blocks, rain regions, sinks, inflow faces, gauge planes and probe points inside the domain\n"
         "(tolerance 1e-9 m); at least one fluid, inflow or rain object; dx smaller than the\n"
         "smallest domain extent; no inflow along a periodic axis; dt_min <= dt_max;\n"
-        "t_end > t_start for inflows and rain; open faces only on hollow boxes.\n\n"
+        "t_end > t_start for inflows and rain; open faces only on hollow boxes; a sink's level within\n"
+        "its box; inflow.pressure = follow not with inflow.from.\n\n"
         "Limits: %d objects of each kind (solids: box, polygon, plane, cylinder and stl together),\n"
         "%d polygon vertices, %d streets, %d grates and %d gutters.\n\n"
         "Streets and grates are built from the other objects when the scene is loaded\n"

@@ -2,10 +2,12 @@
 #include "sources.h"
 
 #include <math.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "errors.h"
 #include "interface.h"
+#include "kernel.h"
 #include "raindrop.h"
 
 static void transverse_axes(int dim, int axis, int t[2], int *nt)
@@ -57,6 +59,8 @@ void src_init(struct src_state *st, const struct scene *sc, struct part_store *s
     st->dx = sc->dx;
     st->vol = pow(sc->dx, sc->dim);
     st->mass = mass;
+    st->h = scene_h(sc);
+    st->comm = MPI_COMM_WORLD;
     st->ninflow = sc->ninflow;
     st->nrain = sc->nrain;
     st->nsink = sc->nsink;
@@ -93,6 +97,8 @@ void src_init(struct src_state *st, const struct scene *sc, struct part_store *s
             in->U = si->flow_rate / (in->nslot * sc->dx * sc->dx);
         }
         in->nlayer = (int)ceil(support / sc->dx) + 1;
+        in->follow = si->pressure == INFLOW_P_FOLLOW;
+        st->nfollow += in->follow;
         if (si->from[0]) { /* replays an interface file: starts at rest (interface_replay.c) */
             in->U = 0.0;
             double *sx = err_malloc(3 * (size_t)in->nslot * sizeof *sx);
@@ -178,6 +184,109 @@ static void replay_step(struct src_state *st, struct part_store *s, size_t a, co
     if (cross) convert(st, s, a, in);
 }
 
+/* ---------------------------------------------------------------- pressure-following faces
+ *
+ * A face with inflow.pressure = follow takes its buffer's pressure from the water in front
+ * of it, after the inlet buffer of Tafuni et al. (2018, CMAME 342): the pressure at a buffer
+ * particle a, a distance d behind the face, is the Shepard average over the fluid b within
+ * one kernel support of its mirror point (d in front of the face),
+ *     p_a = sum_b W(|x_b - x_m|) [p_b + rho0 g.(x_a - x_b)] / sum_b W(|x_b - x_m|),
+ * each p_b carried hydrostatically to a: exact for water at rest, and the extrapolation
+ * across the buffer (for a horizontal face, the whole buffer depth). Under a pond deeper than
+ * the face the buffer so holds the pond's pressure instead of the face's own, and no water
+ * is pushed back into it. Where no fluid lies within the support the face's own rule
+ * applies (the start into a dry channel). The sample is every rank's fluid near the faces,
+ * gathered and sorted by id, so every rank count sums the same terms in the same order. */
+
+/* One sampled fluid particle: x, y, z, p, id (ids < 2^53 are exact in a double). */
+#define BAND_W 5
+
+/* Fluid within reach of a following face: in front by at most the buffer's depth plus a
+ * support, across within a support of the face's rectangle. */
+static int near_follow_face(const struct src_inflow *in, const struct scene_inflow *si, int dim,
+                            double reach, double support, const double *x)
+{
+    const double d = in->sign * (x[in->axis] - in->face);
+    if (d < 0.0 || d > reach) return 0;
+    for (int k = 0; k < dim; k++)
+        if (k != in->axis && (x[k] < si->lo[k] - support || x[k] > si->hi[k] + support)) return 0;
+    return 1;
+}
+
+static int by_id(const void *a, const void *b)
+{
+    const double ia = ((const double *)a)[4], ib = ((const double *)b)[4];
+    return (ia > ib) - (ia < ib);
+}
+
+/* Gather the fluid near every following face from every rank, sorted by id; returns the
+ * count, *band its records (BAND_W doubles each; free it). */
+static int gather_band(const struct src_state *st, const struct scene *sc, const struct part_store *s,
+                       double **band)
+{
+    const double support = 2.0 * st->h;
+    double *mine = NULL;
+    int nm = 0, cap = 0;
+    for (size_t a = 0; a < s->n; a++) {
+        if (s->type[a] != PT_FLUID) continue;
+        const double *x = s->pos + 3 * a;
+        int near = 0;
+        for (int i = 0; i < st->ninflow && !near; i++) {
+            const struct src_inflow *in = &st->inflow[i];
+            near = in->follow && near_follow_face(in, &sc->inflow[i], st->dim, in->nlayer * st->dx + support,
+                                                  support, x);
+        }
+        if (!near) continue;
+        if (nm == cap) {
+            cap = 2 * cap + 64;
+            mine = err_realloc(mine, (size_t)cap * BAND_W * sizeof *mine);
+        }
+        double *r = mine + (size_t)nm++ * BAND_W;
+        memcpy(r, x, 3 * sizeof *r);
+        r[3] = s->pres[a];
+        r[4] = (double)s->id[a];
+    }
+    int nranks;
+    MPI_Comm_size(st->comm, &nranks);
+    int *cnt = err_malloc(2 * (size_t)nranks * sizeof *cnt), *off = cnt + nranks, mc = nm * BAND_W;
+    MPI_Allgather(&mc, 1, MPI_INT, cnt, 1, MPI_INT, st->comm);
+    int tot = 0;
+    for (int r = 0; r < nranks; r++) off[r] = tot, tot += cnt[r];
+    *band = err_malloc(((size_t)tot + 1) * sizeof **band);
+    MPI_Allgatherv(mine, mc, MPI_DOUBLE, *band, cnt, off, MPI_DOUBLE, st->comm);
+    free(cnt);
+    free(mine);
+    const int n = tot / BAND_W;
+    if (n > 1) qsort(*band, (size_t)n, BAND_W * sizeof **band, by_id);
+    return n;
+}
+
+/* The followed pressure at buffer position x of face in (above); `fallback` where no fluid
+ * lies within the support of the mirror point. */
+static double follow_pressure(const struct src_state *st, const struct src_inflow *in, const double *band,
+                              int nband, const double x[3], double rho0, const double g[3], double fallback)
+{
+    struct kern k;
+    kern_init(&k, st->dim, st->h);
+    double xm[3];
+    memcpy(xm, x, sizeof xm);
+    xm[in->axis] = 2.0 * in->face - x[in->axis];
+    double sw = 0.0, sp = 0.0;
+    for (int b = 0; b < nband; b++) {
+        const double *r = band + (size_t)b * BAND_W;
+        double d2 = 0.0, gh = 0.0;
+        for (int q = 0; q < 3; q++) {
+            d2 += (r[q] - xm[q]) * (r[q] - xm[q]);
+            gh += g[q] * (x[q] - r[q]);
+        }
+        if (d2 >= k.support * k.support) continue;
+        const double w = kern_w(&k, sqrt(d2));
+        sw += w;
+        sp += w * (r[3] + rho0 * gh);
+    }
+    return sw > 0.0 ? sp / sw : fallback;
+}
+
 void src_inflow_step(struct src_state *st, const struct scene *sc, struct part_store *s, double t, double dt,
                      double rho0, const double g[3], double (*eos_rho)(const void *, double), const void *eos)
 {
@@ -186,6 +295,8 @@ void src_inflow_step(struct src_state *st, const struct scene *sc, struct part_s
         const struct src_inflow *in = &st->inflow[i];
         if (in->replay && t >= in->t_start && t < in->t_end) iface_replay_advance(in->replay, t, dt);
     }
+    double *band = NULL;
+    const int nband = st->nfollow ? gather_band(st, sc, s, &band) : 0;
     const size_t n0 = s->n;
     for (size_t a = 0; a < n0; a++) {
         if (s->type[a] != PT_INFLOW) continue;
@@ -212,12 +323,13 @@ void src_inflow_step(struct src_state *st, const struct scene *sc, struct part_s
             p = -rho0 * g[st->vert] * (gs->top - x[st->vert]);
         else if (!isnan(in->top))
             p = -rho0 * g[st->vert] * (in->top - x[st->vert]);
+        if (in->follow) p = follow_pressure(st, in, band, nband, x, rho0, g, p);
         if (p < 0.0) p = 0.0;
         s->pres[a] = p;
         s->rho[a] = eos_rho(eos, p);
         if (in->sign * (x[in->axis] - in->face) >= 0.0) convert(st, s, a, in);
     }
-    (void)sc;
+    free(band);
 }
 
 void src_rain_step(struct src_state *st, struct part_store *s, double t, double dt, double rho0)
@@ -251,6 +363,19 @@ static int in_box(const double *x, const double *lo, const double *hi, int dim)
     return 1;
 }
 
+/* Fluid behind a following face, inside its buffer: the buffer's particles are prescribed and
+ * do not push it out, so it would crowd there; it is taken back by the face. */
+static int in_follow_buffer(const struct src_inflow *in, const struct scene_inflow *si,
+                            const struct src_state *st, const double *x)
+{
+    if (!in->follow) return 0;
+    const double d = in->sign * (in->face - x[in->axis]);
+    if (d <= 0.0 || d > in->nlayer * st->dx) return 0;
+    for (int k = 0; k < st->dim; k++)
+        if (k != in->axis && (x[k] < si->lo[k] || x[k] > si->hi[k])) return 0;
+    return 1;
+}
+
 void src_remove(struct src_state *st, const struct scene *sc, struct part_store *s)
 {
     unsigned char *keep = NULL;
@@ -259,8 +384,14 @@ void src_remove(struct src_state *st, const struct scene *sc, struct part_store 
         const double *x = s->pos + 3 * a;
         int gone = 0;
         for (int q = 0; q < sc->nsink && !gone; q++)
-            if (in_box(x, sc->sink[q].lo, sc->sink[q].hi, sc->dim)) {
+            if (in_box(x, sc->sink[q].lo, sc->sink[q].hi, sc->dim) &&
+                !(sc->sink[q].has_level && x[st->vert] <= sc->sink[q].level)) {
                 st->n_sink[q]++;
+                gone = 1;
+            }
+        for (int i = 0; st->nfollow && i < st->ninflow && !gone; i++)
+            if (in_follow_buffer(&st->inflow[i], &sc->inflow[i], st, x)) {
+                st->n_inflow--; /* back into the face it came from */
                 gone = 1;
             }
         if (!gone)

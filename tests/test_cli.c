@@ -67,6 +67,12 @@ static void test_wrong_unit_rejected(void **st)
     expect("./inletsph --check tests/bad/wrong_unit.ini", 1, n);
 }
 
+static void test_bad_sink_level_names_key(void **st)
+{
+    const char *n[] = {"tests/bad/sink_level_outside.ini:17:", "sink.outlet.level", "outside the box", NULL};
+    expect("./inletsph --check tests/bad/sink_level_outside.ini", 1, n);
+}
+
 static void test_unknown_key_rejected(void **st)
 {
     const char *n[] = {"tests/bad/unknown_key.ini:8:", "spacing", NULL};
@@ -296,6 +302,7 @@ int main(void)
         cmocka_unit_test(test_zero_and_negative_spacing_rejected),
         cmocka_unit_test(test_wrong_unit_rejected),
         cmocka_unit_test(test_unknown_key_rejected),
+        cmocka_unit_test(test_bad_sink_level_names_key),
         cmocka_unit_test(test_bad_override_rejected),
         cmocka_unit_test(test_bad_render_camera_and_colour_keys_rejected),
         cmocka_unit_test(test_bad_inflow_from_file_names_key),

@@ -391,6 +391,36 @@ static void test_inflow_rules(void **state)
              "[inflow.i]\nlo = 0, 0\nhi = 0, 0.1\ndirection = +x\nvelocity = 1\n"));
 }
 
+static void test_open_boundary_keys(void **state)
+{
+    (void)state;
+    const char *face = "[inflow.i]\nlo = 0, 0\nhi = 0, 0.1\ndirection = +x\nvelocity = 0.5\n";
+    char t[2048];
+    snprintf(t, sizeof t, "%s%s", BASE2D, face);
+    expect_ok(load(t));
+    assert_int_equal(SC.inflow[0].pressure, INFLOW_P_TOP);
+    snprintf(t, sizeof t, "%s%spressure = follow\n", BASE2D, face);
+    expect_ok(load(t));
+    assert_int_equal(SC.inflow[0].pressure, INFLOW_P_FOLLOW);
+    snprintf(t, sizeof t, "%s%spressure = pond\n", BASE2D, face);
+    expect_err(load(t), "t.ini:18: inflow.i.pressure:", "'pond'");
+    snprintf(t, sizeof t, "%s[inflow.i]\nlo = 0, 0\nhi = 0, 0.1\ndirection = +x\nfrom = none.h5\npressure = follow\n",
+             BASE2D);
+    expect_err(load(t), "t.ini:18: inflow.i.pressure: follow on a face replaying an interface file");
+    const char *sink = "[sink.s]\nlo = 0.8, 0\nhi = 1, 0.5\n";
+    snprintf(t, sizeof t, "%s%s", BASE2D, sink);
+    expect_ok(load(t));
+    assert_int_equal(SC.sink[0].has_level, 0);
+    snprintf(t, sizeof t, "%s%slevel = 8 cm\n", BASE2D, sink);
+    expect_ok(load(t));
+    assert_int_equal(SC.sink[0].has_level, 1);
+    assert_near(SC.sink[0].level, 0.08, 1e-15);
+    snprintf(t, sizeof t, "%s%slevel = 0.6\n", BASE2D, sink);
+    expect_err(load(t), "t.ini:16: sink.s.level: 0.6 m outside the box's y = 0 .. 0.5 m");
+    snprintf(t, sizeof t, "%s%slevel = 5 l/s\n", BASE2D, sink);
+    expect_err(load(t), "t.ini:16: sink.s.level:");
+}
+
 static void test_box_open_faces_need_hollow(void **state)
 {
     (void)state;
@@ -857,6 +887,7 @@ int main(void)
         cmocka_unit_test(test_scene_without_fluid_source_rejected),
         cmocka_unit_test(test_dx_not_below_smallest_extent_rejected),
         cmocka_unit_test(test_inflow_rules),
+        cmocka_unit_test(test_open_boundary_keys),
         cmocka_unit_test(test_box_open_faces_need_hollow),
         cmocka_unit_test(test_gauge_defaults_to_domain_and_axis_below_dim),
         cmocka_unit_test(test_split_axis_and_rebalance_checked),

@@ -52,7 +52,7 @@ struct src_state {
     struct src_inflow *inflow;
     struct src_rain *rain;
     /* faces with inflow.pressure = follow: their buffers sample the fluid in front of them,
-     * gathered from every rank of comm (MPI_COMM_WORLD unless the caller sets it) */
+     * gathered from every rank of comm */
     int nfollow;
     double h; /* smoothing length (m), for the sample's kernel */
     MPI_Comm comm;
@@ -66,9 +66,10 @@ struct src_state {
 
 /* Set up the sources of sc and create the inflow buffer particles this rank owns (ids
  * from the inflow ranges); mass (kg) of one particle. Every rank draws the same rain and
- * keeps the drops it owns. owns may be NULL (one rank). */
+ * keeps the drops it owns. owns may be NULL (one rank); comm holds the ranks that share
+ * the scene (the following faces gather their sample over it). */
 void src_init(struct src_state *st, const struct scene *sc, struct part_store *s, double mass, double rho0,
-              int (*owns)(const void *ctx, const double x[3]), const void *owns_ctx);
+              int (*owns)(const void *ctx, const double x[3]), const void *owns_ctx, MPI_Comm comm);
 void src_free(struct src_state *st);
 /* Inflow buffer: move at U, become fluid at the plane, refill from behind; set the
  * buffer's pressure (hydrostatic to the face's top, or followed from the fluid in front)

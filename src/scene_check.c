@@ -449,8 +449,10 @@ static void check_sink(struct scene_loader *ld, const struct scene_slot *sl)
     o->has_level = scene_given(sl, "level");
     const int v = scene_vertical_axis(ld->sc);
     if (!ld->failed && o->has_level && (o->level < o->lo[v] || o->level > o->hi[v]))
-        scene_fail(ld, scene_key_pos(sl, "level"), "%s.level: %g m outside the box's %s = %g .. %g m (allowed: "
-                   "within the box)", sl->label, o->level, scene_axis_name(v), o->lo[v], o->hi[v]);
+        scene_fail(ld, scene_key_pos(sl, "level"),
+                   "%s.level: %g m outside the box's %s = %g .. %g m (allowed: "
+                   "within the box)",
+                   sl->label, o->level, scene_axis_name(v), o->lo[v], o->hi[v]);
 }
 
 /* An axis < dim, the plane inside the domain; lo and hi default to the domain's. */

@@ -474,8 +474,7 @@ int sim_setup(struct sim *m, const struct scene *sc, MPI_Comm comm, struct err_m
         reload_boundary(m);
     }
     fill_fluid(m, NULL);
-    src_init(&m->src, sc, &m->s, m->mass, sc->rho0, sim_owns, m);
-    m->src.comm = comm; /* the following faces sample the fluid of every rank */
+    src_init(&m->src, sc, &m->s, m->mass, sc->rho0, sim_owns, m, comm);
     iface_rec_init(&m->rec, sc);
     for (size_t a = 0; a < m->s.n; a++)
         if (m->s.type[a] == PT_INFLOW) m->s.pres[a] = 0.0;

@@ -49,7 +49,7 @@ static int owns(const struct src_state *st, const double x[3])
 }
 
 void src_init(struct src_state *st, const struct scene *sc, struct part_store *s, double mass, double rho0,
-              int (*owns_fn)(const void *ctx, const double x[3]), const void *owns_ctx)
+              int (*owns_fn)(const void *ctx, const double x[3]), const void *owns_ctx, MPI_Comm comm)
 {
     memset(st, 0, sizeof *st);
     st->owns = owns_fn;
@@ -60,7 +60,7 @@ void src_init(struct src_state *st, const struct scene *sc, struct part_store *s
     st->vol = pow(sc->dx, sc->dim);
     st->mass = mass;
     st->h = scene_h(sc);
-    st->comm = MPI_COMM_WORLD;
+    st->comm = comm;
     st->ninflow = sc->ninflow;
     st->nrain = sc->nrain;
     st->nsink = sc->nsink;
@@ -203,8 +203,8 @@ static void replay_step(struct src_state *st, struct part_store *s, size_t a, co
 
 /* Fluid within reach of a following face: in front by at most the buffer's depth plus a
  * support, across within a support of the face's rectangle. */
-static int near_follow_face(const struct src_inflow *in, const struct scene_inflow *si, int dim,
-                            double reach, double support, const double *x)
+static int near_follow_face(const struct src_inflow *in, const struct scene_inflow *si, int dim, double reach,
+                            double support, const double *x)
 {
     const double d = in->sign * (x[in->axis] - in->face);
     if (d < 0.0 || d > reach) return 0;
@@ -233,8 +233,8 @@ static int gather_band(const struct src_state *st, const struct scene *sc, const
         int near = 0;
         for (int i = 0; i < st->ninflow && !near; i++) {
             const struct src_inflow *in = &st->inflow[i];
-            near = in->follow && near_follow_face(in, &sc->inflow[i], st->dim, in->nlayer * st->dx + support,
-                                                  support, x);
+            near = in->follow &&
+                   near_follow_face(in, &sc->inflow[i], st->dim, in->nlayer * st->dx + support, support, x);
         }
         if (!near) continue;
         if (nm == cap) {

@@ -404,7 +404,8 @@ static void test_open_boundary_keys(void **state)
     assert_int_equal(SC.inflow[0].pressure, INFLOW_P_FOLLOW);
     snprintf(t, sizeof t, "%s%spressure = pond\n", BASE2D, face);
     expect_err(load(t), "t.ini:18: inflow.i.pressure:", "'pond'");
-    snprintf(t, sizeof t, "%s[inflow.i]\nlo = 0, 0\nhi = 0, 0.1\ndirection = +x\nfrom = none.h5\npressure = follow\n",
+    snprintf(t, sizeof t,
+             "%s[inflow.i]\nlo = 0, 0\nhi = 0, 0.1\ndirection = +x\nfrom = none.h5\npressure = follow\n",
              BASE2D);
     expect_err(load(t), "t.ini:18: inflow.i.pressure: follow on a face replaying an interface file");
     const char *sink = "[sink.s]\nlo = 0.8, 0\nhi = 1, 0.5\n";

@@ -131,10 +131,29 @@ def entry_split(snap_paths, a, b, yf, yc, zcap, t0, t1):
     return nf, ns, nu, covered
 
 
+def _num(cp, sec, key):
+    return float(cp[sec][key].split(";")[0].split()[0])
+
+
+def gutter_inflow(cp, sec):
+    """A [gutter.*] section's Q (m3/s): its flow, or HEC-22 eq. 4-2 from its spread, n and the
+    street's Sx and SL where its own are 0 (src/gutter.c; the scene's only street)."""
+    q = _num(cp, sec, "flow")
+    if q > 0.0:
+        return q
+    street = [s for s in cp.sections() if s.startswith("street.")][0]
+    sx = _num(cp, sec, "sx") or _num(cp, street, "sx")
+    sl = _num(cp, sec, "sl") or _num(cp, street, "sl")
+    return hec22.gutter_flow(_num(cp, sec, "n"), sx, sl, _num(cp, sec, "spread"))
+
+
 def prescribed_inflow(cp):
-    """Sum of the [inflow.*] faces' velocity x face area (m3/s), as src/run.c's summary does."""
+    """Sum of the [inflow.*] faces' velocity x face area and the [gutter.*] faces' Q (m3/s), as
+    src/run.c's summary does."""
     q = 0.0
     for sec in cp.sections():
+        if sec.startswith("gutter."):
+            q += gutter_inflow(cp, sec)
         if not sec.startswith("inflow."):
             continue
         lo = [float(v) for v in cp[sec]["lo"].split(";")[0].rsplit(" ", 1)[0].split(",")]

@@ -147,7 +147,10 @@ movie=$(scripts/slurm/movie.sbatch --after "$j2" --tasks 2 "$w/t2" tests/scenes/
 echo "  $movie"
 jenc=$(echo "$movie" | sed -n 's/.*encoded by job \([0-9]*\).*/\1/p')
 jarr=$(echo "$movie" | sed -n 's/.*job array \([0-9]*\).*/\1/p')
-s2=$(wait_job "$j2" 900)
+# an idle machine finishes it in 5-8 min of attempts and requeues; the wait allows for one
+# that slows down after the rate above was measured (two more runs started on the same
+# 2 cores after it left the job still running after 900 s and 30 requeues)
+s2=$(wait_job "$j2" 1800)
 echo "  job $j2: $s2 after $(($(date +%s) - t2)) s, $(job_field "$j2" Restarts) requeue(s)"
 senc=$(wait_job "${jenc:-0}" 300)
 mpirun -n 2 ./inletsph -q -P time.t_end="$t_end" -P output.snapshot_dt="$snap_dt" -o "$w/t2_ref" tests/scenes/dambreak_2d.ini > "$w/t2_ref.out" 2>&1

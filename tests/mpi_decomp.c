@@ -173,6 +173,10 @@ static void invariance(const char *what, const struct scene *sc, int nsteps, int
     if (rank == 0) sim_free(&ser);
 }
 
+/* The layer moves at the inflow's speed: over the 1500 steps (0.126 s) every particle within
+ * 6 cm upstream of a rank boundary crosses it, wherever the timed map puts that boundary
+ * (a layer at rest left no particle migrating when the boundary fell where only the rain
+ * stirred the water). */
 static const char *SOURCES_SCENE =
     "[scene]\nname = decomp_sources\ndim = 2\n"
     "[domain]\nlo = 0, 0\nhi = 0.6, 0.12\n"
@@ -182,7 +186,7 @@ static const char *SOURCES_SCENE =
     "[inflow.street]\nlo = 0.02, 0\nhi = 0.02, 0.02\ndirection = +x\nvelocity = 0.5\n"
     "[rain.storm]\nlo = 0.05, 0.1\nhi = 0.55, 0.11\nintensity = 20000 mm/h\ninitial_speed = zero\n"
     "[sink.outlet]\nlo = 0.5, 0\nhi = 0.6, 0.12\n"
-    "[fluid.layer]\nlo = 0.02, 0\nhi = 0.5, 0.01\n"
+    "[fluid.layer]\nlo = 0.02, 0\nhi = 0.5, 0.01\nvelocity = 0.5, 0\n"
     "[wall]\nmode = wall_law\n"
     "[time]\nt_end = 1\n";
 

@@ -1,10 +1,14 @@
 #!/usr/bin/python3
-"""Failure modes of the stability map beyond the dam break: narrow gaps and thin films, each a
-2-D scene family scanned in its parameter, with the options that move the boundary
-(docs/speed_accuracy.md, "The stability map": "Narrow gaps", "Thin films").
+"""Failure modes of the stability map beyond the dam break: narrow gaps, thin films, thin
+plates, jets and long runs, each a 2-D scene family scanned in its parameter, with the options
+that move the boundary (docs/speed_accuracy.md, "The stability map": "Narrow gaps", "Thin
+films", "Thin plates", "Jets and impacts", "Long runs").
 
     scripts/stability_modes.py --mode gap         # slot w = 1, 2, 3, 4, 6, 8 dx
     scripts/stability_modes.py --mode film        # sheet t = 1, 2, 3, 4, 6 particles
+    scripts/stability_modes.py --mode plate       # plate t = 0.25, 0.5, 1, 2, 3, 4, 6, 8 dx
+    scripts/stability_modes.py --mode jet         # jet V = 1, 2, 4, 8 m/s on a floor
+    scripts/stability_modes.py --mode long        # still tank to t = 2, 8, 32 s
     scripts/stability_modes.py --mode gap --plot-only
     scripts/stability_modes.py --mode gap --point 4 --variant h1.3 --out DIR   # one point
 
@@ -19,6 +23,21 @@ film: tests/scenes/film_slope_2d.ini, a sheet 5 cm long released on a slope of 0
 snapshots, of the particles within dx/2 of another (clumped above 5 %), the least such
 distance, the largest gap between neighbours along the slope at the end (against the
 kernel's support 2h) and the density's range over the run.
+plate: tests/scenes/plate_levels_2d.ini, still water 0.2 m deep on one side of a vertical
+plate t thick and 0.1 m on the other (dx = 5 mm), to 0.5 s. Its measures: the largest speed
+over 0.3 s to the end against sqrt(g H), H = 0.2 m (still: below 1 %, the hydrostatic tank's
+band), the largest over the whole run, the particles that crossed to the shallow side, and the
+density's range.
+jet: tests/scenes/jet_impact_2d.ini, a jet b = 4 cm wide falling 0.12 m on a floor at V
+(dx = 4 mm), to 0.3 s, the pressure probe at the stagnation point. Its measures over 0.15 s to
+the end (the jet's impact and start-up left out): the probe's mean and standard deviation
+against 1/2 rho Vi^2 (Vi = sqrt(V^2 + 2 g 0.12 m)), the largest pressure of the impact against
+the water hammer rho c0 Vi, and the density's range.
+long: tests/scenes/hydrostatic_2d.ini at dx = 2 cm (H = 0.3 m, 15 particles deep) run to
+t = 2, 8 and 32 s (the tank validation runs 2 s). Its measures at the end, by the tank
+validation's rules: the RMS and worst interior pressure error against rho g (H - z) (band 5 %),
+the speed against sqrt(g H) (band 1 %), and the share of particles within dx/2 of another
+(clumped above 5 %, as the films).
 Each point is one run of ./inletsph on one rank with -P overrides, two at a time under
 nice -n 5, through stability_map.run_case. Writes OUT/stability_MODE.csv and
 FIGDIR/stability_MODE.png with the CSV beside it, and prints the table; --point runs one
@@ -28,6 +47,7 @@ import argparse
 import concurrent.futures
 import math
 import os
+import re
 import shutil
 import sys
 
@@ -55,10 +75,34 @@ FILM = dict(scene="tests/scenes/film_slope_2d.ini", dx=0.001, x=(0.02, 0.07), h_
                       ("film eq10", ["wall.film=eq10"]),
                       ("layer_tension off", ["wall.layer_tension=off"]),
                       ("delta-SPH", ["physics.density_diffusion=on"])])
+PLATE = dict(scene="tests/scenes/plate_levels_2d.ini", dx=0.005, x=0.2, top=0.28, deep=0.2,
+             t0=0.3, still=0.01, values=(0.25, 0.5, 1, 2, 3, 4, 6, 8), param="plate_dx",
+             variants=[("default", []),
+                       ("delta-SPH", ["physics.density_diffusion=on"]),
+                       ("h1.732", ["particles.h_factor=1.732"]),
+                       ("no-slip", ["wall.mode=no_slip"])])
+JET = dict(scene="tests/scenes/jet_impact_2d.ini", fall=0.12, t0=0.15, rho0=1000.0, band=0.10,
+           values=(1, 2, 4, 8), param="v_jet",
+           variants=[("default", []),
+                     ("delta-SPH", ["physics.density_diffusion=on"]),
+                     ("c0 20 m/s", ["fluid.c0=20"]),
+                     ("c0 20 m/s delta-SPH", ["fluid.c0=20", "physics.density_diffusion=on"])])
+LONG = dict(scene="tests/scenes/hydrostatic_2d.ini", dx=0.02, values=(2, 8, 32), param="t_end",
+            p_band=0.05, still=0.01, clumped=0.05,
+            variants=[("default", []),
+                      ("delta-SPH", ["physics.density_diffusion=on"]),
+                      ("alpha 0", ["physics.alpha=0"]),
+                      ("h1.732", ["particles.h_factor=1.732"])])
 COMMON = ["variant", "status", "exit_code", "steps", "t_reached", "reason", "core_s"]
 FIELDS = dict(gap=["w_dx", *COMMON, "cd", "cd_rel", "particles_through", "command"],
               film=["t_dx", *COMMON, "nn_min_dx", "share_below_half_dx", "gap_max_dx",
-                    "rho_min", "rho_max", "verdict", "command"])
+                    "rho_min", "rho_max", "verdict", "command"],
+              plate=["plate_dx", *COMMON, "v_spurious", "v_max_run", "crossed", "rho_min", "rho_max",
+                     "verdict", "command"],
+              jet=["v_jet", *COMMON, "p_mean_rel", "p_std_rel", "p_peak_hammer", "c0", "rho_min",
+                   "rho_max", "verdict", "command"],
+              long=["t_end", *COMMON, "p_rms", "p_max", "v_spurious", "share_below_half_dx",
+                    "nn_min_dx", "verdict", "command"])
 
 
 def gap_overrides(n):
@@ -71,6 +115,82 @@ def gap_overrides(n):
 def film_overrides(n):
     """The sheet t = n particles thick."""
     return [f"fluid.sheet.hi={FILM['x'][1]:g},{n * FILM['dx']:.6g}"]
+
+
+def plate_overrides(n):
+    """The plate t = n dx: its right face and the shallow block's left edge at x + t."""
+    right = PLATE["x"] + n * PLATE["dx"]
+    return [f"box.plate.hi={right:.6g},{PLATE['top']:g}", f"fluid.right.lo={right:.6g},0"]
+
+
+def plate_measure(n):
+    def measure(d, res):
+        from speed_accuracy_metrics import snapshot_fields
+        s = read_series(os.path.join(d, "series.csv"))
+        scale = math.sqrt(G * PLATE["deep"])
+        right = PLATE["x"] + n * PLATE["dx"]
+        m = s["time"] >= PLATE["t0"]
+        snaps = [f["pos"][:, 0] for _, f, _ in snapshot_fields(d, ["pos"])]
+        out = dict(v_max_run=f"{s['vmax'].max() / scale:.4f}", rho_min=f"{s['rho_min'].min():.1f}",
+                   rho_max=f"{s['rho_max'].max():.1f}",
+                   crossed=int((snaps[-1] > right).sum() - (snaps[0] > right).sum()))
+        if res["exit_code"] == 0 and m.any():
+            v = float(s["vmax"][m].max()) / scale
+            out.update(v_spurious=f"{v:.4f}", verdict="still" if v <= PLATE["still"] else "moving")
+        else:
+            out["verdict"] = "unstable" if res["exit_code"] == 2 else "failed"
+        return out
+    return measure
+
+
+def jet_overrides(v):
+    """The jet's speed at the face."""
+    return [f"inflow.jet.velocity={v:g}"]
+
+
+def jet_measure(v):
+    def measure(d, res):
+        s = read_series(os.path.join(d, "series.csv"))
+        out = dict(rho_min=f"{s['rho_min'].min():.1f}", rho_max=f"{s['rho_max'].max():.1f}")
+        vi = math.sqrt(v * v + 2 * G * JET["fall"])
+        stag = 0.5 * JET["rho0"] * vi * vi
+        with open(os.path.join(d, "run.log")) as f:  # the resolved c0 (params.ini has 0: auto)
+            c0 = float(re.search(r"c0 = ([0-9.eE+-]+) m/s", f.read()).group(1))
+        p = read_series(os.path.join(d, "probes.csv"))
+        m = p["time"] >= JET["t0"]
+        out.update(c0=f"{c0:.4g}",
+                   p_peak_hammer=f"{p['p_stag'].max() / (JET['rho0'] * c0 * vi):.3f}")
+        if res["exit_code"] == 0 and m.sum() > 2:
+            mean, std = float(p["p_stag"][m].mean()), float(p["p_stag"][m].std())
+            ok = abs(mean / stag - 1) <= JET["band"]
+            out.update(p_mean_rel=f"{mean / stag:.3f}", p_std_rel=f"{std / stag:.3f}",
+                       verdict="ok" if ok else "off")
+        else:
+            out["verdict"] = "unstable" if res["exit_code"] == 2 else "failed"
+        return out
+    return measure
+
+
+def long_overrides(t):
+    """The tank at dx = 2 cm run to t, its one snapshot at the end."""
+    return [f"particles.dx={LONG['dx']:g}", f"time.t_end={t:g}", f"output.snapshot_dt={t:g}"]
+
+
+def long_measure(t):
+    def measure(d, res):
+        from pairing import nearest
+        from speed_accuracy_metrics import hydrostatic, snapshot_fields
+        if res["exit_code"] != 0:
+            return dict(verdict="unstable" if res["exit_code"] == 2 else "failed")
+        tank = hydrostatic(d)
+        nn = nearest(snapshot_fields(d, ["pos"])[-1][1]["pos"][:, :2]) / LONG["dx"]
+        share = float((nn < 0.5).mean())
+        ok = (tank["error"] <= LONG["p_band"] and tank["v_spurious"] <= LONG["still"] and
+              share <= LONG["clumped"])
+        return dict(p_rms=f"{tank['error']:.4f}", p_max=f"{tank['p_err_max']:.4f}",
+                    v_spurious=f"{tank['v_spurious']:.5f}", share_below_half_dx=f"{share:.3f}",
+                    nn_min_dx=f"{nn.min():.3f}", verdict="ok" if ok else "drifts")
+    return measure
 
 
 def gap_measure(n):
@@ -105,10 +225,16 @@ def film_measure(n):
     return measure
 
 
+# each mode: its family, its overrides for the value n, its measure and its output cadence
+MODES = dict(gap=(GAP, gap_overrides, gap_measure, []),
+             film=(FILM, film_overrides, film_measure, ["output.snapshot_dt=0.05"]),
+             plate=(PLATE, plate_overrides, plate_measure, ["output.snapshot_dt=0.5"]),
+             jet=(JET, jet_overrides, jet_measure, []),
+             long=(LONG, long_overrides, long_measure, []))
+
+
 def jobs(mode, point=None, variant=None):
-    fam, over, meas = (GAP, gap_overrides, gap_measure) if mode == "gap" else \
-        (FILM, film_overrides, film_measure)
-    snap = [] if mode == "gap" else ["output.snapshot_dt=0.05"]
+    fam, over, meas, snap = MODES[mode]
     return [dict(variant=v, **{fam["param"]: n}, scene=fam["scene"], measure=meas(n),
                  overrides=over(n) + snap + ov, tag=f"{v.replace(' ', '_')}_{n}")
             for v, ov in fam["variants"] for n in fam["values"]
@@ -116,7 +242,7 @@ def jobs(mode, point=None, variant=None):
 
 
 def run(job, binary, out):
-    res = {k: job[k] for k in ("variant", "w_dx", "t_dx") if k in job}
+    res = {k: job[k] for k in ("variant", "w_dx", "t_dx", "plate_dx", "v_jet", "t_end") if k in job}
     res.update(smap.run_case(binary, job["scene"], job["overrides"],
                              os.path.join(out, "runs", job["tag"]), job["measure"]))
     return res
@@ -132,68 +258,104 @@ def relative_cd(rows):
         r["cd_rel"] = f"{float(r['cd']) / float(ref['cd']):.3f}" if r.get("cd") and ref else ""
 
 
+# each mode's figure (two panels: the keys), its x label, title and reference lines
+# (panel, y, label), and the columns of its printed table
+VIEW = dict(
+    gap=dict(keys=("cd", "t_reached"), xlabel="slot width w / dx", logx=False, logy=False,
+             title="2-D slot draining to 0.3 s",
+             refs=[(0, CD_THIN_PLATE, "pi/(pi+2) = 0.611")],
+             cols=["cd", "cd_rel", "particles_through"]),
+    film=dict(keys=("share_below_half_dx", "gap_max_dx"), xlabel="sheet thickness t / dx", logx=False, logy=False,
+              title="2-D sheet on a slope of 0.3 to 0.4 s",
+              refs=[(0, FILM["clumped"], ""), (1, 2 * FILM["h_factor"], "")],
+              cols=["nn_min_dx", "share_below_half_dx", "gap_max_dx", "rho_min", "rho_max",
+                    "verdict"]),
+    plate=dict(keys=("v_spurious", "t_reached"), xlabel="plate thickness t / dx", logx=True, logy=True,
+               title="2-D still water 0.2 m | 0.1 m deep across a plate, to 0.5 s",
+               refs=[(0, PLATE["still"], "1 %: the tank's band")],
+               cols=["v_spurious", "v_max_run", "crossed", "rho_min", "rho_max", "verdict"]),
+    jet=dict(keys=("p_mean_rel", "t_reached"), xlabel="jet speed V (m/s)", logx=True, logy=False,
+             title="2-D jet on a floor, b = 4 cm, 0.12 m fall",
+             refs=[(0, 1.0, "1/2 rho Vi^2")],
+             cols=["p_mean_rel", "p_std_rel", "p_peak_hammer", "c0", "rho_min", "rho_max",
+                   "verdict"]),
+    long=dict(keys=("p_rms", "share_below_half_dx"), xlabel="simulated time t (s)", logx=True, logy=True,
+              title="2-D still tank, H = 0.3 m at dx = 2 cm",
+              refs=[(0, LONG["p_band"], "5 %: the tank's band"), (1, LONG["clumped"], "")],
+              cols=["p_rms", "p_max", "v_spurious", "share_below_half_dx", "nn_min_dx", "verdict"]))
+LABELS = {"cd": "Cd (exit 2: to the stop)", "t_reached": "time reached (s)",
+          "share_below_half_dx": "share within dx/2 of another (most)",
+          "gap_max_dx": "largest gap along the slope / dx (end)",
+          "v_spurious": "largest speed over 0.3-0.5 s / sqrt(gH)",
+          "p_rms": "RMS interior pressure error (end)",
+          "p_mean_rel": "stagnation pressure / (1/2 rho Vi^2), mean",
+          "p_std_rel": "its standard deviation / (1/2 rho Vi^2)"}
+
+
 def plot(mode, rows, path):
     import matplotlib
+    import matplotlib.ticker
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    fam = GAP if mode == "gap" else FILM
-    keys = ("cd", "t_reached") if mode == "gap" else ("share_below_half_dx", "gap_max_dx")
-    labels = {"cd": "Cd (exit 2: to the stop)", "t_reached": "time reached (s)",
-              "share_below_half_dx": "share within dx/2 of another (most)",
-              "gap_max_dx": "largest gap along the slope / dx (end)"}
+    fam, view = MODES[mode][0], VIEW[mode]
     fig, axes = plt.subplots(1, 2, figsize=(8.4, 3.4))
     for i, (v, _) in enumerate(fam["variants"]):
         pts = [r for r in rows if r["variant"] == v]
-        for ax, k in zip(axes, keys):
-            xy = [(int(r[fam["param"]]), float(r[k])) for r in pts if r.get(k)]
+        for ax, k in zip(axes, view["keys"]):
+            have = [r for r in pts if r.get(k)]
+            xy = [(float(r[fam["param"]]), float(r[k])) for r in have]
+            if not xy:
+                continue
             ax.plot(*zip(*xy), "-", color=f"C{i}", label=v, alpha=0.7)
-            for (xv, yv), r in zip(xy, [r for r in pts if r.get(k)]):
+            for (xv, yv), r in zip(xy, have):
                 bad = r["status"] != "stable"
                 ax.plot(xv, yv, "x" if bad else "o", color=f"C{i}", ms=8 if bad else 5,
                         mew=2)
-    if mode == "gap":
-        axes[0].axhline(CD_THIN_PLATE, color="k", lw=0.8, ls="--")
-        axes[0].text(1, CD_THIN_PLATE + 0.01, "pi/(pi+2) = 0.611", fontsize=7)
-    else:
-        axes[0].axhline(FILM["clumped"], color="k", lw=0.8, ls="--")
-        axes[1].axhline(2 * FILM["h_factor"], color="k", lw=0.8, ls="--")
-    for ax, k in zip(axes, keys):
-        ax.set_xlabel("slot width w / dx" if mode == "gap" else "sheet thickness t / dx")
-        ax.set_ylabel(labels[k], fontsize=8)
-        ax.set_xticks(fam["values"])
+    for panel, y, text in view["refs"]:
+        axes[panel].axhline(y, color="k", lw=0.8, ls="--")
+        if text:
+            axes[panel].annotate(text, (fam["values"][0], y), textcoords="offset points",
+                                 xytext=(0, 3), fontsize=7)
+    for ax, k in zip(axes, view["keys"]):
+        ax.set_xlabel(view["xlabel"])
+        ax.set_ylabel(LABELS[k], fontsize=8)
         ax.grid(alpha=0.3)
+        if view["logx"]:
+            ax.set_xscale("log")
+            ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
+        ax.set_xticks(fam["values"])
+        ax.set_xticklabels([f"{v:g}" for v in fam["values"]])
+    if view["logy"]:
+        axes[0].set_yscale("log")
     axes[1].legend(fontsize=7)
-    what = "2-D slot draining to 0.3 s" if mode == "gap" else "2-D sheet on a slope of 0.3 to 0.4 s"
-    fig.suptitle(what + ": o exit 0, x exit 2", fontsize=9)
+    fig.suptitle(view["title"] + ": o exit 0, x exit 2", fontsize=9)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
 
 
 def table(mode, rows):
-    fam = GAP if mode == "gap" else FILM
-    cols = (["cd", "cd_rel", "particles_through"] if mode == "gap" else
-            ["nn_min_dx", "share_below_half_dx", "gap_max_dx", "rho_min", "rho_max", "verdict"])
-    print(f"{'variant':24s} {fam['param']:>4} {'status':>8} {'t':>7} " +
+    fam, cols = MODES[mode][0], VIEW[mode]["cols"]
+    print(f"{'variant':24s} {fam['param']:>8} {'status':>8} {'t':>7} " +
           " ".join(f"{c:>10s}" for c in cols))
     for r in rows:
-        print(f"{r['variant']:24s} {r[fam['param']]:>4} {r['status']:>8} "
+        print(f"{r['variant']:24s} {r[fam['param']]:>8} {r['status']:>8} "
               f"{float(r.get('t_reached') or 'nan'):7.3f} " +
-              " ".join(f"{r.get(c, ''):>10s}" for c in cols))
+              " ".join(f"{str(r.get(c, '')):>10s}" for c in cols))
 
 
 def main(argv):
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--mode", choices=("gap", "film"), required=True)
+    ap.add_argument("--mode", choices=tuple(MODES), required=True)
     ap.add_argument("--binary", default=os.path.join(smap.ROOT, "inletsph"))
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--out", default=os.path.join(smap.ROOT, "out", "stability_map"))
     ap.add_argument("--figdir", default=os.path.join(smap.ROOT, "docs", "figures"))
     ap.add_argument("--plot-only", action="store_true")
-    ap.add_argument("--point", type=int, help="run only this w/dx or t/dx and print its row")
+    ap.add_argument("--point", type=float, help="run only this value (w, t in dx) and print its row")
     ap.add_argument("--variant", help="with --point: the variant's name (default: the first)")
     a = ap.parse_args(argv)
     if a.point is not None:
-        fam = GAP if a.mode == "gap" else FILM
+        fam = MODES[a.mode][0]
         todo = jobs(a.mode, a.point, a.variant or fam["variants"][0][0])
         if not todo:
             ap.error(f"no point {a.point} of variant '{a.variant}' in mode {a.mode}")

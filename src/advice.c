@@ -112,6 +112,33 @@ static int advice_driven(const struct scene *sc)
     return g2 == 0.0 || sc->periodic[0] || sc->periodic[1] || sc->periodic[2];
 }
 
+/* The stability map's jets: a 2-D jet falling 0.12 m on a floor stopped at its first impact
+ * (exit 2, the water hammer) wherever c0 was below ADVICE_JET_C0 x its speed at the floor,
+ * Vi = sqrt(V^2 + 2 g 0.12 m): 4.7 x and 2.5 x stopped, with delta-SPH on and off; 7.9 x and
+ * more ran. The speed an inflow's water can reach is its face speed with the fall from the
+ * face to the domain's floor added, sqrt(V^2 + 2 g dz): more than sim_largest_speed's larger
+ * of the two, which the automatic c0 (10 x) takes; the automatic c0 kept every jet mapped
+ * above 8 x. */
+#define ADVICE_JET_C0 5.0
+
+static void advice_jets(const struct scene *sc, double c0, FILE *out)
+{
+    const int vert = scene_vertical_axis(sc);
+    const double g = sqrt(sc->gravity[0] * sc->gravity[0] + sc->gravity[1] * sc->gravity[1] +
+                          sc->gravity[2] * sc->gravity[2]);
+    for (int i = 0; i < sc->ninflow; i++) {
+        const struct scene_inflow *f = &sc->inflow[i];
+        const double fall = fmax(f->hi[vert] - sc->lo[vert], 0.0);
+        const double vi = sqrt(f->velocity * f->velocity + 2.0 * g * fall);
+        if (f->velocity <= 0.0 || c0 >= ADVICE_JET_C0 * vi) continue;
+        fprintf(out,
+                "  warning: inflow.%s's water can reach %.3g m/s (%g m/s and a %.3g m fall): c0 = %g m/s is %.2g x "
+                "that; the stability map's jet on a floor stopped at its first impact below %g x "
+                "(docs/speed_accuracy.md, \"Jets and impacts\")\n",
+                f->name, vi, f->velocity, fall, c0, c0 / vi, ADVICE_JET_C0);
+    }
+}
+
 /* The stability map (the 2-D dam break through its impact at a/dx = 10 and 20): with
  * delta-SPH off c0 >= 10 v and CFL <= 0.6 were stable, with it on c0 >= 5 v and CFL <= 0.8
  * (the largest CFL mapped); v is the largest speed the scene can make. */
@@ -125,6 +152,7 @@ static void advice_stability(const struct scene *sc, double c0, FILE *out)
                 "  warning: c0 = %g m/s is %.3g x the largest speed (%g m/s); the stability map's dam break "
                 "went unstable in its impact below %g x with delta-SPH %s (docs/speed_accuracy.md)\n",
                 c0, f, v, fmin, dsph);
+    advice_jets(sc, c0, out);
     if (sc->cfl > cmax * (1.0 + 1e-6))
         fprintf(out,
                 "  warning: CFL %g is above %g, the largest the stability map found stable with delta-SPH %s "
@@ -132,9 +160,58 @@ static void advice_stability(const struct scene *sc, double c0, FILE *out)
                 sc->cfl, cmax, dsph);
 }
 
+/* The stability map's thin plates: still water 0.2 m | 0.1 m deep across a vertical plate
+ * (dx = 5 mm) stayed at rest (the hydrostatic tank's 1 % of sqrt(g H)) only where the plate
+ * was at least ADVICE_PLATE_DX thick; thinner, each side's kernel and wall images reach the
+ * other side's water through it. --check sees the water it starts with: a solid box thinner
+ * than that along an axis with initial fluid blocks against both of its faces across that
+ * axis (within the kernel's support 2h), the two blocks and the box sharing a span in the
+ * other axes. Water that arrives later (inflow, overtopping) it cannot foresee. */
+#define ADVICE_PLATE_DX 6.0
+
+/* 1 if fluid blocks lie against both faces of box b across axis a, wet at the same place */
+static int advice_wet_both(const struct scene *sc, const struct scene_solid *b, int a)
+{
+    const double reach = 2.0 * sc->h_factor * sc->dx;
+    for (int i = 0; i < sc->nfluid; i++) {
+        const struct scene_fluid *lo = &sc->fluid[i];
+        if (lo->hi[a] > b->lo[a] + 1e-9 || lo->hi[a] < b->lo[a] - reach) continue;
+        for (int j = 0; j < sc->nfluid; j++) {
+            const struct scene_fluid *hi = &sc->fluid[j];
+            if (hi->lo[a] < b->hi[a] - 1e-9 || hi->lo[a] > b->hi[a] + reach) continue;
+            int shared = 1;
+            for (int k = 0; k < sc->dim; k++)
+                if (k != a && fmin(fmin(lo->hi[k], hi->hi[k]), b->hi[k]) <=
+                                  fmax(fmax(lo->lo[k], hi->lo[k]), b->lo[k]))
+                    shared = 0;
+            if (shared) return 1;
+        }
+    }
+    return 0;
+}
+
+static void advice_plates(const struct scene *sc, FILE *out)
+{
+    for (int i = 0; i < sc->nsolid; i++) {
+        const struct scene_solid *b = &sc->solid[i];
+        if (b->kind != SOLID_BOX || b->hollow || b->generated) continue;
+        for (int a = 0; a < sc->dim; a++) {
+            const double t = (b->hi[a] - b->lo[a]) / sc->dx;
+            if (t >= ADVICE_PLATE_DX * (1.0 - 1e-6) || !advice_wet_both(sc, b, a)) continue;
+            fprintf(out,
+                    "  warning: box.%s is %.2g dx thick across %c with water on both sides: the stability "
+                    "map's plate between two pools moved the still water (or stopped with exit 2) below %g dx; "
+                    "thicken it or refine dx (docs/speed_accuracy.md, \"Thin plates\")\n",
+                    b->name, t, "xyz"[a], ADVICE_PLATE_DX);
+            break;
+        }
+    }
+}
+
 void advice_chart(const struct scene *sc, double c0, FILE *out)
 {
     advice_stability(sc, c0, out);
+    advice_plates(sc, out);
     const double f = advice_driven(sc) ? 0.0 : c0 / sim_largest_speed(sc);
     const char *ref = "(docs/speed_accuracy.md)";
     if (sc->cfl < 0.4 * (1.0 - 1e-6))

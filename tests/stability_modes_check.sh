@@ -7,25 +7,7 @@
 # metric by less than the margin passes. About 75 core-seconds (seven runs); run by make unit
 # and make test; run from anywhere.
 cd "$(dirname "$0")/.." || exit 2
-export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
-out=$(mktemp -d "${TMPDIR:-/tmp}/stability_modes_check.XXXXXX") || exit 2
-trap 'rm -rf "$out"' EXIT
-status=0
-
-point() { # MODE N VARIANT: one point of the map, its row as key=value lines in $out/row
-    /usr/bin/python3 scripts/stability_modes.py --mode "$1" --point "$2" --variant "$3" \
-        --out "$out" > "$out/row" 2> "$out/err" || { cat "$out/err"; return 1; }
-}
-field() { sed -n "s/^$1=//p" "$out/row"; }
-check() { # DESCRIPTION AWK-CONDITION: pass or fail on the last point's fields
-    if awk -v rc="$(field exit_code)" -v t="$(field t_reached)" -v cd="$(field cd)" \
-           -v n="$(field particles_through)" -v share="$(field share_below_half_dx)" \
-           "BEGIN { exit !($2) }"; then
-        echo "ok: $1"
-    else
-        echo "FAIL: $1"; cat "$out/row"; status=1
-    fi
-}
+. tests/stability_lib.sh
 
 # Narrow gaps (tests/scenes/gap_slot_2d.ini, dx = 5 mm, to 0.3 s). The scene's defaults
 # (delta-SPH off, wall.layer_tension on) stop at the slot's lip at every width of 2-8 dx; at
@@ -33,11 +15,8 @@ check() { # DESCRIPTION AWK-CONDITION: pass or fail on the last point's fields
 # Cd 0), 2 dx passes (44 particles), 4 dx passes 0.83 x the 8-dx run's Cd (0.494 against 0.596).
 point gap 4 h1.3 && check "gap 4 dx, defaults: stops with exit 2 at the lip (map: 0.159 s)" \
     'rc == 2 && t >= 0.13 && t <= 0.19'
-if grep -q "^reason=density far outside the equation of state's range" "$out/row"; then
-    echo "ok: gap 4 dx, defaults: the reason is the density stop"
-else
-    echo "FAIL: gap 4 dx, defaults: not the density stop"; cat "$out/row"; status=1
-fi
+reason "gap 4 dx, defaults: the reason is the density stop" \
+    "density far outside the equation of state's range"
 point gap 4 "h1.3 layer_tension off" && check \
     "gap 4 dx, layer_tension off: runs, Cd >= 0.45 (0.75 x the 8-dx run's 0.596; map: 0.494)" \
     'rc == 0 && t == 0.3 && cd >= 0.45'

@@ -155,6 +155,39 @@ static void test_check_measures_the_cost_and_quotes_the_chart(void **st)
     assert_null(strstr(out, "warning:"));
 }
 
+/* The stability map's thin plates (advice.c): the plate between two pools, 1 dx thick,
+ * is warned about with its thickness and axis; at 6 dx (the map's first still plate) and
+ * with the deep block moved away from the plate (water on one side only) it is not. */
+static void test_check_warns_on_a_thin_plate_between_two_pools(void **st)
+{
+    const char *n[] = {"warning: box.plate is 1 dx thick across x with water on both sides", "Thin plates",
+                       NULL};
+    expect("./inletsph --check tests/scenes/plate_levels_2d.ini", 0, n);
+    char out[8192];
+    tu_sh("./inletsph --check -P box.plate.hi=0.23,0.28 -P fluid.right.lo=0.23,0 "
+          "tests/scenes/plate_levels_2d.ini",
+          0, out, sizeof out);
+    assert_null(strstr(out, "Thin plates"));
+    tu_sh("./inletsph --check -P fluid.left.hi=0.1,0.2 tests/scenes/plate_levels_2d.ini", 0, out, sizeof out);
+    assert_null(strstr(out, "Thin plates"));
+}
+
+/* The stability map's jets (advice.c): with c0 = 20 m/s the jet at 4 m/s (4.51 m/s at the
+ * domain's floor, 0.22 m below the face) stopped at its impact and is warned about; at 2 m/s
+ * (6.9 x) it ran and is not, nor is 8 m/s with the automatic c0 (80 m/s). */
+static void test_check_warns_on_a_jet_too_fast_for_c0(void **st)
+{
+    const char *n[] = {"warning: inflow.jet's water can reach 4.51 m/s (4 m/s and a 0.22 m fall)",
+                       "is 4.4 x that", "Jets and impacts", NULL};
+    expect("./inletsph --check -P inflow.jet.velocity=4 -P fluid.c0=20 tests/scenes/jet_impact_2d.ini", 0, n);
+    char out[8192];
+    tu_sh("./inletsph --check -P inflow.jet.velocity=2 -P fluid.c0=20 tests/scenes/jet_impact_2d.ini", 0, out,
+          sizeof out);
+    assert_null(strstr(out, "Jets and impacts"));
+    tu_sh("./inletsph --check -P inflow.jet.velocity=8 tests/scenes/jet_impact_2d.ini", 0, out, sizeof out);
+    assert_null(strstr(out, "Jets and impacts"));
+}
+
 static void test_unwritable_output_folder_is_clean_error(void **st)
 {
     const char *n[] = {"/proc/inletsph_no", NULL};
@@ -349,6 +382,8 @@ int main(void)
         cmocka_unit_test(test_bad_inflow_from_file_names_key),
         cmocka_unit_test(test_check_prints_counts_and_memory),
         cmocka_unit_test(test_check_measures_the_cost_and_quotes_the_chart),
+        cmocka_unit_test(test_check_warns_on_a_thin_plate_between_two_pools),
+        cmocka_unit_test(test_check_warns_on_a_jet_too_fast_for_c0),
         cmocka_unit_test(test_unwritable_output_folder_is_clean_error),
         cmocka_unit_test(test_two_ranks_give_the_serial_result),
         cmocka_unit_test(test_restart_continues_bit_for_bit),

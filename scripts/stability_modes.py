@@ -8,7 +8,7 @@ films", "Thin plates", "Jets and impacts", "Long runs").
     scripts/stability_modes.py --mode film        # sheet t = 1, 2, 3, 4, 6 particles
     scripts/stability_modes.py --mode plate       # plate t = 0.25, 0.5, 1, 2, 3, 4, 6, 8 dx
     scripts/stability_modes.py --mode jet         # jet V = 1, 2, 4, 8 m/s on a floor
-    scripts/stability_modes.py --mode long        # still tank to t = 2, 8, 32 s
+    scripts/stability_modes.py --mode long        # still tank to t = 2, 4, 8, 32 s
     scripts/stability_modes.py --mode gap --plot-only
     scripts/stability_modes.py --mode gap --point 4 --variant h1.3 --out DIR   # one point
 
@@ -34,7 +34,7 @@ the end (the jet's impact and start-up left out): the probe's mean and standard 
 against 1/2 rho Vi^2 (Vi = sqrt(V^2 + 2 g 0.12 m)), the largest pressure of the impact against
 the water hammer rho c0 Vi, and the density's range.
 long: tests/scenes/hydrostatic_2d.ini at dx = 2 cm (H = 0.3 m, 15 particles deep) run to
-t = 2, 8 and 32 s (the tank validation runs 2 s). Its measures at the end, by the tank
+t = 2, 4, 8 and 32 s (the tank validation runs 2 s). Its measures at the end, by the tank
 validation's rules: the RMS and worst interior pressure error against rho g (H - z) (band 5 %),
 the speed against sqrt(g H) (band 1 %), and the share of particles within dx/2 of another
 (clumped above 5 %, as the films).
@@ -87,7 +87,7 @@ JET = dict(scene="tests/scenes/jet_impact_2d.ini", fall=0.12, t0=0.15, rho0=1000
                      ("delta-SPH", ["physics.density_diffusion=on"]),
                      ("c0 20 m/s", ["fluid.c0=20"]),
                      ("c0 20 m/s delta-SPH", ["fluid.c0=20", "physics.density_diffusion=on"])])
-LONG = dict(scene="tests/scenes/hydrostatic_2d.ini", dx=0.02, values=(2, 8, 32), param="t_end",
+LONG = dict(scene="tests/scenes/hydrostatic_2d.ini", dx=0.02, values=(2, 4, 8, 32), param="t_end",
             p_band=0.05, still=0.01, clumped=0.05,
             variants=[("default", []),
                       ("delta-SPH", ["physics.density_diffusion=on"]),

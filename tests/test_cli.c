@@ -188,6 +188,27 @@ static void test_check_warns_on_a_jet_too_fast_for_c0(void **st)
     assert_null(strstr(out, "Jets and impacts"));
 }
 
+/* The stability map's narrow gaps (advice.c): a slot 1 dx wide between the two floor plates
+ * is warned about, the scene's own 4 dx is not; in the film scene the repeated bars' copies
+ * (2 cm = 2 dx apart) are, and the street and the bar, whose 1-dx gap the frame fills, are
+ * not. */
+static void test_check_warns_on_a_slot_under_4_dx(void **st)
+{
+    const char *n[] = {"warning: box.floor_left and box.floor_right leave 1 gap(s) under 4 dx, the narrowest 1 dx "
+                       "wide across x",
+                       "Narrow gaps", NULL};
+    expect("./inletsph --check -P box.floor_left.hi=0.1475,0 -P box.floor_right.lo=0.1525,-0.005 "
+           "tests/scenes/gap_slot_2d.ini",
+           0, n);
+    char out[16384];
+    tu_sh("./inletsph --check tests/scenes/gap_slot_2d.ini", 0, out, sizeof out);
+    assert_null(strstr(out, "Narrow gaps"));
+    const char *f[] = {"box.bar and box.bar leave 1 gap(s) under 4 dx, the narrowest 2 dx wide across x", NULL};
+    expect("./inletsph --check tests/scenes/film_edge.ini", 0, f);
+    tu_sh("./inletsph --check tests/scenes/film_edge.ini", 0, out, sizeof out);
+    assert_null(strstr(out, "box.street and box.bar"));
+}
+
 static void test_unwritable_output_folder_is_clean_error(void **st)
 {
     const char *n[] = {"/proc/inletsph_no", NULL};
@@ -384,6 +405,7 @@ int main(void)
         cmocka_unit_test(test_check_measures_the_cost_and_quotes_the_chart),
         cmocka_unit_test(test_check_warns_on_a_thin_plate_between_two_pools),
         cmocka_unit_test(test_check_warns_on_a_jet_too_fast_for_c0),
+        cmocka_unit_test(test_check_warns_on_a_slot_under_4_dx),
         cmocka_unit_test(test_unwritable_output_folder_is_clean_error),
         cmocka_unit_test(test_two_ranks_give_the_serial_result),
         cmocka_unit_test(test_restart_continues_bit_for_bit),

@@ -268,6 +268,7 @@ struct scene {
     /* [physics] */
     double gravity[3];        /* (m/s^2) */
     int visc_form;            /* enum visc_form */
+    int kernel;               /* enum kern_kind (kernel.h): cubic spline or Wendland C2 */
     int eddy_viscosity;       /* Smagorinsky eq. 4 on/off */
     int eddy_model;           /* enum eddy_model */
     double mixing_length_max; /* reach of the mixing-length wall distance (m) */

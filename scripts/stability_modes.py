@@ -92,7 +92,9 @@ LONG = dict(scene="tests/scenes/hydrostatic_2d.ini", dx=0.02, values=(2, 4, 8, 3
             variants=[("default", []),
                       ("delta-SPH", ["physics.density_diffusion=on"]),
                       ("alpha 0", ["physics.alpha=0"]),
-                      ("h1.732", ["particles.h_factor=1.732"])])
+                      ("h1.732", ["particles.h_factor=1.732"]),
+                      ("wendland", ["physics.kernel=wendland"]),
+                      ("wendland h2", ["physics.kernel=wendland", "particles.h_factor=2"])])
 COMMON = ["variant", "status", "exit_code", "steps", "t_reached", "reason", "core_s"]
 FIELDS = dict(gap=["w_dx", *COMMON, "cd", "cd_rel", "particles_through", "command"],
               film=["t_dx", *COMMON, "nn_min_dx", "share_below_half_dx", "gap_max_dx",
@@ -282,6 +284,7 @@ VIEW = dict(
     long=dict(keys=("p_rms", "share_below_half_dx"), xlabel="simulated time t (s)", logx=True, logy=True,
               title="2-D still tank, H = 0.3 m at dx = 2 cm",
               refs=[(0, LONG["p_band"], "5 %: the tank's band"), (1, LONG["clumped"], "")],
+              labels={"share_below_half_dx": "share within dx/2 of another (end)"},
               cols=["p_rms", "p_max", "v_spurious", "share_below_half_dx", "nn_min_dx", "verdict"]))
 LABELS = {"cd": "Cd (exit 2: to the stop)", "t_reached": "time reached (s)",
           "share_below_half_dx": "share within dx/2 of another (most)",
@@ -318,7 +321,7 @@ def plot(mode, rows, path):
                                  xytext=(0, 3), fontsize=7)
     for ax, k in zip(axes, view["keys"]):
         ax.set_xlabel(view["xlabel"])
-        ax.set_ylabel(LABELS[k], fontsize=8)
+        ax.set_ylabel(view.get("labels", {}).get(k, LABELS[k]), fontsize=8)
         ax.grid(alpha=0.3)
         if view["logx"]:
             ax.set_xscale("log")

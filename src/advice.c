@@ -9,6 +9,7 @@
 #include <mpi.h>
 
 #include "errors.h"
+#include "kernel.h"
 #include "particles.h"
 
 /* The untimed first steps (the first neighbour search fills caches and pages) and the
@@ -28,7 +29,9 @@ void advice_physics(const struct scene *sc, FILE *out)
 {
     int sinks = 0;
     for (int i = 0; i < sc->nsink; i++) sinks += !sc->sink[i].generated;
-    fprintf(out, "  physics: %d-D; viscosity %s (nu = %g m2/s)", sc->dim, visc_name(sc->visc_form), sc->nu);
+    fprintf(out, "  physics: %d-D; %s kernel, h = %g dx; viscosity %s (nu = %g m2/s)", sc->dim,
+            sc->kernel == KERN_WENDLAND ? "Wendland C2" : "cubic spline", sc->h_factor, visc_name(sc->visc_form),
+            sc->nu);
     if (sc->eddy_viscosity)
         fprintf(out, ", eddy viscosity %s", sc->eddy_model == EDDY_SMAGORINSKY ? "Smagorinsky" : "mixing length");
     else
@@ -300,6 +303,35 @@ static void advice_gaps(const struct scene *sc, FILE *out)
         }
 }
 
+/* The kernel and its h, from the chart's tank and the stability map's long runs (the still
+ * tank at dx = 2 cm): the cubic spline at h = 1.3 dx paired its lattice between 4 and 8 s (49 %
+ * of the particles within dx/2 of another at 8 s, the pressure 12.8 % off), at h = 1.732 dx
+ * within 2 s; Wendland C2 did not pair at any h, its pressure 6-8.5 % off at h = 1.3 dx (its
+ * sum over the lattice), 1.5-3 % at 1.732 and 0.7-1.3 % at 2 dx. */
+static void advice_kernel(const struct scene *sc, const char *ref, FILE *out)
+{
+    if (sc->kernel == KERN_WENDLAND) {
+        if (sc->h_factor < 1.9)
+            fprintf(out,
+                    "  chart: Wendland C2 at h = %g dx; in the still tank it held the lattice at every h, its pressure "
+                    "6-8.5 %% off at h = 1.3 dx, 1.5-3 %% at 1.732 and within 1.3 %% at h = 2 dx %s\n",
+                    sc->h_factor, ref);
+        return;
+    }
+    if (sc->h_factor > 1.5)
+        fprintf(out,
+                "  chart: h = %g dx; at h = 1.732 dx the cubic spline pairs particles in still water (the "
+                "hydrostatic pressure 60 x worse) and the dam break's front moved by under 5 %%, for more pairs "
+                "per particle %s\n",
+                sc->h_factor, ref);
+    else if (sc->t_end > 4.0 && !advice_driven(sc))
+        fprintf(out,
+                "  chart: t_end = %g s with the cubic spline; the still tank paired its lattice between 4 and 8 s "
+                "(49 %% of the particles within dx/2 of another, the pressure 12.8 %% off at 8 s); "
+                "physics.kernel = wendland with h = 2 dx held it (0.7 %%) %s\n",
+                sc->t_end, ref);
+}
+
 void advice_chart(const struct scene *sc, double c0, FILE *out)
 {
     advice_gaps(sc, out);
@@ -317,12 +349,7 @@ void advice_chart(const struct scene *sc, double c0, FILE *out)
                 "  chart: c0 is %.3g x the largest speed; 20 x gave the dam break's errors of 10 x for 1.46 x "
                 "the cost %s\n",
                 f, ref);
-    if (sc->h_factor > 1.5)
-        fprintf(out,
-                "  chart: h = %g dx; at h = 1.732 dx the cubic spline pairs particles in still water (the "
-                "hydrostatic pressure 60 x worse) and the dam break's front moved by under 5 %%, for more pairs "
-                "per particle %s\n",
-                sc->h_factor, ref);
+    advice_kernel(sc, ref, out);
     if (!sc->density_diffusion && !advice_driven(sc))
         fprintf(out,
                 "  chart: delta-SPH is off; on, it cost the dam break +-1 %% and cut its wall-pressure swing 5-12 "

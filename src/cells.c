@@ -350,10 +350,14 @@ static inline size_t scan_cells(struct nlist *l, const struct cells *c, const st
     return m;
 }
 
-/* Kernel factors kern_f(sqrt(r2)) in place of the r2 of pairs [q, m), the same operations
- * in the same order as kern_f_sel. */
+/* Kernel factors kern_f(sqrt(r2)) in place of the r2 of pairs [q, m), for the cubic spline
+ * the same operations in the same order as kern_f_sel. */
 static inline void kern_factors(double *f, size_t q, size_t m, const struct kern *k)
 {
+    if (k->kind == KERN_WENDLAND) { /* one by one: the vector form is the cubic spline's */
+        for (; q < m; q++) f[q] = kern_f(k, sqrt(f[q]));
+        return;
+    }
 #ifdef __AVX2__
     const __m256d IH = _mm256_set1_pd(k->inv_h), SG = _mm256_set1_pd(k->sg),
                   NSG75 = _mm256_set1_pd(-k->sg * 0.75), TWO = _mm256_set1_pd(2.0), ONE = _mm256_set1_pd(1.0),

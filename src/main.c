@@ -38,7 +38,7 @@ static void usage(FILE *f)
                "                          snapshot (repeatable: one frame each, in order) into -o DIR\n"
                "                          (default: SNAP's folder/render)\n\n"
                "exit status: 0 done, 1 bad input, 2 the run went unstable, 3 internal error\n"
-               "The scene keys are documented in README.md (Scene reference).\n");
+               "The scene keys are documented in docs/scene_reference.md.\n");
 }
 
 /* What the command line asks for. */

@@ -151,6 +151,9 @@ const struct scene_key scene_keys[] = {
 
     {S_PHYSICS, "gravity", T_VEC, U_ACC, OPT, NULL, GE | LE, -1000, 1000, NULL, SC(gravity), 0,
      "gravity vector; default 0, -9.81 in 2-D and 0, 0, -9.81 in 3-D"},
+    {S_PHYSICS, "kernel", T_ENUM, U_NONE, OPT, "cubic", 0, 0, 0, "cubic|wendland", SC(kernel), 0,
+     "SPH kernel, support 2h: cubic (the M4 spline, paper eq. 6) or wendland (Wendland C2: particles at rest "
+     "do not pair; docs/speed_accuracy.md, \"Long runs\")"},
     {S_PHYSICS, "viscosity", T_ENUM, U_NONE, OPT, "morris", 0, 0, 0, "km|morris", SC(visc_form), 0,
      "laminar viscosity form: km (Kajtar & Monaghan) or morris (Morris et al. 1997)"},
     {S_PHYSICS, "eddy_viscosity", T_BOOL, U_NONE, OPT, "off", 0, 0, 0, NULL, SC(eddy_viscosity), 0,

@@ -381,7 +381,7 @@ int sim_setup(struct sim *m, const struct scene *sc, MPI_Comm comm, struct err_m
     const int dim = sc->dim;
     m->dx = sc->dx;
     m->h = scene_h(sc);
-    kern_init(&m->kern, dim, m->h);
+    kern_init_kind(&m->kern, dim, m->h, sc->kernel);
     part_init(&m->s, dim);
     cells_init(&m->cells, dim);
     nlist_init(&m->nl);

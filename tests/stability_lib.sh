@@ -1,6 +1,6 @@
-# Helpers of the stability-map boundary checks (tests/stability_modes_check.sh,
-# tests/stability_plate_check.sh, tests/stability_jet_check.sh), sourced from the repository root: one point of
-# scripts/stability_modes.py --point at a time into $out/row, and a check on its fields.
+# Helpers of the stability-map boundary checks (tests/stability_*_check.sh), sourced from the
+# repository root: one point of scripts/stability_modes.py --point at a time into $out/row,
+# and a check on its fields.
 export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
 out=$(mktemp -d "${TMPDIR:-/tmp}/stability_check.XXXXXX") || exit 2
 trap 'rm -rf "$out"' EXIT
@@ -15,7 +15,7 @@ check() { # DESCRIPTION AWK-CONDITION: pass or fail on the last point's fields
     if awk -v rc="$(field exit_code)" -v t="$(field t_reached)" -v cd="$(field cd)" \
            -v n="$(field particles_through)" -v share="$(field share_below_half_dx)" \
            -v v="$(field v_spurious)" -v crossed="$(field crossed)" \
-           -v pm="$(field p_mean_rel)" -v ps="$(field p_std_rel)" \
+           -v pm="$(field p_mean_rel)" -v ps="$(field p_std_rel)" -v prms="$(field p_rms)" \
            "BEGIN { exit !($2) }"; then
         echo "ok: $1"
     else

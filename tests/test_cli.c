@@ -132,7 +132,8 @@ static void test_check_prints_counts_and_memory(void **st)
  * / 24.2611 m/s within 1 %. */
 static void test_check_measures_the_cost_and_quotes_the_chart(void **st)
 {
-    const char *n[] = {"physics: 2-D; viscosity morris", "artificial viscosity alpha = 0.05", "walls: free slip",
+    const char *n[] = {"physics: 2-D; cubic spline kernel, h = 1.3 dx; viscosity morris",
+                       "artificial viscosity alpha = 0.05", "walls: free slip",
                        "chart: delta-SPH is off", "warning: delta-SPH off and wall.layer_tension on",
                        "chart: CFL 0.2", "particle-steps/s per core",
                        "core-seconds per simulated second at 1500 particles", NULL};

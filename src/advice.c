@@ -306,15 +306,15 @@ static void advice_gaps(const struct scene *sc, FILE *out)
 /* The kernel and its h, from the chart's tank and the stability map's long runs (the still
  * tank at dx = 2 cm): the cubic spline at h = 1.3 dx paired its lattice between 4 and 8 s (49 %
  * of the particles within dx/2 of another at 8 s, the pressure 12.8 % off), at h = 1.732 dx
- * within 2 s; Wendland C2 did not pair at any h, its pressure 6-8.5 % off at h = 1.3 dx (its
- * sum over the lattice), 1.5-3 % at 1.732 and 0.7-1.3 % at 2 dx. */
+ * within 2 s; Wendland C2 did not pair at h = 1.3 or 2 dx, its pressure 5-9 % off at h = 1.3 dx
+ * (its sum over the lattice) and within 1.3 % at 2 dx. */
 static void advice_kernel(const struct scene *sc, const char *ref, FILE *out)
 {
     if (sc->kernel == KERN_WENDLAND) {
         if (sc->h_factor < 1.9)
             fprintf(out,
-                    "  chart: Wendland C2 at h = %g dx; in the still tank it held the lattice at every h, its pressure "
-                    "6-8.5 %% off at h = 1.3 dx, 1.5-3 %% at 1.732 and within 1.3 %% at h = 2 dx %s\n",
+                    "  chart: Wendland C2 at h = %g dx; in the still tank it held the lattice, its pressure 5-9 %% "
+                    "off at h = 1.3 dx and within 1.3 %% at h = 2 dx %s\n",
                     sc->h_factor, ref);
         return;
     }

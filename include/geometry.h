@@ -21,4 +21,10 @@ int geom_sample_scene(const struct scene *sc, double spacing, struct bnd_points 
  * sampling spacing (m); the fluid side of a point is 0.01 spacing off it. */
 void geom_drop_contact_points(const struct scene *sc, struct bnd_points *bp, size_t first, double spacing);
 
+/* The fluid's side of a 2-D polyline (polygon so, dim 2): +1 left of the direction from one
+ * vertex to the next, -1 right, 0 where its normal picks no side. All segments share the side
+ * of the length-weighted sum of their left normals dotted with so->normal, which keeps an
+ * L-shaped polyline consistent. */
+int geom_polyline_side(const struct scene_solid *so);
+
 #endif

@@ -107,7 +107,7 @@ CASES = [
 # overrides), made by variants() from the base values.
 FAMILIES = [("default", "o"), ("h/dx", "s"), ("viscous form", "D"), ("artificial viscosity", "v"),
             ("delta-SPH", "^"), ("eddy viscosity", "P"), ("wall", "X"), ("CFL", "<"),
-            ("speed of sound", ">"), ("DualSPHysics 5.4", "*")]
+            ("speed of sound", ">"), ("kernel", "h"), ("DualSPHysics 5.4", "*")]
 
 
 def variants(case, c0):
@@ -126,6 +126,10 @@ def variants(case, c0):
            (f"eddy_{flip[b['eddy_viscosity']]}", "eddy viscosity",
             f"eddy viscosity {flip[b['eddy_viscosity']]}",
             [f"physics.eddy_viscosity={flip[b['eddy_viscosity']]}"])]
+    # the remedy the long-run map found (docs/speed_accuracy.md, Long runs): Wendland C2 at the
+    # h it holds the lattice with; the case's other settings unchanged
+    out.append(("wendland", "kernel", "Wendland C2, h = 2 dx",
+                ["physics.kernel=wendland", "particles.h_factor=2"]))
     for mode in ("no_slip", "wall_law"):
         if mode != b["wall_mode"]:
             out.append((mode, "wall", f"wall {mode}", [f"wall.mode={mode}"]))
@@ -195,7 +199,8 @@ def params_settings(run_dir):
                 viscosity=word("physics", "viscosity"), alpha=num("physics", "alpha"),
                 density_diffusion=word("physics", "density_diffusion"),
                 eddy_viscosity=word("physics", "eddy_viscosity"), wall_mode=word("wall", "mode"),
-                cfl=num("time", "cfl"), c0_set=num("fluid", "c0"), t_end=num("time", "t_end"))
+                cfl=num("time", "cfl"), c0_set=num("fluid", "c0"), t_end=num("time", "t_end"),
+                kernel=word("physics", "kernel") if cp.has_option("physics", "kernel") else "cubic")
 
 
 def timed_run(cmd, cwd, log_path, env):
@@ -245,7 +250,7 @@ def run_one(job, binary, out, binhash, fresh, keep):
     return res
 
 
-COLUMNS = ["case", "code", "family", "variant", "label", "level", "resolution", "dx", "h_factor", "viscosity",
+COLUMNS = ["case", "code", "family", "variant", "label", "level", "resolution", "dx", "h_factor", "kernel", "viscosity",
            "alpha", "density_diffusion", "eddy_viscosity", "wall_mode", "cfl", "c0", "c0_factor",
            "integrator", "particles", "steps", "t_sim", "t_end", "wall_s", "core_s", "status",
            "exit_code", "error"]
@@ -261,7 +266,7 @@ def csv_row(r):
                c0_factor=f"{10 * c0 / r['c0_default']:.3g}" if r.get("c0_default") else "",
                status=r["status"], exit_code=r["exit_code"], wall_s=f"{r['wall_s']:.2f}",
                core_s=f"{r['core_s']:.2f}")
-    for k in ("h_factor", "viscosity", "alpha", "density_diffusion", "eddy_viscosity", "wall_mode",
+    for k in ("h_factor", "kernel", "viscosity", "alpha", "density_diffusion", "eddy_viscosity", "wall_mode",
               "cfl", "t_end"):
         row[k] = s.get(k, "")
     for k in ("particles", "steps", "t_sim"):

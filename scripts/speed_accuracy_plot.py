@@ -18,7 +18,7 @@ from speed_accuracy import CASES, FAMILIES
 
 MARKER = dict(FAMILIES)
 REFERENCE = FAMILIES[-1][0]  # the reference code's family
-COLOUR = {f: c for (f, _), c in zip(FAMILIES, ["k", "C0", "C1", "C2", "C3", "C4", "C5", "C6", "C8", "C9"])}
+COLOUR = {f: c for (f, _), c in zip(FAMILIES, ["k", "C0", "C1", "C2", "C3", "C4", "C5", "C6", "C8", "C7", "C9"])}
 TITLE = {c["name"]: c["title"] for c in CASES}
 MORE = [("dambreak_2d", "front_err", "2-D dam break: front, unshifted"),
         ("dambreak_2d", "column_err", "2-D dam break: |H error| of the back-wall column"),

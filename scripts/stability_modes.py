@@ -9,6 +9,7 @@ films", "Thin plates", "Jets and impacts", "Long runs").
     scripts/stability_modes.py --mode plate       # plate t = 0.25, 0.5, 1, 2, 3, 4, 6, 8 dx
     scripts/stability_modes.py --mode jet         # jet V = 1, 2, 4, 8 m/s on a floor
     scripts/stability_modes.py --mode long        # still tank to t = 2, 4, 8, 32 s
+    scripts/stability_modes.py --mode edge        # sheet off an edge, slope 15-90 degrees
     scripts/stability_modes.py --mode gap --plot-only
     scripts/stability_modes.py --mode gap --point 4 --variant h1.3 --out DIR   # one point
 
@@ -38,6 +39,15 @@ t = 2, 4, 8 and 32 s (the tank validation runs 2 s). Its measures at the end, by
 validation's rules: the RMS and worst interior pressure error against rho g (H - z) (band 5 %),
 the speed against sqrt(g H) (band 1 %), and the share of particles within dx/2 of another
 (clumped above 5 %, as the films).
+edge: tests/scenes/edge_nappe_2d.ini, a sheet d = 2.4 cm deep at V = 2 m/s running off a
+sharp convex edge where the floor turns down at theta = 15-90 degrees (dx = 4 mm), to 0.5 s,
+snapshots every 0.05 s. Its measure, over the snapshots from 0.3 s (the nappe formed): at a
+drop dz below the edge (half the drop to where the ballistic nappe lands on the slope,
+V^2 tan^2(theta) / g, at most 0.1 m), the nappe's lower surface x_in (the 5th percentile of x
+of the particles within 2 dx of that level) against the ballistic path's x_b = V sqrt(2 dz / g)
+and the slope's x_w = dz / tan(theta): the attachment a = (x_b - x_in) / (x_b - x_w), 0 for
+a nappe that separates as it should, 1 for a sheet that clings to the slope (above 0.5:
+"clings").
 Each point is one run of ./inletsph on one rank with -P overrides, two at a time under
 nice -n 5, through stability_map.run_case. Writes OUT/stability_MODE.csv and
 FIGDIR/stability_MODE.png with the CSV beside it, and prints the table; --point runs one
@@ -95,6 +105,15 @@ LONG = dict(scene="tests/scenes/hydrostatic_2d.ini", dx=0.02, values=(2, 4, 8, 3
                       ("h1.732", ["particles.h_factor=1.732"]),
                       ("wendland", ["physics.kernel=wendland"]),
                       ("wendland h2", ["physics.kernel=wendland", "particles.h_factor=2"])])
+EDGE = dict(scene="tests/scenes/edge_nappe_2d.ini", dx=0.004, v=2.0, bottom=-0.2, t0=0.3,
+            dz_max=0.1, clings=0.5, values=(15, 30, 45, 60, 75, 90), param="theta_deg",
+            variants=[("default", []),
+                      ("layer_tension off", ["wall.layer_tension=off"]),
+                      ("tension off", ["wall.tension=off"]),
+                      ("edges edge", ["wall.edges=edge"]),
+                      ("delta-SPH", ["physics.density_diffusion=on"]),
+                      ("delta-SPH layer_tension off", ["physics.density_diffusion=on",
+                                                       "wall.layer_tension=off"])])
 COMMON = ["variant", "status", "exit_code", "steps", "t_reached", "reason", "core_s"]
 FIELDS = dict(gap=["w_dx", *COMMON, "cd", "cd_rel", "particles_through", "command"],
               film=["t_dx", *COMMON, "nn_min_dx", "share_below_half_dx", "gap_max_dx",
@@ -104,7 +123,9 @@ FIELDS = dict(gap=["w_dx", *COMMON, "cd", "cd_rel", "particles_through", "comman
               jet=["v_jet", *COMMON, "p_mean_rel", "p_std_rel", "p_peak_hammer", "c0", "rho_min",
                    "rho_max", "verdict", "command"],
               long=["t_end", *COMMON, "p_rms", "p_max", "v_spurious", "share_below_half_dx",
-                    "nn_min_dx", "verdict", "command"])
+                    "nn_min_dx", "verdict", "command"],
+              edge=["theta_deg", *COMMON, "attach", "dz", "x_in", "x_b", "x_w", "rho_min", "rho_max",
+                    "verdict", "command"])
 
 
 def gap_overrides(n):
@@ -195,6 +216,37 @@ def long_measure(t):
     return measure
 
 
+def edge_overrides(deg):
+    """The floor flat to the edge at x = 0, then down at deg to the domain's floor."""
+    run = -EDGE["bottom"] / math.tan(math.radians(deg)) if deg < 90 else 0.0
+    return [f"polygon.floor.vertices=-0.22,0;0,0;{run:.6g},{EDGE['bottom']:g}"]
+
+
+def edge_measure(deg):
+    def measure(d, res):
+        from speed_accuracy_metrics import snapshot_fields
+        s = read_series(os.path.join(d, "series.csv"))
+        out = dict(rho_min=f"{s['rho_min'].min():.1f}", rho_max=f"{s['rho_max'].max():.1f}")
+        if res["exit_code"] != 0:
+            out["verdict"] = "unstable" if res["exit_code"] == 2 else "failed"
+            return out
+        v, tan = EDGE["v"], math.tan(math.radians(deg)) if deg < 90 else math.inf
+        dz = min(v * v * tan * tan / G, EDGE["dz_max"])
+        x_b, x_w = v * math.sqrt(2 * dz / G), dz / tan
+        pos = np.concatenate([f["pos"][:, :2] for t, f, _ in snapshot_fields(d, ["pos"])
+                              if t >= EDGE["t0"] - 1e-9])
+        band = pos[np.abs(pos[:, 1] + dz) <= 2 * EDGE["dx"], 0]
+        if band.size < 10:
+            out["verdict"] = "no nappe"
+            return out
+        x_in = float(np.percentile(band, 5))
+        a = (x_b - x_in) / (x_b - x_w)
+        out.update(attach=f"{a:.3f}", dz=f"{dz:.4f}", x_in=f"{x_in:.4f}", x_b=f"{x_b:.4f}",
+                   x_w=f"{x_w:.4f}", verdict="clings" if a > EDGE["clings"] else "separates")
+        return out
+    return measure
+
+
 def gap_measure(n):
     def measure(d, res):
         s = read_series(os.path.join(d, "series.csv"))
@@ -232,7 +284,8 @@ MODES = dict(gap=(GAP, gap_overrides, gap_measure, []),
              film=(FILM, film_overrides, film_measure, ["output.snapshot_dt=0.05"]),
              plate=(PLATE, plate_overrides, plate_measure, ["output.snapshot_dt=0.5"]),
              jet=(JET, jet_overrides, jet_measure, []),
-             long=(LONG, long_overrides, long_measure, []))
+             long=(LONG, long_overrides, long_measure, []),
+             edge=(EDGE, edge_overrides, edge_measure, []))
 
 
 def jobs(mode, point=None, variant=None):
@@ -244,7 +297,7 @@ def jobs(mode, point=None, variant=None):
 
 
 def run(job, binary, out):
-    res = {k: job[k] for k in ("variant", "w_dx", "t_dx", "plate_dx", "v_jet", "t_end") if k in job}
+    res = {k: job[k] for k in ("variant", "w_dx", "t_dx", "plate_dx", "v_jet", "t_end", "theta_deg") if k in job}
     res.update(smap.run_case(binary, job["scene"], job["overrides"],
                              os.path.join(out, "runs", job["tag"]), job["measure"]))
     return res
@@ -285,14 +338,19 @@ VIEW = dict(
               title="2-D still tank, H = 0.3 m at dx = 2 cm",
               refs=[(0, LONG["p_band"], "5 %: the tank's band"), (1, LONG["clumped"], "")],
               labels={"share_below_half_dx": "share within dx/2 of another (end)"},
-              cols=["p_rms", "p_max", "v_spurious", "share_below_half_dx", "nn_min_dx", "verdict"]))
+              cols=["p_rms", "p_max", "v_spurious", "share_below_half_dx", "nn_min_dx", "verdict"]),
+    edge=dict(keys=("attach", "t_reached"), xlabel="slope below the edge theta (degrees)", logx=False,
+              logy=False, title="2-D sheet d = 2.4 cm at 2 m/s off a convex edge, to 0.5 s",
+              refs=[(0, 0.0, "0: the ballistic nappe"), (0, 1.0, "1: on the slope")],
+              cols=["attach", "dz", "x_in", "x_b", "x_w", "rho_min", "rho_max", "verdict"]))
 LABELS = {"cd": "Cd (exit 2: to the stop)", "t_reached": "time reached (s)",
           "share_below_half_dx": "share within dx/2 of another (most)",
           "gap_max_dx": "largest gap along the slope / dx (end)",
           "v_spurious": "largest speed over 0.3-0.5 s / sqrt(gH)",
           "p_rms": "RMS interior pressure error (end)",
           "p_mean_rel": "stagnation pressure / (1/2 rho Vi^2), mean",
-          "p_std_rel": "its standard deviation / (1/2 rho Vi^2)"}
+          "p_std_rel": "its standard deviation / (1/2 rho Vi^2)",
+          "attach": "attachment a of the nappe's lower surface"}
 
 
 def plot(mode, rows, path):
@@ -305,12 +363,13 @@ def plot(mode, rows, path):
     for i, (v, _) in enumerate(fam["variants"]):
         pts = [r for r in rows if r["variant"] == v]
         for ax, k in zip(axes, view["keys"]):
-            have = [r for r in pts if r.get(k)]
-            xy = [(float(r[fam["param"]]), float(r[k])) for r in have]
-            if not xy:
+            # a point without the measure (a run that stopped) breaks the line: no value is
+            # drawn between its neighbours
+            xy = [(float(r[fam["param"]]), float(r[k]) if r.get(k) else math.nan) for r in pts]
+            if all(math.isnan(y) for _, y in xy):
                 continue
             ax.plot(*zip(*xy), "-", color=f"C{i}", label=v, alpha=0.7)
-            for (xv, yv), r in zip(xy, have):
+            for (xv, yv), r in zip(xy, pts):
                 bad = r["status"] != "stable"
                 ax.plot(xv, yv, "x" if bad else "o", color=f"C{i}", ms=8 if bad else 5,
                         mew=2)

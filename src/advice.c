@@ -163,146 +163,6 @@ static void advice_stability(const struct scene *sc, double c0, FILE *out)
                 sc->cfl, cmax, dsph);
 }
 
-/* The stability map's thin plates: still water 0.2 m | 0.1 m deep across a vertical plate
- * (dx = 5 mm) stayed at rest (the hydrostatic tank's 1 % of sqrt(g H)) only where the plate
- * was at least ADVICE_PLATE_DX thick; thinner, each side's kernel and wall images reach the
- * other side's water through it. --check sees the water it starts with: a solid box thinner
- * than that along an axis with initial fluid blocks against both of its faces across that
- * axis (within the kernel's support 2h), the two blocks and the box sharing a span in the
- * other axes. Water that arrives later (inflow, overtopping) it cannot foresee. */
-#define ADVICE_PLATE_DX 6.0
-
-/* 1 if fluid blocks lie against both faces of box b across axis a, wet at the same place */
-static int advice_wet_both(const struct scene *sc, const struct scene_solid *b, int a)
-{
-    const double reach = 2.0 * sc->h_factor * sc->dx;
-    for (int i = 0; i < sc->nfluid; i++) {
-        const struct scene_fluid *lo = &sc->fluid[i];
-        if (lo->hi[a] > b->lo[a] + 1e-9 || lo->hi[a] < b->lo[a] - reach) continue;
-        for (int j = 0; j < sc->nfluid; j++) {
-            const struct scene_fluid *hi = &sc->fluid[j];
-            if (hi->lo[a] < b->hi[a] - 1e-9 || hi->lo[a] > b->hi[a] + reach) continue;
-            int shared = 1;
-            for (int k = 0; k < sc->dim; k++)
-                if (k != a && fmin(fmin(lo->hi[k], hi->hi[k]), b->hi[k]) <=
-                                  fmax(fmax(lo->lo[k], hi->lo[k]), b->lo[k]))
-                    shared = 0;
-            if (shared) return 1;
-        }
-    }
-    return 0;
-}
-
-static void advice_plates(const struct scene *sc, FILE *out)
-{
-    for (int i = 0; i < sc->nsolid; i++) {
-        const struct scene_solid *b = &sc->solid[i];
-        if (b->kind != SOLID_BOX || b->hollow || b->generated) continue;
-        for (int a = 0; a < sc->dim; a++) {
-            const double t = (b->hi[a] - b->lo[a]) / sc->dx;
-            if (t >= ADVICE_PLATE_DX * (1.0 - 1e-6) || !advice_wet_both(sc, b, a)) continue;
-            fprintf(out,
-                    "  warning: box.%s is %.2g dx thick across %c with water on both sides: the stability "
-                    "map's plate between two pools moved the still water (or stopped with exit 2) below %g dx; "
-                    "thicken it or refine dx (docs/speed_accuracy.md, \"Thin plates\")\n",
-                    b->name, t, "xyz"[a], ADVICE_PLATE_DX);
-            break;
-        }
-    }
-}
-
-/* The stability map's narrow gaps: a 2-D slot between two plates 1 dx wide clogged (at most 8
- * particles through), 2 dx passed a third to a half of the 8-dx slot's discharge, 4 dx 0.66-0.83
- * of it, 6 dx within 5 %. --check sees the gaps between two solid boxes of the scene's own (not
- * the generated grates, which the gap rule refuses below 4 dx): boxes apart by less than
- * ADVICE_GAP_DX along one axis and overlapping along the others, the slot's middle not inside
- * a third box. */
-#define ADVICE_GAP_DX 4.0
-
-static int advice_is_user_box(const struct scene_solid *b)
-{
-    return b->kind == SOLID_BOX && !b->hollow && !b->generated;
-}
-
-/* Copy c of box b (its repeat): its corners */
-static void advice_copy(const struct scene_solid *b, int c, double lo[3], double hi[3])
-{
-    for (int k = 0; k < 3; k++) lo[k] = b->lo[k] + c * b->step[k], hi[k] = b->hi[k] + c * b->step[k];
-}
-
-/* 1 if the point x lies inside a solid box (any copy) other than the two copies that make the
- * slot: a third box filling the gap */
-static int advice_filled(const struct scene *sc, int pi, int pc, int qi, int qc, const double x[3])
-{
-    for (int i = 0; i < sc->nsolid; i++) {
-        const struct scene_solid *b = &sc->solid[i];
-        if (b->kind != SOLID_BOX || b->hollow) continue;
-        for (int c = 0; c < b->repeat; c++) {
-            if ((i == pi && c == pc) || (i == qi && c == qc)) continue;
-            double lo[3], hi[3];
-            advice_copy(b, c, lo, hi);
-            int in = 1;
-            for (int k = 0; k < sc->dim; k++) in &= x[k] > lo[k] && x[k] < hi[k];
-            if (in) return 1;
-        }
-    }
-    return 0;
-}
-
-/* The slot between copy pc of box pi and copy qc of box qi: its width (m) and axis, or -1
- * where they are not apart along exactly one axis with a span across it */
-static int advice_slot(const struct scene *sc, int pi, int pc, int qi, int qc, double *gap, double mid[3])
-{
-    double plo[3], phi[3], qlo[3], qhi[3];
-    advice_copy(&sc->solid[pi], pc, plo, phi);
-    advice_copy(&sc->solid[qi], qc, qlo, qhi);
-    int axis = -1;
-    for (int k = 0; k < sc->dim; k++) {
-        const double d = fmax(qlo[k] - phi[k], plo[k] - qhi[k]);
-        mid[k] = 0.5 * (fmax(plo[k], qlo[k]) + fmin(phi[k], qhi[k]));
-        if (d > -1e-9 * sc->dx && d <= 1e-9 * sc->dx) return -1; /* touching: no span across */
-        if (d > 0.0) {
-            if (axis >= 0) return -1; /* apart along two axes: a corner, not a slot */
-            axis = k, *gap = d;
-        }
-    }
-    return axis;
-}
-
-/* The narrowest open slot between the copies of boxes i and j (i == j: between a box's own
- * copies), its axis (-1: none under ADVICE_GAP_DX) and the number of such slots */
-static int advice_narrowest(const struct scene *sc, int i, int j, double *narrow, int *count)
-{
-    int axis = -1;
-    *count = 0;
-    for (int ci = 0; ci < sc->solid[i].repeat; ci++)
-        for (int cj = j == i ? ci + 1 : 0; cj < sc->solid[j].repeat; cj++) {
-            double gap = 0.0, mid[3] = {0.0, 0.0, 0.0};
-            const int a = advice_slot(sc, i, ci, j, cj, &gap, mid);
-            if (a < 0 || gap >= ADVICE_GAP_DX * sc->dx * (1.0 - 1e-6) || advice_filled(sc, i, ci, j, cj, mid))
-                continue;
-            if (axis < 0 || gap < *narrow) *narrow = gap, axis = a;
-            ++*count;
-        }
-    return axis;
-}
-
-static void advice_gaps(const struct scene *sc, FILE *out)
-{
-    for (int i = 0; i < sc->nsolid; i++)
-        for (int j = i; j < sc->nsolid && advice_is_user_box(&sc->solid[i]); j++) {
-            double gap = 0.0;
-            int n = 0;
-            const int axis = advice_is_user_box(&sc->solid[j]) ? advice_narrowest(sc, i, j, &gap, &n) : -1;
-            if (axis < 0) continue;
-            fprintf(out,
-                    "  warning: box.%s and box.%s leave %d gap(s) under %g dx, the narrowest %.2g dx wide across "
-                    "%c: the stability map's slot clogged at 1 dx and passed 0.35-0.48 of the 8-dx discharge at "
-                    "2 dx, 0.66-0.83 at 4 dx, within 5 %% at 6 dx (docs/speed_accuracy.md, \"Narrow gaps\")\n",
-                    sc->solid[i].name, sc->solid[j].name, n, ADVICE_GAP_DX, gap / sc->dx, "xyz"[axis]);
-        }
-}
-
 /* The kernel and its h, from the chart's tank and the stability map's long runs (the still
  * tank at dx = 2 cm): the cubic spline at h = 1.3 dx paired its lattice between 4 and 8 s (49 %
  * of the particles within dx/2 of another at 8 s, the pressure 12.8 % off), at h = 1.732 dx
@@ -334,9 +194,8 @@ static void advice_kernel(const struct scene *sc, const char *ref, FILE *out)
 
 void advice_chart(const struct scene *sc, double c0, FILE *out)
 {
-    advice_gaps(sc, out);
+    advice_geometry(sc, out);
     advice_stability(sc, c0, out);
-    advice_plates(sc, out);
     const double f = advice_driven(sc) ? 0.0 : c0 / sim_largest_speed(sc);
     const char *ref = "(docs/speed_accuracy.md)";
     if (sc->cfl < 0.4 * (1.0 - 1e-6))
@@ -356,12 +215,14 @@ void advice_chart(const struct scene *sc, double c0, FILE *out)
                 "x, and the sag's discharge error fell from 0.21 to 0.15 %s\n",
                 ref);
     /* the stability map's narrow gaps: a 2-D slot 2-8 dx wide stopped at its sharp lip
-     * (density -25 %) with both of these, at every width and h; either one off carried it */
+     * (density -25 %) with both of these, at every width and h; either one changed carried
+     * it. Its convex edges: delta-SPH alone kept a sheet off a sloping edge running but on
+     * the slope; layer_tension off let it separate (advice_geometry.c) */
     if (!sc->density_diffusion && sc->layer_tension && !advice_driven(sc))
         fprintf(out,
                 "  warning: delta-SPH off and wall.layer_tension on: the stability map's slot in a floor plate "
-                "went unstable at its sharp lip at every width (2-8 dx); water over a sharp edge needs either "
-                "one changed %s\n",
+                "went unstable at its sharp lip at every width (2-8 dx), and its sheet off a convex edge at 45-75 "
+                "degrees; delta-SPH on carried the slot, wall.layer_tension = off both %s\n",
                 ref);
     if (sc->wall_mode == WALL_NO_SLIP && sc->eddy_viscosity)
         fprintf(out,

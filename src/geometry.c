@@ -294,25 +294,32 @@ static int sample_polygon3(struct samp *m, const struct scene_solid *so, const d
 
 /* ---- polylines (2-D polygons) ---- */
 
+int geom_polyline_side(const struct scene_solid *so)
+{
+    double side = 0, total = 0;
+    for (int i = 0; i + 1 < so->nvert; i++) {
+        double tx = so->vert[i + 1][0] - so->vert[i][0], ty = so->vert[i + 1][1] - so->vert[i][1];
+        side += -ty * so->normal[0] + tx * so->normal[1]; /* length * (left normal . normal) */
+        total += hypot(tx, ty);
+    }
+    if (!(fabs(side) > 1e-6 * total * hypot(so->normal[0], so->normal[1]))) return 0;
+    return side > 0 ? 1 : -1;
+}
+
 static int sample_polyline(struct samp *m, const struct scene_solid *so, const double sh[3],
                            struct err_msg *e)
 {
     int nv = so->nvert;
     if (nv < 2) return GEOM_ERR(m, so, "a 2-D polygon is a polyline and needs >= 2 vertices");
-    double side = 0, total = 0;
-    for (int i = 0; i + 1 < nv; i++) {
-        double tx = so->vert[i + 1][0] - so->vert[i][0], ty = so->vert[i + 1][1] - so->vert[i][1];
-        double l = hypot(tx, ty);
-        if (!(l > 0)) return GEOM_ERR(m, so, "zero-length segment between vertices %d and %d", i + 1, i + 2);
-        side += -ty * so->normal[0] + tx * so->normal[1]; /* length * (left normal . normal) */
-        total += l;
-    }
-    if (!(fabs(side) > 1e-6 * total * hypot(so->normal[0], so->normal[1])))
+    for (int i = 0; i + 1 < nv; i++)
+        if (!(hypot(so->vert[i + 1][0] - so->vert[i][0], so->vert[i + 1][1] - so->vert[i][1]) > 0))
+            return GEOM_ERR(m, so, "zero-length segment between vertices %d and %d", i + 1, i + 2);
+    const int sg = geom_polyline_side(so);
+    if (!sg)
         return GEOM_ERR(m, so,
                         "normal (%g, %g) does not pick a side of the polyline "
                         "(give the fluid side)",
                         so->normal[0], so->normal[1]);
-    double sg = side > 0 ? 1 : -1;
     for (int i = 0; i + 1 < nv; i++) {
         double a[2] = {so->vert[i][0] + sh[0], so->vert[i][1] + sh[1]};
         double tx = so->vert[i + 1][0] - so->vert[i][0], ty = so->vert[i + 1][1] - so->vert[i][1];

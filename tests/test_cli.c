@@ -210,6 +210,26 @@ static void test_check_warns_on_a_slot_under_4_dx(void **st)
     assert_null(strstr(out, "box.street and box.bar"));
 }
 
+/* The stability map's convex edges (advice_geometry.c): the edge scene's floor turning 30
+ * degrees down is warned about with the angle and the vertex; not with wall.layer_tension =
+ * off (the map's remedy), nor at 90 degrees (a brink: the nappe separated), nor where the
+ * floor turns up towards its water (a concave bend). */
+static void test_check_warns_on_a_sloping_convex_edge(void **st)
+{
+    const char *n[] = {"warning: polygon.floor turns 30 degrees away from its water at vertex 2 (0, 0)",
+                       "Convex edges", NULL};
+    expect("./inletsph --check tests/scenes/edge_nappe_2d.ini", 0, n);
+    char out[16384];
+    const char *quiet[] = {"-P wall.layer_tension=off", "-P 'polygon.floor.vertices=-0.22,0;0,0;0,-0.2'",
+                           "-P 'polygon.floor.vertices=-0.22,0;0,0;0.3,0.05'"};
+    for (int i = 0; i < 3; i++) {
+        char cmd[256];
+        snprintf(cmd, sizeof cmd, "./inletsph --check %s tests/scenes/edge_nappe_2d.ini", quiet[i]);
+        tu_sh(cmd, 0, out, sizeof out);
+        assert_null(strstr(out, "Convex edges"));
+    }
+}
+
 static void test_unwritable_output_folder_is_clean_error(void **st)
 {
     const char *n[] = {"/proc/inletsph_no", NULL};
@@ -407,6 +427,7 @@ int main(void)
         cmocka_unit_test(test_check_warns_on_a_thin_plate_between_two_pools),
         cmocka_unit_test(test_check_warns_on_a_jet_too_fast_for_c0),
         cmocka_unit_test(test_check_warns_on_a_slot_under_4_dx),
+        cmocka_unit_test(test_check_warns_on_a_sloping_convex_edge),
         cmocka_unit_test(test_unwritable_output_folder_is_clean_error),
         cmocka_unit_test(test_two_ranks_give_the_serial_result),
         cmocka_unit_test(test_restart_continues_bit_for_bit),

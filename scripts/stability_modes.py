@@ -10,6 +10,7 @@ films", "Thin plates", "Jets and impacts", "Long runs").
     scripts/stability_modes.py --mode jet         # jet V = 1, 2, 4, 8 m/s on a floor
     scripts/stability_modes.py --mode long        # still tank to t = 2, 4, 8, 32 s
     scripts/stability_modes.py --mode edge        # sheet off an edge, slope 15-90 degrees
+    scripts/stability_modes.py --mode sheet       # falling sheet, V0 = 0.25-4 m/s
     scripts/stability_modes.py --mode gap --plot-only
     scripts/stability_modes.py --mode gap --point 4 --variant h1.3 --out DIR   # one point
 
@@ -48,6 +49,13 @@ of the particles within 2 dx of that level) against the ballistic path's x_b = V
 and the slope's x_w = dz / tan(theta): the attachment a = (x_b - x_in) / (x_b - x_w), 0 for
 a nappe that separates as it should, 1 for a sheet that clings to the slope (above 0.5:
 "clings").
+sheet: tests/scenes/jet_fall_2d.ini, a sheet b0 = 4 cm wide (10 dx, dx = 4 mm) falling freely
+from a face at V0, to 0.6 s, snapshots every 0.05 s. Gravity stretches it: by continuity its
+width at a depth z is b(z) = b0 V0 / sqrt(V0^2 + 2 g z), from 0.84 dx (V0 = 0.25 m/s) to 8 dx
+(4 m/s) at the measuring depth 0.45 m. Its measure, over the snapshots from 0.35 s: the share
+of the particles 0.35-0.45 m below the face lying outside the sheet, |x| > b(z)/2 + dx
+(a particle of tolerance; "breaks" above 5 %), and the sheet's width there (the particles'
+x range + dx) against b.
 Each point is one run of ./inletsph on one rank with -P overrides, two at a time under
 nice -n 5, through stability_map.run_case. Writes OUT/stability_MODE.csv and
 FIGDIR/stability_MODE.png with the CSV beside it, and prints the table; --point runs one
@@ -114,6 +122,12 @@ EDGE = dict(scene="tests/scenes/edge_nappe_2d.ini", dx=0.004, v=2.0, bottom=-0.2
                       ("delta-SPH", ["physics.density_diffusion=on"]),
                       ("delta-SPH layer_tension off", ["physics.density_diffusion=on",
                                                        "wall.layer_tension=off"])])
+SHEET = dict(scene="tests/scenes/jet_fall_2d.ini", dx=0.004, b0=0.04, band=(0.35, 0.45), t0=0.35,
+             broken=0.05, values=(0.25, 0.5, 1, 2, 4), param="v0",
+             variants=[("default", []),
+                       ("delta-SPH", ["physics.density_diffusion=on"]),
+                       ("h1.732", ["particles.h_factor=1.732"]),
+                       ("wendland h2", ["physics.kernel=wendland", "particles.h_factor=2"])])
 COMMON = ["variant", "status", "exit_code", "steps", "t_reached", "reason", "core_s"]
 FIELDS = dict(gap=["w_dx", *COMMON, "cd", "cd_rel", "particles_through", "command"],
               film=["t_dx", *COMMON, "nn_min_dx", "share_below_half_dx", "gap_max_dx",
@@ -124,6 +138,8 @@ FIELDS = dict(gap=["w_dx", *COMMON, "cd", "cd_rel", "particles_through", "comman
                    "rho_max", "verdict", "command"],
               long=["t_end", *COMMON, "p_rms", "p_max", "v_spurious", "share_below_half_dx",
                     "nn_min_dx", "verdict", "command"],
+              sheet=["v0", *COMMON, "b_dx", "outside", "width_rel", "rho_min", "rho_max", "verdict",
+                     "command"],
               edge=["theta_deg", *COMMON, "attach", "dz", "x_in", "x_b", "x_w", "rho_min", "rho_max",
                     "verdict", "command"])
 
@@ -247,6 +263,46 @@ def edge_measure(deg):
     return measure
 
 
+def sheet_overrides(v0):
+    """The sheet's speed at the face."""
+    return [f"inflow.top.velocity={v0:g}"]
+
+
+def sheet_width(v0, z):
+    """The free-falling sheet's width by continuity at depth z below the face (m)."""
+    return SHEET["b0"] * v0 / np.sqrt(v0 * v0 + 2 * G * z)
+
+
+def sheet_measure(v0):
+    def measure(d, res):
+        from speed_accuracy_metrics import snapshot_fields
+        s = read_series(os.path.join(d, "series.csv"))
+        lo, hi = SHEET["band"]
+        dx = SHEET["dx"]
+        out = dict(rho_min=f"{s['rho_min'].min():.1f}", rho_max=f"{s['rho_max'].max():.1f}",
+                   b_dx=f"{sheet_width(v0, hi) / dx:.2f}")
+        if res["exit_code"] != 0:
+            out["verdict"] = "unstable" if res["exit_code"] == 2 else "failed"
+            return out
+        inside, total, widths = 0, 0, []
+        for t, f, _ in snapshot_fields(d, ["pos"]):
+            x, z = f["pos"][:, 0], -f["pos"][:, 1]
+            m = (z >= lo) & (z <= hi) & (t >= SHEET["t0"] - 1e-9)
+            if m.sum() < 2:
+                continue
+            inside += int((np.abs(x[m]) <= sheet_width(v0, z[m]) / 2 + dx).sum())
+            total += int(m.sum())
+            widths.append((x[m].max() - x[m].min() + dx) / sheet_width(v0, 0.5 * (lo + hi)))
+        if not total:
+            out["verdict"] = "no sheet"
+            return out
+        share = 1.0 - inside / total
+        out.update(outside=f"{share:.3f}", width_rel=f"{float(np.median(widths)):.2f}",
+                   verdict="breaks" if share > SHEET["broken"] else "holds")
+        return out
+    return measure
+
+
 def gap_measure(n):
     def measure(d, res):
         s = read_series(os.path.join(d, "series.csv"))
@@ -285,7 +341,8 @@ MODES = dict(gap=(GAP, gap_overrides, gap_measure, []),
              plate=(PLATE, plate_overrides, plate_measure, ["output.snapshot_dt=0.5"]),
              jet=(JET, jet_overrides, jet_measure, []),
              long=(LONG, long_overrides, long_measure, []),
-             edge=(EDGE, edge_overrides, edge_measure, []))
+             edge=(EDGE, edge_overrides, edge_measure, []),
+             sheet=(SHEET, sheet_overrides, sheet_measure, []))
 
 
 def jobs(mode, point=None, variant=None):
@@ -297,7 +354,7 @@ def jobs(mode, point=None, variant=None):
 
 
 def run(job, binary, out):
-    res = {k: job[k] for k in ("variant", "w_dx", "t_dx", "plate_dx", "v_jet", "t_end", "theta_deg") if k in job}
+    res = {k: job[k] for k in ("variant", "w_dx", "t_dx", "plate_dx", "v_jet", "t_end", "theta_deg", "v0") if k in job}
     res.update(smap.run_case(binary, job["scene"], job["overrides"],
                              os.path.join(out, "runs", job["tag"]), job["measure"]))
     return res
@@ -339,6 +396,10 @@ VIEW = dict(
               refs=[(0, LONG["p_band"], "5 %: the tank's band"), (1, LONG["clumped"], "")],
               labels={"share_below_half_dx": "share within dx/2 of another (end)"},
               cols=["p_rms", "p_max", "v_spurious", "share_below_half_dx", "nn_min_dx", "verdict"]),
+    sheet=dict(keys=("outside", "width_rel"), xlabel="sheet speed at the face V0 (m/s)", logx=True,
+               logy=False, title="2-D sheet b0 = 4 cm falling freely, 0.35-0.45 m below the face",
+               refs=[(0, SHEET["broken"], "5 %"), (1, 1.0, "b(z) by continuity")],
+               cols=["b_dx", "outside", "width_rel", "rho_min", "rho_max", "verdict"]),
     edge=dict(keys=("attach", "t_reached"), xlabel="slope below the edge theta (degrees)", logx=False,
               logy=False, title="2-D sheet d = 2.4 cm at 2 m/s off a convex edge, to 0.5 s",
               refs=[(0, 0.0, "0: the ballistic nappe"), (0, 1.0, "1: on the slope")],
@@ -350,7 +411,9 @@ LABELS = {"cd": "Cd (exit 2: to the stop)", "t_reached": "time reached (s)",
           "p_rms": "RMS interior pressure error (end)",
           "p_mean_rel": "stagnation pressure / (1/2 rho Vi^2), mean",
           "p_std_rel": "its standard deviation / (1/2 rho Vi^2)",
-          "attach": "attachment a of the nappe's lower surface"}
+          "attach": "attachment a of the nappe's lower surface",
+          "outside": "share outside the sheet b(z)/2 + dx",
+          "width_rel": "width (x range + dx) / b(z), median"}
 
 
 def plot(mode, rows, path):

@@ -108,11 +108,14 @@ void advice_cost_print(const struct scene *sc, const struct advice_cost *c, FILE
 /* A flow without gravity or periodic along an axis (Couette, Poiseuille, the open
  * channel) is driven at speeds that sim_largest_speed's free fall does not measure, with
  * a c0 of its own: the c0 rules below are not applied to it. */
+static double advice_gravity(const struct scene *sc)
+{
+    return sqrt(sc->gravity[0] * sc->gravity[0] + sc->gravity[1] * sc->gravity[1] + sc->gravity[2] * sc->gravity[2]);
+}
+
 static int advice_driven(const struct scene *sc)
 {
-    const double g2 = sc->gravity[0] * sc->gravity[0] + sc->gravity[1] * sc->gravity[1] +
-                      sc->gravity[2] * sc->gravity[2];
-    return g2 == 0.0 || sc->periodic[0] || sc->periodic[1] || sc->periodic[2];
+    return advice_gravity(sc) == 0.0 || sc->periodic[0] || sc->periodic[1] || sc->periodic[2];
 }
 
 /* The stability map's jets: a 2-D jet falling 0.12 m on a floor stopped at its first impact
@@ -127,8 +130,7 @@ static int advice_driven(const struct scene *sc)
 static void advice_jets(const struct scene *sc, double c0, FILE *out)
 {
     const int vert = scene_vertical_axis(sc);
-    const double g = sqrt(sc->gravity[0] * sc->gravity[0] + sc->gravity[1] * sc->gravity[1] +
-                          sc->gravity[2] * sc->gravity[2]);
+    const double g = advice_gravity(sc);
     for (int i = 0; i < sc->ninflow; i++) {
         const struct scene_inflow *f = &sc->inflow[i];
         const double fall = fmax(f->hi[vert] - sc->lo[vert], 0.0);
@@ -139,6 +141,37 @@ static void advice_jets(const struct scene *sc, double c0, FILE *out)
                 "that; the stability map's jet on a floor stopped at its first impact below %g x "
                 "(docs/speed_accuracy.md, \"Jets and impacts\")\n",
                 f->name, vi, f->velocity, fall, c0, c0 / vi, ADVICE_JET_C0);
+    }
+}
+
+/* The stability map's falling sheets: a 2-D sheet 10 dx wide falling freely from a face at V0
+ * thins by continuity to b = b0 V0 / sqrt(V0^2 + 2 g z); where b was 3.2 dx at the measuring
+ * depth the sheet held (at most 1.8 % of its particles outside it), at 1.7 dx and below it
+ * broke into rows that flew apart (16-72 %), with delta-SPH, h = 1.732 dx or Wendland alike;
+ * the threshold lies between the two. --check sees an inflow pointing down: its narrowest
+ * horizontal extent thinned over the fall to the domain's floor (an upper bound: water that
+ * lands on a floor sooner thins less). In 3-D a jet thins across both horizontal axes; the
+ * same width rule is applied to each (ASSUMED: the map is 2-D). */
+#define ADVICE_SHEET_DX 2.5
+
+static void advice_sheets(const struct scene *sc, FILE *out)
+{
+    const int vert = scene_vertical_axis(sc);
+    const double g = advice_gravity(sc);
+    for (int i = 0; i < sc->ninflow; i++) {
+        const struct scene_inflow *f = &sc->inflow[i];
+        if (f->axis != vert || f->sign > 0 || f->velocity <= 0.0) continue;
+        double b0 = INFINITY;
+        for (int k = 0; k < sc->dim; k++)
+            if (k != vert) b0 = fmin(b0, f->hi[k] - f->lo[k]);
+        const double fall = fmax(f->hi[vert] - sc->lo[vert], 0.0);
+        const double b = b0 * f->velocity / sqrt(f->velocity * f->velocity + 2.0 * g * fall);
+        if (b >= ADVICE_SHEET_DX * sc->dx) continue;
+        fprintf(out,
+                "  warning: inflow.%s's water, %.2g dx wide at %g m/s, thins to %.2g dx if it falls the %.3g m to "
+                "the domain's floor: the stability map's falling sheet broke into rows below about %g dx "
+                "(docs/speed_accuracy.md, \"Falling sheets\")\n",
+                f->name, b0 / sc->dx, f->velocity, b / sc->dx, fall, ADVICE_SHEET_DX);
     }
 }
 
@@ -156,6 +189,7 @@ static void advice_stability(const struct scene *sc, double c0, FILE *out)
                 "went unstable in its impact below %g x with delta-SPH %s (docs/speed_accuracy.md)\n",
                 c0, f, v, fmin, dsph);
     advice_jets(sc, c0, out);
+    advice_sheets(sc, out);
     if (sc->cfl > cmax * (1.0 + 1e-6))
         fprintf(out,
                 "  warning: CFL %g is above %g, the largest the stability map found stable with delta-SPH %s "

@@ -16,7 +16,7 @@ check() { # DESCRIPTION AWK-CONDITION: pass or fail on the last point's fields
            -v n="$(field particles_through)" -v share="$(field share_below_half_dx)" \
            -v v="$(field v_spurious)" -v crossed="$(field crossed)" \
            -v pm="$(field p_mean_rel)" -v ps="$(field p_std_rel)" -v prms="$(field p_rms)" \
-           -v a="$(field attach)" \
+           -v a="$(field attach)" -v out="$(field outside)" \
            "BEGIN { exit !($2) }"; then
         echo "ok: $1"
     else

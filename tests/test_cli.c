@@ -230,6 +230,18 @@ static void test_check_warns_on_a_sloping_convex_edge(void **st)
     }
 }
 
+/* The stability map's falling sheets (advice.c): the sheet 10 dx wide at 0.5 m/s thins to
+ * 1.5 dx over the 0.52 m fall and is warned about; at 1 m/s (3 dx) it held and is not. */
+static void test_check_warns_on_a_sheet_falling_too_thin(void **st)
+{
+    const char *n[] = {"warning: inflow.top's water, 10 dx wide at 0.5 m/s, thins to 1.5 dx", "Falling sheets",
+                       NULL};
+    expect("./inletsph --check -P inflow.top.velocity=0.5 tests/scenes/jet_fall_2d.ini", 0, n);
+    char out[16384];
+    tu_sh("./inletsph --check tests/scenes/jet_fall_2d.ini", 0, out, sizeof out);
+    assert_null(strstr(out, "Falling sheets"));
+}
+
 static void test_unwritable_output_folder_is_clean_error(void **st)
 {
     const char *n[] = {"/proc/inletsph_no", NULL};
@@ -428,6 +440,7 @@ int main(void)
         cmocka_unit_test(test_check_warns_on_a_jet_too_fast_for_c0),
         cmocka_unit_test(test_check_warns_on_a_slot_under_4_dx),
         cmocka_unit_test(test_check_warns_on_a_sloping_convex_edge),
+        cmocka_unit_test(test_check_warns_on_a_sheet_falling_too_thin),
         cmocka_unit_test(test_unwritable_output_folder_is_clean_error),
         cmocka_unit_test(test_two_ranks_give_the_serial_result),
         cmocka_unit_test(test_restart_continues_bit_for_bit),

@@ -7,7 +7,9 @@
 
 #include <math.h>
 
+#include "errors.h"
 #include "geometry.h"
+#include "grate_types.h"
 
 /* A solid box the user gave (not a generated grate part, not a tank) */
 static int advice_is_user_box(const struct scene_solid *b)
@@ -198,9 +200,36 @@ static void advice_edges(const struct scene *sc, FILE *out)
     }
 }
 
+/* A catalogue grate's tilt bars: each member's top meets its downstream face at 90 degrees
+ * less its tilt from the vertical (tilt_bar_45: 45, tilt_bar_30: 60; grate_types.c), a convex
+ * edge that the water running over the top turns down, with the polyline's rule (ASSUMED to
+ * carry over: the map is 2-D, the bar's edge runs straight across the flow, so its section
+ * along the flow is the map's). The curved vanes turn smoothly, not at an edge: not mapped. */
+static void advice_tilt_bars(const struct scene *sc, FILE *out)
+{
+    if (!sc->layer_tension) return;
+    for (int i = 0; i < sc->ngrate; i++) {
+        const struct scene_grate *gr = &sc->grate[i];
+        struct grate_layout L;
+        char why[256];
+        if (gr->type == GRATE_CUSTOM || grate_type_layout(gr, &L, why, sizeof why) != ISPH_OK ||
+            L.cross != CROSS_TILT)
+            continue;
+        const double turn = 90.0 - L.tilt * (180.0 / 3.14159265358979323846);
+        if (turn < ADVICE_EDGE_MIN || turn > ADVICE_EDGE_MAX) continue;
+        fprintf(out,
+                "  warning: grate.%s (%s): each tilt bar's top turns %.0f degrees down its downstream face with "
+                "wall.layer_tension on: the stability map's sheet off a convex edge stopped with exit 2 at 45-75 "
+                "degrees (clung at 15-30); wall.layer_tension = off let it separate (docs/speed_accuracy.md, "
+                "\"Convex edges\")\n",
+                gr->name, grate_type_name(gr->type), turn);
+    }
+}
+
 void advice_geometry(const struct scene *sc, FILE *out)
 {
     advice_gaps(sc, out);
     advice_plates(sc, out);
     advice_edges(sc, out);
+    advice_tilt_bars(sc, out);
 }

@@ -6,6 +6,7 @@
 
 #include "testutil.h"
 
+#include "advice.h"
 #include "grate_types.h"
 #include "scene.h"
 #include "sim.h"
@@ -170,6 +171,37 @@ static void test_type_sets_the_bar_keys(void **state)
     assert_int_equal(g->nbars, (int)lround((0.6 - 0.04) / 0.06));
 }
 
+/* --check's advice_geometry on catalogue grates: the tilt bars' top edges (45 and 60 degrees
+ * down their downstream faces) are warned about with wall.layer_tension on, by angle; not with
+ * it off, nor a P-50 (no members across the flow) or the curved vanes (a smooth turn). */
+static void test_tilt_bar_edges_are_warned_about(void **state)
+{
+    (void)state;
+    const struct {
+        const char *type, *extra, *want; /* want NULL: no warning */
+    } cases[] = {
+        {"tilt_bar_45", NULL, "grate.g (tilt_bar_45): each tilt bar's top turns 45 degrees"},
+        {"tilt_bar_30", NULL, "grate.g (tilt_bar_30): each tilt bar's top turns 60 degrees"},
+        {"tilt_bar_45", "[wall]\nlayer_tension = off\n", NULL},
+        {"P-50", NULL, NULL},
+        {"curved_vane", NULL, NULL},
+    };
+    for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
+        must_load(&the_scene, cases[i].type, 0.004, cases[i].extra);
+        char buf[4096] = "";
+        FILE *f = fmemopen(buf, sizeof buf - 1, "w");
+        assert_non_null(f);
+        advice_geometry(&the_scene, f);
+        fclose(f);
+        report("%-11s %s: %s", cases[i].type, cases[i].extra ? "layer_tension off" : "defaults",
+               *buf ? "warned" : "no warning");
+        if (cases[i].want)
+            assert_non_null(strstr(buf, cases[i].want));
+        else
+            assert_null(strstr(buf, "Convex edges"));
+    }
+}
+
 /* The resolved parameters of a catalogue grate load back to the same grate and solids. */
 static void test_catalogue_resolved_round_trip(void **state)
 {
@@ -193,6 +225,7 @@ int main(void)
         cmocka_unit_test(test_unresolved_gaps_are_refused_with_the_dx_needed),
         cmocka_unit_test(test_type_sets_the_bar_keys),
         cmocka_unit_test(test_catalogue_resolved_round_trip),
+        cmocka_unit_test(test_tilt_bar_edges_are_warned_about),
     };
     MPI_Init(NULL, NULL);
     int rc = cmocka_run_group_tests(tests, NULL, NULL);

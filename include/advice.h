@@ -37,8 +37,9 @@ void advice_cost_print(const struct scene *sc, const struct advice_cost *c, FILE
  * each (rank 0 prints); c0 is the run's speed of sound (m/s). */
 void advice_chart(const struct scene *sc, double c0, FILE *out);
 /* The stability map's geometric warnings (advice_geometry.c; advice_chart calls it): solid
- * boxes leaving slots under 4 dx, plates under 6 dx between two pools, and 2-D polylines
- * turning 15-85 degrees away from their water with wall.layer_tension on (rank 0 prints). */
+ * boxes leaving slots under 4 dx, plates under 6 dx between two pools, and, with
+ * wall.layer_tension on, 2-D polylines turning 15-85 degrees away from their water and the
+ * tilt-bar grates' bar tops (rank 0 prints). */
 void advice_geometry(const struct scene *sc, FILE *out);
 
 #endif

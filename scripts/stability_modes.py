@@ -1,8 +1,9 @@
 #!/usr/bin/python3
 """Failure modes of the stability map beyond the dam break: narrow gaps, thin films, thin
-plates, jets and long runs, each a 2-D scene family scanned in its parameter, with the options
-that move the boundary (docs/speed_accuracy.md, "The stability map": "Narrow gaps", "Thin
-films", "Thin plates", "Jets and impacts", "Long runs").
+plates, jets, long runs, convex edges and falling sheets, each a 2-D scene family scanned in
+its parameter, with the options that move the boundary (docs/speed_accuracy.md, "The
+stability map": "Narrow gaps", "Thin films", "Thin plates", "Jets and impacts", "Long runs",
+"Convex edges", "Falling sheets").
 
     scripts/stability_modes.py --mode gap         # slot w = 1, 2, 3, 4, 6, 8 dx
     scripts/stability_modes.py --mode film        # sheet t = 1, 2, 3, 4, 6 particles

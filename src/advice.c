@@ -105,14 +105,15 @@ void advice_cost_print(const struct scene *sc, const struct advice_cost *c, FILE
     fprintf(out, "    (a first-steps estimate: inflow and rain add particles, and the step follows the flow)\n");
 }
 
-/* A flow without gravity or periodic along an axis (Couette, Poiseuille, the open
- * channel) is driven at speeds that sim_largest_speed's free fall does not measure, with
- * a c0 of its own: the c0 rules below are not applied to it. */
+/* |g| (m/s^2) */
 static double advice_gravity(const struct scene *sc)
 {
     return sqrt(sc->gravity[0] * sc->gravity[0] + sc->gravity[1] * sc->gravity[1] + sc->gravity[2] * sc->gravity[2]);
 }
 
+/* A flow without gravity or periodic along an axis (Couette, Poiseuille, the open
+ * channel) is driven at speeds that sim_largest_speed's free fall does not measure, with
+ * a c0 of its own: the c0 rules below are not applied to it. */
 static int advice_driven(const struct scene *sc)
 {
     return advice_gravity(sc) == 0.0 || sc->periodic[0] || sc->periodic[1] || sc->periodic[2];

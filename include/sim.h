@@ -71,7 +71,7 @@ struct sim {
     long step;
     double t_stop; /* if > t, the next step is shortened to end exactly here (s) */
     int64_t n_initial;
-    size_t n_spray;       /* fewer neighbours than this: a spray drop (density kept at rho0) */
+    size_t n_spray;       /* fewer fluid neighbours than this: spray (rho kept at rho0) */
     struct wall_stats ws; /* of the last step */
     double *old_pos;      /* scratch for the gauges */
     size_t old_cap;

@@ -449,11 +449,13 @@ int sim_setup(struct sim *m, const struct scene *sc, MPI_Comm comm, struct err_m
     }
 
     m->mass = sc->rho0 * pow(sc->dx, dim);
-    /* fewer neighbours than 1/8 of a full kernel (2-D: 2, 3-D: 9 at h = 1.3 dx) = spray */
+    /* fewer fluid neighbours than 1/8 of a full kernel's = spray; rounded up, so that at
+     * h = 1.3 dx a 2-D drop of three (two neighbours each, 1/8 being 2.65) is spray: 2 or
+     * fewer in 2-D, 9 or fewer in 3-D (1/8 being 9.2) */
     {
         const double r = 2.0 * m->h / sc->dx;
         const double full = dim == 2 ? KERN_PI * r * r : 4.0 / 3.0 * KERN_PI * r * r * r;
-        m->n_spray = (size_t)(full / 8.0);
+        m->n_spray = (size_t)ceil(full / 8.0);
     }
     /* slabs of one support across the split axis; columns along the other horizontal
      * axis (2-D: the vertical) where one slab is too heavy for a rank */

@@ -147,8 +147,8 @@ static void advice_jets(const struct scene *sc, double c0, FILE *out)
 
 /* The stability map's falling sheets: a 2-D sheet 10 dx wide falling freely from a face at V0
  * thins by continuity to b = b0 V0 / sqrt(V0^2 + 2 g z); where b was 3.2 dx at the measuring
- * depth the sheet held (at most 1.8 % of its particles outside it), at 1.7 dx and below it
- * broke into rows that flew apart (16-72 %), with delta-SPH, h = 1.732 dx or Wendland alike;
+ * depth the sheet held (at most 2.9 % of its particles outside it), at 1.7 dx and below it
+ * broke into rows that flew apart (17-72 %), with delta-SPH, h = 1.732 dx or Wendland alike;
  * the threshold lies between the two. --check sees an inflow pointing down: its narrowest
  * horizontal extent thinned over the fall to the domain's floor (an upper bound: water that
  * lands on a floor sooner thins less). In 3-D a jet thins across both horizontal axes; the
@@ -177,12 +177,12 @@ static void advice_sheets(const struct scene *sc, FILE *out)
 }
 
 /* The stability map (the 2-D dam break through its impact at a/dx = 10 and 20): with
- * delta-SPH off c0 >= 10 v and CFL <= 0.6 were stable, with it on c0 >= 5 v and CFL <= 0.8
- * (the largest CFL mapped); v is the largest speed the scene can make. */
+ * delta-SPH off c0 >= 10 v was stable, with it on c0 >= 5 v, both at every CFL up to 0.8
+ * (the largest mapped); v is the largest speed the scene can make. */
 static void advice_stability(const struct scene *sc, double c0, FILE *out)
 {
     const double v = sim_largest_speed(sc), f = advice_driven(sc) ? INFINITY : c0 / v;
-    const double fmin = sc->density_diffusion ? 5.0 : 10.0, cmax = sc->density_diffusion ? 0.8 : 0.6;
+    const double fmin = sc->density_diffusion ? 5.0 : 10.0, cmax = 0.8;
     const char *dsph = sc->density_diffusion ? "on" : "off";
     if (f < fmin * (1.0 - 1e-6))
         fprintf(out,
@@ -193,9 +193,9 @@ static void advice_stability(const struct scene *sc, double c0, FILE *out)
     advice_sheets(sc, out);
     if (sc->cfl > cmax * (1.0 + 1e-6))
         fprintf(out,
-                "  warning: CFL %g is above %g, the largest the stability map found stable with delta-SPH %s "
-                "(docs/speed_accuracy.md)\n",
-                sc->cfl, cmax, dsph);
+                "  warning: CFL %g is above %g, the largest the stability map's dam break ran (stable with "
+                "delta-SPH off and on; docs/speed_accuracy.md)\n",
+                sc->cfl, cmax);
 }
 
 /* The kernel and its h, from the chart's tank and the stability map's long runs (the still
@@ -250,14 +250,15 @@ void advice_chart(const struct scene *sc, double c0, FILE *out)
                 "x, and the sag's discharge error fell from 0.21 to 0.15 %s\n",
                 ref);
     /* the stability map's narrow gaps: a 2-D slot 2-8 dx wide stopped at its sharp lip
-     * (density -25 %) with both of these, at every width and h; either one changed carried
-     * it. Its convex edges: delta-SPH alone kept a sheet off a sloping edge running but on
-     * the slope; layer_tension off let it separate (advice_geometry.c) */
+     * (density -25 %) with both of these, at every width and h; layer_tension off carried
+     * every width, delta-SPH every width but 3 dx (it stopped at 0.27 s of 0.3). Its convex
+     * edges: delta-SPH alone kept a sheet off a sloping edge running but on the slope;
+     * layer_tension off let it separate (advice_geometry.c) */
     if (!sc->density_diffusion && sc->layer_tension && !advice_driven(sc))
         fprintf(out,
                 "  warning: delta-SPH off and wall.layer_tension on: the stability map's slot in a floor plate "
                 "went unstable at its sharp lip at every width (2-8 dx), and its sheet off a convex edge at 45-75 "
-                "degrees; delta-SPH on carried the slot, wall.layer_tension = off both %s\n",
+                "degrees; wall.layer_tension = off carried both, delta-SPH on the slot but at 3 dx %s\n",
                 ref);
     if (sc->wall_mode == WALL_NO_SLIP && sc->eddy_viscosity)
         fprintf(out,

@@ -167,7 +167,8 @@ static void advice_gaps(const struct scene *sc, FILE *out)
 /* The stability map's convex edges: a 2-D sheet 2.4 cm deep at 2 m/s (dx = 4 mm) running off
  * an edge where the floor turns down by theta. With wall.layer_tension on it clung to the
  * slope at 15 and 30 degrees and stopped with exit 2 at 45-75 (delta-SPH on: it ran, but
- * clung at 15-75): the near-wall layer goes into tension and pulls the sheet round the edge.
+ * clung at 15-60, partly at 75): the near-wall layer goes into tension and pulls the sheet
+ * round the edge.
  * At 90 degrees (a box's brink) it left as the ballistic nappe; with layer_tension off it
  * separated at every angle. --check sees the vertices of a 2-D polyline where the surface
  * turns away from its water by ADVICE_EDGE_MIN to ADVICE_EDGE_MAX degrees (bends under 15
@@ -192,7 +193,7 @@ static void advice_edges(const struct scene *sc, FILE *out)
             fprintf(out,
                     "  warning: polygon.%s turns %.0f degrees away from its water at vertex %d (%g, %g): the "
                     "stability map's sheet off a convex edge clung to the slope at 15-30 degrees and stopped with "
-                    "exit 2 at 45-75 with wall.layer_tension on (delta-SPH on: clung at 15-75); "
+                    "exit 2 at 45-75 with wall.layer_tension on (delta-SPH on: clung at 15-60, partly at 75); "
                     "wall.layer_tension = off let it separate at every angle (docs/speed_accuracy.md, "
                     "\"Convex edges\")\n",
                     p->name, turn, k + 1, p->vert[k][0], p->vert[k][1]);

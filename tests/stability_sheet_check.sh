@@ -10,8 +10,8 @@
 cd "$(dirname "$0")/.." || exit 2
 . tests/stability_lib.sh
 
-point sheet 1 default && check "sheet at 1 m/s (3.2 dx at 0.45 m): holds, <= 5 % outside (map: 1.2 %)" \
+point sheet 1 default && check "sheet at 1 m/s (3.2 dx at 0.45 m): holds, <= 5 % outside (map: 0.8 %)" \
     'rc == 0 && out != "" && out <= 0.05'
-point sheet 0.5 default && check "sheet at 0.5 m/s (1.7 dx at 0.45 m): breaks, >= 20 % outside (map: 43.7 %)" \
+point sheet 0.5 default && check "sheet at 0.5 m/s (1.7 dx at 0.45 m): breaks, >= 20 % outside (map: 41.8 %)" \
     'rc == 0 && out >= 0.2'
 exit $status

@@ -156,6 +156,23 @@ static void test_check_measures_the_cost_and_quotes_the_chart(void **st)
     assert_null(strstr(out, "warning:"));
 }
 
+/* The stability map's dam break (advice.c): c0 = 4 v (v = sqrt(2 g 0.2 m) = 1.98 m/s) is
+ * below the 10 v that held with delta-SPH off and the 5 v that held with it on; CFL 0.9 is
+ * beyond the largest mapped (0.8); c0 = 6 v with delta-SPH on and CFL 0.8 are inside. */
+static void test_check_warns_outside_the_dam_break_stability_map(void **st)
+{
+    const char *off[] = {"went unstable in its impact below 10 x with delta-SPH off", "CFL 0.9 is above 0.8", NULL};
+    expect("./inletsph --check -P fluid.c0=7.92 -P time.cfl=0.9 tests/scenes/dambreak_2d.ini", 0, off);
+    const char *on[] = {"below 5 x with delta-SPH on", NULL};
+    expect("./inletsph --check -P fluid.c0=7.92 -P physics.density_diffusion=on tests/scenes/dambreak_2d.ini", 0, on);
+    char out[8192];
+    tu_sh("./inletsph --check -P fluid.c0=11.9 -P physics.density_diffusion=on -P time.cfl=0.8 "
+          "tests/scenes/dambreak_2d.ini",
+          0, out, sizeof out);
+    assert_null(strstr(out, "went unstable in its impact"));
+    assert_null(strstr(out, "CFL 0.8 is above"));
+}
+
 /* The stability map's thin plates (advice.c): the plate between two pools, 1 dx thick,
  * is warned about with its thickness and axis; at 6 dx (the map's first still plate) and
  * with the deep block moved away from the plate (water on one side only) it is not. */
@@ -436,6 +453,7 @@ int main(void)
         cmocka_unit_test(test_bad_inflow_from_file_names_key),
         cmocka_unit_test(test_check_prints_counts_and_memory),
         cmocka_unit_test(test_check_measures_the_cost_and_quotes_the_chart),
+        cmocka_unit_test(test_check_warns_outside_the_dam_break_stability_map),
         cmocka_unit_test(test_check_warns_on_a_thin_plate_between_two_pools),
         cmocka_unit_test(test_check_warns_on_a_jet_too_fast_for_c0),
         cmocka_unit_test(test_check_warns_on_a_slot_under_4_dx),

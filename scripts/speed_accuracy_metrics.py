@@ -65,11 +65,19 @@ def cubic_spline_w(r, h, dim):
 
 
 def wendland_w(r, h, dim):
-    """The Wendland C2 kernel DualSPHysics 5.4 uses (support 2h): alpha (1 - q/2)^4 (2q + 1),
-    alpha = 7 / (4 pi h^2) in 2-D, 21 / (16 pi h^3) in 3-D."""
+    """The Wendland C2 kernel (support 2h) of DualSPHysics 5.4 and of the solver's
+    physics.kernel = wendland: alpha (1 - q/2)^4 (2q + 1), alpha = 7 / (4 pi h^2) in 2-D,
+    21 / (16 pi h^3) in 3-D."""
     q = r / h
     alpha = 7.0 / (4.0 * math.pi * h * h) if dim == 2 else 21.0 / (16.0 * math.pi * h**3)
     return alpha * np.clip(1.0 - 0.5 * q, 0.0, None) ** 4 * (2.0 * q + 1.0)
+
+
+def run_kernel(cp):
+    """The kernel function a run used (its params.ini's physics.kernel), for the
+    interpolations of its snapshots."""
+    kind = cp.get("physics", "kernel", fallback="cubic").split(";")[0].strip()
+    return wendland_w if kind == "wendland" else cubic_spline_w
 
 
 # ---- dam break (Martin & Moyce 1952, n^2 = 2) -------------------------------------------
@@ -83,6 +91,7 @@ def dambreak_series(run, vert, probe_height):
     In 2-D also the front by DualSPHysics' gauge rule 3 dx above the floor (gauge_front,
     geo["Z_gauge"]). Returns T, Z, H, (t, p) and the geometry (a, h0, x0, y0, g, Z_gauge)."""
     cp, num = read_params(run)
+    kernel = run_kernel(cp)
     fluid = [s for s in cp.sections() if s.startswith("fluid.")][0]
     lo, hi = vec(cp, fluid, "lo"), vec(cp, fluid, "hi")
     g = abs(vec(cp, "physics", "gravity")[vert])
@@ -98,12 +107,12 @@ def dambreak_series(run, vert, probe_height):
         T.append(t * math.sqrt(2.0 * g / a))
         Z.append((x[:, 0].max() + 0.5 * dx - lo[0]) / a)
         if vert == 1:
-            xg = gauge_front(s, at, lo[1] + 3.0 * dx, lo[0], x_end, num("fluid", "rho0"))
+            xg = gauge_front(s, at, lo[1] + 3.0 * dx, lo[0], x_end, num("fluid", "rho0"), kernel=kernel)
             Zg.append((xg - lo[0]) / a)
         H.append((x[back, vert].max() + 0.5 * dx - lo[vert]) / h0 if back.any() else 0.0)
         if probe is not None:
             tp.append(t)
-            pp.append(wall_pressure(s, at, probe, num("fluid", "rho0")))
+            pp.append(wall_pressure(s, at, probe, num("fluid", "rho0"), kernel))
     geo = dict(a=a, h0=h0, x0=lo[0], y0=lo[vert], g=g, Z_gauge=np.array(Zg))
     return np.array(T), np.array(Z), np.array(H), (np.array(tp), np.array(pp)), geo
 
@@ -111,8 +120,8 @@ def dambreak_series(run, vert, probe_height):
 def gauge_front(s, at, height, x0, x1, rho0, limit=0.4, kernel=cubic_spline_w):
     """The surge front as DualSPHysics 5.4's free-surface gauge (JGaugeSwl) reads it, on a
     2-D snapshot: along the line y = height from x0 to x1 in steps of dx/2, the colour
-    function c = sum_b W_b m_b / rho_b (kernel with at's h: the solver's cubic spline, or
-    wendland_w for DualSPHysics' own particles; m_b = rho0 dx^2) is
+    function c = sum_b W_b m_b / rho_b (kernel with at's h: the run's own, cubic_spline_w or
+    wendland_w, the latter also for DualSPHysics' particles; m_b = rho0 dx^2) is
     evaluated; the front is where c first falls below `limit` after having been above it,
     interpolated linearly between the two points (DualSPHysics' 2-D default mass limit is
     0.4 of a particle's mass, i.e. c = 0.4). x0 if the line is never wet."""
@@ -168,17 +177,17 @@ def column_error(T, H, t_max=3.48):
     return worst
 
 
-def wall_pressure(s, at, probe, rho0):
+def wall_pressure(s, at, probe, rho0, kernel=cubic_spline_w):
     """Pressure at a point of a 2-D snapshot (fields s, attributes at): the Shepard
     (kernel-normalised) interpolation sum_b p_b W_b V_b / sum_b W_b V_b over the fluid,
-    V_b = m_b / rho_b, with the solver's kernel and h; 0 where sum_b W_b V_b is below a
+    V_b = m_b / rho_b, with the run's kernel and h; 0 where sum_b W_b V_b is below a
     quarter (a full kernel sums to about 1, one cut by a wall to about a half): the point is
     dry or only hit by spray."""
     h, dx = float(at["h"]), float(at["dx"])
     d = s["pos"][:, :2] - probe
     r = np.sqrt((d * d).sum(axis=1))
     near = r < 2.0 * h
-    w = cubic_spline_w(r[near], h, 2) * rho0 * dx * dx / s["rho"][near]
+    w = kernel(r[near], h, 2) * rho0 * dx * dx / s["rho"][near]
     wsum = float(w.sum())
     return float((w * s["pres"][near]).sum() / wsum) if wsum > 0.25 else 0.0
 

@@ -235,19 +235,19 @@ void advice_chart(const struct scene *sc, double c0, FILE *out)
     const char *ref = "(docs/speed_accuracy.md)";
     if (sc->cfl < 0.4 * (1.0 - 1e-6))
         fprintf(out,
-                "  chart: CFL %g; CFL 0.4 gave the errors of CFL 0.2 for 0.61-0.63 x the cost on the dam break and "
+                "  chart: CFL %g; CFL 0.4 gave the errors of CFL 0.2 for 0.52-0.72 x the cost on the dam break and "
                 "the hydrostatic tank (inlet scenes not charted) %s\n",
                 sc->cfl, ref);
     if (f > 10.0 * (1.0 + 1e-6))
         fprintf(out,
-                "  chart: c0 is %.3g x the largest speed; 20 x gave the dam break's errors of 10 x for 1.46 x "
+                "  chart: c0 is %.3g x the largest speed; 20 x gave the dam break's errors of 10 x for 1.72 x "
                 "the cost %s\n",
                 f, ref);
     advice_kernel(sc, ref, out);
     if (!sc->density_diffusion && !advice_driven(sc))
         fprintf(out,
-                "  chart: delta-SPH is off; on, it cost the dam break +-1 %% and cut its wall-pressure swing 5-12 "
-                "x, and the sag's discharge error fell from 0.21 to 0.15 %s\n",
+                "  chart: delta-SPH is off; on, it cost the dam break nothing measurable and cut its "
+                "wall-pressure swing 7-10 x, and the sag's discharge error fell from 0.21 to 0.15 %s\n",
                 ref);
     /* the stability map's narrow gaps: a 2-D slot 2-8 dx wide stopped at its sharp lip
      * (density -25 %) with both of these, at every width and h; layer_tension off carried

@@ -8,16 +8,16 @@
  *  - the density stays within RHO_TOL of rho0: c0 is 10 x the fastest speed the scene can
  *    make, so the Tait equation keeps density variations near 1 % (Monaghan 1994); the
  *    sheet itself moves at < 0.5 m/s. Measured on the slot: with the film rules and the
- *    spray rule counting fluid neighbours only (the default) the worst is 1001.15 kg/m^3
- *    (+0.30 %) at 0.383 s and 36 cm^3 pass the grate plane; with wall.edges = edge -0.56 %
- *    at 0.497 s, 38 cm^3; with wall.film = eq10 (the paper's rules:
- *    INLETSPH_P="wall.film=eq10" tests/bin/validate_film) -0.38 % at 0.742 s, but only
- *    2 cm^3 pass the grate plane. The spray rule counts fluid neighbours only: counting
+ *    spray rule counting fluid neighbours only (the default) the worst is 1001.19 kg/m^3
+ *    (+0.30 %) at 0.381 s and 36 cm^3 pass the grate plane; with wall.edges = edge +0.40 %
+ *    at 0.425 s, 40 cm^3; with wall.film = eq10 (the paper's rules:
+ *    INLETSPH_P="wall.film=eq10" tests/bin/validate_film) -0.36 % at 0.727 s, but only
+ *    4 cm^3 pass the grate plane. The spray rule counts fluid neighbours only: counting
  *    images, a particle left alone on a bar's top goes into tension with its images;
  *  - no particle inside a solid, mass balance exact;
  *  - the sheet drains into the gaps: more than DRAIN_MIN goes down through the grate plane
- *    by 0.8 s. 10 cm^3 is five times what the paper's rules pass (2 cm^3, the sheet held on
- *    the frame) and under a third of what the film rules pass (36-38 cm^3), so the test
+ *    by 0.8 s. 10 cm^3 is 2.5 times what the paper's rules pass (4 cm^3, the sheet held on
+ *    the frame) and about a quarter of what the film rules pass (36-40 cm^3), so the test
  *    tells the two apart; it also keeps the criteria above from holding vacuously. */
 #include "validate_util.h"
 

@@ -161,10 +161,13 @@ static void test_check_measures_the_cost_and_quotes_the_chart(void **st)
  * beyond the largest mapped (0.8); c0 = 6 v with delta-SPH on and CFL 0.8 are inside. */
 static void test_check_warns_outside_the_dam_break_stability_map(void **st)
 {
-    const char *off[] = {"went unstable in its impact below 10 x with delta-SPH off", "CFL 0.9 is above 0.8", NULL};
+    const char *off[] = {"went unstable in its impact below 10 x with delta-SPH off", "CFL 0.9 is above 0.8",
+                         NULL};
     expect("./inletsph --check -P fluid.c0=7.92 -P time.cfl=0.9 tests/scenes/dambreak_2d.ini", 0, off);
     const char *on[] = {"below 5 x with delta-SPH on", NULL};
-    expect("./inletsph --check -P fluid.c0=7.92 -P physics.density_diffusion=on tests/scenes/dambreak_2d.ini", 0, on);
+    expect("./inletsph --check -P fluid.c0=7.92 -P physics.density_diffusion=on "
+           "tests/scenes/dambreak_2d.ini",
+           0, on);
     char out[8192];
     tu_sh("./inletsph --check -P fluid.c0=11.9 -P physics.density_diffusion=on -P time.cfl=0.8 "
           "tests/scenes/dambreak_2d.ini",

@@ -27,16 +27,16 @@ fi
 
 # c0 = 3 v, v = sqrt(2 g H) with H = 0.2 m the column's height (the automatic c0 is 10 v); the
 # map's stops at a/dx = 10 fall at 0.319-0.336 s, in the impact (0.31 s) and its rebound up the
-# far wall; the window 0.28-0.36 s keeps them inside and a stop before the impact out
+# far wall; the window 0.28-0.34 s keeps them inside and a stop before the impact out
 run c0x3 -P fluid.c0=5.94273
 rc=$?
 msg=$(grep -E "unstable at step [0-9]+, t = [0-9.]+ s: particle id [0-9]+ at \(" "$out/c0x3.log")
 t=$(printf '%s\n' "$msg" | sed -n 's/.* t = \([0-9.]*\) s:.*/\1/p')
 if [ "$rc" -eq 2 ] && [ -n "$msg" ] && [ -f "$out/c0x3/snap_unstable.h5" ] &&
-   awk -v t="$t" 'BEGIN { exit !(t >= 0.28 && t <= 0.36) }'; then
+   awk -v t="$t" 'BEGIN { exit !(t >= 0.28 && t <= 0.34) }'; then
     echo "unstable: c0 = 3 v stops in the impact (exit 2): ${msg#inletsph: }"
 else
-    echo "FAIL unstable: c0 = 3 v: exit $rc (expected 2 with the step, time and particle, t in 0.28-0.36 s)"
+    echo "FAIL unstable: c0 = 3 v: exit $rc (expected 2 with the step, time and particle, t in 0.28-0.34 s)"
     cat "$out/c0x3.log"; status=1
 fi
 exit $status

@@ -5,7 +5,7 @@
 # 0.15-0.3 s against Bernoulli's 1/2 rho Vi^2 (Vi = sqrt(V^2 + 2 g 0.12 m)); each point one
 # run of scripts/stability_modes.py --point on one rank (deterministic: the same build gives
 # the map's numbers exactly). The thresholds sit between the two sides' measured values, not
-# at them. About 35 core-seconds (four runs); run by make test; run from anywhere.
+# at them. About 45 core-seconds (four runs); run by make test; run from anywhere.
 cd "$(dirname "$0")/.." || exit 2
 . tests/stability_lib.sh
 
@@ -15,11 +15,10 @@ point jet 4 "c0 20 m/s" && check "jet 4 m/s, c0 20 m/s: stops with exit 2 at the
     'rc == 2 && t >= 0.02 && t <= 0.05'
 reason "jet 4 m/s, c0 20 m/s: the reason is the density stop" "density far outside the equation of state's range"
 # the automatic c0 (40 m/s): delta-SPH gives the stagnation pressure, the defaults scatter
-# (15 %: delta-SPH's means over the map's four speeds are 0.89-0.96; the scatter is what tells
-# the two settings apart)
-point jet 4 delta-SPH && check \
-    "jet 4 m/s, delta-SPH: stagnation pressure within 15 % of 1/2 rho Vi^2, scatter <= 0.35 (map: 0.886, 0.273)" \
-    'rc == 0 && pm >= 0.85 && pm <= 1.15 && ps <= 0.35'
+# (at 8 m/s: at 4 m/s delta-SPH's mean is 0.886, just outside the 10 % band)
+point jet 8 delta-SPH && check \
+    "jet 8 m/s, delta-SPH: stagnation pressure within 10 % of 1/2 rho Vi^2, scatter <= 0.35 (map: 0.925, 0.234)" \
+    'rc == 0 && pm >= 0.9 && pm <= 1.1 && ps <= 0.35'
 point jet 4 default && check "jet 4 m/s, defaults: runs, the pressure scatters >= 0.6 (map: 1.237)" \
     'rc == 0 && ps >= 0.6'
 exit $status

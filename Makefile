@@ -28,7 +28,7 @@ VALID = $(patsubst tests/%.c,tests/bin/%,$(filter-out tests/validate_util.c,$(wi
 VUTIL = build/validate_util.o
 CHECKS = tests/hec22_check.sh tests/history_words.sh tests/doc_links.sh tests/fuzz/replay.sh tests/stability_check.sh
 # checks that run the solver for a minute or more: make test only, beside the validations
-VCHECKS = tests/stability_modes_check.sh tests/stability_plate_check.sh tests/stability_jet_check.sh tests/stability_long_check.sh tests/stability_edge_check.sh tests/stability_sheet_check.sh
+VCHECKS = tests/stability_obstacle_check.sh tests/stability_modes_check.sh tests/stability_plate_check.sh tests/stability_jet_check.sh tests/stability_long_check.sh tests/stability_edge_check.sh tests/stability_sheet_check.sh
 MPIT  = $(patsubst tests/%.c,tests/bin/%,$(wildcard tests/mpi_*.c))
 FUZZ_NAMES  = scene stl checkpoint snapshot
 FUZZ_REPLAY = $(FUZZ_NAMES:%=tests/bin-asan/fuzz_%) # the fuzz harnesses for the replay (make fuzz below)

@@ -244,10 +244,14 @@ void advice_chart(const struct scene *sc, double c0, FILE *out)
                 "the cost %s\n",
                 f, ref);
     advice_kernel(sc, ref, out);
+    /* the default is on (scene_keys.c); a scene that sets it off gets what the chart and the
+     * 3-D obstacle dam break (studies/stability_obstacle) found without it */
     if (!sc->density_diffusion && !advice_driven(sc))
         fprintf(out,
-                "  chart: delta-SPH is off; on, it cost the dam break nothing measurable and cut its "
-                "wall-pressure swing 7-10 x, and the sag's discharge error fell from 0.21 to 0.15 %s\n",
+                "  chart: delta-SPH is off (the default is on); on, it cost the dam break nothing measurable and "
+                "cut its wall-pressure swing 7-10 x, the sag's discharge error fell from 0.21 to 0.15, and a 3-D "
+                "dam break against a box on the floor ran to its end where off it stopped in the box's front "
+                "corner %s\n",
                 ref);
     /* the stability map's narrow gaps: a 2-D slot 2-8 dx wide stopped at its sharp lip
      * (density -25 %) with both of these, at every width and h; layer_tension off carried

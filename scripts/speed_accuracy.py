@@ -50,7 +50,8 @@ INTEGRATOR = "symplectic_euler"  # the solver's only one (sim_step, docs/method.
 # each variant runs in the quick and the full mode ("*" = every variant not named). The quick
 # mode runs each case's default over the three coarsest levels and the other variants at one
 # level (the costly 3-D and 8 s cases only the variants their flow turns on), about 800
-# core-seconds in all (docs/speed_accuracy.md); the full mode runs finer.
+# core-seconds in all (docs/speed_accuracy.md); the full mode runs each default over four or five
+# levels and every variant over three (the 2-D dam break's four), 1.8 core-hours in the runs.
 CASES = [
     dict(name="dambreak_2d", scene="tests/scenes/dambreak_2d.ini", metric="dambreak",
          title="2-D dam break: front vs Martin & Moyce (fitted delay)",
@@ -66,14 +67,15 @@ CASES = [
          fixed=["time.t_end=1", "output.snapshot_dt=0.0225", "output.csv_dt=0.05"],
          base=dict(viscosity="morris", alpha=0.0, density_diffusion="off", eddy_viscosity="off",
                    wall_mode="no_slip"),
-         quick={"default": [0, 1, 2], "*": [1]}, full={"*": [0, 1, 2, 3]}),
+         quick={"default": [0, 1, 2], "*": [1]}, full={"default": [0, 1, 2, 3], "*": [0, 1, 2]}),
     dict(name="hydrostatic_2d", scene="tests/scenes/hydrostatic_2d.ini", metric="hydrostatic",
          title="hydrostatic tank: RMS interior pressure error",
          lref=("H", 0.3), ladder=[0.025, 0.02, 0.0125, 0.00625, 0.003125],
          fixed=["output.snapshot_dt=0", "output.csv_dt=0.05"],
          base=dict(viscosity="morris", alpha=0.05, density_diffusion="off", eddy_viscosity="off",
                    wall_mode="free_slip"),
-         quick={"default": [0, 1, 2], "*": [1]}, full={"default": [0, 1, 2, 3, 4], "*": [0, 1, 2, 3]}),
+         quick={"default": [0, 1, 2], "*": [1]},
+         full={"default": [0, 1, 2, 3, 4], "delta_on": [0, 1, 2, 3], "wendland": [0, 1, 2, 3], "*": [0, 1, 2]}),
     dict(name="open_channel", scene="tests/scenes/open_channel.ini", metric="channel",
          title="open channel: depth-averaged U vs the log law",
          lref=("H", 0.01), ladder=[0.0025, 0.002, 0.00142857, 0.001, 0.0005],
@@ -81,7 +83,7 @@ CASES = [
          base=dict(viscosity="morris", alpha=0.0, density_diffusion="off", eddy_viscosity="on",
                    wall_mode="wall_law"),
          quick={"default": [0, 1, 2], "eddy_off": [0], "no_slip": [0], "delta_on": [0]},
-         full={"default": [0, 1, 2, 3, 4], "*": [0, 2, 3]}),
+         full={"default": [0, 1, 2, 3, 4], "*": [0, 1, 2]}),
     # the shaft 0.40 m deep (its 3 dx sink below the slab down to dx = 7.5 cm), the domain
     # deepened to hold it: a free outfall either way, so the captured flow is the scene's
     dict(name="hec22_sag", scene="studies/hec22_sag/hec22_sag.ini", metric="sag",

@@ -47,7 +47,7 @@ tests/bin/%: tests/%.c tests/testutil.h tests/mpiutil.h tests/testscene.h $(LIB)
 	@mkdir -p tests/bin
 	$(CC) $(CFLAGS) -Itests -o $@ $< $(LIB) $(LDLIBS) $(TEST_LDLIBS)
 $(VUTIL): tests/validate_util.c tests/validate_util.h tests/testutil.h | build
-	$(CC) $(CFLAGS) -Itests -c $< -o $@
+	$(CC) $(CFLAGS) -Itests -MMD -MP -c $< -o $@
 tests/bin/validate_%: tests/validate_%.c tests/validate_util.h tests/testutil.h $(VUTIL) $(LIB)
 	@mkdir -p tests/bin
 	$(CC) $(CFLAGS) -Itests -o $@ $< $(VUTIL) $(LIB) $(LDLIBS) $(TEST_LDLIBS)
@@ -83,7 +83,7 @@ clean:
 	rm -rf build tests/bin inletsph
 
 .PHONY: all unit validate mpitest test bench study chart clean
--include $(OBJ:.o=.d) build/main.d
+-include $(OBJ:.o=.d) build/main.d $(VUTIL:.o=.d) # the validations' helper holds struct sim: rebuilt when a header changes
 
 # ---- sanitizers: make asan builds the library and the unit tests with AddressSanitizer and
 # UBSan (-O1, frame pointers; float-cast-overflow too, which GCC leaves out of "undefined")

@@ -19,6 +19,11 @@ enum eddy_model {
     EDDY_SMAGORINSKY = 0,   /* nu_t = (Cs Delta)^2 |S| (paper eq. 4) */
     EDDY_MIXING_LENGTH = 1, /* nu_t = (kappa d_wall)^2 |S| (Prandtl), d_wall capped */
 };
+/* The delta-SPH term's density difference (sph.c). */
+enum delta_form {
+    DELTA_MOLTENI = 0,   /* rho_a - rho_b (Molteni & Colagrossi 2009) */
+    DELTA_FOURTAKAS = 1, /* rho_a - rho_b less its hydrostatic part (Fourtakas et al. 2019) */
+};
 /* A near-wall particle with no fluid above it (a film one particle thick) in wall-law
  * mode (wall.c, sim.c): wall.film. */
 enum film_normal {
@@ -275,6 +280,7 @@ struct scene {
     double cs;                /* Smagorinsky constant */
     double delta_factor;      /* filter width Delta = delta_factor * h (paper: 2) */
     int density_diffusion;    /* delta-SPH on/off */
+    int delta_form;           /* enum delta_form */
     double delta_sph;         /* delta coefficient (Molteni & Colagrossi 2009) */
     double alpha;             /* Monaghan artificial viscosity coefficient; 0 = off */
     /* [wall] */

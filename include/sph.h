@@ -20,6 +20,8 @@ struct sph_params {
     int mixing;        /* 1: length from s->lmix (mixing_length model) instead of ls2 */
     int diffusion;     /* 1: delta-SPH on */
     double delta_hc0;  /* delta h c0 (m^2/s) */
+    int delta_hydro;   /* 1: delta-SPH's difference less its hydrostatic part (Fourtakas et al. 2019) */
+    double drho_h[3];  /* rho0 g / c0^2 (kg/m^4): the hydrostatic density gradient */
     double eta2;       /* 0.01 h^2 (m^2): keeps the viscous terms finite at r -> 0 */
     double av;         /* Monaghan artificial viscosity alpha h c0 (m^2/s); 0 = off */
     int wall_pull;     /* 0: the pressure term of a pair with a wall image is not below 0 */

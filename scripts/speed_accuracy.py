@@ -166,8 +166,10 @@ def check_c0(binary, case):
     return float(m.group(1))
 
 
-def matrix(binary, quick, only=None, only_variants=None):
-    """Every run of the mode: dicts with case, variant, family, label, level, dx, command."""
+def matrix(binary, quick, only=None, only_variants=None, extra=()):
+    """Every run of the mode: dicts with case, variant, family, label, level, dx, command. Each
+    override of `extra` (KEY=VALUE) is added to every run, and named in its variant and label."""
+    tag = "".join(f"+{o}" for o in extra)
     runs = []
     for case in CASES:
         if only and case["name"] not in only:
@@ -178,8 +180,8 @@ def matrix(binary, quick, only=None, only_variants=None):
                 continue
             for lev in levels_for(case, name, quick):
                 dx = case["ladder"][lev]
-                args = [f"particles.dx={dx:g}"] + case["fixed"] + ov
-                runs.append(dict(case=case["name"], variant=name, family=family, label=label,
+                args = [f"particles.dx={dx:g}"] + case["fixed"] + ov + list(extra)
+                runs.append(dict(case=case["name"], variant=name + tag, family=family, label=label + tag,
                                  level=lev, dx=dx, c0_default=c0, overrides=args,
                                  scene=case["scene"], metric=case["metric"], lref=case["lref"]))
     return runs
@@ -303,6 +305,8 @@ def main(argv):
     ap.add_argument("--jobs", type=int, default=2, help="runs at once, one rank each (default 2)")
     ap.add_argument("--case", action="append", help="only this case (repeatable)")
     ap.add_argument("--variant", action="append", help="only this variant (repeatable)")
+    ap.add_argument("--with", dest="extra", action="append", default=[], metavar="KEY=VALUE",
+                    help="add this override to every run, named in its variant (repeatable)")
     ap.add_argument("--binary", default=os.path.join(ROOT, "inletsph"))
     ap.add_argument("--dsph", metavar="DIR", help="a DualSPHysics 5.4 checkout with its CPU solver "
                     "built (bin/linux): run its 2-D dam-break validation case at three resolutions")
@@ -319,7 +323,7 @@ def main(argv):
     binary = os.path.abspath(a.binary)
     csv_path = os.path.join(out, "speed_accuracy.csv")
     if not a.plot_only:
-        jobs = matrix(binary, a.quick, a.case, a.variant)
+        jobs = matrix(binary, a.quick, a.case, a.variant, a.extra)
         if a.list:
             for j in jobs:
                 print(f"{j['case']:15s} {j['variant']:12s} L{j['level']} dx={j['dx']:g}  -P "

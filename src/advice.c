@@ -36,7 +36,8 @@ void advice_physics(const struct scene *sc, FILE *out)
         fprintf(out, ", eddy viscosity %s", sc->eddy_model == EDDY_SMAGORINSKY ? "Smagorinsky" : "mixing length");
     else
         fprintf(out, ", no eddy viscosity");
-    fprintf(out, ", delta-SPH %s", sc->density_diffusion ? "on" : "off");
+    const char *dsph = sc->delta_form == DELTA_FOURTAKAS ? "on (fourtakas)" : "on";
+    fprintf(out, ", delta-SPH %s", sc->density_diffusion ? dsph : "off");
     if (sc->alpha > 0.0) fprintf(out, ", artificial viscosity alpha = %g", sc->alpha);
     fprintf(out, "; walls: %s", wall_name(sc->wall_mode));
     if (sc->wall_mode == WALL_LAW) fprintf(out, " (ks = %g m)", sc->ks);

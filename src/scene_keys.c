@@ -167,7 +167,11 @@ const struct scene_key scene_keys[] = {
     {S_PHYSICS, "delta_factor", T_DBL, U_NONE, OPT, "2.0", GT | LE, 0, 10, NULL, SC(delta_factor), 0,
      "Smagorinsky filter width Delta = delta_factor * h"},
     {S_PHYSICS, "density_diffusion", T_BOOL, U_NONE, OPT, "on", 0, 0, 0, NULL, SC(density_diffusion), 0,
-     "delta-SPH density diffusion (on: the speed-accuracy chart and the stability map, docs/speed_accuracy.md)"},
+     "delta-SPH density diffusion (on: the speed-accuracy chart and the stability map, "
+     "docs/speed_accuracy.md)"},
+    {S_PHYSICS, "delta_form", T_ENUM, U_NONE, OPT, "molteni", 0, 0, 0, "molteni|fourtakas", SC(delta_form), 0,
+     "delta-SPH's density difference: molteni (rho_a - rho_b) or fourtakas (less its hydrostatic part rho0 "
+     "g.r_ab / c0^2, Fourtakas et al. 2019)"},
     {S_PHYSICS, "delta", T_DBL, U_NONE, OPT, "0.1", GE | LE, 0, 1, NULL, SC(delta_sph), 0,
      "delta-SPH coefficient (Molteni & Colagrossi 2009)"},
     {S_PHYSICS, "alpha", T_DBL, U_NONE, OPT, "0", GE | LE, 0, 1, NULL, SC(alpha), 0,

@@ -402,6 +402,14 @@ int sim_setup(struct sim *m, const struct scene *sc, MPI_Comm comm, struct err_m
     sp->ls2 = ls * ls;
     sp->diffusion = sc->density_diffusion;
     sp->delta_hc0 = sc->delta_sph * m->h * sp->c0;
+    /* Fourtakas et al. (2019): the hydrostatic density difference of a pair, linearised
+     * (rho_H(a) - rho_H(b) = rho0 g.r_ab / c0^2; relative error (gamma - 1) g r / (2 c0^2),
+     * 1e-3 over a kernel support at c0 = 20 m/s), is taken out of delta-SPH's rho_a - rho_b,
+     * so that still water diffuses nothing; the full gravity vector, as the wall images'
+     * hydrostatic pressure (wall.c) */
+    sp->delta_hydro = sc->delta_form == DELTA_FOURTAKAS;
+    for (int k = 0; k < 3; k++)
+        sp->drho_h[k] = sp->delta_hydro ? sc->rho0 * sc->gravity[k] / (sp->c0 * sp->c0) : 0.0;
     sp->eta2 = 0.01 * m->h * m->h;
     sp->av = sc->alpha * m->h * sp->c0;
     memcpy(sp->gravity, sc->gravity, sizeof sp->gravity);

@@ -69,8 +69,13 @@ void sph_pass_density(const struct sph_params *p, const struct kern *k, struct p
             g[6] += w * u2 * r0;
             g[7] += w * u2 * r1;
             g[8] += w * u2 * r2;
-            /* delta-SPH (Molteni & Colagrossi 2009): 2 sum V_b (rho_a - rho_b) r.gradW / (r^2+eta^2) */
-            if (p->diffusion) diff += mb / rho[b] * (rhoa - rho[b]) * F * rr / (rr + p->eta2);
+            /* delta-SPH (Molteni & Colagrossi 2009): 2 sum V_b psi_ab r.gradW / (r^2+eta^2), psi_ab =
+             * rho_a - rho_b, less rho0 g.r_ab / c0^2 in Fourtakas et al.'s (2019) form */
+            if (p->diffusion) {
+                double psi = rhoa - rho[b];
+                if (p->delta_hydro) psi -= p->drho_h[0] * r0 + p->drho_h[1] * r1 + p->drho_h[2] * r2;
+                diff += mb / rho[b] * psi * F * rr / (rr + p->eta2);
+            }
         }
         if (p->diffusion) drho += 2.0 * p->delta_hc0 * diff;
         s->drho[a] = drho;
@@ -184,7 +189,8 @@ void sph_pass_force(const struct sph_params *p, const struct kern *k, struct par
  *    piece sg(-3 + 2.25 q) (3), the outer -0.75 sg t t / q (3): 9;
  *  - density pass: r_ab 3, r^2 5, continuity m_b F (v_ab . r_ab) 11, v_a - vvis_b 3,
  *    w = -V_b F 1, the velocity gradient's 9 terms w u_i r_j 21: 44; delta-SPH adds
- *    m_b/rho_b (rho_a - rho_b) F r^2/(r^2 + eta^2) and its sum: 8;
+ *    m_b/rho_b (rho_a - rho_b) F r^2/(r^2 + eta^2) and its sum: 8; its Fourtakas form
+ *    the hydrostatic part g.r_ab (3 products, 2 sums) taken out: 6 more;
  *  - force pass: r_ab 3, r^2 5, vvis_ab 3, p_a/rho_a^2 + p_b/rho_b^2 1, -m_b pab F 2, its
  *    3 components 6, nu_ab 3; Morris m_b 2 nu_ab / rho_ab F r^2/(r^2 + eta^2) 9 and its
  *    3 components 6 (38), or Kajtar-Monaghan's (v_ab . r_ab) form 14 + 6 (43);
@@ -196,7 +202,7 @@ void sph_pass_force(const struct sph_params *p, const struct kern *k, struct par
 double sph_flop_per_pair(const struct sph_params *p)
 {
     double f = 9.0 + 44.0 + (p->visc_form == VISC_MORRIS ? 38.0 : 43.0);
-    if (p->diffusion) f += 8.0;
+    if (p->diffusion) f += p->delta_hydro ? 14.0 : 8.0;
     if (p->av > 0.0) f += 30.0;
     return f;
 }

@@ -24,12 +24,14 @@ static double least_spacing(const struct sim *m)
     return sqrt(d2min);
 }
 
-/* Checks one tank; H is the still-water depth (m). */
-static void check_tank(const char *path, double H)
+/* Checks one tank; H is the still-water depth (m); ov: nov overrides; name: the RESULT lines'
+ * prefix (NULL: the scene's name); vtol: the largest speed allowed, in sqrt(g H). */
+static void check_tank(const char *path, double H, const char *const *ov, int nov, const char *name,
+                       double vtol)
 {
     static struct scene sc;
     static struct sim m;
-    vu_load(&sc, path, NULL, 0);
+    vu_load(&sc, path, ov, nov);
     vu_setup(&m, &sc);
     struct sim_diag d0, d1;
     sim_diag(&m, &d0);
@@ -52,18 +54,18 @@ static void check_tank(const char *path, double H)
         n++;
     }
     const double vscale = sqrt(g * H);
+    const char *q = name ? name : sc.name;
     report("%s: %ld interior particles, pressure error vs rho g (H - z): max %.2f %%, rms %.2f %% "
            "(tolerance 5 %%)",
-           sc.name, n, 100 * err_max, 100 * sqrt(err2 / (n ? n : 1)));
-    report("%s: max speed %.3g m/s = %.3f %% of sqrt(gH) (tolerance 1 %%); penetrations %ld; "
+           q, n, 100 * err_max, 100 * sqrt(err2 / (n ? n : 1)));
+    report("%s: max speed %.3g m/s = %.3f %% of sqrt(gH) (tolerance %g %%); penetrations %ld; "
            "mass %.17g -> %.17g kg; %ld steps",
-           sc.name, d1.vmax, 100 * d1.vmax / vscale, pen, d0.mass, d1.mass, m.step);
-    const char *q = sc.name;
+           q, d1.vmax, 100 * d1.vmax / vscale, 100 * vtol, pen, d0.mass, d1.mass, m.step);
     vu_reported(sqrt(err2 / (n ? n : 1)), "-", "%s_pressure_error_rms", q);
     assert_true(vu_check(n, VU_GT, 0, "-", "%s_interior_particles", q));
     /* 5 %: five times the ~1 % density noise WCSPH with c0 = 10 v_max carries */
     assert_true(vu_check(err_max, VU_LT, 0.05, "-", "%s_pressure_error_max", q));
-    assert_true(vu_check(d1.vmax, VU_LT, 0.01 * vscale, "m/s", "%s_speed_max", q));
+    assert_true(vu_check(d1.vmax, VU_LT, vtol * vscale, "m/s", "%s_speed_max", q));
     assert_true(vu_check(pen, VU_EQ, 0, "-", "%s_penetrations", q));
     assert_true(vu_check(d1.penetrations, VU_EQ, 0, "-", "%s_penetrations_at_end", q));
     assert_true(vu_check(d1.n_fluid, VU_EQ, d0.n_fluid, "-", "%s_fluid_particles", q));
@@ -74,14 +76,32 @@ static void check_tank(const char *path, double H)
     sim_free(&m);
 }
 
-static void test_hydrostatic_tank_2d(void **st) { check_tank("tests/scenes/hydrostatic_2d.ini", 0.3); }
-static void test_hydrostatic_tank_3d(void **st) { check_tank("tests/scenes/hydrostatic_3d.ini", 0.16); }
+static void test_hydrostatic_tank_2d(void **st)
+{
+    check_tank("tests/scenes/hydrostatic_2d.ini", 0.3, NULL, 0, NULL, 0.01);
+}
+static void test_hydrostatic_tank_3d(void **st)
+{
+    check_tank("tests/scenes/hydrostatic_3d.ini", 0.16, NULL, 0, NULL, 0.01);
+}
+
+/* delta-SPH in Fourtakas et al.'s (2019) form takes the hydrostatic part out of the density
+ * difference, so still water diffuses nothing: the 2-D tank's largest speed at 2 s is
+ * 1.1e-4 m/s with it (0.0066 % of sqrt(gH)) against 7.3e-4 m/s (0.042 %) with the Molteni
+ * form (INLETSPH_P="physics.delta_form=molteni" tests/bin/validate_hydrostatic). 0.025 % lies
+ * 3.8 x above the first and 1.7 x below the second: the Molteni form fails it. */
+static void test_hydrostatic_tank_2d_fourtakas(void **st)
+{
+    static const char *const ov[] = {"physics.density_diffusion=on", "physics.delta_form=fourtakas"};
+    check_tank("tests/scenes/hydrostatic_2d.ini", 0.3, ov, 2, "hydrostatic_2d_fourtakas", 2.5e-4);
+}
 
 int main(int argc, char **argv)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_hydrostatic_tank_2d),
         cmocka_unit_test(test_hydrostatic_tank_3d),
+        cmocka_unit_test(test_hydrostatic_tank_2d_fourtakas),
     };
     return vu_main(argc, argv, tests, sizeof tests / sizeof tests[0]);
 }

@@ -49,7 +49,7 @@ INTEGRATOR = "symplectic_euler"  # the solver's only one (sim_step, docs/method.
 # own values of the axes (checked against each run's params.ini), and which ladder levels
 # each variant runs in the quick and the full mode ("*" = every variant not named). The quick
 # mode runs each case's default over the three coarsest levels and the other variants at one
-# level (the costly 3-D and 8 s cases only the variants their flow turns on), about 800
+# level (the costly 3-D and 8 s cases only the variants their flow turns on), about 500
 # core-seconds in all (docs/speed_accuracy.md); the full mode runs each default over four or five
 # levels and every variant over three (the 2-D dam break's four), 1.8 core-hours in the runs.
 CASES = [
